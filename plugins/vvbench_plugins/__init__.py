@@ -1,0 +1,1 @@
+"""The analyzers shipped with vvbench, registered through the ``vvbench`` entry-point group."""
