@@ -1,0 +1,130 @@
+"""A campaign end to end: plan, resume, execute, record, score and export."""
+
+from __future__ import annotations
+
+import os
+
+import pandas as pd
+
+from vvbench.harness import store as _store
+from vvbench.harness.analyzer import Budget
+from vvbench.harness.baselines import load_best_known
+from vvbench.harness.registry import default_registry
+from vvbench.harness.runner import CampaignError, execute_dask, execute_local, make_row, plan, progress_bar
+from vvbench.harness.scoring import flag_unsound
+from vvbench.harness.suite import default_suite
+
+
+def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: float = 60.0,
+        max_evaluations: int | None = None, jobs: int | None = None, scheduler=None, out=None,
+        resume: bool = False, force: bool = False, progress: bool = False, baselines=None,
+        registry=None, on_row=None, log=None) -> pd.DataFrame:
+    """Run a campaign and return its tidy result rows.
+
+    Parameters
+    ----------
+    problems : list of str or problem objects, optional
+        Default: the default suite (:data:`vvbench.harness.suite.DEFAULT_SUITE`).
+    analyzers : list of str or Analyzer classes, optional
+        Default: every installed analyzer; each runs on the problems it supports.
+    repetitions : int
+        Runs per problem x analyzer, with seeds derived from the names and the repetition.
+    time_limit_s, max_evaluations : float, int or None
+        The :class:`~vvbench.harness.analyzer.Budget` of each run.
+    jobs : int, optional
+        Runs at a time on this machine (default: the number of cores).
+    scheduler : str, distributed.Client or cluster, optional
+        Run on a Dask distributed cluster instead (``jobs`` is then ignored).
+    out : path-like, optional
+        Campaign directory: rows are appended to ``out/runs.jsonl`` as each
+        run finishes, and exported to parquet and CSV at the end.  ``None``
+        keeps the rows in memory only.
+    resume : bool
+        Continue the campaign in ``out``: finished runs are not redone.
+    force : bool
+        Start over, discarding the rows in ``out``.
+    progress : bool
+        Show a progress bar on stderr.
+    baselines : path-like, optional
+        Baselines directory (best known worst cases used for scoring).
+    registry : Registry, optional
+        Where analyzer names are looked up (default: the installed plugins).
+    on_row : callable, optional
+        Called with each new row as it is recorded.
+    log : callable, optional
+        Called with one-line notices (runs skipped, resumed).
+
+    Returns
+    -------
+    pandas.DataFrame
+        All rows of the campaign (those of a resumed one included), scored:
+        see :data:`vvbench.harness.store.COLUMNS`.
+
+    Raises
+    ------
+    CampaignError
+        Bad problems, analyzers or options; nothing is run.
+    KeyboardInterrupt
+        After the finished rows are safely stored and exported.
+    """
+    log = log or (lambda msg: None)
+    registry = registry or default_registry()
+    if problems is None:
+        problems = default_suite()
+        if not problems:
+            raise CampaignError("the default suite is empty: no benchmark problems are installed")
+    try:
+        budget = Budget(time_limit_s=time_limit_s, max_evaluations=max_evaluations)
+    except ValueError as exc:
+        raise CampaignError(str(exc)) from None
+    if jobs is not None and jobs < 1:
+        raise CampaignError(f"jobs must be >= 1, got {jobs}")
+    runs, skipped = plan(problems, analyzers, repetitions, budget, registry)
+    for line in skipped:
+        log(f"skipped {line}")
+
+    store = _store.RunStore(out) if out is not None else None
+    rows = []
+    if store is not None:
+        done = store.done()
+        if done and not (resume or force):
+            raise CampaignError(f"{out} already holds {len(done)} finished runs: "
+                                "pass --resume to continue that campaign or --force to start over")
+        if force and not resume:
+            store.clear()
+            done = set()
+        if done:
+            log(f"resuming: {sum(r.key in done for r in runs)} of {len(runs)} runs already done")
+        runs = [r for r in runs if r.key not in done]
+        store.write_meta({
+            "problems": sorted({r.problem_id for r in runs} | {k[0] for k in done}),
+            "analyzers": sorted({r.analyzer.name for r in runs} | {k[1] for k in done}),
+            "repetitions": repetitions,
+            "time_limit_s": time_limit_s,
+            "max_evaluations": max_evaluations,
+        })
+
+    bar = progress_bar(len(runs), progress)
+
+    def record(run, outcome, host):
+        row = make_row(run, outcome, registry.hook, host)
+        if store is not None:
+            store.append(row)
+        rows.append(row)
+        bar.update(1)
+        bar.set_postfix_str(f"{run.problem_id} {run.analyzer.name}: {row['status']}", refresh=False)
+        if on_row is not None:
+            on_row(row)
+
+    try:
+        if scheduler is not None:
+            execute_dask(runs, scheduler, record)
+        else:
+            execute_local(runs, jobs or os.cpu_count() or 1, record)
+    finally:
+        bar.close()
+        df = _store.frame(store.rows() if store is not None else rows)
+        df = flag_unsound(df, load_best_known(baselines))
+        if store is not None:
+            store.export(df)
+    return df

@@ -1,0 +1,1 @@
+def check_analyzer(cls): raise NotImplementedError

@@ -1,0 +1,210 @@
+"""Run a function in a process of its own, with a time limit.
+
+Every analyzer run (and every certificate check) goes through
+:func:`start`: the harness forks, the child runs the function and writes its
+JSON-able answer to a pipe, the parent waits with a deadline.  So an
+exception, ``os._exit``, a segfault, a hang or an answer that is not JSON
+ends one child, never the campaign, and the parent learns which it was.
+
+The child is forked, not spawned: it inherits the problem already built and
+the analyzer class already imported (no per-run start-up of seconds), and
+this works the same inside a Dask worker, whose processes are daemonic and
+may not use :mod:`multiprocessing`.  Hence POSIX only.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import faulthandler
+import json
+import os
+import select
+import signal
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass
+
+#: Characters of a child's stderr kept in a row's message.
+TAIL_CHARS = 2000
+
+
+@dataclass
+class Outcome:
+    """How a child ended.
+
+    ``kind`` is ``"ok"`` (``value`` holds the answer), ``"error"`` (the
+    function raised, or the answer was not JSON), ``"crash"`` (the process
+    died without answering: ``os._exit``, a signal) or ``"timeout"``.
+    """
+
+    kind: str
+    value: object = None
+    message: str = ""
+    wall_s: float = float("nan")
+    cpu_s: float = float("nan")
+
+
+class Child:
+    """A forked child running ``fn(*args)``; poll it until :attr:`outcome` is set."""
+
+    def __init__(self, fn, args, kill_after_s: float):
+        self.kill_after_s = kill_after_s
+        self._log = tempfile.TemporaryFile()
+        read_fd, write_fd = os.pipe()
+        self._t0 = time.perf_counter()
+        pid = os.fork()
+        if pid == 0:  # pragma: no cover - runs in the child, reported through the pipe
+            os.close(read_fd)
+            _child_main(fn, args, write_fd, self._log.fileno())
+        self.pid = pid
+        os.close(write_fd)
+        self.fd = read_fd
+        os.set_blocking(read_fd, False)
+        self._chunks: list[bytes] = []
+        self._eof = False
+        self.outcome: Outcome | None = None
+
+    @property
+    def deadline(self) -> float:
+        return self._t0 + self.kill_after_s
+
+    def poll(self) -> Outcome | None:
+        """Read what the child wrote; reap it if it has ended or overrun its time."""
+        if self.outcome is not None:
+            return self.outcome
+        while not self._eof:
+            try:
+                chunk = os.read(self.fd, 1 << 16)
+            except BlockingIOError:
+                break
+            if not chunk:
+                self._eof = True
+            self._chunks.append(chunk)
+        pid, status, usage = os.wait4(self.pid, os.WNOHANG)
+        for _ in range(20 if self._eof else 0):
+            # The pipe closes when the child exits: reaping it is a matter of
+            # microseconds, not worth another trip round the caller's loop.
+            if pid:
+                break
+            time.sleep(0.002)
+            pid, status, usage = os.wait4(self.pid, os.WNOHANG)
+        if pid == 0:
+            if time.perf_counter() < self.deadline:
+                return None
+            self.kill()
+            pid, status, usage = os.wait4(self.pid, 0)
+            self._finish(Outcome("timeout", message=f"killed after {self.kill_after_s:.3g} s"), usage)
+            return self.outcome
+        self._drain()
+        self._finish(self._decode(status), usage)
+        return self.outcome
+
+    def wait(self) -> Outcome:
+        """Block until the child ends or overruns; return its outcome."""
+        while self.poll() is None:
+            select.select([self.fd] if not self._eof else [], [], [],
+                          max(0.0, min(0.2, self.deadline - time.perf_counter())))
+        return self.outcome
+
+    def kill(self):
+        """Kill the child and whatever it started (it leads its own process group)."""
+        for kill in (os.killpg, os.kill):
+            try:
+                kill(self.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+
+    def close(self):
+        """Kill the child if still running and reap it (used on Ctrl-C)."""
+        if self.outcome is None:
+            self.kill()
+            try:
+                os.waitpid(self.pid, 0)
+            except ChildProcessError:
+                pass
+            self.outcome = Outcome("error", message="interrupted")
+            self._cleanup()
+
+    def _drain(self):
+        os.set_blocking(self.fd, True)
+        while not self._eof:
+            chunk = os.read(self.fd, 1 << 16)
+            self._eof = not chunk
+            self._chunks.append(chunk)
+
+    def _decode(self, status) -> Outcome:
+        data = b"".join(self._chunks)
+        if os.WIFSIGNALED(status):
+            sig = signal.Signals(os.WTERMSIG(status)).name
+            return Outcome("crash", message=f"process killed by {sig}{self._tail()}")
+        code = os.WEXITSTATUS(status)
+        if not data:
+            return Outcome("crash", message=f"process exited with code {code} before answering{self._tail()}")
+        try:
+            answer = json.loads(data)
+        except ValueError:
+            return Outcome("crash", message=f"process exited with code {code}, answer cut short{self._tail()}")
+        if answer.get("ok"):
+            return Outcome("ok", value=answer["value"])
+        return Outcome("error", message=answer.get("error", "") + self._tail())
+
+    def _tail(self) -> str:
+        self._log.seek(0)
+        text = self._log.read().decode(errors="replace").strip()
+        return f"\n--- stderr ---\n{text[-TAIL_CHARS:]}" if text else ""
+
+    def _finish(self, outcome: Outcome, usage):
+        outcome.wall_s = time.perf_counter() - self._t0
+        # wait4's usage is the child's own CPU time, all its threads included.
+        outcome.cpu_s = usage.ru_utime + usage.ru_stime
+        self.outcome = outcome
+        self._cleanup()
+
+    def _cleanup(self):
+        os.close(self.fd)
+        self._log.close()
+
+
+def start(fn, args, kill_after_s: float) -> Child:
+    """Fork a child running ``fn(*args)``, to be killed after ``kill_after_s`` seconds."""
+    return Child(fn, args, kill_after_s)
+
+
+def run_isolated(fn, args, kill_after_s: float) -> Outcome:
+    """Run ``fn(*args)`` in a child process and wait for its :class:`Outcome`."""
+    return start(fn, args, kill_after_s).wait()
+
+
+def _child_main(fn, args, write_fd, log_fd):  # pragma: no cover - child side
+    try:
+        os.setpgid(0, 0)  # own group: Ctrl-C reaches the harness, which kills us
+        _die_with_parent()
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os.dup2(log_fd, 1)
+        os.dup2(log_fd, 2)
+        faulthandler.enable(file=sys.stderr)  # a segfault leaves its traceback in the row
+        try:
+            answer = {"ok": True, "value": fn(*args)}
+            data = json.dumps(answer).encode()
+        except BaseException as exc:  # noqa: BLE001 - everything the function does is reported
+            answer = {"ok": False, "error": f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"}
+            data = json.dumps(answer, default=repr).encode()
+        view = memoryview(data)
+        while view:
+            view = view[os.write(write_fd, view):]
+    finally:
+        os._exit(0)
+
+
+def _die_with_parent():  # pragma: no cover - child side
+    """Ask Linux to kill this child if the harness dies (no orphaned hangs)."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except OSError:
+            pass

@@ -1,0 +1,289 @@
+"""The runner: problems x analyzers x repetitions, each run isolated, rows on disk as they finish.
+
+A campaign is planned (:func:`plan`) into independent runs; each run forks a
+process of its own (:mod:`vvbench.harness.isolation`) with a time limit,
+either locally, ``jobs`` at a time, or as tasks on a Dask distributed
+cluster (each task forks its run inside the worker).  Whatever a run does,
+the harness turns it into one row (:func:`make_row`): verified, certificate
+checked, and appended to ``runs.jsonl`` before the next run is recorded.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import platform
+import random
+import select
+import sys
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from vvbench.harness import certificates
+from vvbench.harness.analyzer import Budget
+from vvbench.harness.isolation import Outcome, run_isolated, start
+from vvbench.harness.provenance import provenance
+from vvbench.harness.registry import AnalyzerInfo, default_registry
+from vvbench.harness.result import MalformedResult, Result
+from vvbench.harness.seeds import derive_seed
+from vvbench.harness.verification import verify
+
+
+class CampaignError(ValueError):
+    """A campaign that cannot start as asked (bad problem, analyzer or option)."""
+
+
+@dataclass
+class Run:
+    """One planned run: an analyzer on a problem, one repetition.
+
+    ``problem_ref`` is what the process of the run resolves: the problem id
+    when the problem comes from the catalog (cheap to send to a cluster
+    worker), else the problem object itself.
+    """
+
+    problem_id: str
+    analyzer: AnalyzerInfo
+    repetition: int
+    budget: Budget
+    problem: object
+    problem_ref: object
+
+    @property
+    def key(self) -> tuple:
+        return (self.problem_id, self.analyzer.name, self.repetition)
+
+
+def resolve_problem(ref):
+    """A problem object from an id (through :func:`vvbench.problem`) or a problem object."""
+    if not isinstance(ref, str):
+        return ref
+    import vvbench
+
+    if not hasattr(vvbench, "problem"):
+        raise CampaignError("vvbench.problem is not available: the benchmark core is not installed")
+    return vvbench.problem(ref)
+
+
+def plan(problems, analyzers, repetitions: int = 1, budget: Budget = Budget(), registry=None):
+    """The runs of a campaign, and the pairs skipped as unsupported.
+
+    Parameters
+    ----------
+    problems : list of str or problem objects
+        Problem ids (``vvbench.problem_ids()``) or problems.
+    analyzers : list of str or Analyzer classes, or None
+        ``None`` for every installed analyzer.
+    repetitions : int
+        Runs per problem x analyzer, each with its own derived seed.
+    budget : Budget
+        Time limit and evaluations of each run (its seed is replaced).
+    registry : Registry, optional
+
+    Returns
+    -------
+    runs : list of Run
+    skipped : list of str
+        ``"problem x analyzer: why"`` for every pair not run.
+
+    Raises
+    ------
+    CampaignError
+        An unknown problem or analyzer, or a bad repetition count.
+    """
+    registry = registry or default_registry()
+    if repetitions < 1:
+        raise CampaignError(f"repetitions must be >= 1, got {repetitions}")
+    infos = _analyzer_infos(analyzers, registry)
+    runs, skipped = [], []
+    for ref in problems:
+        try:
+            problem = resolve_problem(ref)
+        except ValueError as exc:
+            raise CampaignError(str(exc)) from None
+        for info in infos:
+            try:
+                ok = bool(info.cls().supports(problem))
+            except Exception as exc:  # noqa: BLE001 - a broken supports() skips its analyzer
+                ok, why = False, f"supports() raised {type(exc).__name__}: {exc}"
+            else:
+                why = "not supported"
+            if not ok:
+                skipped.append(f"{problem.id} x {info.name}: {why}")
+                continue
+            for rep in range(repetitions):
+                seed = derive_seed(problem.id, info.name, rep)
+                runs.append(Run(problem.id, info, rep, replace(budget, seed=seed), problem,
+                                problem.id if isinstance(ref, str) else problem))
+    return runs, skipped
+
+
+def _analyzer_infos(analyzers, registry) -> list[AnalyzerInfo]:
+    if analyzers is None:
+        return list(registry.analyzers.values())
+    infos = []
+    for a in analyzers:
+        if isinstance(a, str):
+            try:
+                infos.append(registry.analyzer(a))
+            except ValueError as exc:
+                raise CampaignError(str(exc)) from None
+        elif isinstance(a, AnalyzerInfo):
+            infos.append(a)
+        else:
+            infos.append(registry.info_for(a))
+    return infos
+
+
+def analyze(cls, problem_ref, budget: Budget) -> dict:
+    """Body of one run, in its own process: seed, build, run, validate.
+
+    Returns the result as a dict; a result that is not a :class:`Result`,
+    or breaks its contract, raises :class:`MalformedResult` here, so the
+    row says what is wrong with it.
+    """
+    random.seed(budget.seed)
+    np.random.seed(budget.seed)
+    problem = resolve_problem(problem_ref)
+    result = cls().run(problem, budget)
+    if not isinstance(result, Result):
+        raise MalformedResult(f"run() returned {type(result).__name__}, not a vvbench.Result")
+    data = result.to_dict()
+    try:
+        json.dumps(data)
+    except (TypeError, ValueError) as exc:
+        raise MalformedResult(f"result is not JSON-able: {exc}") from None
+    return data
+
+
+def remote_run(cls, problem_ref, budget: Budget) -> tuple[Outcome, str]:
+    """A Dask task: fork the run inside the worker; return its outcome and the host."""
+    return run_isolated(analyze, (cls, problem_ref, budget), budget.kill_after_s), platform.node()
+
+
+def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
+    """The result row of a finished run: its outcome verified and its certificates checked.
+
+    Verification happens here, in the harness's process, on the problem
+    object the harness built: the run's process never had a chance to
+    change it.
+    """
+    info = run.analyzer
+    row = {
+        "problem": run.problem_id, "analyzer": info.name, "repetition": run.repetition,
+        "seed": run.budget.seed, "status": None, "message": "",
+        "lower_bound": None, "lower_bound_verified": None, "lower_bound_value": None,
+        "witness": None, "upper_bound": None, "upper_bound_status": certificates.NONE,
+        "certificate": None, "probability_lower": None, "probability_upper": None,
+        "probability_confidence": None, "members": None, "evaluations": 0,
+        "wall_s": outcome.wall_s, "cpu_s": outcome.cpu_s,
+        "time_limit_s": run.budget.time_limit_s, "max_evaluations": run.budget.max_evaluations,
+        "host": host or platform.node(),
+        "finished_at": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "plugin": info.plugin, "plugin_version": info.version,
+        **provenance(),
+    }
+    if outcome.kind != "ok":
+        row["status"] = "timeout" if outcome.kind == "timeout" else "error"
+        row["message"] = outcome.message
+        return row
+    try:
+        result = Result.from_dict(outcome.value)
+        verdict = verify(run.problem, result)
+    except MalformedResult as exc:
+        row["status"], row["message"] = "error", f"MalformedResult: {exc}"
+        return row
+    ub_status, cert_messages = certificates.check_certificates(hook, run.problem, result,
+                                                               run.budget.kill_after_s)
+    if verdict.upper_bound is not None and ub_status == certificates.NONE:
+        ub_status = certificates.CLAIMED
+    probability = result.probability
+    row.update({
+        "status": "refuted" if verdict.refuted else "ok",
+        "message": "\n".join(verdict.messages + cert_messages + result.messages),
+        "lower_bound": verdict.lower_bound,
+        "lower_bound_verified": verdict.lower_bound_verified,
+        "lower_bound_value": verdict.lower_bound_value,
+        "witness": None if verdict.witness is None else json.dumps(verdict.witness),
+        "upper_bound": verdict.upper_bound,
+        "upper_bound_status": ub_status,
+        "certificate": None if result.certificate is None else json.dumps(result.certificate),
+        "probability_lower": probability.lower if probability else None,
+        "probability_upper": probability.upper if probability else None,
+        "probability_confidence": probability.confidence if probability else None,
+        "members": json.dumps(verdict.members) if verdict.members else None,
+        "evaluations": result.evaluations,
+    })
+    return row
+
+
+def execute_local(runs, jobs: int, on_outcome):
+    """Run ``runs`` as forked processes, ``jobs`` at a time; call ``on_outcome(run, outcome, host)``.
+
+    One loop waits on the pipes of all running children: no threads, so
+    nothing else runs in the harness's process when it forks.  On any
+    exception (Ctrl-C included) the children still running are killed.
+    """
+    pending = list(runs)
+    running = {}
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                run = pending.pop(0)
+                child = start(analyze, (run.analyzer.cls, run.problem, run.budget), run.budget.kill_after_s)
+                running[child] = run
+            fds = [c.fd for c in running if not c._eof]
+            wait = max(0.005, min(0.2, min(c.deadline for c in running) - time.perf_counter()))
+            if fds:
+                select.select(fds, [], [], wait)
+            else:
+                time.sleep(min(wait, 0.01))
+            for child in list(running):
+                if child.poll() is not None:
+                    on_outcome(running.pop(child), child.outcome, None)
+    finally:
+        for child in running:
+            child.close()
+
+
+def execute_dask(runs, scheduler, on_outcome):
+    """Run ``runs`` as tasks on a Dask distributed cluster.
+
+    ``scheduler`` is an address (``tcp://host:8786``), a ``Client`` or a
+    cluster object (``LocalCluster``).  Each task forks its run inside the
+    worker, so a crash or a hang of an analyzer never takes a worker down.
+    Tasks are not retried: a run that fails fails once, as locally.
+    """
+    from distributed import Client, as_completed
+
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    futures = {}
+    try:
+        for run in runs:
+            fut = client.submit(remote_run, run.analyzer.cls, run.problem_ref, run.budget,
+                                pure=False, retries=0,
+                                key=f"vvbench-{'-'.join(map(str, run.key))}-{os.getpid()}-{time.time_ns()}")
+            futures[fut] = run
+        for fut in as_completed(list(futures)):
+            run = futures.pop(fut)
+            try:
+                outcome, host = fut.result()
+            except Exception as exc:  # noqa: BLE001 - a lost worker is one error row
+                outcome, host = Outcome("error", message=f"dask task failed: {type(exc).__name__}: {exc}"), None
+            on_outcome(run, outcome, host)
+    finally:
+        for fut in futures:
+            fut.cancel()
+        if own:
+            client.close()
+
+
+def progress_bar(total: int, enabled: bool):
+    """A tqdm bar on stderr (a no-op object when disabled)."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, disable=not enabled, file=sys.stderr, unit="run", dynamic_ncols=True)

@@ -1,0 +1,133 @@
+"""Scoring: soundness of upper bounds, and the ranking of analyzers per problem.
+
+Works on the tidy rows alone (plus the best known worst cases of the
+baselines), so a stored campaign can be re-scored when a better worst case
+becomes known.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+
+from vvbench.harness import certificates
+from vvbench.harness.verification import REL_TOL
+
+
+def _verified(df: pd.DataFrame) -> pd.DataFrame:
+    return df[(df["status"] == "ok") & (df["lower_bound_verified"].fillna(False).astype(bool))]
+
+
+def best_lower_bounds(df: pd.DataFrame, best_known: dict | None = None) -> dict[str, float]:
+    """Best verified lower bound per problem: the campaign's rows and the baselines."""
+    best = {pid: float(entry["value"]) for pid, entry in (best_known or {}).items()}
+    for pid, value in _verified(df).groupby("problem")["lower_bound"].max().items():
+        best[pid] = max(best.get(pid, -math.inf), float(value))
+    return best
+
+
+def best_member_lower_bounds(df: pd.DataFrame) -> dict[tuple[str, str], float]:
+    """Best verified lower bound per (family, member) over the campaign's rows."""
+    best = {}
+    for _, row in _verified(df).iterrows():
+        for key, member in _members(row).items():
+            if member.get("lower_bound_verified"):
+                k = (row["problem"], key)
+                best[k] = max(best.get(k, -math.inf), member["lower_bound"])
+    return best
+
+
+def flag_unsound(df: pd.DataFrame, best_known: dict | None = None) -> pd.DataFrame:
+    """Mark ``unsound`` every upper bound below a verified lower bound known.
+
+    An upper bound (of the problem, or of one of its members) below the best
+    verified lower bound of the baselines and the campaign, by more than
+    the verification tolerance, cannot be right: its row keeps its other
+    claims but its upper bound scores nothing.
+
+    Returns
+    -------
+    pandas.DataFrame
+        A copy of ``df`` with ``upper_bound_status`` and ``message`` updated.
+    """
+    df = df.copy()
+    best = best_lower_bounds(df, best_known)
+    best_member = best_member_lower_bounds(df)
+    for i, row in df.iterrows():
+        if row["status"] != "ok" or row["upper_bound_status"] == certificates.NONE:
+            continue
+        why = None
+        lb = best.get(row["problem"])
+        ub = row["upper_bound"]
+        if lb is not None and not pd.isna(ub) and ub < lb * (1 - REL_TOL):
+            why = f"upper bound {ub:.9g} below the best verified lower bound {lb:.9g}"
+        for key, member in _members(row).items():
+            mlb = best_member.get((row["problem"], key))
+            if why is None and member.get("upper_bound") is not None and mlb is not None \
+                    and member["upper_bound"] < mlb * (1 - REL_TOL):
+                why = f"member {key}: upper bound {member['upper_bound']:.9g} below the best " \
+                      f"verified lower bound {mlb:.9g}"
+        if why:
+            df.at[i, "upper_bound_status"] = certificates.UNSOUND
+            msg = row["message"]
+            df.at[i, "message"] = why if pd.isna(msg) or not msg else f"{msg}\n{why}"
+    return df
+
+
+def _members(row) -> dict:
+    text = row["members"]
+    return {} if pd.isna(text) or not text else json.loads(text)
+
+
+def sound_upper_bound(df: pd.DataFrame) -> pd.Series:
+    """Upper bounds that count: from ``ok`` rows, not rejected nor unsound."""
+    counts = (df["status"] == "ok") & df["upper_bound_status"].isin([certificates.CLAIMED, certificates.CERTIFIED])
+    return df["upper_bound"].where(counts)
+
+
+def ranking(df: pd.DataFrame, best_known: dict | None = None) -> pd.DataFrame:
+    """One line per problem x analyzer: what its runs achieved, ranked per problem.
+
+    Columns: ``runs``, ``ok`` (runs with status ok), ``statuses``,
+    ``lower_bound`` (best verified), ``gap`` (relative distance of that lower
+    bound to the best known worst case: 0 is the best known),
+    ``upper_bound`` (best sound), ``tightness`` (upper bound over the best
+    verified lower bound known: 1 is exact), ``wall_s`` and ``cpu_s``
+    (medians), ``evaluations`` (median), ``rank``.
+    """
+    df = flag_unsound(df, best_known)
+    best = best_lower_bounds(df, best_known)
+    df = df.assign(
+        _lb=df["lower_bound"].where((df["status"] == "ok") & df["lower_bound_verified"].fillna(False).astype(bool)),
+        _ub=sound_upper_bound(df),
+    )
+    lines = []
+    for (pid, name), g in df.groupby(["problem", "analyzer"], sort=True):
+        lb = g["_lb"].max()
+        ub = g["_ub"].min()
+        ref = best.get(pid)
+        lines.append({
+            "problem": pid,
+            "analyzer": name,
+            "runs": len(g),
+            "ok": int((g["status"] == "ok").sum()),
+            "statuses": ", ".join(f"{k} {v}" for k, v in g["status"].value_counts().sort_index().items()),
+            "lower_bound": lb,
+            "gap": (ref - lb) / abs(ref) if ref and not pd.isna(lb) else np.nan,
+            "upper_bound": ub,
+            "tightness": ub / ref if ref and not pd.isna(ub) else np.nan,
+            "best_known": ref if ref is not None else np.nan,
+            "wall_s": g["wall_s"].median(),
+            "cpu_s": g["cpu_s"].median(),
+            "evaluations": g["evaluations"].median(),
+        })
+    table = pd.DataFrame(lines, columns=["problem", "analyzer", "runs", "ok", "statuses", "lower_bound",
+                                         "gap", "upper_bound", "tightness", "best_known", "wall_s",
+                                         "cpu_s", "evaluations"])
+    # Best first: the smallest gap, then the tightest upper bound, then the fastest.
+    table = table.sort_values(["problem", "gap", "tightness", "wall_s"], na_position="last")
+    table["rank"] = table.groupby("problem").cumcount() + 1
+    return table.reset_index(drop=True)
