@@ -43,7 +43,7 @@ class FakeProblem:
 
     @property
     def parameters(self):
-        return PARAMS if (self.fixed or self.grid) else PARAMS + (THETA,)
+        return PARAMS if self.fixed else PARAMS + (THETA,)
 
     @property
     def is_family(self):

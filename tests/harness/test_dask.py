@@ -1,0 +1,23 @@
+"""A campaign on a Dask LocalCluster gives the same rows as a local one, times aside."""
+
+import pytest
+
+from vvbench.harness import run
+
+distributed = pytest.importorskip("distributed")
+
+TIMES = ["wall_s", "cpu_s", "finished_at", "host", "message"]
+
+
+def test_local_cluster_same_rows(problems, registry):
+    analyzers = ["test-sampler", "test-bounder", "fault-raise", "fault-false-lb"]
+    local = run(problems, analyzers, repetitions=2, registry=registry, time_limit_s=5)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        remote = run(problems, analyzers, repetitions=2, registry=registry, time_limit_s=5,
+                     scheduler=cluster)
+    key = ["problem", "analyzer", "repetition"]
+    a = local.drop(columns=TIMES).sort_values(key).reset_index(drop=True)
+    b = remote.drop(columns=TIMES).sort_values(key).reset_index(drop=True)
+    assert len(a) == 4 * 2 * 2 - 0 and a.equals(b)
+    assert (remote["wall_s"] > 0).all()
