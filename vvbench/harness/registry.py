@@ -122,10 +122,10 @@ def load_registry(extra=(), entry_points: bool = True) -> Registry:
         plugins.append(info)
         try:
             plugin = _load(source)
-            if plugin in seen:  # the same module named twice (entry point and -p)
+            if id(plugin) in seen:  # the same module named twice (entry point and -p)
                 plugins.pop()
                 continue
-            seen.add(plugin)
+            seen.add(id(plugin))
             manager.register(plugin, name=f"{name}#{len(plugins)}")
         except Exception as exc:  # noqa: BLE001 - a broken plugin is reported, not fatal
             info.error = f"failed to load: {type(exc).__name__}: {exc}"

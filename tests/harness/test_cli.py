@@ -1,0 +1,57 @@
+"""The command line: bad input gives one clear line and exit code 2."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vvbench.cli import main
+
+HERE = Path(__file__).parent
+
+
+@pytest.fixture
+def test_plugins(monkeypatch):
+    monkeypatch.setenv("VVBENCH_PLUGINS", "vvbench_testplugins")
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["run", "no-such-problem"], "no-such-problem"),
+    (["run", "req1", "-a", "no-such-analyzer"], "unknown analyzer 'no-such-analyzer'"),
+    (["run", "-t", "0"], "must be > 0"),
+    (["run", "-j", "two"], "not a number"),
+    (["run", "--resume", "--force"], "contradict"),
+    (["frobnicate"], "invalid choice"),
+    ([], "no command given"),
+    (["show", "/no/such/results"], "no results at"),
+    (["leaderboard", "/no/such/results"], "no results at"),
+    (["check-plugin", "nobody"], "no analyzer or plugin named 'nobody'"),
+])
+def test_bad_input_gives_one_line(argv, says, capsys, test_plugins):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("vvbench: error: ") and says in err
+    assert "Traceback" not in err
+
+
+def test_console_script_bad_input_no_traceback():
+    env = dict(os.environ, PYTHONPATH=str(HERE))
+    out = subprocess.run([sys.executable, "-m", "vvbench.cli", "run", "req9"], capture_output=True,
+                         text=True, env=env)
+    assert out.returncode == 2 and out.stderr.count("\n") == 1 and "req9" in out.stderr
+
+
+def test_list_shows_plugins_and_load_errors(capsys, monkeypatch):
+    monkeypatch.setenv("VVBENCH_PLUGINS", "vvbench_testplugins,no_such_plugin_module")
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert "test-sampler" in out and "vvbench_testplugins: 9 analyzers" in out
+    assert "no_such_plugin_module: ERROR failed to load: ModuleNotFoundError" in out
+
+
+def test_check_plugin(capsys, test_plugins):
+    assert main(["check-plugin", "fault-raise", "--problem", "req1", "-t", "5"]) == 1
+    out = capsys.readouterr().out
+    assert "FAIL run(req1@optimal) gives status ok: status error: RuntimeError" in out
