@@ -1,5 +1,29 @@
-"""Uncertain-system algebra: named real parameters and exact upper LFTs."""
+"""Uncertain-system algebra: named real parameters and exact upper LFTs.
 
+>>> from vvbench.lft import LFR, Parameter
+>>> k = Parameter.relative("k", 2.0, 0.5)       # k in [1, 3]
+>>> H = (LFR.constant(1.0) + LFR.parameter(k)).inv()   # 1 / (1 + k)
+>>> H.repetitions
+{'k': 1}
+>>> round(float(H.freqresp({"k": 3.0}, [0.0])[0, 0, 0].real), 12)
+0.25
+"""
+
+from .evaluation import ss_freqresp
+from .lfr import INTEGRATOR, LFR, append, block_diag, hstack, interconnect, vstack
+from .parameters import Parameter
 from .structure import Block, BlockStructure
 
-__all__ = ["Block", "BlockStructure"]
+__all__ = [
+    "INTEGRATOR",
+    "LFR",
+    "Block",
+    "BlockStructure",
+    "Parameter",
+    "append",
+    "block_diag",
+    "hstack",
+    "interconnect",
+    "ss_freqresp",
+    "vstack",
+]

@@ -1,0 +1,357 @@
+"""The catalog of analysis problems (SPEC section 7) and the :class:`Problem` object.
+
+A problem id is ``REQ[/VARIANT][@CONTROLLER][#REALIZATION]``:
+
+``REQ``
+    ``req1``, ``req2`` or ``req3`` (SPEC section 6).
+``VARIANT``
+    none (the full box, theta free); ``grid72`` (72 members, theta every 5 deg
+    from -175 to 180 deg); ``grid1001`` (1001 members, sigma4 evenly spaced
+    in [-1, 1]); ``theta=-15deg`` or ``theta=-0.2618`` (rad) or
+    ``sigma4=0.5``: one problem with theta fixed (the members of the grids).
+``CONTROLLER``
+    ``optimal`` (default) or ``initial``.
+``REALIZATION``
+    ``minimal`` (default) or ``paper`` (SPEC section 4's 62 repetitions).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from functools import cached_property, lru_cache
+from typing import Iterator, Mapping
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..lft import LFR, BlockStructure, Parameter
+from . import data
+from .loop import Gains
+from .requirements import REQUIREMENTS
+from .spacecraft import REALIZATIONS
+
+CONTROLLERS = ("optimal", "initial")
+FAMILIES = ("grid72", "grid1001")
+DEFAULT_CONTROLLER = "optimal"
+DEFAULT_REALIZATION = "minimal"
+
+#: The analysis problems of the paper (SPEC section 7), optimal gains.
+PAPER_PROBLEMS = (
+    "req1@optimal",
+    "req1/grid72@optimal",
+    "req2/grid72@optimal",
+    "req2/grid1001@optimal",
+    "req2@optimal",
+    "req3@optimal",
+)
+
+_ID = re.compile(
+    r"^(?P<req>req[123])"
+    r"(?:/(?P<variant>grid72|grid1001|theta=(?P<theta>[-+]?[0-9.]+(?:e[-+]?[0-9]+)?)(?P<deg>deg)?"
+    r"|sigma4=(?P<sigma>[-+]?[0-9.]+(?:e[-+]?[0-9]+)?)))?"
+    r"(?:@(?P<ctrl>[a-z]+))?"
+    r"(?:#(?P<real>[a-z]+))?$"
+)
+
+
+def _grid_members(family: str) -> list[str]:
+    if family == "grid72":
+        return [f"theta={d}deg" for d in range(-175, 181, 5)]
+    if family == "grid1001":
+        return [f"sigma4={s:.3f}" for s in np.linspace(-1.0, 1.0, 1001)]
+    raise ValueError(f"unknown family {family!r}; expected one of {FAMILIES}")
+
+
+@lru_cache(maxsize=None)
+def _requirement_lft(req: str, controller: str, realization: str) -> LFR:
+    return REQUIREMENTS[req].lft(Gains.named(controller), realization)
+
+
+@lru_cache(maxsize=None)
+def _member_lft(req: str, controller: str, realization: str, theta: float) -> LFR:
+    return _requirement_lft(req, controller, realization).fix(theta=theta)
+
+
+def problem_ids(*, members: bool = False) -> list[str]:
+    """Canonical ids of the catalog: every requirement x variant x controller.
+
+    With ``members=True`` the members of the grid families are listed too.
+    """
+    out = []
+    for ctrl in CONTROLLERS:
+        for req in REQUIREMENTS:
+            for variant in ("",) + FAMILIES:
+                base = req + (f"/{variant}" if variant else "")
+                out.append(f"{base}@{ctrl}")
+                if members and variant:
+                    out.extend(f"{req}/{m}@{ctrl}" for m in _grid_members(variant))
+    return out
+
+
+def problem(pid: str, *, realization: str | None = None) -> "Problem":
+    """The problem of id ``pid`` (module docstring for the grammar).
+
+    Examples
+    --------
+    >>> p = problem("req2/grid72@initial")
+    >>> p.id, p.is_family, len(p.members)
+    ('req2/grid72@initial', True, 72)
+    >>> problem("req2/theta=-15deg").fixed["theta"] == math.radians(-15)
+    True
+    """
+    if not isinstance(pid, str):
+        raise ValueError(f"a problem id is a string, got {pid!r}")
+    m = _ID.match(pid.strip())
+    if not m:
+        raise ValueError(
+            f"unknown problem id {pid!r}; expected REQ[/grid72|/grid1001|/theta=VAL[deg]|/sigma4=VAL]"
+            f"[@optimal|@initial][#minimal|#paper] with REQ in {list(REQUIREMENTS)}, "
+            f"e.g. 'req2/grid72@initial'"
+        )
+    ctrl = m["ctrl"] or DEFAULT_CONTROLLER
+    if ctrl not in CONTROLLERS:
+        raise ValueError(f"unknown controller {ctrl!r} in {pid!r}; expected one of {CONTROLLERS}")
+    real = m["real"] or realization or DEFAULT_REALIZATION
+    if realization is not None and m["real"] and m["real"] != realization:
+        raise ValueError(f"problem id {pid!r} names realization {m['real']!r} but {realization!r} was asked")
+    if real not in REALIZATIONS:
+        raise ValueError(f"unknown realization {real!r}; expected one of {REALIZATIONS}")
+    variant = m["variant"]
+    theta = None
+    if m["theta"] is not None:
+        theta = float(m["theta"])
+        theta = math.radians(theta) if m["deg"] else theta
+        variant = f"theta={m['theta']}{m['deg'] or ''}"
+    elif m["sigma"] is not None:
+        sigma = float(m["sigma"])
+        if not -1 <= sigma <= 1:
+            raise ValueError(f"sigma4 = {sigma} in {pid!r} is outside [-1, 1]")
+        theta = 4.0 * math.atan(sigma)
+        variant = f"sigma4={m['sigma']}"
+    if theta is not None:
+        data.PARAMETERS_BY_NAME["theta"].check(theta)
+    return Problem(m["req"], ctrl, real, variant, theta)
+
+
+class Problem:
+    """One analysis problem: a requirement of the loop over a parameter box.
+
+    Do not build directly; use :func:`vvbench.problem`.
+
+    Attributes
+    ----------
+    id : str
+        Canonical id (``#minimal`` omitted).
+    requirement, controller, realization : str
+    bound : float or None
+        1 (Req1), 1.5 (Req2), None (Req3: reported as a value).
+    norm : {"hinf", "h2"}
+    band : (float, float) or None
+        Frequency band of the analysis (rad/s).
+    fixed : dict
+        Parameters held fixed (theta of a grid member), physical values.
+    """
+
+    def __init__(self, req: str, controller: str, realization: str, variant: str | None, theta: float | None):
+        self.requirement = req
+        self.controller = controller
+        self.realization = realization
+        self.variant = variant
+        self._theta = theta
+        self._req = REQUIREMENTS[req]
+        self.bound = self._req.bound
+        self.norm = self._req.norm
+        self.band = self._req.band
+        self.fixed = {} if theta is None else {"theta": float(theta)}
+        tail = f"@{controller}" + ("" if realization == DEFAULT_REALIZATION else f"#{realization}")
+        self.id = req + (f"/{variant}" if variant else "") + tail
+
+    def __repr__(self) -> str:
+        return f"<Problem {self.id}: {self._req.title}, {self.norm}, bound {self.bound}, band {self.band}>"
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Problem) and other.id == self.id
+
+    def __hash__(self) -> int:
+        return hash(self.id)
+
+    # ------------------------------------------------------------- structure
+    @property
+    def description(self) -> str:
+        what = {None: "the full box (theta free)"}.get(self.variant, None)
+        if self.is_family:
+            what = f"the family {self.variant} ({len(self._member_ids)} values of theta)"
+        elif self.fixed:
+            what = f"theta fixed at {math.degrees(self.fixed['theta']):.4g} deg"
+        return f"{self._req.description}; {self.controller} gains; {what}"
+
+    @property
+    def is_family(self) -> bool:
+        return self.variant in FAMILIES
+
+    @cached_property
+    def _member_ids(self) -> list[str]:
+        if not self.is_family:
+            return []
+        tail = self.id.split("@", 1)[1]
+        return [f"{self.requirement}/{m}@{tail}" for m in _grid_members(self.variant)]
+
+    @property
+    def members(self) -> tuple["Problem", ...]:
+        """The members of a grid family (theta fixed in each); ``()`` otherwise."""
+        return tuple(problem(i) for i in self._member_ids)
+
+    @property
+    def member_ids(self) -> tuple[str, ...]:
+        return tuple(self._member_ids)
+
+    @property
+    def lft(self) -> LFR:
+        """The uncertain transfer as an LFR over the problem's parameters (theta closed for a member)."""
+        if self._theta is not None:
+            return _member_lft(self.requirement, self.controller, self.realization, self._theta)
+        return _requirement_lft(self.requirement, self.controller, self.realization)
+
+    @property
+    def structure(self) -> BlockStructure:
+        """Block structure of the uncertainty (repeated real scalars, normalized to [-1, 1])."""
+        return self.lft.structure
+
+    @property
+    def parameters(self) -> tuple[Parameter, ...]:
+        """The free parameters, in the benchmark's order, each with its repetitions in :attr:`lft`."""
+        by = {p.name: p for p in self.lft.parameters}
+        return tuple(by[n] for n in data.PARAMETER_NAMES if n in by)
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.parameters)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.lft.shape
+
+    # ------------------------------------------------------------ evaluation
+    def _strip_fixed(self, values):
+        """Drop fixed parameters from ``values`` (allowed only at their fixed value)."""
+        if values is None:
+            return {}
+        if isinstance(values, Mapping):
+            out = dict(values)
+            for k, v in self.fixed.items():
+                if k in out:
+                    given = np.asarray(out.pop(k), dtype=float)
+                    if np.any(np.abs(given - v) > 1e-9 * max(1.0, abs(v))):
+                        raise ValueError(
+                            f"parameter {k!r} is fixed at {v!r} in problem {self.id!r}, got {given!r}"
+                        )
+            return out
+        if hasattr(values, "columns"):
+            return self._strip_fixed({c: values[c].to_numpy() for c in values.columns})
+        return [self._strip_fixed(v) for v in values]
+
+    def freqresp(self, values=None, w=None, *, method: str = "auto") -> np.ndarray:
+        """Exact frequency response at physical parameter values.
+
+        Parameters
+        ----------
+        values : dict, sequence of dicts or DataFrame
+            Physical values (theta in rad); missing names are nominal.
+        w : array_like
+            Frequencies, rad/s.
+
+        Returns
+        -------
+        complex ndarray
+            ``(len(w), n_out, n_in)`` for one point (a dict of scalars),
+            ``(N, len(w), n_out, n_in)`` for a batch.  Req1 and Req3 are
+            normalized as in SPEC section 6, Req2 is the plain input
+            sensitivity.
+        """
+        if w is None:
+            raise ValueError("freqresp needs the frequencies w (rad/s)")
+        return self.lft.freqresp(self._strip_fixed(values), w, method=method)
+
+    def gain(self, values=None, w=None) -> np.ndarray:
+        """Largest singular value of the response at each frequency (same leading shape)."""
+        H = self.freqresp(values, w)
+        return np.linalg.svd(H, compute_uv=False)[..., 0]
+
+    def statespace(self, values=None):
+        """The transfer at one parameter point, as a ``control.StateSpace``."""
+        return self.lft.statespace(self._strip_fixed(values))
+
+    def _abcd(self, values):
+        L = self.lft
+        d = L._deltas_from(self._strip_fixed(values))
+        ABCD = L.close_parameters(d)
+        n = L.nstates
+        return ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:]
+
+    def spectral_abscissa(self, values=None) -> np.ndarray:
+        """Largest real part of the closed-loop poles at each point (< 0: stable)."""
+        A = self._abcd(values)[0]
+        return np.linalg.eigvals(A).real.max(axis=-1)
+
+    def h2norm(self, values=None) -> np.ndarray | float:
+        """Exact H2 norm (Gramian, Zhou et al. 1996, sec. 4.6) at each point; ``inf`` if unstable."""
+        A, B, C, D = self._abcd(values)
+        out = np.empty(len(A))
+        for k in range(len(A)):
+            if np.linalg.eigvals(A[k]).real.max() >= 0:
+                out[k] = np.inf
+                continue
+            if np.abs(D[k]).max() > 0:
+                out[k] = np.inf
+                continue
+            P = sla.solve_continuous_lyapunov(A[k], -B[k] @ B[k].T)
+            out[k] = math.sqrt(max(float(np.trace(C[k] @ P @ C[k].T)), 0.0))
+        single = values is None or (isinstance(values, Mapping) and all(np.ndim(v) == 0 for v in values.values()))
+        return float(out[0]) if single else out
+
+    def value(self, values=None, frequency: float | None = None) -> float:
+        """The exact value a witness achieves.
+
+        For an H-infinity requirement: the largest singular value of the
+        response at ``frequency`` (which must lie in the band), ``inf`` where
+        the closed loop is unstable.  For the H2 requirement: the H2 norm
+        (``frequency`` ignored).
+        """
+        if values is not None and not isinstance(values, Mapping):
+            raise ValueError(f"a witness is one parameter point (a dict), got {type(values).__name__}")
+        if self.norm == "h2":
+            return float(self.h2norm(values or {}))
+        if frequency is None:
+            raise ValueError(f"problem {self.id!r} is an H-infinity problem: the witness needs a frequency")
+        f = float(frequency)
+        lo, hi = self.band
+        if not (lo - 1e-9 <= f <= hi * (1 + 1e-9)):
+            raise ValueError(f"frequency {f!r} rad/s is outside the band [{lo}, {hi}] of problem {self.id!r}")
+        if self.spectral_abscissa(values or {})[0] >= 0:
+            return math.inf
+        return float(self.gain(values or {}, [f])[0])
+
+    # ------------------------------------------------------------ the box
+    def nominal(self) -> dict[str, float]:
+        return {p.name: p.nominal for p in self.parameters}
+
+    def normalize(self, values) -> np.ndarray:
+        """(N, k) normalized values in [-1, 1] of physical values, in :attr:`parameter_names` order."""
+        return self.lft._deltas_from(self._strip_fixed(values))
+
+    def denormalize(self, deltas) -> list[dict[str, float]]:
+        """Physical values of normalized points ``(N, k)`` (or one point ``(k,)``)."""
+        d = np.atleast_2d(np.asarray(deltas, dtype=float))
+        ps = self.parameters
+        if d.shape[1] != len(ps):
+            raise ValueError(f"expected {len(ps)} normalized values per point ({self.parameter_names}), got {d.shape[1]}")
+        return [{p.name: float(p.denormalize(x)) for p, x in zip(ps, row)} for row in d]
+
+    def vertices(self) -> Iterator[dict[str, float]]:
+        """The corners of the box (physical values)."""
+        import itertools
+
+        ps = self.parameters
+        for corner in itertools.product(*[(p.low, p.high) for p in ps]):
+            yield dict(zip((p.name for p in ps), corner))

@@ -1,0 +1,810 @@
+"""Exact linear fractional representations (LFR) of uncertain linear systems.
+
+An :class:`LFR` is the upper linear fractional transformation
+
+    H = F_u(M, blkdiag(I_n / s, delta_1 I_r1, ..., delta_k I_rk))
+
+of a constant matrix ``M`` over a block structure whose first block is the
+integrator ``1/s`` (the states) and whose other blocks are named real
+parameters, repeated.  Treating ``1/s`` as one more repeated block makes every
+operation of the algebra (series, sum, concatenation, inverse, feedback,
+interconnection, substitution of values) an operation on constant matrices;
+this is the formalism of the LFR toolbox (Magni, *Linear fractional
+representation toolbox for use with Matlab*, ONERA TR 2006) and of Zhou, Doyle
+and Glover (*Robust and Optimal Control*, 1996, ch. 10).
+
+Every operation is exact: no approximation and no sampling.  Blocks that
+belong to the same parameter are merged (their repetitions add up), so a
+system built from one parameter twice holds that parameter once.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+import scipy.linalg as sla
+
+from .parameters import Parameter
+from .structure import Block, BlockStructure
+
+#: Name of the integrator block ``1/s``, whose repetitions are the states.
+INTEGRATOR = "1/s"
+
+_WELL_POSED_RCOND = 1e-13
+
+
+def _as_matrix(x, name: str = "matrix") -> np.ndarray:
+    a = np.asarray(x)
+    if a.ndim == 0:
+        a = a.reshape(1, 1)
+    if a.ndim != 2:
+        raise ValueError(f"{name} must be a scalar or a 2-D array, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} has non-finite entries")
+    return a.astype(complex if np.iscomplexobj(a) else float, copy=False)
+
+
+class LFR:
+    """An uncertain linear system as an upper LFT over named real parameters.
+
+    Parameters
+    ----------
+    M : (R + p, R + m) array_like
+        The constant interconnection matrix; its first ``R = sum(sizes)``
+        rows and columns are the channels of the blocks, in the order of
+        ``blocks``.
+    blocks : sequence of (str, int)
+        The blocks ``(name, repetitions)``.  The name :data:`INTEGRATOR`
+        denotes ``1/s``; any other name is a real parameter, normalized to
+        ``[-1, 1]``.
+    parameters : mapping of str to Parameter, optional
+        The physical definition of the parameter blocks (needed to evaluate at
+        physical values).
+
+    Notes
+    -----
+    ``F_u(M, Delta) = M22 + M21 Delta (I - M11 Delta)^-1 M12`` with the
+    partition of ``M`` at ``R``.  Build systems with the constructors
+    (:meth:`constant`, :meth:`from_statespace`, :meth:`parameter`) and combine
+    them with ``+``, ``-``, ``@`` (series), :meth:`inv`, :meth:`feedback`,
+    :func:`hstack`, :func:`vstack`, :func:`block_diag`, :func:`interconnect`.
+    """
+
+    __array_priority__ = 100  # so that ndarray @ LFR calls LFR.__rmatmul__
+
+    def __init__(
+        self,
+        M,
+        blocks: Sequence[tuple[str, int]] = (),
+        parameters: Mapping[str, Parameter] | None = None,
+    ) -> None:
+        M = _as_matrix(M, "M")
+        blocks = tuple((str(n), int(r)) for n, r in blocks if int(r) > 0)
+        names = [n for n, _ in blocks]
+        if len(set(names)) != len(names):
+            raise ValueError(f"blocks must have distinct names, got {names}")
+        if INTEGRATOR in names and names[0] != INTEGRATOR:
+            raise ValueError("the integrator block must come first")
+        R = sum(r for _, r in blocks)
+        if M.shape[0] < R or M.shape[1] < R:
+            raise ValueError(f"M of shape {M.shape} is smaller than its {R} block channels")
+        self._M = M
+        self._blocks = blocks
+        self._R = R
+        params = dict(parameters or {})
+        self._parameters = {n: params[n] for n in names if n in params}
+
+    # ------------------------------------------------------------------ views
+    @property
+    def M(self) -> np.ndarray:
+        """The constant interconnection matrix (a copy)."""
+        return self._M.copy()
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(outputs, inputs)`` of the system."""
+        return (self._M.shape[0] - self._R, self._M.shape[1] - self._R)
+
+    @property
+    def blocks(self) -> tuple[tuple[str, int], ...]:
+        """All blocks ``(name, repetitions)``, the integrator included."""
+        return self._blocks
+
+    @property
+    def nstates(self) -> int:
+        return dict(self._blocks).get(INTEGRATOR, 0)
+
+    @property
+    def parameter_blocks(self) -> tuple[tuple[str, int], ...]:
+        return tuple(b for b in self._blocks if b[0] != INTEGRATOR)
+
+    @property
+    def structure(self) -> BlockStructure:
+        """The block structure of the uncertainty (repeated real scalars)."""
+        return BlockStructure(Block(n, "real", r) for n, r in self.parameter_blocks)
+
+    @property
+    def parameters(self) -> tuple[Parameter, ...]:
+        """The parameters of the system, each with its number of repetitions."""
+        out = []
+        for n, r in self.parameter_blocks:
+            if n in self._parameters:
+                out.append(self._parameters[n].with_repetitions(r))
+        return tuple(out)
+
+    @property
+    def repetitions(self) -> dict[str, int]:
+        return dict(self.parameter_blocks)
+
+    @property
+    def is_complex(self) -> bool:
+        return np.iscomplexobj(self._M)
+
+    def __repr__(self) -> str:
+        p, m = self.shape
+        bl = ", ".join(f"{n}:{r}" for n, r in self._blocks)
+        return f"<LFR {p}x{m} [{bl}]>"
+
+    def _split(self):
+        R = self._R
+        M = self._M
+        return M[:R, :R], M[:R, R:], M[R:, :R], M[R:, R:]
+
+    def _offsets(self) -> dict[str, slice]:
+        out, k = {}, 0
+        for n, r in self._blocks:
+            out[n] = slice(k, k + r)
+            k += r
+        return out
+
+    # ----------------------------------------------------------- constructors
+    @classmethod
+    def constant(cls, D) -> "LFR":
+        """A constant gain matrix (no block)."""
+        return cls(_as_matrix(D, "constant gain"))
+
+    @classmethod
+    def from_statespace(cls, sys=None, *, A=None, B=None, C=None, D=None) -> "LFR":
+        """A known LTI system ``C (sI - A)^-1 B + D`` (``control.StateSpace`` or matrices).
+
+        Continuous time only: the integrator block is ``1/s``.
+        """
+        if sys is not None:
+            dt = getattr(sys, "dt", 0)
+            if dt not in (0, None):
+                raise ValueError(f"only continuous-time systems are supported, got dt={dt!r}")
+            A, B, C, D = sys.A, sys.B, sys.C, sys.D
+        A, B, C, D = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (A, B, C, D))
+        n = A.shape[0]
+        if n == 0 or A.size == 0:
+            return cls.constant(D)
+        if A.shape != (n, n) or B.shape[0] != n or C.shape[1] != n or D.shape != (C.shape[0], B.shape[1]):
+            raise ValueError(
+                f"inconsistent state-space shapes A{A.shape} B{B.shape} C{C.shape} D{D.shape}"
+            )
+        return cls(np.block([[A, B], [C, D]]), [(INTEGRATOR, n)])
+
+    @classmethod
+    def parameter(cls, p: Parameter) -> "LFR":
+        """The physical value of an ``"affine"`` parameter, ``mid + half delta``."""
+        if p.map != "affine":
+            raise ValueError(
+                f"parameter {p.name!r} has map {p.map!r}: its physical value is not an LFT of delta; "
+                "use LFR.normalized"
+            )
+        return cls(np.array([[0.0, 1.0], [p.half, p.mid]]), [(p.name, 1)], {p.name: p})
+
+    @classmethod
+    def normalized(cls, p: Parameter) -> "LFR":
+        """The normalized value ``delta`` of a parameter, as a 1x1 system."""
+        return cls(np.array([[0.0, 1.0], [1.0, 0.0]]), [(p.name, 1)], {p.name: p})
+
+    @classmethod
+    def scaled_identity(cls, x: "LFR", n: int) -> "LFR":
+        """``x I_n`` for a scalar system ``x`` (``n`` copies: ``n`` times its repetitions)."""
+        return block_diag(*([x] * n))
+
+    @classmethod
+    def from_low_rank(cls, p: Parameter, U, V, D=0.0, normalized: bool = True) -> "LFR":
+        """``D + U (delta I_k) V`` with ``k = U.shape[1]``: a rank-``k`` affine term in one block.
+
+        This realizes an affine matrix function of one parameter with as few
+        repetitions as the rank of its coefficient.
+        """
+        U = _as_matrix(U, "U")
+        V = _as_matrix(V, "V")
+        k = U.shape[1]
+        if V.shape[0] != k:
+            raise ValueError(f"U has {k} columns but V has {V.shape[0]} rows")
+        D = np.broadcast_to(np.asarray(D, dtype=float), (U.shape[0], V.shape[1]))
+        if not normalized:
+            if p.map != "affine":
+                raise ValueError(f"parameter {p.name!r} is not affine")
+            D = D + p.mid * (U @ V)
+            U = U * p.half
+        M = np.block([[np.zeros((k, k)), V], [U, D]])
+        return cls(M, [(p.name, k)], {p.name: p})
+
+    # ------------------------------------------------------------ primitives
+    def _with(self, M, blocks=None) -> "LFR":
+        return LFR(M, self._blocks if blocks is None else blocks, self._parameters)
+
+    def reorder(self, order: Sequence[str]) -> "LFR":
+        """The same system with its parameter blocks in the given order.
+
+        ``order`` lists parameter names; blocks not named keep their relative
+        order after the named ones.  The integrator stays first.
+        """
+        names = [n for n, _ in self.parameter_blocks]
+        unknown = [n for n in order if n not in names]
+        if unknown:
+            raise ValueError(f"unknown blocks {unknown}; blocks are {names}")
+        new = ([INTEGRATOR] if self.nstates else []) + list(order) + [n for n in names if n not in order]
+        off = self._offsets()
+        perm = np.concatenate([np.arange(off[n].start, off[n].stop) for n in new]).astype(int)
+        full = np.concatenate([perm, np.arange(self._R, self._M.shape[0])]).astype(int)
+        fullc = np.concatenate([perm, np.arange(self._R, self._M.shape[1])]).astype(int)
+        bl = dict(self._blocks)
+        return self._with(self._M[np.ix_(full, fullc)], [(n, bl[n]) for n in new])
+
+    def _interconnect(self, Q, R, S, T) -> "LFR":
+        """Close ``u = Q y + R r`` and output ``e = S y + T r`` (r: new inputs, e: new outputs).
+
+        Exact: with ``X = I - Q D`` invertible (well-posedness),
+        ``u = X^-1 (Q C w + R r)`` substituted in ``z = A w + B u`` and
+        ``e = S (C w + D u) + T r``.
+        """
+        A, B, C, D = self._split()
+        p, m = self.shape
+        Q = np.asarray(Q).reshape(m, p)
+        X = np.eye(m) - Q @ D
+        if m:
+            lu = sla.lu_factor(X) if X.size else None
+            rc = 1.0 / np.linalg.cond(X) if X.size else 1.0
+            if not np.isfinite(rc) or rc < _WELL_POSED_RCOND:
+                raise ValueError("the interconnection is not well posed: I - Q D is singular")
+            Xi_QC = sla.lu_solve(lu, Q @ C)
+            Xi_R = sla.lu_solve(lu, R)
+        else:
+            Xi_QC = np.zeros((0, C.shape[1]))
+            Xi_R = np.zeros((0, R.shape[1]))
+        top = np.hstack([A + B @ Xi_QC, B @ Xi_R])
+        bottom = np.hstack([S @ C + S @ D @ Xi_QC, S @ D @ Xi_R + T])
+        return self._with(np.vstack([top, bottom]))
+
+    # ------------------------------------------------------------ operations
+    def __matmul__(self, other) -> "LFR":
+        """Series connection ``self @ other``: the output of ``other`` drives ``self``."""
+        other = _lift(other)
+        if self.shape[1] != other.shape[0]:
+            raise ValueError(
+                f"series connection of a {self.shape} system after a {other.shape} system: "
+                f"{self.shape[1]} inputs do not match {other.shape[0]} outputs"
+            )
+        pa, ma = self.shape
+        pb, mb = other.shape
+        H = append(self, other)
+        Q = np.zeros((ma + mb, pa + pb))
+        Q[:ma, pa:] = np.eye(ma)
+        R = np.vstack([np.zeros((ma, mb)), np.eye(mb)])
+        S = np.hstack([np.eye(pa), np.zeros((pa, pb))])
+        return H._interconnect(Q, R, S, np.zeros((pa, mb)))
+
+    def __rmatmul__(self, other) -> "LFR":
+        return _lift(other) @ self
+
+    def __mul__(self, other) -> "LFR":
+        """Multiplication by a scalar (or 1x1 system) on the outputs."""
+        if np.isscalar(other):
+            return self._map_outputs(other * np.eye(self.shape[0]))
+        other = _lift(other)
+        if other.shape == (1, 1) and self.shape != (1, 1):
+            return block_diag(*([other] * self.shape[0])) @ self
+        return self @ other
+
+    def __rmul__(self, other) -> "LFR":
+        if np.isscalar(other):
+            return self * other
+        return _lift(other) * self
+
+    def __add__(self, other) -> "LFR":
+        other = _lift(other, like=self)
+        if self.shape != other.shape:
+            raise ValueError(f"cannot add systems of shapes {self.shape} and {other.shape}")
+        p, m = self.shape
+        H = append(self, other)
+        return H._interconnect(
+            np.zeros((2 * m, 2 * p)),
+            np.vstack([np.eye(m), np.eye(m)]),
+            np.hstack([np.eye(p), np.eye(p)]),
+            np.zeros((p, m)),
+        )
+
+    def __radd__(self, other) -> "LFR":
+        return self + other
+
+    def __neg__(self) -> "LFR":
+        return self._map_outputs(-np.eye(self.shape[0]))
+
+    def __sub__(self, other) -> "LFR":
+        return self + (-_lift(other, like=self))
+
+    def __rsub__(self, other) -> "LFR":
+        return (-self) + other
+
+    def __truediv__(self, other) -> "LFR":
+        if np.isscalar(other):
+            return self * (1.0 / other)
+        return self @ _lift(other).inv()
+
+    def _map_outputs(self, L) -> "LFR":
+        A, B, C, D = self._split()
+        L = np.asarray(L)
+        return self._with(np.block([[A, B], [L @ C, L @ D]]))
+
+    def _map_inputs(self, Rm) -> "LFR":
+        A, B, C, D = self._split()
+        Rm = np.asarray(Rm)
+        return self._with(np.block([[A, B @ Rm], [C, D @ Rm]]))
+
+    def __getitem__(self, key) -> "LFR":
+        """Selection of outputs and inputs: ``H[rows, cols]`` (ints, slices or index lists)."""
+        if not isinstance(key, tuple) or len(key) != 2:
+            raise ValueError("select channels with H[outputs, inputs]")
+        p, m = self.shape
+        rows = np.arange(p)[key[0]]
+        cols = np.arange(m)[key[1]]
+        rows, cols = np.atleast_1d(rows), np.atleast_1d(cols)
+        R = self._R
+        ri = np.concatenate([np.arange(R), R + rows]).astype(int)
+        ci = np.concatenate([np.arange(R), R + cols]).astype(int)
+        return self._with(self._M[np.ix_(ri, ci)])
+
+    @property
+    def T(self) -> "LFR":
+        """Transpose: ``F_u(M, Delta)^T = F_u(M^T, Delta)`` for scalar blocks."""
+        return self._with(self._M.T.copy())
+
+    def inv(self) -> "LFR":
+        """Inverse system; needs an invertible feedthrough ``M22`` (Zhou et al., 1996, sec. 10.2)."""
+        p, m = self.shape
+        if p != m:
+            raise ValueError(f"only a square system has an inverse, this one is {p}x{m}")
+        A, B, C, D = self._split()
+        rc = 1.0 / np.linalg.cond(D) if D.size else 1.0
+        if not np.isfinite(rc) or rc < _WELL_POSED_RCOND:
+            raise ValueError("the system has no proper inverse: its feedthrough M22 is singular")
+        Di = np.linalg.inv(D)
+        return self._with(np.block([[A - B @ Di @ C, B @ Di], [-Di @ C, Di]]))
+
+    def feedback(self, other=None, sign: float = -1.0) -> "LFR":
+        """Closed loop ``y = self (r + sign * other y)``, i.e. ``(I - sign self other)^-1 self``."""
+        p, m = self.shape
+        other = LFR.constant(np.eye(m, p)) if other is None else _lift(other)
+        if other.shape != (m, p):
+            raise ValueError(f"feedback of a {self.shape} system needs a {(m, p)} system, got {other.shape}")
+        H = append(self, other)
+        Q = np.zeros((m + p, p + m))
+        Q[:m, p:] = sign * np.eye(m)
+        Q[m:, :p] = np.eye(p)
+        R = np.vstack([np.eye(m), np.zeros((p, m))])
+        S = np.hstack([np.eye(p), np.zeros((p, m))])
+        return H._interconnect(Q, R, S, np.zeros((p, m)))
+
+    def lower_lft(self, K, n_meas: int, n_ctrl: int) -> "LFR":
+        """Lower LFT ``F_l(self, K)``: the last ``n_meas`` outputs feed ``K``, whose outputs
+        drive the last ``n_ctrl`` inputs."""
+        K = _lift(K)
+        if K.shape != (n_ctrl, n_meas):
+            raise ValueError(f"K must be {(n_ctrl, n_meas)}, got {K.shape}")
+        p, m = self.shape
+        pz, mw = p - n_meas, m - n_ctrl
+        H = append(self, K)
+        Q = np.zeros((m + n_meas, p + n_ctrl))
+        Q[mw:m, p:] = np.eye(n_ctrl)
+        Q[m:, pz:p] = np.eye(n_meas)
+        R = np.zeros((m + n_meas, mw))
+        R[:mw] = np.eye(mw)
+        S = np.zeros((pz, p + n_ctrl))
+        S[:, :pz] = np.eye(pz)
+        return H._interconnect(Q, R, S, np.zeros((pz, mw)))
+
+    # ------------------------------------------------------------ evaluation
+    def normalize(self, values: Mapping[str, float] | None = None, *, strict: bool = True) -> dict[str, float]:
+        """Normalized values of the parameter blocks from physical ``values`` (missing: nominal)."""
+        values = dict(values or {})
+        names = [n for n, _ in self.parameter_blocks]
+        if strict:
+            unknown = [k for k in values if k not in names]
+            if unknown:
+                raise ValueError(f"unknown parameter(s) {unknown}; expected names among {names}")
+        out = {}
+        for n in names:
+            if n not in self._parameters:
+                raise ValueError(f"block {n!r} has no physical parameter; give normalized values")
+            p = self._parameters[n]
+            out[n] = p.normalize(values.get(n, p.nominal))
+        return out
+
+    def substitute(self, deltas: Mapping[str, complex]) -> "LFR":
+        """Close some blocks at given normalized values (the integrator at a value of ``1/s``).
+
+        Returns the LFR over the remaining blocks (exact partial upper LFT).
+        """
+        names = dict(self._blocks)
+        unknown = [k for k in deltas if k not in names]
+        if unknown:
+            raise ValueError(f"unknown block(s) {unknown}; blocks are {list(names)}")
+        off = self._offsets()
+        closed = [n for n, _ in self._blocks if n in deltas]
+        kept = [n for n, _ in self._blocks if n not in deltas]
+        ci = np.concatenate([np.arange(off[n].start, off[n].stop) for n in closed] or [[]]).astype(int)
+        dvec = np.concatenate([np.full(names[n], deltas[n], dtype=complex) for n in closed] or [[]])
+        if not np.iscomplexobj(self._M) and np.all(np.imag(dvec) == 0):
+            dvec = dvec.real
+        ki = np.concatenate(
+            [np.arange(off[n].start, off[n].stop) for n in kept] + [np.arange(self._R, self._M.shape[0])]
+        ).astype(int)
+        kj = np.concatenate(
+            [np.arange(off[n].start, off[n].stop) for n in kept] + [np.arange(self._R, self._M.shape[1])]
+        ).astype(int)
+        M = self._M
+        Mcc = M[np.ix_(ci, ci)]
+        X = np.eye(len(ci)) - Mcc * dvec[None, :]
+        Z = np.linalg.solve(X, M[np.ix_(ci, kj)]) if len(ci) else np.zeros((0, len(kj)))
+        Mn = M[np.ix_(ki, kj)] + (M[np.ix_(ki, ci)] * dvec[None, :]) @ Z
+        return LFR(Mn, [(n, names[n]) for n in kept], self._parameters)
+
+    def fix(self, **values: float) -> "LFR":
+        """Close parameter blocks at physical values: ``H.fix(theta=0.3)``."""
+        deltas = {}
+        for k, v in values.items():
+            if k not in self._parameters:
+                raise ValueError(f"unknown parameter {k!r}; expected one of {list(self._parameters)}")
+            deltas[k] = self._parameters[k].normalize(v)
+        return self.substitute(deltas)
+
+    def close_parameters(self, deltas: np.ndarray) -> np.ndarray:
+        """State-space matrices at a batch of normalized parameter points.
+
+        Parameters
+        ----------
+        deltas : (N, k) array
+            Normalized values of the ``k`` parameter blocks, in the order of
+            :attr:`parameter_blocks`.
+
+        Returns
+        -------
+        (N, n + p, n + m) array
+            ``[[A, B], [C, D]]`` at each point (``n`` states).
+        """
+        deltas = np.asarray(deltas, dtype=float)
+        pb = self.parameter_blocks
+        if deltas.ndim != 2 or deltas.shape[1] != len(pb):
+            raise ValueError(
+                f"deltas must have shape (N, {len(pb)}) for blocks {[n for n, _ in pb]}, got {deltas.shape}"
+            )
+        n = self.nstates
+        M = self._M
+        R = self._R
+        reps = np.array([r for _, r in pb], dtype=int)
+        dfull = np.repeat(deltas, reps, axis=1)  # (N, Rp)
+        ci = np.arange(n, R)
+        kj_r = np.concatenate([np.arange(n), np.arange(R, M.shape[0])])
+        kj_c = np.concatenate([np.arange(n), np.arange(R, M.shape[1])])
+        if len(ci) == 0:
+            return np.broadcast_to(M[np.ix_(kj_r, kj_c)], (deltas.shape[0],) + (len(kj_r), len(kj_c))).copy()
+        Mcc = M[np.ix_(ci, ci)]
+        X = np.eye(len(ci))[None] - Mcc[None] * dfull[:, None, :]
+        Z = np.linalg.solve(X, np.broadcast_to(M[np.ix_(ci, kj_c)], (len(deltas), len(ci), len(kj_c))))
+        return M[np.ix_(kj_r, kj_c)][None] + (M[np.ix_(kj_r, ci)][None] * dfull[:, None, :]) @ Z
+
+    def _deltas_from(self, values) -> np.ndarray:
+        """(N, k) normalized values from physical values: a dict (of scalars or arrays),
+        a sequence of dicts, or a pandas DataFrame."""
+        names = [n for n, _ in self.parameter_blocks]
+        if hasattr(values, "to_dict") and hasattr(values, "columns"):
+            values = {c: values[c].to_numpy() for c in values.columns}
+        if values is None:
+            values = {}
+        if isinstance(values, Mapping):
+            unknown = [k for k in values if k not in names]
+            if unknown:
+                raise ValueError(f"unknown parameter(s) {unknown}; expected names among {names}")
+            arrs = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in values.items()}
+            sizes = {a.shape for a in arrs.values()}
+            if len(sizes) > 1 or any(len(s) != 1 for s in sizes):
+                raise ValueError(f"parameter values must be scalars or 1-D arrays of one length, got shapes {sizes}")
+            N = next(iter(sizes))[0] if sizes else 1
+            cols = []
+            for n in names:
+                p = self._parameters.get(n)
+                if p is None:
+                    raise ValueError(f"block {n!r} has no physical parameter")
+                v = arrs.get(n, np.full(N, p.nominal))
+                cols.append(np.atleast_1d(p.normalize(v)))
+            return np.stack(cols, axis=1) if cols else np.zeros((N, 0))
+        if isinstance(values, Iterable):
+            rows = [self._deltas_from(v) for v in values]
+            if not rows:
+                raise ValueError("an empty sequence of parameter points")
+            return np.vstack(rows)
+        raise ValueError(f"parameter values must be a dict, a sequence of dicts or a DataFrame, got {type(values).__name__}")
+
+    def statespace(self, values: Mapping[str, float] | None = None):
+        """The LTI system at physical parameter values, as a ``control.StateSpace``."""
+        import control
+
+        d = self._deltas_from(values or {})
+        if d.shape[0] != 1:
+            raise ValueError("statespace() takes one parameter point")
+        ABCD = self.close_parameters(d)[0]
+        n = self.nstates
+        return control.ss(ABCD[:n, :n], ABCD[:n, n:], ABCD[n:, :n], ABCD[n:, n:])
+
+    def freqresp(self, values, w, *, method: str = "auto") -> np.ndarray:
+        """Frequency response at physical parameter values.
+
+        Parameters
+        ----------
+        values : dict, sequence of dicts or DataFrame
+            Physical parameter values (missing names: nominal).  A dict of
+            scalars is one point; a dict of arrays, a sequence or a DataFrame
+            is a batch.
+        w : array_like
+            Frequencies in rad/s.
+        method : {"auto", "solve", "eig"}
+            See :func:`vvbench.lft.evaluation.ss_freqresp`.
+
+        Returns
+        -------
+        ndarray
+            ``(len(w), p, m)`` for one point given as a dict of scalars,
+            ``(N, len(w), p, m)`` for a batch.
+        """
+        from .evaluation import ss_freqresp
+
+        single = isinstance(values, Mapping) and all(np.ndim(v) == 0 for v in values.values())
+        if values is None:
+            single = True
+        d = self._deltas_from(values or {})
+        w = _check_freqs(w)
+        ABCD = self.close_parameters(d)
+        n = self.nstates
+        H = ss_freqresp(ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:], w, method=method)
+        return H[0] if single else H
+
+    def frequency_lft(self, w) -> tuple[BlockStructure, np.ndarray]:
+        """``M(jw)`` over the parameter blocks: the integrator closed at each frequency.
+
+        Returns
+        -------
+        structure : BlockStructure
+            The real repeated-scalar blocks.
+        Mw : (len(w), Rp + p, Rp + m) complex array
+            The constant LFT matrix at each frequency, so that
+            ``F_u(Mw[k], Delta)`` is the response at ``w[k]``.
+        """
+        from .evaluation import ss_freqresp
+
+        w = _check_freqs(w)
+        n = self.nstates
+        M = self._M
+        H = ss_freqresp(M[None, :n, :n], M[None, :n, n:], M[None, n:, :n], M[None, n:, n:], w, method="solve")
+        return self.structure, H[0]
+
+
+# ------------------------------------------------------------------ helpers
+def _check_freqs(w) -> np.ndarray:
+    w = np.atleast_1d(np.asarray(w, dtype=float))
+    if w.ndim != 1 or not np.all(np.isfinite(w)):
+        raise ValueError(f"frequencies must be a 1-D array of finite rad/s values, got shape {w.shape}")
+    return w
+
+
+def _lift(x, like: LFR | None = None) -> LFR:
+    """An LFR from an LFR, a matrix, a scalar or a ``control`` LTI system."""
+    if isinstance(x, LFR):
+        return x
+    if hasattr(x, "A") and hasattr(x, "B") and hasattr(x, "C") and hasattr(x, "D"):
+        return LFR.from_statespace(x)
+    if hasattr(x, "num") and hasattr(x, "den"):
+        import control
+
+        return LFR.from_statespace(control.ss(x))
+    a = np.asarray(x)
+    if a.ndim == 0 and like is not None:
+        return LFR.constant(a * np.eye(*like.shape))
+    return LFR.constant(a)
+
+
+def append(*systems) -> LFR:
+    """Block-diagonal union: inputs and outputs concatenated, blocks merged by name.
+
+    The blocks of the same name are merged into one block whose repetitions
+    are the sum; the order of blocks is that of their first appearance, the
+    integrator first.  Parameters of the same name must be the same parameter.
+    """
+    systems = [_lift(s) for s in systems]
+    params: dict[str, Parameter] = {}
+    for s in systems:
+        for n, p in s._parameters.items():
+            if n in params and params[n] != p:
+                raise ValueError(f"two different parameters are named {n!r}: {params[n]} and {p}")
+            params[n] = p
+    order: list[str] = []
+    for s in systems:
+        for n, _ in s._blocks:
+            if n not in order:
+                order.append(n)
+    if INTEGRATOR in order:
+        order.remove(INTEGRATOR)
+        order.insert(0, INTEGRATOR)
+    # internal channel indices of each system in the merged order
+    sizes = {n: 0 for n in order}
+    for s in systems:
+        for n, r in s._blocks:
+            sizes[n] += r
+    start, k = {}, 0
+    for n in order:
+        start[n] = k
+        k += sizes[n]
+    Rtot = k
+    ptot = sum(s.shape[0] for s in systems)
+    mtot = sum(s.shape[1] for s in systems)
+    dtype = complex if any(s.is_complex for s in systems) else float
+    M = np.zeros((Rtot + ptot, Rtot + mtot), dtype=dtype)
+    used = {n: 0 for n in order}
+    po = mo = 0
+    for s in systems:
+        idx = []
+        for n, r in s._blocks:
+            idx.extend(range(start[n] + used[n], start[n] + used[n] + r))
+            used[n] += r
+        p, m = s.shape
+        rows = np.array(idx + list(range(Rtot + po, Rtot + po + p)), dtype=int)
+        cols = np.array(idx + list(range(Rtot + mo, Rtot + mo + m)), dtype=int)
+        M[np.ix_(rows, cols)] = s._M
+        po += p
+        mo += m
+    return LFR(M, [(n, sizes[n]) for n in order], params)
+
+
+def block_diag(*systems) -> LFR:
+    """Block-diagonal system (alias of :func:`append`)."""
+    return append(*systems)
+
+
+def hstack(systems: Sequence) -> LFR:
+    """``[H1, H2, ...]``: the outputs add up, inputs are concatenated."""
+    systems = [_lift(s) for s in systems]
+    p = {s.shape[0] for s in systems}
+    if len(p) != 1:
+        raise ValueError(f"hstack needs systems with the same number of outputs, got {sorted(p)}")
+    (p,) = p
+    H = append(*systems)
+    return H._map_outputs(np.hstack([np.eye(p)] * len(systems)))
+
+
+def vstack(systems: Sequence) -> LFR:
+    """``[H1; H2; ...]``: the inputs are shared, outputs are concatenated."""
+    systems = [_lift(s) for s in systems]
+    m = {s.shape[1] for s in systems}
+    if len(m) != 1:
+        raise ValueError(f"vstack needs systems with the same number of inputs, got {sorted(m)}")
+    (m,) = m
+    H = append(*systems)
+    return H._map_inputs(np.vstack([np.eye(m)] * len(systems)))
+
+
+def interconnect(
+    systems: Sequence[tuple[object, Sequence[tuple[str, int]], Sequence[tuple[str, int]]]],
+    connections: Mapping[str, Sequence[tuple[str, object]]],
+    inputs: Sequence[tuple[str, int]],
+    outputs: Sequence[tuple[str, Sequence[tuple[str, object]]]],
+) -> LFR:
+    """Interconnect systems through named vector signals, each system used once.
+
+    Parameters
+    ----------
+    systems : sequence of (system, inputs, outputs)
+        ``inputs`` and ``outputs`` list ``(signal name, size)``; the sizes add
+        up to the system's shape.  Output signal names must be unique.
+    connections : mapping
+        For each input signal of a system, the list of ``(source, gain)``
+        whose sum drives it; a source is an output signal or an external
+        input, a gain a scalar or a matrix.
+    inputs : sequence of (str, int)
+        The external inputs, in order.
+    outputs : sequence of (str, sources)
+        The external outputs, each the sum of ``(source, gain)`` terms.
+
+    Returns
+    -------
+    LFR
+        The interconnection.  Each system appears once, so each of its
+        parameters keeps its repetitions (no duplication by the wiring).
+
+    Notes
+    -----
+    This is the ``append`` and connection-matrix form of ``connect`` in the
+    Robust Control Toolbox, done exactly on the LFR matrices.
+    """
+    lifted = []
+    out_sig: dict[str, tuple[int, int]] = {}
+    in_sig: list[tuple[str, int, int]] = []
+    po = mo = 0
+    for sys, ins, outs in systems:
+        s = _lift(sys)
+        if sum(k for _, k in ins) != s.shape[1] or sum(k for _, k in outs) != s.shape[0]:
+            raise ValueError(
+                f"signals {list(ins)} -> {list(outs)} do not match a system of shape {s.shape}"
+            )
+        for name, k in ins:
+            in_sig.append((name, mo, k))
+            mo += k
+        for name, k in outs:
+            if name in out_sig:
+                raise ValueError(f"output signal {name!r} is produced twice")
+            out_sig[name] = (po, k)
+            po += k
+        lifted.append(s)
+    ext: dict[str, tuple[int, int]] = {}
+    mr = 0
+    for name, k in inputs:
+        if name in out_sig or name in ext:
+            raise ValueError(f"external input {name!r} clashes with another signal")
+        ext[name] = (mr, k)
+        mr += k
+    H = append(*lifted)
+
+    def gain(g, rows, cols, what):
+        G = np.asarray(g, dtype=float)
+        if G.ndim == 0:
+            if rows != cols:
+                raise ValueError(f"a scalar gain on {what} needs equal sizes, got {rows} <- {cols}")
+            return G * np.eye(rows)
+        if G.shape != (rows, cols):
+            raise ValueError(f"gain on {what} must be {(rows, cols)}, got {G.shape}")
+        return G
+
+    def fill(Qm, Rm, row0, k, sources, what):
+        for src, g in sources:
+            if src in out_sig:
+                c0, kk = out_sig[src]
+                Qm[row0 : row0 + k, c0 : c0 + kk] += gain(g, k, kk, f"{what} <- {src}")
+            elif src in ext:
+                c0, kk = ext[src]
+                Rm[row0 : row0 + k, c0 : c0 + kk] += gain(g, k, kk, f"{what} <- {src}")
+            else:
+                raise ValueError(f"unknown signal {src!r} feeding {what}")
+
+    Q = np.zeros((mo, po))
+    R = np.zeros((mo, mr))
+    known_inputs = {name for name, _, _ in in_sig}
+    stray = [k for k in connections if k not in known_inputs]
+    if stray:
+        raise ValueError(f"connections name unknown system inputs {stray}")
+    for name, row0, k in in_sig:
+        fill(Q, R, row0, k, connections.get(name, ()), name)
+    pe = 0
+    S_rows, T_rows = [], []
+    for name, sources in outputs:
+        k = None
+        for src, g in sources:
+            kk = out_sig[src][1] if src in out_sig else ext[src][1] if src in ext else None
+            if kk is None:
+                raise ValueError(f"unknown signal {src!r} in output {name!r}")
+            G = np.asarray(g, dtype=float)
+            k = G.shape[0] if G.ndim == 2 else kk
+            break
+        if k is None:
+            raise ValueError(f"output {name!r} has no source")
+        S = np.zeros((k, po))
+        T = np.zeros((k, mr))
+        fill(S, T, 0, k, sources, name)
+        S_rows.append(S)
+        T_rows.append(T)
+        pe += k
+    return H._interconnect(Q, R, np.vstack(S_rows), np.vstack(T_rows))

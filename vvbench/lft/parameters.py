@@ -1,0 +1,133 @@
+"""Named real uncertain parameters.
+
+A parameter has a physical value ``p`` in ``[low, high]`` and a normalized
+value ``delta`` in ``[-1, 1]``; the uncertain-system algebra works with
+``delta``.  Two maps are offered:
+
+``"affine"``
+    ``p = mid + half * delta`` with ``mid = (low + high) / 2`` and
+    ``half = (high - low) / 2``: a +-20 % parameter ``p0 (1 + 0.2 delta)``.
+``"tan4"``
+    ``delta = tan(p / 4)`` for an angle ``p`` in ``[-pi, pi]``: the
+    normalization of the solar-array angle (SPEC section 2), under which a
+    rotation matrix is a rational, hence LFT, function of ``delta``
+    (Dubanchet, *Modeling and control of a flexible space robot*, 2016).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Literal
+
+import numpy as np
+
+ParameterMap = Literal["affine", "tan4"]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A named real uncertain parameter.
+
+    Parameters
+    ----------
+    name : str
+        Identifier (also the name of its block in an LFT).
+    nominal : float
+        Nominal physical value.
+    low, high : float
+        Bounds of the physical value.
+    unit : str
+        Physical unit of the value, e.g. ``"kg"``, ``"rad/s"``.
+    map : {"affine", "tan4"}
+        How the physical value maps to the normalized one (module docstring).
+    description : str
+        Free text.
+    repetitions : int or None
+        Number of repetitions of the parameter's block in a given LFT; set by
+        the LFT that holds the parameter (see :meth:`LFR.parameters`).
+
+    Examples
+    --------
+    >>> m = Parameter("mB", 1000.0, 800.0, 1200.0, "kg")
+    >>> m.normalize(1100.0), m.denormalize(-1.0)
+    (0.5, 800.0)
+    """
+
+    name: str
+    nominal: float
+    low: float
+    high: float
+    unit: str = ""
+    map: ParameterMap = "affine"
+    description: str = ""
+    repetitions: int | None = None
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.low) and np.isfinite(self.high) and self.low < self.high):
+            raise ValueError(
+                f"parameter {self.name!r}: range [{self.low}, {self.high}] must be finite with low < high"
+            )
+        if not self.low <= self.nominal <= self.high:
+            raise ValueError(
+                f"parameter {self.name!r}: nominal {self.nominal} outside [{self.low}, {self.high}]"
+            )
+        if self.map not in ("affine", "tan4"):
+            raise ValueError(f"parameter {self.name!r}: map {self.map!r} is not 'affine' or 'tan4'")
+        if self.map == "tan4" and (self.low < -math.pi - 1e-12 or self.high > math.pi + 1e-12):
+            raise ValueError(
+                f"parameter {self.name!r}: a 'tan4' angle must lie in [-pi, pi], got [{self.low}, {self.high}]"
+            )
+
+    @classmethod
+    def relative(cls, name: str, nominal: float, spread: float, unit: str = "", description: str = ""):
+        """A parameter ``nominal (1 + spread delta)``, e.g. ``spread=0.2`` for +-20 %."""
+        lo, hi = sorted((nominal * (1 - spread), nominal * (1 + spread)))
+        return cls(name, float(nominal), lo, hi, unit, "affine", description)
+
+    @property
+    def mid(self) -> float:
+        return 0.5 * (self.low + self.high)
+
+    @property
+    def half(self) -> float:
+        return 0.5 * (self.high - self.low)
+
+    def with_repetitions(self, n: int) -> "Parameter":
+        return replace(self, repetitions=int(n))
+
+    def check(self, value, *, tol: float = 1e-12) -> np.ndarray:
+        """Return ``value`` as a float array, or raise naming the value and the box."""
+        v = np.asarray(value, dtype=float) if not isinstance(value, complex) else None
+        if v is None or not np.all(np.isfinite(v)):
+            raise ValueError(f"parameter {self.name!r}: value {value!r} is not a finite real number")
+        span = tol * max(1.0, abs(self.low), abs(self.high))
+        bad = (v < self.low - span) | (v > self.high + span)
+        if np.any(bad):
+            first = float(v[bad].flat[0]) if v.ndim else float(v)
+            raise ValueError(
+                f"parameter {self.name!r}: value {first!r} is outside its range "
+                f"[{self.low}, {self.high}] {self.unit}".rstrip()
+            )
+        return np.clip(v, self.low, self.high)
+
+    def normalize(self, value):
+        """Normalized value ``delta`` in [-1, 1] of a physical value (checked)."""
+        v = self.check(value)
+        if self.map == "affine":
+            d = (v - self.mid) / self.half
+        else:
+            d = np.tan(v / 4.0)
+        return float(d) if np.ndim(d) == 0 else d
+
+    def denormalize(self, delta):
+        """Physical value of a normalized ``delta`` in [-1, 1]."""
+        d = np.asarray(delta, dtype=float)
+        if np.any(np.abs(d) > 1 + 1e-12) or not np.all(np.isfinite(d)):
+            raise ValueError(f"parameter {self.name!r}: normalized value {delta!r} is outside [-1, 1]")
+        v = self.mid + self.half * d if self.map == "affine" else 4.0 * np.arctan(d)
+        return float(v) if np.ndim(v) == 0 else v
+
+    @property
+    def nominal_delta(self) -> float:
+        return self.normalize(self.nominal)
