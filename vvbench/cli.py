@@ -127,9 +127,9 @@ def _positive(kind):
 
 
 def _registry(args):
-    from vvbench.harness.registry import default_registry, load_registry
+    from vvbench.harness.registry import load_registry
 
-    return load_registry(extra=args.plugin) if args.plugin else default_registry()
+    return load_registry(extra=args.plugin)
 
 
 def _warn_plugin_errors(registry):

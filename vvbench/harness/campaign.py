@@ -24,7 +24,7 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     Parameters
     ----------
     problems : list of str or problem objects, optional
-        Default: the default suite (:data:`vvbench.harness.suite.DEFAULT_SUITE`).
+        Default: the default suite, the paper's problems (``vvbench.PAPER_PROBLEMS``).
     analyzers : list of str or Analyzer classes, optional
         Default: every installed analyzer; each runs on the problems it supports.
     repetitions : int

@@ -179,15 +179,8 @@ def run_isolated(fn, args, kill_after_s: float) -> Outcome:
 
 def _child_main(fn, args, write_fd, log_fd):  # pragma: no cover - child side
     try:
-        os.setpgid(0, 0)  # own group: Ctrl-C reaches the harness, which kills us
-        _die_with_parent()
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os.dup2(log_fd, 1)
-        os.dup2(log_fd, 2)
-        faulthandler.enable(file=sys.stderr)  # a segfault leaves its traceback in the row
         try:
+            _child_setup(log_fd)
             answer = {"ok": True, "value": fn(*args)}
             data = json.dumps(answer).encode()
         except BaseException as exc:  # noqa: BLE001 - everything the function does is reported
@@ -198,6 +191,24 @@ def _child_main(fn, args, write_fd, log_fd):  # pragma: no cover - child side
             view = view[os.write(write_fd, view):]
     finally:
         os._exit(0)
+
+
+def _child_setup(log_fd):  # pragma: no cover - child side
+    os.setpgid(0, 0)  # own group: Ctrl-C reaches the harness, which kills us
+    _die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # noqa: BLE001 - a replaced stream (pytest capture) may not flush
+            pass
+    os.dup2(log_fd, 1)
+    os.dup2(log_fd, 2)
+    # The parent's sys.stdout may be anything (a pytest capture, a tqdm wrapper):
+    # the run's prints go to its log, whose tail ends up in the row's message.
+    sys.stdout = os.fdopen(1, "w", buffering=1, closefd=False)
+    sys.stderr = os.fdopen(2, "w", buffering=1, closefd=False)
+    faulthandler.enable(file=sys.stderr)  # a segfault leaves its traceback in the row
 
 
 def _die_with_parent():  # pragma: no cover - child side

@@ -141,7 +141,8 @@ def default_registry() -> Registry:
 
 
 def _load(source):
-    if isinstance(source, metadata.EntryPoint):
+    # Duck-typed: editable installs may hand out importlib_metadata's EntryPoint, not the stdlib's.
+    if hasattr(source, "load") and hasattr(source, "group"):
         return source.load()
     if isinstance(source, str):
         return importlib.import_module(source)
