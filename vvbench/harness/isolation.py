@@ -53,7 +53,10 @@ class Child:
         self.kill_after_s = kill_after_s
         self._log = tempfile.TemporaryFile()
         read_fd, write_fd = os.pipe()
-        self._t0 = time.perf_counter()
+        # CLOCK_MONOTONIC is one clock for parent and child: the child stamps
+        # its own end, so a parent busy verifying another row does not
+        # lengthen this run's wall time.
+        self._t0 = time.monotonic()
         pid = os.fork()
         if pid == 0:  # pragma: no cover - runs in the child, reported through the pipe
             os.close(read_fd)
@@ -64,6 +67,7 @@ class Child:
         os.set_blocking(read_fd, False)
         self._chunks: list[bytes] = []
         self._eof = False
+        self._t_end = None  # the child's own end stamp, from its answer
         self.outcome: Outcome | None = None
 
     @property
@@ -91,7 +95,7 @@ class Child:
             time.sleep(0.002)
             pid, status, usage = os.wait4(self.pid, os.WNOHANG)
         if pid == 0:
-            if time.perf_counter() < self.deadline:
+            if time.monotonic() < self.deadline:
                 return None
             self.kill()
             pid, status, usage = os.wait4(self.pid, 0)
@@ -105,7 +109,7 @@ class Child:
         """Block until the child ends or overruns; return its outcome."""
         while self.poll() is None:
             select.select([self.fd] if not self._eof else [], [], [],
-                          max(0.0, min(0.2, self.deadline - time.perf_counter())))
+                          max(0.0, min(0.2, self.deadline - time.monotonic())))
         return self.outcome
 
     def kill(self):
@@ -146,6 +150,7 @@ class Child:
             answer = json.loads(data)
         except ValueError:
             return Outcome("crash", message=f"process exited with code {code}, answer cut short{self._tail()}")
+        self._t_end = answer.get("t_end")
         if answer.get("ok"):
             return Outcome("ok", value=answer["value"])
         return Outcome("error", message=answer.get("error", "") + self._tail())
@@ -156,7 +161,8 @@ class Child:
         return f"\n--- stderr ---\n{text[-TAIL_CHARS:]}" if text else ""
 
     def _finish(self, outcome: Outcome, usage):
-        outcome.wall_s = time.perf_counter() - self._t0
+        end = self._t_end or time.monotonic()
+        outcome.wall_s = end - self._t0
         # wait4's usage is the child's own CPU time, all its threads included.
         outcome.cpu_s = usage.ru_utime + usage.ru_stime
         self.outcome = outcome
@@ -181,10 +187,11 @@ def _child_main(fn, args, write_fd, log_fd):  # pragma: no cover - child side
     try:
         try:
             _child_setup(log_fd)
-            answer = {"ok": True, "value": fn(*args)}
+            answer = {"ok": True, "value": fn(*args), "t_end": time.monotonic()}
             data = json.dumps(answer).encode()
         except BaseException as exc:  # noqa: BLE001 - everything the function does is reported
-            answer = {"ok": False, "error": f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"}
+            answer = {"ok": False, "error": f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}",
+                      "t_end": time.monotonic()}
             data = json.dumps(answer, default=repr).encode()
         view = memoryview(data)
         while view:

@@ -46,7 +46,8 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
         blocks.append(("h2", pid))
         entry = best_known.get(pid)
         if pid in best:
-            src = "baselines" if entry and entry["value"] >= best[pid] else "this campaign"
+            # Within the verification tolerance, the same worst case: credit the baseline.
+            src = "baselines" if entry and entry["value"] >= best[pid] * (1 - 1e-9) else "this campaign"
             blocks.append(("p", f"Best verified worst case known: **{best[pid]:.6g}** ({src})."))
         rows = table[table["problem"] == pid][list(_SHOWN)].rename(columns=_SHOWN)
         blocks.append(("table", rows))

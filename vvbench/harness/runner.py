@@ -236,7 +236,7 @@ def execute_local(runs, jobs: int, on_outcome):
                 child = start(analyze, (run.analyzer.cls, run.problem, run.budget), run.budget.kill_after_s)
                 running[child] = run
             fds = [c.fd for c in running if not c._eof]
-            wait = max(0.005, min(0.2, min(c.deadline for c in running) - time.perf_counter()))
+            wait = max(0.005, min(0.2, min(c.deadline for c in running) - time.monotonic()))
             if fds:
                 select.select(fds, [], [], wait)
             else:
