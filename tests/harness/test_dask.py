@@ -10,6 +10,8 @@ TIMES = ["wall_s", "cpu_s", "finished_at", "host", "message"]
 
 
 def test_local_cluster_same_rows(problems, registry):
+    # Catalog problems travel to the workers by id, test problems as objects.
+    problems = problems + ["req1"]
     analyzers = ["test-sampler", "test-bounder", "fault-raise", "fault-false-lb"]
     local = run(problems, analyzers, repetitions=2, registry=registry, time_limit_s=5)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
@@ -19,5 +21,6 @@ def test_local_cluster_same_rows(problems, registry):
     key = ["problem", "analyzer", "repetition"]
     a = local.drop(columns=TIMES).sort_values(key).reset_index(drop=True)
     b = remote.drop(columns=TIMES).sort_values(key).reset_index(drop=True)
-    assert len(a) == 4 * 2 * 2 - 0 and a.equals(b)
+    # test-bounder supports only the fake problems.
+    assert len(a) == (4 * 2 + 3) * 2 and a.equals(b)
     assert (remote["wall_s"] > 0).all()

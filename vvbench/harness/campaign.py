@@ -82,6 +82,8 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     runs, skipped = plan(problems, analyzers, repetitions, budget, registry)
     for line in skipped:
         log(f"skipped {line}")
+    if not runs:
+        log("nothing to run: no installed analyzer supports these problems (see `vvbench list`)")
 
     store = _store.RunStore(out) if out is not None else None
     rows = []
