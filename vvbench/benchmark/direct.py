@@ -16,7 +16,7 @@ from .spacecraft import direct_dsc
 
 
 def _pade2(s, T):
-    """2nd-order Pade approximation of ``exp(-s T)`` (Golub & Van Loan, 4th ed., sec. 9.3.1)."""
+    """The [2/2] Pade approximant of ``exp(-s T)`` (Baker and Graves-Morris, *Pade Approximants*, 2nd ed., 1996)."""
     x = s * T
     return (1 - x / 2 + x * x / 12) / (1 + x / 2 + x * x / 12)
 

@@ -251,7 +251,7 @@ class Problem:
             return self._strip_fixed({c: values[c].to_numpy() for c in values.columns})
         return [self._strip_fixed(v) for v in values]
 
-    def freqresp(self, values=None, w=None, *, method: str = "auto") -> np.ndarray:
+    def freqresp(self, values=None, w=None, *, method: str = "solve") -> np.ndarray:
         """Exact frequency response at physical parameter values.
 
         Parameters

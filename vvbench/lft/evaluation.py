@@ -10,7 +10,7 @@ _EIG_COND_MAX = 1e6
 _CHUNK_BYTES = 256 * 2**20
 
 
-def ss_freqresp(A, B, C, D, w, *, method: str = "auto") -> np.ndarray:
+def ss_freqresp(A, B, C, D, w, *, method: str = "solve") -> np.ndarray:
     """``H(jw) = C (jw I - A)^-1 B + D`` for a batch of systems and frequencies.
 
     Parameters
@@ -21,7 +21,7 @@ def ss_freqresp(A, B, C, D, w, *, method: str = "auto") -> np.ndarray:
     D : (N, p, m) array
     w : (K,) array
         Frequencies in rad/s.
-    method : {"auto", "solve", "eig"}
+    method : {"solve", "eig", "auto"}
         ``"solve"``: an LU solve of ``(jw I - A) X = B`` per system and
         frequency (backward stable, Golub and Van Loan, *Matrix
         Computations*, 4th ed., sec. 3.3), in chunks that bound the memory.
@@ -29,6 +29,12 @@ def ss_freqresp(A, B, C, D, w, *, method: str = "auto") -> np.ndarray:
         (one eigendecomposition per system, then O(n) per frequency).
         ``"auto"``: ``"eig"`` for the systems whose eigenvector matrix has a
         condition number below 1e6, ``"solve"`` for the others.
+        The modal formula is much faster on batches but sums O(1) residue
+        terms: where the response is small (an input sensitivity at low
+        frequency, ``|S| ~ 1e-5``) its relative error grows as
+        ``eps cond(V) / |H|`` (3e-8 seen on Req2 at 1e-3 rad/s, against 6e-10
+        for ``"solve"``; a Schur-form back substitution, even after
+        balancing, gave 1e-7).  The default is therefore ``"solve"``.
 
     Returns
     -------
@@ -41,7 +47,7 @@ def ss_freqresp(A, B, C, D, w, *, method: str = "auto") -> np.ndarray:
     p, m = D.shape[1:]
     w = np.asarray(w, dtype=float)
     if method not in ("auto", "solve", "eig"):
-        raise ValueError(f"method {method!r} is not 'auto', 'solve' or 'eig'")
+        raise ValueError(f"method {method!r} is not 'solve', 'eig' or 'auto'")
     if n == 0:
         return np.broadcast_to(D[:, None].astype(complex), (N, len(w), p, m)).copy()
     out = np.empty((N, len(w), p, m), dtype=complex)
@@ -71,3 +77,4 @@ def ss_freqresp(A, B, C, D, w, *, method: str = "auto") -> np.ndarray:
                 X = np.linalg.solve(Z, np.broadcast_to(B[ii][:, None], Z.shape[:2] + (n, m)))
                 out[ii, f : f + kf] = C[ii][:, None] @ X + D[ii][:, None]
     return out
+

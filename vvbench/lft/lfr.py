@@ -543,7 +543,7 @@ class LFR:
         n = self.nstates
         return control.ss(ABCD[:n, :n], ABCD[:n, n:], ABCD[n:, :n], ABCD[n:, n:])
 
-    def freqresp(self, values, w, *, method: str = "auto") -> np.ndarray:
+    def freqresp(self, values, w, *, method: str = "solve") -> np.ndarray:
         """Frequency response at physical parameter values.
 
         Parameters
@@ -554,7 +554,7 @@ class LFR:
             is a batch.
         w : array_like
             Frequencies in rad/s.
-        method : {"auto", "solve", "eig"}
+        method : {"solve", "eig", "auto"}
             See :func:`vvbench.lft.evaluation.ss_freqresp`.
 
         Returns
