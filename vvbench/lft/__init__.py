@@ -12,16 +12,19 @@
 from .evaluation import ss_freqresp
 from .lfr import INTEGRATOR, LFR, append, block_diag, hstack, interconnect, vstack
 from .parameters import Parameter
+from .sensitivity import GainGradient, gain_gradient
 from .structure import Block, BlockStructure
 
 __all__ = [
     "INTEGRATOR",
     "LFR",
     "Block",
+    "GainGradient",
     "BlockStructure",
     "Parameter",
     "append",
     "block_diag",
+    "gain_gradient",
     "hstack",
     "interconnect",
     "ss_freqresp",
