@@ -1,0 +1,331 @@
+"""H-infinity norm of a stable continuous-time system on a frequency band.
+
+Two methods share one batched core (a single system is a batch of one):
+
+``"hamiltonian"`` (default)
+    The two-step algorithm of Bruinsma and Steinbuch, "A fast algorithm to
+    compute the H-infinity norm of a transfer function matrix", Systems &
+    Control Letters 14(4), 1990, pp. 287-293, built on the Hamiltonian test of
+    Boyd, Balakrishnan and Kabamba, "A bisection method for computing the
+    H-infinity norm of a transfer matrix and related problems", Math. Control
+    Signals Systems 2(3), 1989, pp. 207-219: ``gamma`` is a singular value of
+    ``H(jw)`` iff ``jw`` is an eigenvalue of the Hamiltonian ``M(gamma)``.
+    Restricted to a band ``[wmin, wmax]``: only the imaginary eigenvalues with
+    ``w`` in the band count, and the band edges are evaluated as candidates
+    (as in Bruinsma and Steinbuch's remark on finite frequency intervals).
+    It stops with a certificate: no crossing of ``(1 + 2 tol) peak`` in the
+    band, so the true band norm lies in ``[peak, (1 + 2 tol) peak]``.
+``"sweep"``
+    A sampled search: a log grid over the band plus the frequencies
+    ``|Im lambda|`` and ``|lambda|`` of every pole in the band (where the
+    sharp peaks of lightly damped modes sit), then golden-section refinement
+    (Kiefer, "Sequential minimax search for a maximum", Proc. AMS 4(3), 1953)
+    of every sampled local maximum.  Cheaper, but with no certificate: a peak
+    that falls between samples and away from every pole frequency is missed.
+
+The returned frequency is the one where ``sigma_max(H(jw))`` was evaluated to
+give the returned peak: re-evaluating it reproduces the peak to rounding.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from ._validate import as_batch, check_band, require_stable
+from .freqresp import sigma_max_pairs
+
+#: ``|Re(lambda)| <= _IMAG_TOL * |lambda|`` classifies a Hamiltonian eigenvalue
+#: as imaginary.  Generous on purpose: a spurious candidate costs one extra
+#: evaluation, a missed one would end the iteration early.
+_IMAG_TOL = 1e-6
+#: Below this reciprocal condition of ``R = D^T D - gamma^2 I`` the Hamiltonian
+#: is replaced by the extended pencil, which needs no inverse of ``R``.
+_R_RCOND_MIN = 1e-8
+#: Golden ratio conjugate.
+_INVPHI = (np.sqrt(5.0) - 1.0) / 2.0
+
+METHODS = ("hamiltonian", "sweep")
+
+
+def hinf_norm(A, B=None, C=None, D=None, band=(0.0, np.inf), tol=1e-9,
+              method="hamiltonian"):
+    """H-infinity norm of a stable continuous-time system on a frequency band.
+
+    ``max_{w in band} sigma_max(C (jw I - A)^-1 B + D)``.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like or control.StateSpace
+        State-space matrices of shapes (n, n), (n, m), (p, n), (p, m)
+        (``D=None`` for zero), or one continuous-time ``StateSpace`` as ``A``.
+    band : (float, float)
+        Frequency band ``(wmin, wmax)`` in rad/s, ``0 <= wmin <= wmax <= inf``.
+    tol : float
+        Relative tolerance: the true band norm lies in
+        ``[peak, (1 + 2 tol) peak]`` (``method="hamiltonian"``).
+    method : {"hamiltonian", "sweep"}
+        See the module docstring.
+
+    Returns
+    -------
+    peak : float
+        ``sigma_max(H(j w_peak))``.
+    w_peak : float
+        Frequency of the peak in the band; ``inf`` when the supremum is the
+        high-frequency limit ``sigma_max(D)`` of an unbounded band.
+
+    Raises
+    ------
+    ValueError
+        If ``A`` has an eigenvalue with ``Re >= 0`` (named in the message), or
+        on inconsistent shapes or band.
+
+    Notes
+    -----
+    Bruinsma and Steinbuch, Systems & Control Letters 14 (1990) 287-293;
+    Boyd, Balakrishnan and Kabamba, Math. Control Signals Systems 2 (1989)
+    207-219.  When ``R = gamma^2 I - D^T D`` is (nearly) singular -- ``gamma``
+    close to a singular value of ``D``, possible on a finite band where
+    ``sigma_max(D)`` may exceed the band's peak -- the imaginary eigenvalues
+    are taken from the extended pencil of order ``2n + p + m`` instead
+    (Van Dooren's formulation, see Benner, Sima and Voigt, "L-infinity-norm
+    computation for continuous-time descriptor systems using structured
+    matrix pencils", IEEE TAC 57(1), 2012).
+
+    Examples
+    --------
+    Second-order system with ``wn = 2``, ``zeta = 0.1``: peak
+    ``1 / (2 zeta sqrt(1 - zeta^2))`` at ``wn sqrt(1 - 2 zeta^2)``.
+
+    >>> import numpy as np
+    >>> A = [[0.0, 1.0], [-4.0, -0.4]]; B = [[0.0], [4.0]]; C = [[1.0, 0.0]]
+    >>> peak, w = hinf_norm(A, B, C, None)
+    >>> bool(np.isclose(peak, 1 / (0.2 * np.sqrt(0.99)), rtol=1e-12))
+    True
+    >>> bool(np.isclose(w, 2 * np.sqrt(0.98), rtol=1e-6))
+    True
+    """
+    A, B, C, D = as_batch(A, B, C, D, batched=False)
+    peak, w = _hinf(A, B, C, D, band, tol, method)
+    return float(peak[0]), float(w[0])
+
+
+def hinf_norm_batch(A, B, C, D=None, band=(0.0, np.inf), tol=1e-9,
+                    method="hamiltonian"):
+    """H-infinity norms on a band of N stable systems of the same dimensions.
+
+    Same as :func:`hinf_norm` with ``A`` of shape (N, n, n), ``B`` (N, n, m),
+    ``C`` (N, p, n), ``D`` (N, p, m) or ``None``.  Eigenvalue problems and
+    frequency evaluations of all systems are stacked into single LAPACK calls.
+
+    Returns
+    -------
+    peak, w_peak : ndarray, shape (N,)
+    """
+    A, B, C, D = as_batch(A, B, C, D, batched=True)
+    return _hinf(A, B, C, D, band, tol, method)
+
+
+def _hinf(A, B, C, D, band, tol, method):
+    wmin, wmax = check_band(band)
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if not 0 < tol < 1:
+        raise ValueError(f"tol must be in (0, 1), got {tol!r}")
+    poles = require_stable(A)
+    peak, w = _candidates(A, B, C, D, poles, wmin, wmax, grid=method == "sweep")
+    if method == "hamiltonian":
+        return _bruinsma_steinbuch(A, B, C, D, peak, w, wmin, wmax, tol)
+    return peak, w
+
+
+def _pole_frequencies(poles, wmin, wmax):
+    """``|Im lambda|`` and ``|lambda|`` of every pole, clipped to the band: (N, 2n)."""
+    return np.clip(np.concatenate([np.abs(poles.imag), np.abs(poles)], axis=1), wmin, wmax)
+
+
+def _sweep_grid(poles, wmin, wmax, points=200):
+    """Per-system log grid over the band, scaled on the poles: (N, points)."""
+    N = poles.shape[0]
+    mag = np.abs(poles) if poles.shape[1] else np.ones((N, 1))
+    lo = np.maximum(0.01 * np.maximum(mag.min(axis=1), 1e-8), wmin)
+    hi = np.minimum(100.0 * np.maximum(mag.max(axis=1), 1e-8), wmax)
+    hi = np.maximum(hi, lo)
+    t = np.linspace(0.0, 1.0, points)
+    grid = np.exp(np.log(lo)[:, None] + t * (np.log(hi) - np.log(lo))[:, None])
+    return np.clip(grid, wmin, wmax)
+
+
+def _candidates(A, B, C, D, poles, wmin, wmax, grid):
+    """Best sampled frequency per system, refined by golden section if ``grid``.
+
+    Samples: the finite band edges, the pole frequencies in the band, and with
+    ``grid`` a log grid (the sweep method).  With ``grid`` every sampled local
+    maximum is refined inside its neighbouring samples.
+    """
+    N = A.shape[0]
+    edges = np.array([wmin] + ([wmax] if np.isfinite(wmax) else []))
+    parts = [np.broadcast_to(edges, (N, edges.size)), _pole_frequencies(poles, wmin, wmax)]
+    if grid:
+        parts.append(_sweep_grid(poles, wmin, wmax))
+    ws = np.sort(np.concatenate(parts, axis=1), axis=1)
+    K = ws.shape[1]
+    s = sigma_max_pairs(A, B, C, D, np.repeat(np.arange(N), K), ws.ravel()).reshape(N, K)
+    k = np.argmax(s, axis=1)
+    peak, w = s[np.arange(N), k], ws[np.arange(N), k]
+    if grid and K > 1:
+        left = np.concatenate([np.full((N, 1), -np.inf), s[:, :-1]], axis=1)
+        right = np.concatenate([s[:, 1:], np.full((N, 1), -np.inf)], axis=1)
+        sysi, i = np.nonzero((s > left) & (s >= right))
+        lo = ws[sysi, np.maximum(i - 1, 0)]
+        hi = ws[sysi, np.minimum(i + 1, K - 1)]
+        peak, w = _golden_refine(A, B, C, D, sysi, lo, hi, peak, w)
+    if not np.isfinite(wmax):  # high-frequency limit sigma_max(D)
+        sD = np.linalg.svd(D, compute_uv=False)[:, 0] if min(D.shape[1:]) else np.zeros(N)
+        at_inf = sD > peak
+        peak, w = np.where(at_inf, sD, peak), np.where(at_inf, np.inf, w)
+    return peak, w
+
+
+def _golden_refine(A, B, C, D, sysi, lo, hi, peak, w, xtol=1e-10):
+    """Golden-section maximization of ``sigma_max`` on brackets ``[lo, hi]`` of systems ``sysi``.
+
+    All brackets advance together, one stacked evaluation per iteration; the
+    best value found per system replaces ``(peak, w)`` where it is higher.
+    Stops when every bracket is narrower than ``xtol`` relative to its centre:
+    near a peak of half-width ``zeta w`` the value is then within about
+    ``(xtol / zeta)^2`` of the maximum.
+    """
+    peak, w = peak.copy(), w.copy()
+    if sysi.size == 0:
+        return peak, w
+    f = lambda x: sigma_max_pairs(A, B, C, D, sysi, x)  # noqa: E731
+    a, b = lo.astype(float), hi.astype(float)
+    c, d = b - _INVPHI * (b - a), a + _INVPHI * (b - a)
+    fc, fd = f(np.concatenate([c, d])).reshape(2, -1)
+    best_f, best_x = np.where(fc >= fd, fc, fd), np.where(fc >= fd, c, d)
+    scale = np.maximum(0.5 * (a + b), 1e-12)
+    width = np.max((b - a) / scale)
+    iters = int(np.ceil(np.log(max(width, xtol) / xtol) / -np.log(_INVPHI)))
+    for _ in range(iters):
+        left = fc >= fd  # the maximum is in [a, d]
+        b = np.where(left, d, b)
+        a = np.where(left, a, c)
+        c, d, fc, fd = (np.where(left, b - _INVPHI * (b - a), d),
+                        np.where(left, c, a + _INVPHI * (b - a)),
+                        np.where(left, np.nan, fd), np.where(left, fc, np.nan))
+        x = np.where(left, c, d)
+        fx = f(x)
+        fc, fd = np.where(left, fx, fc), np.where(left, fd, fx)
+        better = fx > best_f
+        best_f, best_x = np.where(better, fx, best_f), np.where(better, x, best_x)
+    order = np.lexsort((best_f, sysi))  # per system, the last is the best
+    last = np.r_[sysi[order][1:] != sysi[order][:-1], True]
+    k, fk, xk = sysi[order][last], best_f[order][last], best_x[order][last]
+    up = fk > peak[k]
+    peak[k[up]], w[k[up]] = fk[up], xk[up]
+    return peak, w
+
+
+def _bruinsma_steinbuch(A, B, C, D, peak, w, wmin, wmax, tol, maxiter=60):
+    """Bruinsma-Steinbuch iteration from the lower bounds ``peak`` reached at ``w``."""
+    peak, w = peak.copy(), w.copy()
+    active = np.flatnonzero((peak > 0) & np.isfinite(w))
+    for _ in range(maxiter):
+        if active.size == 0:
+            break
+        gamma = (1.0 + 2.0 * tol) * peak[active]
+        crossings = _imaginary_crossings(A[active], B[active], C[active], D[active], gamma)
+        sysi, mids = [], []
+        for j, wc in enumerate(crossings):
+            wc = wc[(wc >= wmin) & (wc <= wmax)]
+            if wc.size == 0:
+                continue
+            edges = [wmin] + ([wmax] if np.isfinite(wmax) else [])
+            pts = np.unique(np.concatenate([edges, wc]))
+            mids.append(0.5 * (pts[:-1] + pts[1:]))
+            sysi.append(np.full(pts.size - 1, active[j]))
+        if not mids:
+            break
+        sysi, mids = np.concatenate(sysi), np.concatenate(mids)
+        s = sigma_max_pairs(A, B, C, D, sysi, mids)
+        order = np.lexsort((s, sysi))
+        last = np.r_[sysi[order][1:] != sysi[order][:-1], True]
+        k, sk, wk = sysi[order][last], s[order][last], mids[order][last]
+        up = sk > peak[k]
+        peak[k[up]], w[k[up]] = sk[up], wk[up]
+        # continue only where a midpoint rose above gamma: a genuine crossing
+        gamma_k = gamma[np.searchsorted(active, k)]  # active is sorted
+        active = k[sk > gamma_k]
+    return peak, w
+
+
+def _imaginary_crossings(A, B, C, D, gamma):
+    """Per system, the ``w >= 0`` with ``jw`` an eigenvalue of the Hamiltonian at ``gamma``."""
+    N, n = A.shape[:2]
+    m, p = B.shape[2], C.shape[1]
+    sD = np.linalg.svd(D, compute_uv=False) if min(m, p) else np.zeros((N, 0))
+    g2 = gamma ** 2
+    gap = np.min(np.abs(sD ** 2 - g2[:, None]), axis=1, initial=np.inf) / g2
+    # singular values of D beyond min(p, m) are zero: R or S then has -gamma^2
+    gap = np.minimum(gap, 1.0)
+    ham = gap >= _R_RCOND_MIN
+    eigs = [None] * N
+    if ham.any():
+        k = np.flatnonzero(ham)
+        H = _hamiltonian(A[k], B[k], C[k], D[k], gamma[k])
+        for j, lam in zip(k, np.linalg.eigvals(H)):
+            eigs[j] = lam
+    for j in np.flatnonzero(~ham):
+        M, E = _extended_pencil(A[j], B[j], C[j], D[j], gamma[j])
+        lam = scipy.linalg.eigvals(M, E)
+        eigs[j] = lam[np.isfinite(lam)]
+    out = []
+    for lam in eigs:
+        imag = np.abs(lam.real) <= _IMAG_TOL * np.maximum(np.abs(lam), 1e-300)
+        out.append(np.abs(lam.imag[imag]))
+    return out
+
+
+def _hamiltonian(A, B, C, D, gamma):
+    """Stacked Hamiltonians ``M(gamma)`` (Boyd, Balakrishnan and Kabamba, 1989, eq. (2)).
+
+    With ``R = D^T D - gamma^2 I`` and ``S = D D^T - gamma^2 I``::
+
+        M = [[A - B R^-1 D^T C,       -gamma B R^-1 B^T      ],
+             [gamma C^T S^-1 C,       -(A - B R^-1 D^T C)^T  ]]
+    """
+    m, p = B.shape[2], C.shape[1]
+    g = gamma[:, None, None]
+    Dt = np.swapaxes(D, 1, 2)
+    R = Dt @ D - g ** 2 * np.eye(m)
+    S = D @ Dt - g ** 2 * np.eye(p)
+    RiDtC = np.linalg.solve(R, Dt @ C)
+    RiBt = np.linalg.solve(R, np.swapaxes(B, 1, 2))
+    SiC = np.linalg.solve(S, C)
+    F = A - B @ RiDtC
+    top = np.concatenate([F, -g * (B @ RiBt)], axis=2)
+    bot = np.concatenate([g * (np.swapaxes(C, 1, 2) @ SiC), -np.swapaxes(F, 1, 2)], axis=2)
+    return np.concatenate([top, bot], axis=1)
+
+
+def _extended_pencil(A, B, C, D, gamma):
+    """Pencil ``(M, E)`` of order ``2n + p + m`` whose finite eigenvalues ``jw`` mark
+    ``gamma`` as a singular value of ``H(jw)``, with no inverse of ``R``.
+
+    From ``H v = gamma u``, ``H^* u = gamma v`` with ``x = (jwI - A)^-1 B v``,
+    ``z = (-jwI - A^T)^-1 C^T u``: ``jw x = A x + B v``, ``jw z = -A^T z - C^T u``,
+    ``0 = C x + D v - gamma u``, ``0 = B^T z + D^T u - gamma v``.
+    """
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    Z = np.zeros
+    M = np.block([
+        [A, Z((n, n)), B, Z((n, p))],
+        [Z((n, n)), -A.T, Z((n, m)), -C.T],
+        [C, Z((p, n)), D, -gamma * np.eye(p)],
+        [Z((m, n)), B.T, -gamma * np.eye(m), D.T],
+    ])
+    E = np.zeros_like(M)
+    E[:2 * n, :2 * n] = np.eye(2 * n)
+    return M, E
