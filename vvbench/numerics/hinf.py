@@ -178,8 +178,12 @@ def _candidates(A, B, C, D, poles, wmin, wmax, grid):
         left = np.concatenate([np.full((N, 1), -np.inf), s[:, :-1]], axis=1)
         right = np.concatenate([s[:, 1:], np.full((N, 1), -np.inf)], axis=1)
         sysi, i = np.nonzero((s > left) & (s >= right))
-        lo = ws[sysi, np.maximum(i - 1, 0)]
-        hi = ws[sysi, np.minimum(i + 1, K - 1)]
+        # brackets end at the nearest *different* samples: pole frequencies come in
+        # conjugate pairs and clipping repeats the edges, so samples repeat
+        prev = np.stack([np.searchsorted(row, row, side="left") - 1 for row in ws])
+        nxt = np.stack([np.searchsorted(row, row, side="right") for row in ws])
+        lo = ws[sysi, np.maximum(prev[sysi, i], 0)]
+        hi = ws[sysi, np.minimum(nxt[sysi, i], K - 1)]
         peak, w = _golden_refine(A, B, C, D, sysi, lo, hi, peak, w)
     if not np.isfinite(wmax):  # high-frequency limit sigma_max(D)
         sD = np.linalg.svd(D, compute_uv=False)[:, 0] if min(D.shape[1:]) else np.zeros(N)
@@ -203,7 +207,7 @@ def _golden_refine(A, B, C, D, sysi, lo, hi, peak, w, xtol=1e-10):
     f = lambda x: sigma_max_pairs(A, B, C, D, sysi, x)  # noqa: E731
     a, b = lo.astype(float), hi.astype(float)
     c, d = b - _INVPHI * (b - a), a + _INVPHI * (b - a)
-    fc, fd = f(np.concatenate([c, d])).reshape(2, -1)
+    fc, fd = sigma_max_pairs(A, B, C, D, np.r_[sysi, sysi], np.r_[c, d]).reshape(2, -1)
     best_f, best_x = np.where(fc >= fd, fc, fd), np.where(fc >= fd, c, d)
     scale = np.maximum(0.5 * (a + b), 1e-12)
     width = np.max((b - a) / scale)
