@@ -6,7 +6,7 @@ twin for N systems of the same dimensions stacked on a leading axis.
 """
 
 from ._validate import is_stable
-from .freqresp import freqresp, freqresp_batch
+from .frequency_response import freqresp, freqresp_batch
 from .h2 import h2_norm, h2_norm_batch
 from .hinf import hinf_norm, hinf_norm_batch
 

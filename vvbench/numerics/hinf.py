@@ -33,7 +33,7 @@ import numpy as np
 import scipy.linalg
 
 from ._validate import as_batch, check_band, require_stable
-from .freqresp import sigma_max_pairs
+from .frequency_response import sigma_max_pairs
 
 #: ``|Re(lambda)| <= _IMAG_TOL * |lambda|`` classifies a Hamiltonian eigenvalue
 #: as imaginary.  Generous on purpose: a spurious candidate costs one extra
