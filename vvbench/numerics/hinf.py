@@ -20,7 +20,7 @@ Two methods share one batched core (a single system is a batch of one):
     ``|Im lambda|`` and ``|lambda|`` of every pole in the band (where the
     sharp peaks of lightly damped modes sit), then golden-section refinement
     (Kiefer, "Sequential minimax search for a maximum", Proc. AMS 4(3), 1953)
-    of every sampled local maximum.  Cheaper, but with no certificate: a peak
+    of every sampled local maximum within a factor 2 of the best sample.  Cheaper, but with no certificate: a peak
     that falls between samples and away from every pole frequency is missed.
 
 The returned frequency is the one where ``sigma_max(H(jw))`` was evaluated to
@@ -177,7 +177,9 @@ def _candidates(A, B, C, D, poles, wmin, wmax, grid):
     if grid and K > 1:
         left = np.concatenate([np.full((N, 1), -np.inf), s[:, :-1]], axis=1)
         right = np.concatenate([s[:, 1:], np.full((N, 1), -np.inf)], axis=1)
-        sysi, i = np.nonzero((s > left) & (s >= right))
+        # refine the local maxima within a factor 2 of the best sample: a sample at a mode's
+        # |Im lambda| is within O(zeta) of that mode's peak, so no other can win
+        sysi, i = np.nonzero((s > left) & (s >= right) & (s >= 0.5 * peak[:, None]))
         # brackets end at the nearest *different* samples: pole frequencies come in
         # conjugate pairs and clipping repeats the edges, so samples repeat
         prev = np.stack([np.searchsorted(row, row, side="left") - 1 for row in ws])

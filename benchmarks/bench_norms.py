@@ -1,0 +1,102 @@
+"""Speed of the system-norm kernels (pytest-benchmark).
+
+    python -m pytest benchmarks/bench_norms.py --benchmark-only
+
+The system: 40 states, 3 inputs, 3 outputs, 12 modes of damping 0.005 with
+frequencies log-uniform in [0.3, 40] rad/s and 16 real poles, in a dense basis
+(the kind of closed loop the flexible-spacecraft requirements see).  Band
+[0, 12] rad/s (Req2).  ``extra_info`` records each method's relative gap to
+the Hamiltonian value.
+"""
+
+import control
+import numpy as np
+import pytest
+
+from tests.numerics.systems import random_modal
+from vvbench.numerics import h2_norm, h2_norm_batch, hinf_norm, hinf_norm_batch
+
+BAND = (0.0, 12.0)
+N_BATCH = 200
+GRID = np.linspace(*BAND, 2000)
+
+
+def _system(rng):
+    return random_modal(rng, modes=12, reals=16, p=3, m=3, zeta=0.005)
+
+
+@pytest.fixture(scope="module")
+def one():
+    return _system(np.random.default_rng(0))
+
+
+@pytest.fixture(scope="module")
+def batch():
+    rng = np.random.default_rng(1)
+    return tuple(np.stack(x) for x in zip(*[_system(rng) for _ in range(N_BATCH)]))
+
+
+@pytest.fixture(scope="module")
+def exact_one(one):
+    return hinf_norm(*one, band=BAND)[0]
+
+
+def _naive_loop(A, B, C, D):
+    """One control.frequency_response call per grid frequency, in Python."""
+    sys = control.ss(A, B, C, D)
+    best = 0.0
+    for w in GRID:
+        H = control.frequency_response(sys, [w]).fresp[:, :, 0]
+        best = max(best, np.linalg.svd(H, compute_uv=False)[0])
+    return best
+
+
+@pytest.mark.parametrize("method", ["hamiltonian", "sweep"])
+def test_hinf_one(benchmark, one, exact_one, method):
+    peak, _ = benchmark(hinf_norm, *one, band=BAND, method=method)
+    benchmark.extra_info["rel_gap"] = float(abs(peak - exact_one) / exact_one)
+
+
+def test_hinf_one_naive_control_loop(benchmark, one, exact_one):
+    peak = benchmark.pedantic(_naive_loop, args=one, rounds=3, iterations=1)
+    benchmark.extra_info["rel_gap"] = float(abs(peak - exact_one) / exact_one)
+
+
+@pytest.mark.parametrize("method", ["hamiltonian", "sweep"])
+def test_hinf_batch(benchmark, batch, method):
+    peaks, _ = benchmark.pedantic(hinf_norm_batch, args=batch, kwargs=dict(band=BAND, method=method),
+                                  rounds=3, iterations=1)
+    exact, _ = hinf_norm_batch(*batch, band=BAND)
+    benchmark.extra_info["max_rel_gap"] = float(np.max(np.abs(peaks - exact) / exact))
+    benchmark.extra_info["systems_per_s"] = N_BATCH / benchmark.stats.stats.mean
+
+
+def test_hinf_batch_loop_of_single(benchmark, batch):
+    """The same 200 systems through the unbatched function, for the batching gain."""
+    def loop():
+        return [hinf_norm(*(x[k] for x in batch), band=BAND) for k in range(N_BATCH)]
+    benchmark.pedantic(loop, rounds=2, iterations=1)
+    benchmark.extra_info["systems_per_s"] = N_BATCH / benchmark.stats.stats.mean
+
+
+def test_hinf_batch_control_grid(benchmark, batch):
+    """python-control on the 2000-point grid, one vectorized call per system."""
+    def loop():
+        out = []
+        for k in range(N_BATCH):
+            H = control.frequency_response(control.ss(*(x[k] for x in batch)), GRID).fresp
+            out.append(np.linalg.svd(np.moveaxis(H, -1, 0), compute_uv=False)[:, 0].max())
+        return np.array(out)
+    peaks = benchmark.pedantic(loop, rounds=1, iterations=1)
+    exact, _ = hinf_norm_batch(*batch, band=BAND)
+    benchmark.extra_info["max_rel_gap"] = float(np.max(np.abs(peaks - exact) / exact))
+    benchmark.extra_info["systems_per_s"] = N_BATCH / benchmark.stats.stats.mean
+
+
+def test_h2_one(benchmark, one):
+    benchmark(h2_norm, *one[:3])
+
+
+def test_h2_batch(benchmark, batch):
+    benchmark.pedantic(h2_norm_batch, args=batch[:3], rounds=3, iterations=1)
+    benchmark.extra_info["systems_per_s"] = N_BATCH / benchmark.stats.stats.mean
