@@ -17,8 +17,9 @@ import numpy as np
 
 from ._validate import as_batch
 
-#: Largest number of complex matrix entries formed at once (about 64 MB).
-_CHUNK_ENTRIES = 1 << 22
+#: Largest number of complex matrix entries formed at once (4 MB: measured faster
+#: than 64 MB chunks on the 2-core machine, the stack stays in cache).
+_CHUNK_ENTRIES = 1 << 18
 
 #: ``method="eig"`` falls back to the solve when ``cond(V)`` exceeds this.
 EIG_MAX_COND = 1e3

@@ -23,6 +23,12 @@ Two methods share one batched core (a single system is a batch of one):
     of every sampled local maximum within a factor 2 of the best sample.  Cheaper, but with no certificate: a peak
     that falls between samples and away from every pole frequency is missed.
 
+Why the Hamiltonian is the default: on the benchmark-sized case (40 states,
+3x3, 12 modes of damping 0.005, band [0, 12] rad/s, ``benchmarks/bench_norms.py``)
+it is both faster (about 5-6 ms against 13-22 ms for the sweep, whose 280-point
+grid of 40x40 solves costs more than the three or four 80x80 eigenvalue
+problems) and certified; the sweep agreed with it to 1e-11 on 200 such systems.
+
 The returned frequency is the one where ``sigma_max(H(jw))`` was evaluated to
 give the returned peak: re-evaluating it reproduces the peak to rounding.
 """
