@@ -46,7 +46,7 @@ def _naive_loop(A, B, C, D):
     sys = control.ss(A, B, C, D)
     best = 0.0
     for w in GRID:
-        H = control.frequency_response(sys, [w]).fresp[:, :, 0]
+        H = control.frequency_response(sys, [w]).frdata[:, :, 0]
         best = max(best, np.linalg.svd(H, compute_uv=False)[0])
     return best
 
@@ -84,7 +84,7 @@ def test_hinf_batch_control_grid(benchmark, batch):
     def loop():
         out = []
         for k in range(N_BATCH):
-            H = control.frequency_response(control.ss(*(x[k] for x in batch)), GRID).fresp
+            H = control.frequency_response(control.ss(*(x[k] for x in batch)), GRID).frdata
             out.append(np.linalg.svd(np.moveaxis(H, -1, 0), compute_uv=False)[:, 0].max())
         return np.array(out)
     peaks = benchmark.pedantic(loop, rounds=1, iterations=1)
