@@ -32,7 +32,10 @@ def test_freqresp_one_point_1000_frequencies(benchmark, req2):
 def test_freqresp_1000_points_200_frequencies(benchmark, req2, method):
     pts = _points(1000)
     w = np.linspace(0.0, 12.0, 200)
-    H = benchmark.pedantic(req2.freqresp, args=(pts, w), kwargs={"method": method}, rounds=3, iterations=1)
+    # max_cond 1e6: the loop's eigenvectors have cond ~4e3, above the numerics default guard
+    H = benchmark.pedantic(
+        req2.freqresp, args=(pts, w), kwargs={"method": method, "max_cond": 1e6}, rounds=3, iterations=1
+    )
     assert H.shape == (1000, 200, 3, 3)
 
 

@@ -202,3 +202,16 @@ def test_catalog_ids_all_parse():
 def test_bad_input_is_a_clear_value_error(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_hinfnorm_is_the_band_peak_of_a_dense_sweep():
+    """The exact band norm at SMAC's worst case against the refined sweep of
+    _peak (4001 points + 401 around the maximum: ~1e-7 relative resolution
+    of a peak whose half-width is ~0.05 rad/s)."""
+    v = dict(mB=800, JBxx=60, JByy=32, JBzz=67.22, w1=6.720, w2=22.383, w3=42.480, theta=math.radians(-15))
+    p = vvbench.problem("req2")
+    peak, w = p.hinfnorm(v)
+    ref, wref = _peak(p, v, 0.0, 12.0)
+    assert peak >= ref * (1 - 1e-12)
+    assert peak == pytest.approx(ref, rel=1e-6)
+    assert p.value(v, w) == pytest.approx(peak, rel=1e-12)

@@ -23,7 +23,6 @@ from functools import cached_property, lru_cache
 from typing import Iterator, Mapping
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..lft import LFR, BlockStructure, Parameter
 from . import data
@@ -251,7 +250,7 @@ class Problem:
             return self._strip_fixed({c: values[c].to_numpy() for c in values.columns})
         return [self._strip_fixed(v) for v in values]
 
-    def freqresp(self, values=None, w=None, *, method: str = "solve") -> np.ndarray:
+    def freqresp(self, values=None, w=None, *, method: str = "solve", max_cond: float | None = None) -> np.ndarray:
         """Exact frequency response at physical parameter values.
 
         Parameters
@@ -271,7 +270,7 @@ class Problem:
         """
         if w is None:
             raise ValueError("freqresp needs the frequencies w (rad/s)")
-        return self.lft.freqresp(self._strip_fixed(values), w, method=method)
+        return self.lft.freqresp(self._strip_fixed(values), w, method=method, max_cond=max_cond)
 
     def gain(self, values=None, w=None) -> np.ndarray:
         """Largest singular value of the response at each frequency (same leading shape)."""
@@ -294,21 +293,45 @@ class Problem:
         A = self._abcd(values)[0]
         return np.linalg.eigvals(A).real.max(axis=-1)
 
+    def _single(self, values) -> bool:
+        return values is None or (isinstance(values, Mapping) and all(np.ndim(v) == 0 for v in values.values()))
+
     def h2norm(self, values=None) -> np.ndarray | float:
-        """Exact H2 norm (Gramian, Zhou et al. 1996, sec. 4.6) at each point; ``inf`` if unstable."""
+        """Exact H2 norm (Gramian, Zhou et al. 1996, sec. 4.6) at each point; ``inf`` where unstable."""
+        from ..numerics import h2_norm, is_stable
+
         A, B, C, D = self._abcd(values)
-        out = np.empty(len(A))
-        for k in range(len(A)):
-            if np.linalg.eigvals(A[k]).real.max() >= 0:
-                out[k] = np.inf
-                continue
-            if np.abs(D[k]).max() > 0:
-                out[k] = np.inf
-                continue
-            P = sla.solve_continuous_lyapunov(A[k], -B[k] @ B[k].T)
-            out[k] = math.sqrt(max(float(np.trace(C[k] @ P @ C[k].T)), 0.0))
-        single = values is None or (isinstance(values, Mapping) and all(np.ndim(v) == 0 for v in values.values()))
-        return float(out[0]) if single else out
+        out = np.full(len(A), np.inf)
+        stable = np.atleast_1d(is_stable(A))
+        for k in np.flatnonzero(stable):
+            if not np.any(D[k]):
+                out[k] = h2_norm(A[k], B[k], C[k])
+        return float(out[0]) if self._single(values) else out
+
+    def hinfnorm(self, values=None, band: tuple[float, float] | None = None):
+        """Exact H-infinity norm on the problem's band at each point, with its frequency.
+
+        Bruinsma and Steinbuch's algorithm (:func:`vvbench.numerics.hinf_norm`);
+        ``(inf, nan)`` where the closed loop is unstable.
+
+        Returns
+        -------
+        peak, frequency : float or (N,) arrays
+        """
+        from ..numerics import hinf_norm, is_stable
+
+        if self.norm != "hinf":
+            raise ValueError(f"problem {self.id!r} is an {self.norm} problem; use h2norm")
+        band = self.band if band is None else band
+        A, B, C, D = self._abcd(values)
+        peaks = np.full(len(A), np.inf)
+        freqs = np.full(len(A), np.nan)
+        stable = np.atleast_1d(is_stable(A))
+        for k in np.flatnonzero(stable):
+            peaks[k], freqs[k] = hinf_norm(A[k], B[k], C[k], D[k], band=band)
+        if self._single(values):
+            return float(peaks[0]), float(freqs[0])
+        return peaks, freqs
 
     def value(self, values=None, frequency: float | None = None) -> float:
         """The exact value a witness achieves.

@@ -9,7 +9,6 @@
 0.25
 """
 
-from .evaluation import ss_freqresp
 from .lfr import INTEGRATOR, LFR, append, block_diag, hstack, interconnect, vstack
 from .parameters import Parameter
 from .sensitivity import GainGradient, gain_gradient
@@ -27,6 +26,5 @@ __all__ = [
     "gain_gradient",
     "hstack",
     "interconnect",
-    "ss_freqresp",
     "vstack",
 ]

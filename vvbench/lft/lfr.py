@@ -543,7 +543,7 @@ class LFR:
         n = self.nstates
         return control.ss(ABCD[:n, :n], ABCD[:n, n:], ABCD[n:, :n], ABCD[n:, n:])
 
-    def freqresp(self, values, w, *, method: str = "solve") -> np.ndarray:
+    def freqresp(self, values, w, *, method: str = "solve", max_cond: float | None = None) -> np.ndarray:
         """Frequency response at physical parameter values.
 
         Parameters
@@ -554,8 +554,16 @@ class LFR:
             is a batch.
         w : array_like
             Frequencies in rad/s.
-        method : {"solve", "eig", "auto"}
-            See :func:`vvbench.lft.evaluation.ss_freqresp`.
+        method : {"solve", "eig"}
+            See :func:`vvbench.numerics.freqresp_batch`: ``"solve"`` (LU per
+            frequency, backward stable) or ``"eig"`` (modal, faster on many
+            frequencies, guarded by ``max_cond`` on the eigenvectors).  The
+            modal formula sums O(1) residues: where the response is small
+            (the input sensitivity at 1e-3 rad/s, ``|S| ~ 1e-5``) its
+            relative error grows as ``eps cond(V) / |H|`` (3e-8 measured,
+            against 6e-10 for ``"solve"``).
+        max_cond : float, optional
+            Guard of ``method="eig"`` (default that of :mod:`vvbench.numerics`).
 
         Returns
         -------
@@ -563,7 +571,7 @@ class LFR:
             ``(len(w), p, m)`` for one point given as a dict of scalars,
             ``(N, len(w), p, m)`` for a batch.
         """
-        from .evaluation import ss_freqresp
+        from ..numerics import freqresp_batch
 
         single = isinstance(values, Mapping) and all(np.ndim(v) == 0 for v in values.values())
         if values is None:
@@ -572,7 +580,8 @@ class LFR:
         w = _check_freqs(w)
         ABCD = self.close_parameters(d)
         n = self.nstates
-        H = ss_freqresp(ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:], w, method=method)
+        kw = {} if max_cond is None else {"max_cond": max_cond}
+        H = freqresp_batch(ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:], w, method=method, **kw)
         return H[0] if single else H
 
     def frequency_lft(self, w) -> tuple[BlockStructure, np.ndarray]:
@@ -586,12 +595,14 @@ class LFR:
             The constant LFT matrix at each frequency, so that
             ``F_u(Mw[k], Delta)`` is the response at ``w[k]``.
         """
-        from .evaluation import ss_freqresp
+        from ..numerics import freqresp_batch
 
         w = _check_freqs(w)
         n = self.nstates
         M = self._M
-        H = ss_freqresp(M[None, :n, :n], M[None, :n, n:], M[None, n:, :n], M[None, n:, n:], w, method="solve")
+        if n == 0:
+            return self.structure, np.broadcast_to(M.astype(complex), (len(w),) + M.shape).copy()
+        H = freqresp_batch(M[None, :n, :n], M[None, :n, n:], M[None, n:, :n], M[None, n:, n:], w, method="solve")
         return self.structure, H[0]
 
 
