@@ -212,6 +212,7 @@ def test_hinfnorm_is_the_band_peak_of_a_dense_sweep():
     p = vvbench.problem("req2")
     peak, w = p.hinfnorm(v)
     ref, wref = _peak(p, v, 0.0, 12.0)
-    assert peak >= ref * (1 - 1e-12)
+    # Bruinsma-Steinbuch stops with the norm certified in [peak, (1 + 2 tol) peak], tol = 1e-9
+    assert peak * (1 + 2e-9) >= ref
     assert peak == pytest.approx(ref, rel=1e-6)
     assert p.value(v, w) == pytest.approx(peak, rel=1e-12)
