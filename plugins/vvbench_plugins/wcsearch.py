@@ -36,6 +36,7 @@ from vvbench.numerics import freqresp_batch, h2_norm, hinf_norm, is_stable
 
 THETA_SCREEN = 36  # values of theta in the screening when it is free (every 10 deg)
 RANDOM_SCREEN = 256
+FAMILY_SCREEN_POINTS = 15_000  # screening points over all members of a family
 SCREEN_FREQS = 240
 LOCAL_STARTS = 8
 H2_STEP = 1e-6
@@ -133,6 +134,19 @@ def _candidates(problem, rng) -> np.ndarray:
     return np.vstack([vert, rand])
 
 
+def _coarse_to_fine(n: int) -> list[int]:
+    """Indices 0..n-1 in van der Corput order, so that a screening cut short covers the whole grid."""
+    def vdc(k):
+        x, b = 0.0, 0.5
+        while k:
+            x += b * (k & 1)
+            k >>= 1
+            b /= 2
+        return x
+
+    return sorted(range(n), key=vdc)
+
+
 def _cap(D, max_evaluations):
     """At most half the evaluation budget goes to the screening (vertices first)."""
     if max_evaluations is None:
@@ -145,6 +159,12 @@ def _local(obj: _Objective, starts, deadline: float, max_evals: int | None):
         if time.monotonic() > deadline or (max_evals and obj.evaluations >= max_evals):
             break
         remaining = None if not max_evals else max(1, max_evals - obj.evaluations)
+
+        def stop_at_deadline(intermediate_result):
+            # SciPy >= 1.11 ends the minimization cleanly on StopIteration
+            if time.monotonic() > deadline:
+                raise StopIteration
+
         minimize(
             obj.value_and_grad,
             d0,
@@ -152,6 +172,7 @@ def _local(obj: _Objective, starts, deadline: float, max_evals: int | None):
             method="L-BFGS-B",
             bounds=[(-1.0, 1.0)] * len(d0),
             options={"maxiter": 60, "maxfun": remaining or 15000, "ftol": 1e-12, "gtol": 1e-10},
+            callback=stop_at_deadline,
         )
 
 
@@ -207,16 +228,19 @@ class WorstCaseSearch(Analyzer):
         objs = [_Objective(m) for m in members]
         cap = None if budget.max_evaluations is None else max(1, budget.max_evaluations // (2 * len(members)))
         D = _cap(_candidates(members[0], rng), cap)
-        screened = []
-        for o in objs:
-            v = o.screen(D, deadline)
-            screened.append(v)
-            if time.monotonic() > deadline:
+        if len(members) * len(D) > FAMILY_SCREEN_POINTS:
+            D = D[: max(1, FAMILY_SCREEN_POINTS // len(members))]  # vertices first
+        t0 = time.monotonic()
+        screen_until = t0 + 0.6 * (deadline - t0)  # leave time for the exact values and the local searches
+        screened = {}
+        for i in _coarse_to_fine(len(members)):
+            if time.monotonic() > screen_until:
                 break
+            screened[i] = objs[i].screen(D, screen_until)
         # exact value of every screened member at its best candidate: a lower bound per member
-        for o, v in zip(objs, screened):
-            o.exact(D[int(np.argmax(v))])
-        order = np.argsort([-o.best[0] for o in objs])
+        for i, v in screened.items():
+            objs[i].exact(D[int(np.argmax(v))])
+        order = sorted(screened, key=lambda i: -objs[i].best[0])
         per_member = max(1, LOCAL_STARTS // 2)
         for i in order[:LOCAL_STARTS]:
             spent = sum(o.evaluations for o in objs)
@@ -237,7 +261,8 @@ class WorstCaseSearch(Analyzer):
         best_id = max(results, key=lambda k: results[k].lower_bound)
         best = results[best_id]
         wit = dict(best.witness, member=best_id)
-        msgs = [f"screened {len(screened)} of {len(members)} members; searched {min(LOCAL_STARTS, len(members))}"]
+        msgs = [f"screened {len(screened)} of {len(members)} members ({len(D)} points each); "
+                f"searched {min(LOCAL_STARTS, len(screened))}"]
         return Result(lower_bound=best.lower_bound, witness=wit, evaluations=total, members=results, messages=msgs)
 
 
