@@ -168,3 +168,12 @@ def test_bad_input_messages():
         append(LFR.parameter(k), LFR.parameter(Parameter.relative("k", 3.0, 0.5)))
     with pytest.raises(ValueError, match="singular"):
         LFR.constant(np.zeros((2, 2))).inv()
+
+
+def test_interconnection_is_the_frequency_lft():
+    k = Parameter.relative("k", 2.0, 0.5)
+    integ = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+    H = integ.feedback(LFR.parameter(k))
+    A, B, C, D = H.interconnection()
+    _, Mw = H.frequency_lft([2.0])
+    np.testing.assert_allclose(C @ np.linalg.solve(2j * np.eye(len(A)) - A, B) + D, Mw[0], rtol=1e-14)

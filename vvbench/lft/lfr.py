@@ -584,6 +584,19 @@ class LFR:
         H = freqresp_batch(ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:], w, method=method, **kw)
         return H[0] if single else H
 
+    def interconnection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """State-space data of ``M(s)``, the system seen by the parameter blocks.
+
+        Returns ``(A, B, C, D)`` with ``M(s) = C (sI - A)^-1 B + D``, inputs
+        ``[w_Delta; u]`` and outputs ``[z_Delta; y]`` (the parameter channels
+        first, in the order of :attr:`structure`), so that the response is
+        ``F_u(M(jw), Delta)``.  This is what a mu analysis needs, e.g. to
+        extend a bound from one frequency to an interval.
+        """
+        n = self.nstates
+        M = self._M
+        return M[:n, :n].copy(), M[:n, n:].copy(), M[n:, :n].copy(), M[n:, n:].copy()
+
     def frequency_lft(self, w) -> tuple[BlockStructure, np.ndarray]:
         """``M(jw)`` over the parameter blocks: the integrator closed at each frequency.
 
