@@ -216,3 +216,20 @@ def test_hinfnorm_is_the_band_peak_of_a_dense_sweep():
     assert peak * (1 + 2e-9) >= ref
     assert peak == pytest.approx(ref, rel=1e-6)
     assert p.value(v, w) == pytest.approx(peak, rel=1e-12)
+
+
+def test_req1_worst_case_is_not_at_dc():
+    """SPEC section 6 says the worst case of Req1 is the DC value 0.99993 whatever
+    the uncertainty.  It is not: at heavy inertias, low mode frequencies and
+    theta ~ 90 deg, the x-axis pointing error peaks at 0.211 rad/s at 1.000197
+    (> 1: the requirement is violated).  Found by wcsearch; the direct
+    (non-LFT) evaluation gives the same value to 1e-9."""
+    v = {"mB": 1200.0, "JBxx": 90.0, "JByy": 48.0, "JBzz": 96.0, "w1": 4.48, "w2": 15.44, "w3": 28.32,
+         "theta": 1.575651429093401}
+    p = vvbench.problem("req1")
+    peak, w = p.hinfnorm(v)
+    assert peak == pytest.approx(1.000197, abs=2e-6)
+    assert w == pytest.approx(0.2113, abs=2e-3)
+    direct = np.linalg.svd(direct_responses(Gains.named("optimal"), v, [w])["req1"][0], compute_uv=False)[0]
+    assert direct == pytest.approx(peak, rel=1e-9)
+    assert p.value(v, 0.0) == pytest.approx(0.99993, abs=1e-5)
