@@ -40,6 +40,12 @@ def test_broken_plugins_are_reported_and_skipped():
 
 def test_installed_entry_points_load():
     # The shipped plugins register through the `vvbench` group, like anyone's.
+    from importlib.metadata import entry_points
+
+    shipped = {ep.name for ep in entry_points(group="vvbench") if ep.value.startswith("vvbench_plugins")}
+    assert "wcsearch" in shipped
     reg = load_registry()
-    assert "vvbench_plugins" in [p.name for p in reg.plugins]
-    assert not [e for e in reg.errors if "vvbench_plugins" in e]
+    loaded = {p.name: p for p in reg.plugins}
+    for name in shipped:
+        assert name in loaded and loaded[name].distribution == "vvbench" and loaded[name].error is None
+    assert "wcsearch" in reg.analyzers and reg.analyzers["wcsearch"].plugin == "wcsearch"
