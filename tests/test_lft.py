@@ -177,3 +177,23 @@ def test_interconnection_is_the_frequency_lft():
     A, B, C, D = H.interconnection()
     _, Mw = H.frequency_lft([2.0])
     np.testing.assert_allclose(C @ np.linalg.solve(2j * np.eye(len(A)) - A, B) + D, Mw[0], rtol=1e-14)
+
+
+def test_restrict_to_a_sub_box_is_exact():
+    import vvbench
+
+    p = vvbench.problem("req2")
+    L = p.lft
+    sub = {"mB": (800.0, 900.0), "w1": (6.0, 6.72), "theta": (-0.5, -0.1)}
+    Ls = L.restrict(sub)
+    assert Ls.repetitions == L.repetitions
+    rng = np.random.default_rng(2)
+    w = np.array([0.5, 5.0, 11.7])
+    for _ in range(5):
+        v = {q.name: rng.uniform(*sub.get(q.name, (q.low, q.high))) for q in p.parameters}
+        np.testing.assert_allclose(Ls.freqresp(v, w), L.freqresp(v, w), rtol=1e-10, atol=1e-13)
+    # the corners of the sub-box are the normalized corners of the restricted LFR
+    ps = {q.name: q for q in Ls.parameters}
+    assert ps["theta"].denormalize(-1.0) == pytest.approx(-0.5) and ps["theta"].denormalize(1.0) == pytest.approx(-0.1)
+    with pytest.raises(ValueError, match="outside its range"):
+        L.restrict({"mB": (700.0, 900.0)})

@@ -456,6 +456,40 @@ class LFR:
         Mn = M[np.ix_(ki, kj)] + (M[np.ix_(ki, ci)] * dvec[None, :]) @ Z
         return LFR(Mn, [(n, names[n]) for n in kept], self._parameters)
 
+    def restrict(self, ranges: Mapping[str, tuple[float, float]]) -> "LFR":
+        """The same system over a sub-box: each named parameter on a physical sub-range.
+
+        The blocks keep their names and repetitions; their normalized values
+        in [-1, 1] now span the sub-ranges.  With ``delta = c + h delta'``
+        (:meth:`Parameter.restrict`) and ``X = I - M11 C``::
+
+            M'11 = X^-1 M11 H,            M'12 = X^-1 M12,
+            M'21 = M21 (C X^-1 M11 + I) H,  M'22 = M22 + M21 C X^-1 M12,
+
+        exact wherever the centre ``C`` is a well-posed point (Zhou et al.,
+        1996, sec. 10.2, on star products with a constant).
+        """
+        unknown = [k for k in ranges if k not in self._parameters]
+        if unknown:
+            raise ValueError(f"unknown parameter(s) {unknown}; expected names among {list(self._parameters)}")
+        off = self._offsets()
+        R = self._R
+        c = np.zeros(R)
+        h = np.ones(R)
+        params = dict(self._parameters)
+        for name, (lo, hi) in ranges.items():
+            sub, cc, hh = self._parameters[name].restrict(lo, hi)
+            params[name] = sub
+            c[off[name]] = cc
+            h[off[name]] = hh
+        A, B, Cm, D = self._split()
+        X = np.eye(R) - A * c[None, :]
+        XA = np.linalg.solve(X, A)
+        XB = np.linalg.solve(X, B)
+        top = np.hstack([XA * h[None, :], XB])
+        bottom = np.hstack([(Cm * c[None, :]) @ XA * h[None, :] + Cm * h[None, :], D + (Cm * c[None, :]) @ XB])
+        return LFR(np.vstack([top, bottom]), self._blocks, params)
+
     def fix(self, **values: float) -> "LFR":
         """Close parameter blocks at physical values: ``H.fix(theta=0.3)``."""
         deltas = {}

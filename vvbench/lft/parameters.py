@@ -8,7 +8,9 @@ value ``delta`` in ``[-1, 1]``; the uncertain-system algebra works with
     ``p = mid + half * delta`` with ``mid = (low + high) / 2`` and
     ``half = (high - low) / 2``: a +-20 % parameter ``p0 (1 + 0.2 delta)``.
 ``"tan4"``
-    ``delta = tan(p / 4)`` for an angle ``p`` in ``[-pi, pi]``: the
+    ``sigma = tan(p / 4)`` affine in ``delta``, for an angle ``p`` in
+    ``[-pi, pi]``: ``sigma = smid + shalf * delta`` over ``[tan(low/4),
+    tan(high/4)]``; on the whole circle ``delta = sigma = tan(p / 4)``, the
     normalization of the solar-array angle (SPEC section 2), under which a
     rotation matrix is a rational, hence LFT, function of ``delta``
     (Dubanchet, *Modeling and control of a flexible space robot*, 2016).
@@ -93,6 +95,35 @@ class Parameter:
     def half(self) -> float:
         return 0.5 * (self.high - self.low)
 
+    @property
+    def _affine(self) -> tuple[float, float]:
+        """``(center, half-width)`` of the affine map from ``delta`` to ``p`` (or to ``tan(p/4)``)."""
+        if self.map == "affine":
+            return self.mid, self.half
+        if abs(self.low + math.pi) < 1e-12 and abs(self.high - math.pi) < 1e-12:
+            return 0.0, 1.0  # the whole circle: delta is tan(p/4) itself (tan(pi/4) rounds below 1)
+        a, b = math.tan(self.low / 4.0), math.tan(self.high / 4.0)
+        return 0.5 * (a + b), 0.5 * (b - a)
+
+    def restrict(self, low: float, high: float) -> tuple["Parameter", float, float]:
+        """The parameter on the sub-range ``[low, high]``, and how its normalized value maps.
+
+        Returns
+        -------
+        sub : Parameter
+            Same name and map, range ``[low, high]`` (nominal clipped into it).
+        center, scale : float
+            ``delta = center + scale * delta_sub``: the old normalized value of
+            the new one, exact (the maps are affine in ``delta``).
+        """
+        lo, hi = (float(x) for x in self.check(np.array([low, high])))
+        if not lo < hi:
+            raise ValueError(f"parameter {self.name!r}: sub-range [{low}, {high}] must have low < high")
+        sub = replace(self, low=lo, high=hi, nominal=float(min(max(self.nominal, lo), hi)), repetitions=None)
+        c0, h0 = self._affine
+        c1, h1 = sub._affine
+        return sub, (c1 - c0) / h0, h1 / h0
+
     def with_repetitions(self, n: int) -> "Parameter":
         return replace(self, repetitions=int(n))
 
@@ -114,10 +145,9 @@ class Parameter:
     def normalize(self, value):
         """Normalized value ``delta`` in [-1, 1] of a physical value (checked)."""
         v = self.check(value)
-        if self.map == "affine":
-            d = (v - self.mid) / self.half
-        else:
-            d = np.tan(v / 4.0)
+        c, h = self._affine
+        d = ((v if self.map == "affine" else np.tan(v / 4.0)) - c) / h
+        d = np.clip(d, -1.0, 1.0)  # rounding of tan at the range ends
         return float(d) if np.ndim(d) == 0 else d
 
     def denormalize(self, delta):
@@ -125,7 +155,8 @@ class Parameter:
         d = np.asarray(delta, dtype=float)
         if np.any(np.abs(d) > 1 + 1e-12) or not np.all(np.isfinite(d)):
             raise ValueError(f"parameter {self.name!r}: normalized value {delta!r} is outside [-1, 1]")
-        v = self.mid + self.half * d if self.map == "affine" else 4.0 * np.arctan(d)
+        c, h = self._affine
+        v = c + h * d if self.map == "affine" else 4.0 * np.arctan(c + h * d)
         return float(v) if np.ndim(v) == 0 else v
 
     @property

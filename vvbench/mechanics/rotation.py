@@ -39,8 +39,11 @@ def half_rotation_lft(axis, sigma: Parameter) -> LFR:
     factorization ``K = U V`` (push-through identity), so that the block is
     ``s I2`` instead of ``s I3``.
     """
-    if sigma.map != "tan4":
-        raise ValueError(f"the rotation parameter must have map 'tan4', {sigma.name!r} has {sigma.map!r}")
+    if sigma.map != "tan4" or sigma._affine != (0.0, 1.0):
+        raise ValueError(
+            f"the rotation parameter must be a 'tan4' angle on [-pi, pi] (restrict the LFR afterwards), "
+            f"{sigma.name!r} has map {sigma.map!r} on [{sigma.low}, {sigma.high}]"
+        )
     u = _vec3(axis, "axis")
     u = u / np.linalg.norm(u)
     Uk, S, Vt = np.linalg.svd(skew(u))
