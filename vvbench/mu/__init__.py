@@ -1,0 +1,15 @@
+"""Kernels of structured singular value (mu) analysis at one frequency.
+
+Lower bounds return the perturbation that achieves them; upper bounds return
+scalings that certify them (:func:`check_certificate` re-verifies them without
+a solver); :func:`certified_interval` extends a certificate to a frequency
+interval.  Structures are :class:`vvbench.lft.BlockStructure`.
+"""
+
+from .certificate import Certificate, certified_value, check_certificate, lmi_matrix
+from .upper import DGProblem, UpperBound, osborne_scaling, upper_bound, worst_case_gain_upper_bound
+
+__all__ = [
+    "Certificate", "certified_value", "check_certificate", "lmi_matrix",
+    "DGProblem", "UpperBound", "osborne_scaling", "upper_bound", "worst_case_gain_upper_bound",
+]

@@ -1,0 +1,442 @@
+"""Certified upper bounds of mixed mu and of the worst-case gain.
+
+Two methods, both returning a :class:`~vvbench.mu.certificate.Certificate`
+whose value is recomputed from the scalings (never an SDP objective):
+
+- ``"osborne"``: per-block diagonal balancing (Osborne, J. ACM 7, 1960, in
+  the block form of e.g. Packard & Doyle, Automatica 29(1), 1993, sec. 9),
+  ``D = diag(d_i^2 I)``, ``G = 0``;
+- ``"dg"`` (and ``"d"``: the same with ``G = 0``): the LMI bound of Fan, Tits
+  & Doyle (1991) / Young (1993) with full Hermitian ``D_i``, ``G_i`` on
+  repeated real scalars, solved by cvxpy.
+
+The SDP is written in a DPP form (Agrawal et al., "Differentiable convex
+optimization layers", 2019: parameters enter affinely, products of a
+parameter and a variable only), the Schur complement
+
+    [[Dr - j(G N - N^H G^H),  N^H Dl],
+     [Dl N,                   Dl    ]]  >=  0,
+
+linear in the scalings with the (pre-scaled) matrix ``N`` as a cvxpy
+Parameter, embedded in a real symmetric LMI through
+``X -> [[Re X, -Im X], [Im X, Re X]]``.  It is compiled once per structure and
+re-solved for every frequency.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+import scipy.sparse as sp
+
+from vvbench.lft.structure import Block, BlockStructure
+
+from ._core import block_slices, check_matrix, check_structure
+from .certificate import Certificate, make_certificate
+
+_PERF = "__performance__"
+
+
+@dataclass(frozen=True)
+class UpperBound:
+    """A certified upper bound.
+
+    Attributes
+    ----------
+    value : float
+        ``beta`` with ``mu(M) <= beta`` (or ``gamma`` bounding the worst-case
+        gain); equal to ``certificate.value``.
+    certificate : Certificate
+        The scalings; :func:`~vvbench.mu.check_certificate` re-verifies them.
+    status : str
+        How it was obtained: ``"osborne"``, or the last solver status.
+    method : str
+    """
+
+    value: float
+    certificate: Certificate
+    status: str
+    method: str
+
+
+# ---------------------------------------------------------------- Osborne ----
+
+def _augmented(structure: BlockStructure, n_out: int, n_in: int) -> BlockStructure:
+    if n_out or n_in:
+        return structure.append(Block(_PERF, "full", max(n_in, 1), max(n_out, 1)))
+    return structure
+
+
+def osborne_scaling(M, structure, n_out: int = 0, n_in: int = 0, sweeps: int = 100,
+                    tol: float = 1e-8) -> np.ndarray:
+    """Per-block Osborne balancing of ``M``: one positive scalar per block.
+
+    Minimizes ``sum_ij ||M_ij||_F^2 d_i^2 / d_j^2`` (the Frobenius norm of
+    ``S M S^-1`` with ``S = blkdiag(d_i I)``) by Osborne's coordinate
+    iteration (Osborne 1960), one block row/column at a time.  With
+    performance channels, the last scalar is the performance block's and the
+    result is normalized so that it equals one.
+
+    Returns
+    -------
+    d : (k,) or (k + 1,) ndarray
+    """
+    structure = check_structure(structure)
+    M = check_matrix(M, structure, n_out, n_in, stack=False)
+    aug = _augmented(structure, n_out, n_in)
+    zs = aug.slices("cols")
+    ws = aug.slices("rows")
+    if n_out or n_in:
+        zs[-1] = slice(structure.cols, structure.cols + n_out)
+        ws[-1] = slice(structure.rows, structure.rows + n_in)
+    k = len(aug)
+    B = np.array([[np.sum(np.abs(M[zi, wj]) ** 2) for wj in ws] for zi in zs])
+    np.fill_diagonal(B, 0.0)
+    floor = 1e-300 + 1e-30 * B.max()
+    x = np.ones(k)  # x_i = d_i^2
+    for _ in range(sweeps):
+        x_old = x.copy()
+        for i in range(k):
+            num = B[:, i] @ x + floor
+            den = B[i, :] @ (1.0 / x) + floor
+            x[i] = np.sqrt(num / den)
+        x /= x.max()
+        if np.max(np.abs(np.log(x / x_old))) < tol:
+            break
+    if n_out or n_in:
+        x = x / x[-1]
+    return np.sqrt(x)
+
+
+def _scale_matrix(M, structure, d, n_out, n_in):
+    """``S M S^-1`` for the block scalars ``d`` (z-side rows, w-side columns)."""
+    sz = np.concatenate([np.full(b.cols, di) for b, di in zip(structure, d)]
+                        + ([np.full(n_out, d[-1])] if (n_out or n_in) else []))
+    sw = np.concatenate([np.full(b.rows, di) for b, di in zip(structure, d)]
+                        + ([np.full(n_in, d[-1])] if (n_out or n_in) else []))
+    return sz[:, None] * M / sw[None, :]
+
+
+def _osborne_certificate(M, structure, n_out, n_in, kind):
+    d = osborne_scaling(M, structure, n_out, n_in)
+    D = [np.eye(b.rows if b.is_scalar else 1) * di**2 for b, di in zip(structure, d)]
+    G = [None] * len(structure)
+    return make_certificate(M, structure, D, G, kind, n_out, n_in, method="osborne")
+
+
+# --------------------------------------------------------------- D-G SDP ----
+
+def _emb(X):
+    return np.block([[X.real, -X.imag], [X.imag, X.real]])
+
+
+class _Embedding:
+    """Sparse linear map from a variable vector to the real embedding of a
+    complex matrix, ``vec_F(emb(X)) = P @ x + c``."""
+
+    def __init__(self, n_rows: int, n_cols: int):
+        self.shape = (2 * n_rows, 2 * n_cols)
+        self.nr, self.nc = n_rows, n_cols
+        self.rows: list[int] = []
+        self.cols: list[int] = []
+        self.vals: list[float] = []
+        self.const = np.zeros(4 * n_rows * n_cols)
+
+    def _idx(self, r, c):
+        return r + c * self.shape[0]
+
+    def add(self, r, c, var, re=1.0, im=0.0):
+        """Entry (r, c) of X gets (re + j im) * x[var] (var None: a constant)."""
+        nr, nc = self.nr, self.nc
+        for rr, cc, v in ((r, c, re), (r + nr, c + nc, re), (r + nr, c, im), (r, c + nc, -im)):
+            if v == 0:
+                continue
+            if var is None:
+                self.const[self._idx(rr, cc)] += v
+            else:
+                self.rows.append(self._idx(rr, cc))
+                self.cols.append(var)
+                self.vals.append(v)
+
+    def expr(self, x: cp.Variable):
+        P = sp.csc_matrix((self.vals, (self.rows, self.cols)),
+                          shape=(self.shape[0] * self.shape[1], x.size))
+        return cp.reshape(P @ x + self.const, self.shape, order="F")
+
+
+def _hermitian_block(emb_list, offsets_list, r, counter):
+    """Declare the variables of an r x r Hermitian block in each embedding
+    at the given offsets (row, col); return [(a, b, i_re, i_im)]."""
+    out = []
+    for a in range(r):
+        for b in range(a, r):
+            i_re = counter[0]
+            counter[0] += 1
+            i_im = None
+            if b > a:
+                i_im = counter[0]
+                counter[0] += 1
+            out.append((a, b, i_re, i_im))
+            for E, (ro, co) in zip(emb_list, offsets_list):
+                E.add(ro + a, co + b, i_re, 1.0)
+                if b > a:
+                    E.add(ro + b, co + a, i_re, 1.0)
+                    E.add(ro + a, co + b, i_im, 0.0, 1.0)
+                    E.add(ro + b, co + a, i_im, 0.0, -1.0)
+    return out
+
+
+def _read_hermitian(entries, r, x):
+    H = np.zeros((r, r), complex)
+    for a, b, i_re, i_im in entries:
+        H[a, b] = x[i_re] + (1j * x[i_im] if i_im is not None else 0)
+        H[b, a] = np.conj(H[a, b])
+    return H
+
+
+class DGProblem:
+    """The D-G scaling SDP of one structure, compiled once (DPP).
+
+    Parameters
+    ----------
+    structure : BlockStructure
+    n_out, n_in : int
+        Performance channels: non-zero for the worst-case gain (skewed mu).
+    use_g : bool
+        False gives the D-only bound (``G = 0``), cheaper and still certified.
+    solver : str
+        A cvxpy solver name; CLARABEL by default (interior point: SCS's
+        first-order answers are too coarse here, see NOTES.md).
+    solver_opts : dict, optional
+
+    Notes
+    -----
+    Fan, Tits & Doyle (1991); Young (1993).  For mu the LMI is homogeneous in
+    ``beta``: the problem is a feasibility problem in ``N = S M S^-1 / beta``
+    with ``D >= I``, and :meth:`upper_bound` bisects on ``beta``.  For the
+    worst-case gain the objective is ``gamma^2`` directly (one solve).
+    """
+
+    def __init__(self, structure, n_out: int = 0, n_in: int = 0, use_g: bool = True,
+                 solver: str = "CLARABEL", solver_opts: dict | None = None):
+        self.structure = check_structure(structure)
+        self.n_out, self.n_in = int(n_out), int(n_in)
+        self.kind = "gain" if (n_out or n_in) else "mu"
+        self.use_g = bool(use_g)
+        self.solver = solver
+        self.solver_opts = dict(solver_opts or {})
+        self._build()
+
+    def _build(self):
+        s, p, m = self.structure, self.n_out, self.n_in
+        nz, nw = s.cols + p, s.rows + m
+        El, Er, Eg = _Embedding(nz, nz), _Embedding(nw, nw), _Embedding(nw, nz)
+        cnt, gcnt = [0], [0]
+        self._dvars, self._gvars, block_embs = [], [], []
+        for b, rs, cs in block_slices(s):
+            if b.is_scalar:
+                Eb = _Embedding(b.rows, b.rows)
+                ent = _hermitian_block([El, Er, Eb], [(cs.start,) * 2, (rs.start,) * 2, (0, 0)],
+                                       b.rows, cnt)
+                self._dvars.append(ent)
+                if b.kind == "real" and self.use_g:
+                    self._gvars.append(_hermitian_block([Eg], [(rs.start, cs.start)], b.rows, gcnt))
+                else:
+                    self._gvars.append(None)
+            else:
+                i = cnt[0]
+                cnt[0] += 1
+                Eb = _Embedding(1, 1)
+                Eb.add(0, 0, i)
+                for j in range(b.cols):
+                    El.add(cs.start + j, cs.start + j, i)
+                for j in range(b.rows):
+                    Er.add(rs.start + j, rs.start + j, i)
+                self._dvars.append(i)
+                self._gvars.append(None)
+            block_embs.append(Eb)
+        if self.kind == "gain":
+            self._t = cnt[0]
+            cnt[0] += 1
+            for j in range(p):
+                El.add(s.cols + j, s.cols + j, None)
+            for j in range(m):
+                Er.add(s.rows + j, s.rows + j, self._t)
+        self._x = x = cp.Variable(cnt[0])
+        self._g = g = cp.Variable(max(gcnt[0], 1))
+        self.N = cp.Parameter((2 * nz, 2 * nw), name="N_embedded")
+        Dl, Dr = El.expr(x), Er.expr(x)
+        J = np.block([[np.zeros((nw, nw)), -np.eye(nw)], [np.eye(nw), np.zeros((nw, nw))]])
+        if gcnt[0]:
+            GN = Eg.expr(g) @ self.N
+            T = J @ (GN - GN.T)
+        else:
+            T = np.zeros((2 * nw, 2 * nw))
+        NDl = self.N.T @ Dl
+        Z = cp.bmat([[Dr - T, NDl], [NDl.T, Dl]])
+        cons = [(Z + Z.T) / 2 >> 0]
+        # D >= floor I per block: strict definiteness for the certificate and,
+        # for mu, the normalization that the homogeneous LMI leaves free.
+        floor = 1e-6 if self.kind == "gain" else 1.0
+        for Eb in block_embs:
+            X = Eb.expr(x)
+            if Eb.shape == (2, 2):
+                cons.append(X[0, 0] >= floor)
+            else:
+                cons.append((X + X.T) / 2 >> floor * np.eye(Eb.shape[0]))
+        if self.kind == "gain":
+            obj = x[self._t]
+        else:
+            obj = cp.sum([Eb.expr(x)[0, 0] if Eb.shape == (2, 2) else cp.trace(Eb.expr(x)) / 2
+                          for Eb in block_embs])
+        self.problem = cp.Problem(cp.Minimize(obj), cons)
+        assert self.problem.is_dpp()
+
+    def _solve(self, N):
+        self.N.value = _emb(N)
+        try:
+            with warnings.catch_warnings():
+                # the status says "optimal_inaccurate"; the certificate decides.
+                warnings.simplefilter("ignore", UserWarning)
+                self.problem.solve(solver=self.solver, **self.solver_opts)
+        except cp.error.SolverError as exc:
+            return None, None, f"solver_error: {exc}"
+        status = self.problem.status
+        if self._x.value is None:
+            return None, None, status
+        x, g = self._x.value, self._g.value
+        D = [np.array([[x[e]]], complex) if isinstance(e, int) else _read_hermitian(e, b.rows, x)
+             for b, e in zip(self.structure, self._dvars)]
+        G = [None if e is None else _read_hermitian(e, b.rows, g)
+             for b, e in zip(self.structure, self._gvars)]
+        return D, G, status
+
+    def _unscale(self, D, G, d, beta=1.0):
+        """Scalings of the pre-scaled (and 1/beta-scaled) matrix -> of M."""
+        D = [Di * di**2 for Di, di in zip(D, d)]
+        G = [None if Gi is None else Gi * di**2 * beta for Gi, di in zip(G, d)]
+        return D, G
+
+    def upper_bound(self, M, lower: float = 0.0, rtol: float = 1e-4, max_iter: int = 30) -> UpperBound:
+        """Certified D-G upper bound at one frequency.
+
+        Parameters
+        ----------
+        M : (n, m) array_like
+        lower : float
+            A known lower bound (e.g. from :func:`~vvbench.mu.lower_bound`): the
+            mu bisection starts from it.
+        rtol : float
+            Relative width of the final mu bisection bracket.
+        max_iter : int
+            Maximum number of SDP solves for mu.
+        """
+        M = check_matrix(M, self.structure, self.n_out, self.n_in, stack=False)
+        best = _osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind)
+        d = osborne_scaling(M, self.structure, self.n_out, self.n_in)
+        N0 = _scale_matrix(M, self.structure, d, self.n_out, self.n_in)
+        statuses = []
+
+        def consider(D, G, beta=1.0):
+            nonlocal best
+            D, G = self._unscale(D, G, d, beta)
+            try:
+                c = make_certificate(M, self.structure, D, G, self.kind, self.n_out, self.n_in,
+                                     method="dg" if self.use_g else "d")
+            except (ValueError, np.linalg.LinAlgError):
+                return float("inf")
+            if c.value < best.value:
+                best = c
+            return c.value
+
+        if self.kind == "gain":
+            D, G, status = self._solve(N0)
+            statuses.append(status)
+            if D is not None:
+                consider(D, G)
+        else:
+            lo, hi = max(float(lower), 0.0), best.value
+            if hi == 0:
+                return UpperBound(0.0, best, "osborne", "dg")
+            for _ in range(max_iter):
+                if hi - lo <= rtol * hi:
+                    break
+                beta = (lo + hi) / 2 if lo > 0 else hi / 2
+                D, G, status = self._solve(N0 / beta)
+                statuses.append(status)
+                v = consider(D, G, beta) if D is not None else float("inf")
+                if v <= beta * (1 + rtol):
+                    hi = min(hi, best.value)
+                else:
+                    lo = beta
+        status = statuses[-1] if statuses else "osborne"
+        if best.info.get("method") == "osborne":
+            status = f"osborne ({status})"
+        return UpperBound(best.value, best, str(status), "dg" if self.use_g else "d")
+
+
+def upper_bound(M, structure, method: str = "dg", n_out: int = 0, n_in: int = 0,
+                problem: DGProblem | None = None, **kwargs):
+    """Certified upper bound of mixed mu (or of the worst-case gain).
+
+    Parameters
+    ----------
+    M : (n, m) or (nw, n, m) array_like
+        The matrix, or a stack over frequencies.
+    structure : BlockStructure
+    method : {"dg", "d", "osborne"}
+        ``"osborne"``: diagonal balancing only, no solver (fast first pass);
+        ``"d"``: LMI with full D, G = 0; ``"dg"``: full D and G (tightest).
+    n_out, n_in : int
+        Performance channels; non-zero gives the worst-case gain bound
+        ``max ||F_u(M, Delta)||`` over ``||Delta_i|| <= 1``.
+    problem : DGProblem, optional
+        A compiled problem to reuse (else one is compiled for this call and
+        reused over the stack).
+    **kwargs
+        Passed to :meth:`DGProblem.upper_bound` (``lower``, ``rtol``, ...).
+
+    Returns
+    -------
+    UpperBound or list of UpperBound
+        One per frequency for a stack.
+
+    Notes
+    -----
+    Every value is the one that the returned scalings certify, computed from
+    them by :func:`~vvbench.mu.certificate.certified_value`; an inaccurate
+    solve only makes it larger, never invalid.
+    """
+    structure = check_structure(structure)
+    Ms = check_matrix(M, structure, n_out, n_in)
+    if method not in ("dg", "d", "osborne"):
+        raise ValueError(f"method must be 'dg', 'd' or 'osborne', got {method!r}")
+    stack = Ms.ndim == 3
+    Ms = Ms if stack else Ms[None]
+    kind = "gain" if (n_out or n_in) else "mu"
+    out = []
+    if method == "osborne":
+        for Mk in Ms:
+            c = _osborne_certificate(Mk, structure, n_out, n_in, kind)
+            out.append(UpperBound(c.value, c, "osborne", "osborne"))
+    else:
+        use_g = method == "dg"
+        if problem is None:
+            problem = DGProblem(structure, n_out, n_in, use_g=use_g)
+        elif (problem.structure, problem.n_out, problem.n_in, problem.use_g) != (
+                structure, n_out, n_in, use_g):
+            raise ValueError("problem was compiled for another structure, channels or method")
+        out = [problem.upper_bound(Mk, **kwargs) for Mk in Ms]
+    return out if stack else out[0]
+
+
+def worst_case_gain_upper_bound(M, structure, n_out: int, n_in: int, method: str = "dg", **kwargs):
+    """Certified upper bound of ``max sigma_max(F_u(M, Delta))`` over the unit
+    ball of the structure (skewed mu): :func:`upper_bound` with performance
+    channels ``n_out`` (rows of M after the block inputs) and ``n_in``."""
+    if not (n_out > 0 and n_in > 0):
+        raise ValueError(f"n_out and n_in must be positive, got {n_out} and {n_in}")
+    return upper_bound(M, structure, method=method, n_out=n_out, n_in=n_in, **kwargs)
