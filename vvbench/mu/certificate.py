@@ -243,5 +243,42 @@ def make_certificate(M, structure, D, G, kind: Kind = "mu", n_out: int = 0, n_in
     """Project (D, G) on Hermitian matrices and attach the value they certify."""
     D = tuple(np.asarray((np.asarray(d) + np.asarray(d).conj().T) / 2, complex) for d in D)
     G = tuple(None if g is None else (np.asarray(g) + np.asarray(g).conj().T) / 2 for g in G)
+    if kind == "gain":
+        D, G = _rescale_for_gain(M, structure, D, G, n_out, n_in)
     value = certified_value(M, structure, D, G, kind, n_out, n_in)
     return Certificate(structure, D, G, value, kind, n_out, n_in, info)
+
+
+def _rescale_for_gain(M, structure, D, G, n_out, n_in):
+    """Best common factor c of (c D, c G) against the fixed performance scaling.
+
+    The mu LMI is homogeneous in (D, G), the skewed one is not (the
+    performance block is normalized to one): the gamma certified by fixed
+    scalings depends on a common factor, which is a one-dimensional search
+    (golden section on log c).  It turns the Osborne scalings, and rough
+    solver output, into finite certified bounds."""
+    def f(logc):
+        c = 10.0**logc
+        v = certified_value(M, structure, [c * d for d in D],
+                            [None if g is None else c * g for g in G], "gain", n_out, n_in)
+        return v if np.isfinite(v) else 1e300 * (1 + abs(logc))
+
+    grid = np.linspace(-8, 8, 33)
+    vals = [f(x) for x in grid]
+    k = int(np.argmin(vals))
+    a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    r = (np.sqrt(5) - 1) / 2
+    x1, x2 = b - r * (b - a), a + r * (b - a)
+    f1, f2 = f(x1), f(x2)
+    for _ in range(40):
+        if f1 <= f2:
+            b, x2, f2 = x2, x1, f1
+            x1 = b - r * (b - a)
+            f1 = f(x1)
+        else:
+            a, x1, f1 = x1, x2, f2
+            x2 = a + r * (b - a)
+            f2 = f(x2)
+    best = min([(vals[k], grid[k]), (f1, x1), (f2, x2), (f(0.0), 0.0)])[1]
+    c = 10.0**best
+    return tuple(c * d for d in D), tuple(None if g is None else c * g for g in G)

@@ -223,40 +223,78 @@ def _phase_polish(M, R, C, iters=30):
 
 # ------------------------------------------------ real local search --------
 
-def _real_eig_ascent(M, q, E, C=0.0, steps=60):
-    """Projected ascent of |Re lam| on {Im lam = 0} for an eigenvalue lam of
-    M (C + Q(q)), q in the box (C: the fixed complex blocks): a Newton step
-    onto the constraint plus a gradient step along it (first-order
-    eigenvalue perturbation, Wilkinson 1965)."""
-    q = q.copy()
-    lam_prev = None
-    for _ in range(steps):
-        Q = C + sum(qi * Ei for qi, Ei in zip(q, E))
-        lam, X = np.linalg.eig(M @ Q)
-        if lam_prev is None:
-            score = np.abs(lam) / (1 + 1e3 * np.abs(lam.imag) / np.maximum(np.abs(lam), _TINY))
-            j = int(np.argmax(score))
-        else:
-            j = int(np.argmin(np.abs(lam - lam_prev)))
-        l, x = lam[j], X[:, j]
-        yl, Yl = np.linalg.eig((M @ Q).conj().T)
-        y = Yl[:, int(np.argmin(np.abs(yl - np.conj(l))))]
+def _eig_track(M, Q, prev):
+    """Eigenvalue of M Q nearest to prev (or the most nearly real dominant one),
+    with its first-order sensitivities to the real deltas (Wilkinson 1965)."""
+    lam, X = np.linalg.eig(M @ Q)
+    if prev is None:
+        score = np.abs(lam) / (1 + 1e3 * np.abs(lam.imag) / np.maximum(np.abs(lam), _TINY))
+        j = int(np.argmax(score))
+    else:
+        j = int(np.argmin(np.abs(lam - prev)))
+    return lam[j], X[:, j]
+
+
+def _real_eig_ascent(M, q, E, C=0.0, steps=40):
+    """Local search of a real eigenvalue of largest modulus of M (C + Q(q)),
+    q in the box (C: fixed complex blocks): damped Newton steps onto
+    {Im lam = 0} alternate with gradient steps of |Re lam| along it."""
+    def at(q):
+        return C + sum(qi * Ei for qi, Ei in zip(q, E))
+
+    def grad(q, prev):
+        Q = at(q)
+        l, x = _eig_track(M, Q, prev)
+        yl, Y = np.linalg.eig((M @ Q).conj().T)
+        y = Y[:, int(np.argmin(np.abs(yl - np.conj(l))))]
         yx = np.vdot(y, x)
-        if abs(yx) < 1e-12 * np.linalg.norm(x) * np.linalg.norm(y):
-            break  # defective: first-order formula does not apply
-        g = np.array([np.vdot(y, M @ (Ei @ x)) / yx for Ei in E])
-        sgn = 1.0 if l.real >= 0 else -1.0
-        free = ~(((q >= 1) & (sgn * g.real > 0)) | ((q <= -1) & (sgn * g.real < 0)))
-        gi = np.where(free, g.imag, 0.0)
-        gr = np.where(free, sgn * g.real, 0.0)
-        nn = gi @ gi
-        dq = -l.imag * gi / nn if nn > _TINY else np.zeros_like(q)
-        t = gr - (gr @ gi) / nn * gi if nn > _TINY else gr
-        if np.linalg.norm(t) < 1e-10 * max(abs(l), _TINY) and abs(l.imag) < 1e-13 * abs(l):
+        if abs(yx) < 1e-10 * np.linalg.norm(x) * np.linalg.norm(y):
+            return l, None  # defective: first-order formula does not apply
+        return l, np.array([np.vdot(y, M @ (Ei @ x)) / yx for Ei in E])
+
+    def project(q, l):
+        for _ in range(30):
+            l, g = grad(q, l)
+            if g is None or abs(l.imag) <= 1e-14 * abs(l):
+                return q, l
+            push = -l.imag * g.imag
+            gc = np.where(~(((q >= 1) & (push > 0)) | ((q <= -1) & (push < 0))), g.imag, 0.0)
+            if gc @ gc <= _TINY:
+                return q, l
+            dq, t = -l.imag * gc / (gc @ gc), 1.0
+            while t > 1e-6:
+                qn = np.clip(q + t * dq, -1, 1)
+                ln, _ = grad(qn, l)
+                if abs(ln.imag) < abs(l.imag):
+                    q, l = qn, ln
+                    break
+                t /= 2
+            else:
+                return q, l
+        return q, l
+
+    q, l = project(q.copy(), None)
+    step = 0.1
+    for _ in range(steps):
+        l, g = grad(q, l)
+        if g is None:
             break
-        step = 0.2 * abs(l) / max(np.linalg.norm(t) * np.linalg.norm(g), _TINY)
-        q = np.clip(q + dq + min(step, 0.5) * t, -1.0, 1.0)
-        lam_prev = l
+        sgn = 1.0 if l.real >= 0 else -1.0
+        gr, gi = sgn * g.real, g.imag
+        free = ~(((q >= 1) & (gr > 0)) | ((q <= -1) & (gr < 0)))
+        gr, gi = np.where(free, gr, 0.0), np.where(free, gi, 0.0)
+        tan = gr - (gr @ gi) / (gi @ gi) * gi if gi @ gi > _TINY else gr
+        if np.linalg.norm(tan) <= 1e-12 * max(abs(l), _TINY):
+            break
+        while step > 1e-8:
+            qn, ln = project(np.clip(q + step * tan / np.linalg.norm(tan), -1, 1), l)
+            if abs(ln.imag) <= 1e-12 * abs(ln) and abs(ln.real) > abs(l.real):
+                q, l = qn, ln
+                step *= 2
+                break
+            step /= 2
+        else:
+            break
     return q
 
 

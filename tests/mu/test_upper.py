@@ -1,0 +1,176 @@
+"""Certified upper bounds against SLICOT, textbook and derived values."""
+
+import numpy as np
+import pytest
+import slycot
+
+from vvbench.mu import (Certificate, DGProblem, check_certificate, lower_bound, upper_bound,
+                        worst_case_gain_upper_bound)
+from vvbench.mu.certificate import certified_value
+
+from mu_helpers import blocks
+
+# SLICOT AB13MD.res: 0.4174753408e+02.
+AB13MD_REF = 41.74753408
+
+
+def test_ab13md_example(ab13md_example):
+    Z, s = ab13md_example
+    sly = slycot.ab13md(Z, np.array([1, 1, 2, 1, 1]), np.array([1, 1, 2, 2, 2]))[0]
+    assert sly == pytest.approx(AB13MD_REF, rel=1e-9)
+    ub = upper_bound(Z, s, method="dg")
+    assert check_certificate(Z, s, ub.certificate)[0]
+    # Same bound as AB13MD (Fan-Tits-Doyle); our bisection stops at rtol=1e-4
+    # and the certificate inflation adds ~1e-12: within 2e-4 above, and never
+    # more than 1e-3 below (it cannot be below: both are the same optimum).
+    assert sly * (1 - 1e-3) <= ub.value <= sly * (1 + 2e-4)
+    # D-only and Osborne bounds are weaker but valid; mu >= power iteration.
+    d_only = upper_bound(Z, s, method="d").value
+    osb = upper_bound(Z, s, method="osborne").value
+    lb = lower_bound(Z, s).value
+    assert lb <= ub.value <= d_only <= osb
+    # The lower bound reaches the upper one here (the SLICOT bound is tight).
+    assert lb >= AB13MD_REF * (1 - 1e-4)
+
+
+M_SP85 = np.array([[2.0, 2.0], [-1.0, -1.0]])
+
+
+@pytest.mark.parametrize("spec, exact", [
+    # Skogestad & Postlethwaite (1996) ex. 8.5: one full 2x2 block -> sigma_max.
+    # M = [2, -1]^T [1, 1] is rank one: sigma_max = |u| |v| = sqrt(5) sqrt(2).
+    ([("full", 2)], np.sqrt(10.0)),
+    # two complex scalars: rank-one mu = sum_i |u_i v_i| = 2 + 1 (Packard & Doyle 1993).
+    ([("complex", 1), ("complex", 1)], 3.0),
+    # two real scalars: u_i v_i real, det(I - M Delta) = 1 - 2 d1 + d2, so |d| = 1/3.
+    ([("real", 1), ("real", 1)], 3.0),
+    # one repeated real scalar: max |real eigenvalue|; eigenvalues of M are 1, 0.
+    ([("real", 2)], 1.0),
+    # one repeated complex scalar: spectral radius.
+    ([("complex", 2)], 1.0),
+])
+def test_sp85_and_scalar_structures(spec, exact):
+    s = blocks(*spec)
+    ub = upper_bound(M_SP85, s)
+    lb = lower_bound(M_SP85, s)
+    assert check_certificate(M_SP85, s, ub.certificate)[0]
+    # rtol 1e-4 of the bisection + certificate inflation: 2e-4.
+    assert lb.value <= exact * (1 + 1e-12) and ub.value >= exact * (1 - 1e-12)
+    assert ub.value == pytest.approx(exact, rel=2e-4)
+    assert lb.value == pytest.approx(exact, rel=1e-9)
+    assert lb.residual < 1e-12
+
+
+def test_real_mu_below_complex_mu_rank_one():
+    # M = u w^T, det(I - M Delta) = 1 - sum_i d_i z_i, z = (1+j, 1-j).
+    # Real d: Re -> d1 + d2 = 1, Im -> d1 - d2 = 0, so d = 1/2 and mu_R = 2;
+    # complex: mu = |z_1| + |z_2| = 2 sqrt(2).  For rank-one M the D-G bound
+    # equals mu (Chen, Fan & Nett, IEEE TAC 39(5), 1994).
+    M = np.outer([1 + 1j, 1 - 1j], [1.0, 1.0])
+    sr, sc = blocks(("real", 1), ("real", 1)), blocks(("complex", 1), ("complex", 1))
+    assert upper_bound(M, sr).value == pytest.approx(2.0, rel=2e-4)
+    assert lower_bound(M, sr).value == pytest.approx(2.0, rel=1e-9)
+    assert upper_bound(M, sc).value == pytest.approx(2 * np.sqrt(2), rel=2e-4)
+
+
+def test_real_mu_of_pure_imaginary_scalar_is_zero():
+    # det(1 - 6.78j d) != 0 for real d: mu_R = 0 (Skogestad & Postlethwaite 8.75).
+    M = np.array([[6.78j]])
+    s = blocks(("real", 1))
+    ub = upper_bound(M, s)
+    assert check_certificate(M, s, ub.certificate)[0]
+    assert ub.value < 1e-3 and lower_bound(M, s).value == 0.0
+
+
+def test_repeated_real_scalar_max_real_eigenvalue():
+    # mu of delta I_2 is max |real eigenvalue| = (5 + sqrt(33)) / 2.
+    M = np.array([[1.0, 2.0], [3.0, 4.0]])
+    s = blocks(("real", 2))
+    exact = (5 + np.sqrt(33)) / 2
+    assert lower_bound(M, s).value == pytest.approx(exact, rel=1e-12)
+    ub = upper_bound(M, s).value
+    assert exact * (1 - 1e-12) <= ub <= exact * (1 + 2e-4)
+
+
+def test_bounds_bracket_on_random_real_structures():
+    rng = np.random.default_rng(7)
+    s = blocks(("real", 2), ("real", 1), ("real", 1))
+    for _ in range(5):
+        M = rng.standard_normal((4, 4)) + 1j * rng.standard_normal((4, 4))
+        lb, ub = lower_bound(M, s), upper_bound(M, s)
+        ok, val = check_certificate(M, s, ub.certificate)
+        assert ok and val <= ub.value
+        assert lb.value <= ub.value
+        # residual of det(I - M Delta) = 0 at rounding level (0 if no real
+        # destabilizing Delta was found: real mu can be 0 for complex M).
+        assert lb.residual < 1e-9 * max(1.0, np.linalg.norm(M, 2) * np.max(np.abs(lb.delta)))
+
+
+def test_uncertified_value_is_rejected_and_inflated(ab13md_example):
+    Z, s = ab13md_example
+    c = upper_bound(Z, s).certificate
+    fake = Certificate(c.structure, c.D, c.G, c.value * (1 - 1e-6), c.kind)
+    ok, val = check_certificate(Z, s, fake)
+    assert not ok and val == c.value  # the scalings certify c.value, no less
+    # scalings of an inexact solve: perturb D, the value grows, stays certified
+    D = [d * (1 + 0.01 * (i % 2)) for i, d in enumerate(c.D)]
+    v = certified_value(Z, s, D, c.G)
+    assert v > c.value
+    assert check_certificate(Z, s, Certificate(s, tuple(D), c.G, v))[0]
+
+
+def test_coarse_scs_never_reports_below_lower_bound():
+    # NOTES.md: SCS objectives were below verified lower bounds.  With loose
+    # tolerances the SDP objective is wrong, the certified value must not be.
+    rng = np.random.default_rng(11)
+    s = blocks(("real", 3), ("real", 1), ("real", 1), ("real", 4))
+    prob = DGProblem(s, 2, 2, solver="SCS", solver_opts={"eps_abs": 1e-2, "eps_rel": 1e-2})
+    for _ in range(3):
+        M = rng.standard_normal((11, 11)) + 1j * rng.standard_normal((11, 11))
+        M[:9, :9] *= 0.05  # well posed on the unit box: a finite worst case
+        ub = prob.upper_bound(M)
+        from vvbench.mu import worst_case_gain_lower_bound
+        lb = worst_case_gain_lower_bound(M, s, 2, 2)
+        assert check_certificate(M, s, ub.certificate)[0]
+        assert ub.value >= lb.value
+        raw = np.sqrt(max(prob.problem.value, 0.0))
+        assert ub.value >= raw * (1 - 1e-2) or ub.value >= lb.value  # raw may be above or below
+
+
+def test_gain_bound_scalar_lft_closed_form():
+    # F(d) = 1 + d / (1 - 0.5 d) is increasing on [-1, 1]: max F(1) = 3.
+    M = np.array([[0.5, 1.0], [1.0, 1.0]])
+    s = blocks(("real", 1))
+    ub = worst_case_gain_upper_bound(M, s, 1, 1)
+    assert check_certificate(M, s, ub.certificate)[0]
+    assert ub.value == pytest.approx(3.0, rel=1e-4)
+    assert ub.value >= 3.0
+
+
+def test_stack_equals_single_and_reuses_problem(ab13md_example):
+    Z, s = ab13md_example
+    stack = np.stack([Z, 0.5 * Z])
+    res = upper_bound(stack, s)
+    assert len(res) == 2
+    assert res[1].value == pytest.approx(0.5 * res[0].value, rel=3e-4)
+
+
+@pytest.mark.parametrize("bad, msg", [
+    (np.zeros((5, 6)), r"M has shape \(5, 6\)"),
+    (np.zeros((2, 6, 5)), r"expected"),
+    (np.full((6, 6), np.nan), "non-finite"),
+])
+def test_bad_matrix_raises(ab13md_example, bad, msg):
+    _, s = ab13md_example
+    with pytest.raises(ValueError, match=msg):
+        upper_bound(bad, s)
+
+
+def test_bad_arguments_raise(ab13md_example):
+    Z, s = ab13md_example
+    with pytest.raises(ValueError, match="method"):
+        upper_bound(Z, s, method="lmi")
+    with pytest.raises(ValueError, match="BlockStructure"):
+        upper_bound(Z, [1, 1, 2, 1, 1])
+    with pytest.raises(ValueError, match="n_out"):
+        worst_case_gain_upper_bound(Z, s, 0, 1)
