@@ -94,6 +94,8 @@ def certified_interval(sys, w0: float, cert: Certificate, value: float | None = 
     [D; I]``.  Poles of ``M`` on the imaginary axis also end an interval.
     """
     A, B, C, D = _state_space(sys)
+    if not np.isfinite(cert.value):
+        raise ValueError("the certificate proves no finite bound (value inf)")
     v = cert.value if value is None else float(value)
     if not v >= cert.value:
         raise ValueError(f"value {v} is below the certified value {cert.value}")

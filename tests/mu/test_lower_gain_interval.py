@@ -1,0 +1,123 @@
+"""Worst-case gain bounds against closed forms and grids; frequency intervals."""
+
+import numpy as np
+import pytest
+from mu_helpers import blocks
+
+from vvbench.mu import (certified_interval, check_certificate, frequency_response, lmi_matrix,
+                        lower_bound, mu_from_delta, power_iteration, worst_case_gain_lower_bound,
+                        worst_case_gain_upper_bound)
+from vvbench.mu._core import upper_lft
+
+
+def test_gain_lower_bound_scalar_closed_form():
+    # F(d) = 1 + d / (1 - 0.5 d), increasing on [-1, 1]: max F(1) = 3, exactly.
+    M = np.array([[0.5, 1.0], [1.0, 1.0]])
+    lb = worst_case_gain_lower_bound(M, blocks(("real", 1)), 1, 1)
+    assert lb.value == pytest.approx(3.0, rel=1e-12)
+    assert lb.values[0] == pytest.approx(1.0)
+
+
+def test_gain_complex_scalar_lft_against_fine_grid():
+    rng = np.random.default_rng(5)
+    M = rng.standard_normal((2, 2)) + 1j * rng.standard_normal((2, 2))
+    M[0, 0] = 0.4 + 0.3j
+    s = blocks(("real", 1))
+    d = np.linspace(-1, 1, 200001)
+    F = M[1, 1] + M[1, 0] * d * M[0, 1] / (1 - M[0, 0] * d)
+    grid = np.abs(F).max()  # |F| smooth: grid error O(h^2 |F''|) ~ 1e-10
+    lb = worst_case_gain_lower_bound(M, s, 1, 1)
+    ub = worst_case_gain_upper_bound(M, s, 1, 1)
+    assert lb.value >= grid * (1 - 1e-9)
+    assert lb.value <= ub.value
+    assert check_certificate(M, s, ub.certificate)[0]
+
+
+def test_gain_two_reals_mimo_against_grid():
+    rng = np.random.default_rng(2)
+    s = blocks(("real", 2), ("real", 1))
+    M = rng.standard_normal((5, 5)) + 1j * rng.standard_normal((5, 5))
+    M[:3, :3] *= 0.2
+    g = np.linspace(-1, 1, 81)
+    grid = max(np.linalg.norm(upper_lft(M, s.delta([a, b]).astype(complex), 3, 3), 2)
+               for a in g for b in g)
+    lb = worst_case_gain_lower_bound(M, s, 2, 2)
+    ub = worst_case_gain_upper_bound(M, s, 2, 2)
+    # a local search from every vertex: at least the grid's best up to the
+    # grid's resolution (h = 0.025, so a relative 1e-3 on a smooth maximum).
+    assert lb.value >= grid * (1 - 1e-3)
+    assert lb.value == pytest.approx(np.linalg.norm(upper_lft(M, lb.delta, 3, 3), 2), rel=1e-12)
+    assert ub.value >= lb.value and check_certificate(M, s, ub.certificate)[0]
+
+
+def test_gain_full_and_complex_blocks_stay_in_unit_ball():
+    rng = np.random.default_rng(3)
+    s = blocks(("complex", 2), ("full", 1, 2))
+    M = rng.standard_normal((6, 5)) + 1j * rng.standard_normal((6, 5))
+    M[:4, :3] *= 0.2
+    lb = worst_case_gain_lower_bound(M, s, 2, 2)
+    assert abs(lb.values[0]) <= 1 + 1e-12 and np.linalg.norm(lb.values[1], 2) <= 1 + 1e-12
+    ub = worst_case_gain_upper_bound(M, s, 2, 2)
+    assert lb.value <= ub.value
+
+
+def test_lower_bound_perturbation_is_destabilizing(ab13md_example):
+    Z, s = ab13md_example
+    lb = power_iteration(Z, s)
+    # det(I - Z Delta) = 0 to rounding; the size of Delta is 1 / value.
+    assert np.linalg.svd(np.eye(6) - Z @ lb.delta, compute_uv=False)[-1] < 1e-12 * 40
+    assert max(abs(lb.values[0]), abs(lb.values[1]),
+               *(np.linalg.norm(v, 2) for v in lb.values[2:])) == pytest.approx(1 / lb.value)
+    assert mu_from_delta(Z, s, lb.delta * lb.value)[0] == pytest.approx(lb.value, rel=1e-9)
+
+
+def test_lower_bound_bad_input():
+    with pytest.raises(ValueError, match="method"):
+        lower_bound(np.eye(2), blocks(("real", 2)), method="x")
+    with pytest.raises(ValueError, match="real blocks only"):
+        lower_bound(np.eye(2), blocks(("complex", 2)), method="real")
+
+
+def _random_system(seed, n, p, m):
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((n, n))
+    A -= (np.max(np.linalg.eigvals(A).real) + 0.5) * np.eye(n)
+    return A, rng.standard_normal((n, m)), rng.standard_normal((p, n)), rng.standard_normal((p, m))
+
+
+@pytest.mark.parametrize("kind", ["mu", "gain"])
+def test_certified_interval_against_dense_grid(kind):
+    from vvbench.mu import upper_bound
+    s = blocks(("real", 2), ("real", 1))
+    n_out = n_in = 2 if kind == "gain" else 0
+    A, B, C, D = _random_system(4, 6, 3 + n_out, 3 + n_in)
+    if kind == "gain":  # a small uncertainty loop: the worst-case gain is finite
+        B[:, :3] *= 0.3
+        C[:3] *= 0.3
+        D[:3, :3] *= 0.1
+    sys = (A, B, C, D)
+    w0 = 1.3
+    M0 = frequency_response(sys, [w0])[0]
+    ub = upper_bound(M0, s, n_out=n_out, n_in=n_in)
+    iv = certified_interval(sys, w0, ub.certificate, value=ub.value * 1.01)
+    assert iv.lo < w0 < iv.hi
+    lo, hi = max(iv.lo, w0 - 50), min(iv.hi, w0 + 50)
+    ws = np.linspace(lo, hi, 4001)[1:-1]
+    worst = max(np.linalg.eigvalsh(lmi_matrix(Mk, ub.certificate, iv.value))[-1]
+                for Mk in frequency_response(sys, ws))
+    assert worst < 0  # negative definite everywhere inside
+    # and the interval is the largest one: definiteness is lost just outside
+    # a finite end (1e-6 relative beyond it; the crossing is simple).
+    for end, out in ((iv.lo, iv.lo - 1e-6 * (1 + abs(iv.lo))), (iv.hi, iv.hi + 1e-6 * (1 + abs(iv.hi)))):
+        if np.isfinite(end):
+            L = lmi_matrix(frequency_response(sys, [out])[0], ub.certificate, iv.value)
+            assert np.linalg.eigvalsh(L)[-1] > 0
+
+
+def test_interval_rejects_value_below_certificate():
+    s = blocks(("complex", 1))
+    sys = _random_system(1, 3, 1, 1)
+    from vvbench.mu import upper_bound
+    ub = upper_bound(frequency_response(sys, [1.0])[0], s)
+    with pytest.raises(ValueError, match="below the certified value"):
+        certified_interval(sys, 1.0, ub.certificate, value=ub.value / 2)
