@@ -12,13 +12,9 @@ whose value is recomputed from the scalings (never an SDP objective):
 
 The SDP is written in a DPP form (Agrawal et al., "Differentiable convex
 optimization layers", 2019: parameters enter affinely, products of a
-parameter and a variable only), the Schur complement
-
-    [[Dr - j(G N - N^H G^H),  N^H Dl],
-     [Dl N,                   Dl    ]]  >=  0,
-
-linear in the scalings with the (pre-scaled) matrix ``N`` as a cvxpy
-Parameter, embedded in a real symmetric LMI through
+parameter and a variable only): the LMI is linear in the scalings, its
+coefficient matrices (functions of the pre-scaled matrix ``N``) are cvxpy
+Parameters, and it is embedded in a real symmetric LMI through
 ``X -> [[Re X, -Im X], [Im X, Re X]]``.  It is compiled once per structure and
 re-solved for every frequency.
 """
@@ -129,8 +125,15 @@ def _osborne_certificate(M, structure, n_out, n_in, kind):
 
 # --------------------------------------------------------------- D-G SDP ----
 
-def _emb(X):
-    return np.block([[X.real, -X.imag], [X.imag, X.real]])
+def _emb_stack(Q):
+    """Columns vec_F(emb(Q_k)) of the real embeddings
+    X -> [[Re X, -Im X], [Im X, Re X]] of a stack of complex matrices."""
+    k, n, m = Q.shape
+    E = np.empty((k, 2 * n, 2 * m))
+    E[:, :n, :m] = E[:, n:, m:] = Q.real
+    E[:, :n, m:] = -Q.imag
+    E[:, n:, :m] = Q.imag
+    return E.transpose(0, 2, 1).reshape(k, -1).T
 
 
 class _Embedding:
@@ -167,9 +170,24 @@ class _Embedding:
         return cp.reshape(P @ x + self.const, self.shape, order="F")
 
 
-def _hermitian_block(emb_list, offsets_list, r, counter):
-    """Declare the variables of an r x r Hermitian block in each embedding
-    at the given offsets (row, col); return [(a, b, i_re, i_im)]."""
+class _Terms:
+    """Complex entries (r, c, coefficient, variable) of a scaling matrix that
+    is multiplied by the frequency-dependent N (variable -1: a constant)."""
+
+    def __init__(self):
+        self.e: list[tuple] = []
+
+    def add(self, r, c, var, re=1.0, im=0.0):
+        self.e.append((r, c, complex(re, im), -1 if var is None else var))
+
+    def arrays(self):
+        r, c, coef, v = zip(*self.e) if self.e else ((), (), (), ())
+        return np.array(r, int), np.array(c, int), np.array(coef, complex), np.array(v, int)
+
+
+def _hermitian_block(targets, offsets, r, counter):
+    """Declare the variables of an r x r Hermitian block in each target at
+    the given (row, col) offsets; return [(a, b, i_re, i_im)]."""
     out = []
     for a in range(r):
         for b in range(a, r):
@@ -180,7 +198,7 @@ def _hermitian_block(emb_list, offsets_list, r, counter):
                 i_im = counter[0]
                 counter[0] += 1
             out.append((a, b, i_re, i_im))
-            for E, (ro, co) in zip(emb_list, offsets_list):
+            for E, (ro, co) in zip(targets, offsets):
                 E.add(ro + a, co + b, i_re, 1.0)
                 if b > a:
                     E.add(ro + b, co + a, i_re, 1.0)
@@ -214,10 +232,17 @@ class DGProblem:
 
     Notes
     -----
-    Fan, Tits & Doyle (1991); Young (1993).  For mu the LMI is homogeneous in
-    ``beta``: the problem is a feasibility problem in ``N = S M S^-1 / beta``
-    with ``D >= I``, and :meth:`upper_bound` bisects on ``beta``.  For the
-    worst-case gain the objective is ``gamma^2`` directly (one solve).
+    Fan, Tits & Doyle (1991); Young (1993).  The LMI
+    ``N^H Dl N + j(G N - N^H G^H) - Dr <= 0`` is linear in the scalings with
+    coefficients ``N^H E_k N`` (``E_k`` a basis of the admissible ``Dl``) and
+    ``j(F_k N - N^H F_k^H)`` (a basis of ``G``): those coefficient matrices
+    are the cvxpy Parameters (computed in numpy at each frequency), so the
+    problem is DPP and compiled once.  This keeps the PSD cone at the size
+    of the LMI (the Schur-complement form doubles it, and an interior-point
+    solver's work grows with the cube of the cone's entries).  For mu the
+    LMI is homogeneous in ``beta``: a feasibility problem in ``N = S M S^-1 /
+    beta`` with ``D >= I``, bisected by :meth:`upper_bound`.  For the
+    worst-case gain the objective is ``gamma^2`` itself (one solve).
     """
 
     def __init__(self, structure, n_out: int = 0, n_in: int = 0, use_g: bool = True,
@@ -232,8 +257,8 @@ class DGProblem:
 
     def _build(self):
         s, p, m = self.structure, self.n_out, self.n_in
-        nz, nw = s.cols + p, s.rows + m
-        El, Er, Eg = _Embedding(nz, nz), _Embedding(nw, nw), _Embedding(nw, nz)
+        self._nw = nw = s.rows + m
+        El, Eg, Er = _Terms(), _Terms(), _Embedding(nw, nw)
         cnt, gcnt = [0], [0]
         self._dvars, self._gvars, block_embs = [], [], []
         for b, rs, cs in block_slices(s):
@@ -265,19 +290,21 @@ class DGProblem:
                 El.add(s.cols + j, s.cols + j, None)
             for j in range(m):
                 Er.add(s.rows + j, s.rows + j, self._t)
-        self._x = x = cp.Variable(cnt[0])
-        self._g = g = cp.Variable(max(gcnt[0], 1))
-        self.N = cp.Parameter((2 * nz, 2 * nw), name="N_embedded")
-        Dl, Dr = El.expr(x), Er.expr(x)
-        J = np.block([[np.zeros((nw, nw)), -np.eye(nw)], [np.eye(nw), np.zeros((nw, nw))]])
-        if gcnt[0]:
-            GN = Eg.expr(g) @ self.N
-            T = J @ (GN - GN.T)
-        else:
-            T = np.zeros((2 * nw, 2 * nw))
-        NDl = self.N.T @ Dl
-        Z = cp.bmat([[Dr - T, NDl], [NDl.T, Dl]])
-        cons = [(Z + Z.T) / 2 >> 0]
+        self._nx, self._ng = cnt[0], gcnt[0]
+        self._El, self._Eg = El.arrays(), Eg.arrays()
+        self._x = x = cp.Variable(self._nx)
+        nn = 4 * nw * nw
+        self.Px = cp.Parameter((nn, self._nx), name="NH_Dl_N")
+        Lvec = self.Px @ x
+        if self.kind == "gain":
+            self.Pc = cp.Parameter(nn, name="NH_I_N")
+            Lvec = Lvec + self.Pc
+        if self._ng:
+            self._g = cp.Variable(self._ng)
+            self.Pg = cp.Parameter((nn, self._ng), name="jGN")
+            Lvec = Lvec + self.Pg @ self._g
+        L = cp.reshape(Lvec, (2 * nw, 2 * nw), order="F") - Er.expr(x)
+        cons = [-(L + L.T) / 2 >> 0]
         # D >= floor I per block: strict definiteness for the certificate and,
         # for mu, the normalization that the homogeneous LMI leaves free.
         floor = 1e-6 if self.kind == "gain" else 1.0
@@ -295,8 +322,22 @@ class DGProblem:
         self.problem = cp.Problem(cp.Minimize(obj), cons)
         assert self.problem.is_dpp()
 
+    def _set_parameters(self, N):
+        nw = self._nw
+        r, c, coef, v = self._El
+        Q = np.zeros((self._nx + 1, nw, nw), complex)
+        np.add.at(Q, v, coef[:, None, None] * N[r, :].conj()[:, :, None] * N[c, :][:, None, :])
+        self.Px.value = _emb_stack(Q[: self._nx])
+        if self.kind == "gain":
+            self.Pc.value = _emb_stack(Q[-1:])[:, 0]
+        if self._ng:
+            r, c, coef, v = self._Eg
+            Y = np.zeros((self._ng, nw, nw), complex)
+            np.add.at(Y, (v, r), coef[:, None] * N[c, :])
+            self.Pg.value = _emb_stack(1j * (Y - Y.conj().transpose(0, 2, 1)))
+
     def _solve(self, N):
-        self.N.value = _emb(N)
+        self._set_parameters(N)
         try:
             with warnings.catch_warnings():
                 # the status says "optimal_inaccurate"; the certificate decides.
@@ -307,7 +348,8 @@ class DGProblem:
         status = self.problem.status
         if self._x.value is None:
             return None, None, status
-        x, g = self._x.value, self._g.value
+        x = self._x.value
+        g = self._g.value if self._ng else None
         D = [np.array([[x[e]]], complex) if isinstance(e, int) else _read_hermitian(e, b.rows, x)
              for b, e in zip(self.structure, self._dvars)]
         G = [None if e is None else _read_hermitian(e, b.rows, g)
