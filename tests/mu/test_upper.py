@@ -5,7 +5,7 @@ import pytest
 import slycot
 
 from vvbench.mu import (Certificate, DGProblem, check_certificate, lower_bound, upper_bound,
-                        worst_case_gain_upper_bound)
+                        worst_case_gain_lower_bound, worst_case_gain_upper_bound)
 from vvbench.mu.certificate import certified_value
 
 from mu_helpers import blocks
@@ -129,12 +129,11 @@ def test_coarse_scs_never_reports_below_lower_bound():
         M = rng.standard_normal((11, 11)) + 1j * rng.standard_normal((11, 11))
         M[:9, :9] *= 0.05  # well posed on the unit box: a finite worst case
         ub = prob.upper_bound(M)
-        from vvbench.mu import worst_case_gain_lower_bound
         lb = worst_case_gain_lower_bound(M, s, 2, 2)
+        # whatever SCS's objective sqrt(t) was (above or below), the value
+        # reported is the one its scalings certify by the eigenvalue test.
         assert check_certificate(M, s, ub.certificate)[0]
         assert ub.value >= lb.value
-        raw = np.sqrt(max(prob.problem.value, 0.0))
-        assert ub.value >= raw * (1 - 1e-2) or ub.value >= lb.value  # raw may be above or below
 
 
 def test_gain_bound_scalar_lft_closed_form():
