@@ -177,7 +177,7 @@ def test_value_of_a_witness():
 
 def test_catalog_ids_all_parse():
     ids = problem_ids()
-    assert len(ids) == 2 * 3 * 3
+    assert len(ids) == 2 * 3 * 3 + len(vvbench.PROBABILISTIC_PROBLEMS)
     for i in ids:
         assert vvbench.problem(i).id == i
 
@@ -197,6 +197,12 @@ def test_catalog_ids_all_parse():
         (lambda: vvbench.problem("req2").value({}, 20.0), "outside the band"),
         (lambda: vvbench.problem("req2").value({}), "needs a frequency"),
         (lambda: vvbench.problem("req2/sigma4=1.5"), "outside"),
+        (lambda: vvbench.problem("req2:loop4"), "loop K in 1..3"),
+        (lambda: vvbench.problem("req3:loop1"), "loop K in 1..3"),
+        (lambda: vvbench.problem("req3:band=1-2"), "H-infinity requirements only"),
+        (lambda: vvbench.problem("req2:band=3-1"), "0 <= LO < HI"),
+        (lambda: vvbench.problem("req2:bandwidth"), "unknown option 'bandwidth'"),
+        (lambda: vvbench.problem("req2:band=11-12").value({}, 5.0), "outside the band"),
     ],
 )
 def test_bad_input_is_a_clear_value_error(call, match):
@@ -233,3 +239,21 @@ def test_req1_worst_case_is_not_at_dc():
     direct = np.linalg.svd(direct_responses(Gains.named("optimal"), v, [w])["req1"][0], compute_uv=False)[0]
     assert direct == pytest.approx(peak, rel=1e-9)
     assert p.value(v, 0.0) == pytest.approx(0.99993, abs=1e-5)
+
+
+def test_loop_at_a_time_problems():
+    """SPEC section 7: the probabilistic analyses use the SISO input sensitivity
+    of one axis, S[k, k] with the other loops closed, on [0, 12] or [11, 12] rad/s."""
+    full = vvbench.problem("req2@initial")
+    pts = random_points(5, seed=8)
+    w = np.linspace(11.0, 12.0, 7)
+    for k in (1, 2, 3):
+        p = vvbench.problem(f"req2:loop{k}:band=11-12@initial")
+        assert p.shape == (1, 1) and p.band == (11.0, 12.0) and p.loop == k
+        np.testing.assert_allclose(p.freqresp(pts, w)[..., 0, 0], full.freqresp(pts, w)[..., k - 1, k - 1], rtol=1e-12)
+        assert p.lft.repetitions == full.lft.repetitions
+    g = vvbench.problem("req2/grid72:loop2:band=11-12@initial")
+    m = g.members[32]
+    assert m.id == "req2/theta=-15deg:loop2:band=11-12@initial" and m.band == (11.0, 12.0) and m.loop == 2
+    for pid in vvbench.PROBABILISTIC_PROBLEMS:
+        assert vvbench.problem(pid).id == pid

@@ -8,7 +8,7 @@
 
 __version__ = "0.1.0"
 
-from .benchmark import PAPER_PROBLEMS, Problem, problem, problem_ids
+from .benchmark import PAPER_PROBLEMS, PROBABILISTIC_PROBLEMS, Problem, problem, problem_ids
 from .lft import LFR, Parameter
 
 # --- harness API (issue 3): the plugin contract, campaigns and stored results ---

@@ -3,13 +3,14 @@
 from . import data
 from .direct import direct_responses
 from .loop import Gains, closed_loop
-from .problems import PAPER_PROBLEMS, Problem, problem, problem_ids
+from .problems import PAPER_PROBLEMS, PROBABILISTIC_PROBLEMS, Problem, problem, problem_ids
 from .requirements import REQUIREMENTS, Requirement
 from .spacecraft import REALIZATIONS, direct_dsc, direct_model, plant
 from .tuning import initial_tuning, spacecraft_inertia
 
 __all__ = [
     "PAPER_PROBLEMS",
+    "PROBABILISTIC_PROBLEMS",
     "REALIZATIONS",
     "REQUIREMENTS",
     "Gains",

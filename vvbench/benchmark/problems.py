@@ -13,6 +13,17 @@ A problem id is ``REQ[/VARIANT][@CONTROLLER][#REALIZATION]``:
     ``optimal`` (default) or ``initial``.
 ``REALIZATION``
     ``minimal`` (default) or ``paper`` (SPEC section 4's 62 repetitions).
+
+Options, after the variant, each ``:OPTION``:
+
+``:loopK``
+    Loop at a time: the SISO channel ``(K, K)`` of the transfer (for Req2,
+    the input sensitivity of axis K with the other loops closed), K in 1..3.
+``:band=LO-HI``
+    Another frequency band (rad/s) for an H-infinity requirement, e.g. the
+    paper's probabilistic analysis on ``:band=11-12``.
+
+For example ``req2:loop2:band=11-12@initial``.
 """
 
 from __future__ import annotations
@@ -45,10 +56,19 @@ PAPER_PROBLEMS = (
     "req3@optimal",
 )
 
+#: The probabilistic analyses of the paper (SPEC sections 7 and 8): Req2 loop at a time.
+PROBABILISTIC_PROBLEMS = tuple(
+    f"req2:loop{k}{band}@{ctrl}"
+    for ctrl, bands in (("optimal", ("", ":band=11-12")), ("initial", (":band=11-12",)))
+    for band in bands
+    for k in (1, 2, 3)
+)
+
 _ID = re.compile(
     r"^(?P<req>req[123])"
     r"(?:/(?P<variant>grid72|grid1001|theta=(?P<theta>[-+]?[0-9.]+(?:e[-+]?[0-9]+)?)(?P<deg>deg)?"
     r"|sigma4=(?P<sigma>[-+]?[0-9.]+(?:e[-+]?[0-9]+)?)))?"
+    r"(?P<opts>(?::[A-Za-z0-9=.+\-]+)*)"
     r"(?:@(?P<ctrl>[a-z]+))?"
     r"(?:#(?P<real>[a-z]+))?$"
 )
@@ -63,17 +83,42 @@ def _grid_members(family: str) -> list[str]:
 
 
 @lru_cache(maxsize=None)
-def _requirement_lft(req: str, controller: str, realization: str) -> LFR:
-    return REQUIREMENTS[req].lft(Gains.named(controller), realization)
+def _requirement_lft(req: str, controller: str, realization: str, loop: int | None = None) -> LFR:
+    L = REQUIREMENTS[req].lft(Gains.named(controller), realization)
+    return L if loop is None else L[loop - 1 : loop, loop - 1 : loop]
 
 
 @lru_cache(maxsize=None)
-def _member_lft(req: str, controller: str, realization: str, theta: float) -> LFR:
-    return _requirement_lft(req, controller, realization).fix(theta=theta)
+def _member_lft(req: str, controller: str, realization: str, theta: float, loop: int | None = None) -> LFR:
+    return _requirement_lft(req, controller, realization, loop).fix(theta=theta)
+
+
+def _parse_options(opts: str, req: str, pid: str) -> tuple[int | None, tuple[float, float] | None]:
+    loop = band = None
+    for opt in [o for o in opts.split(":") if o]:
+        lm = re.fullmatch(r"loop([0-9]+)", opt)
+        bm = re.fullmatch(r"band=([0-9.eE+]+)-([0-9.eE+]+)", opt)
+        if lm:
+            loop = int(lm[1])
+            if not 1 <= loop <= 3 or REQUIREMENTS[req].inputs != ("T_ext~",):
+                raise ValueError(
+                    f"option {opt!r} in {pid!r}: loop K in 1..3 exists for the 3x3 requirements req1 and req2"
+                )
+        elif bm:
+            lo, hi = float(bm[1]), float(bm[2])
+            if REQUIREMENTS[req].norm != "hinf":
+                raise ValueError(f"option {opt!r} in {pid!r}: a band applies to H-infinity requirements only")
+            if not 0 <= lo < hi:
+                raise ValueError(f"option {opt!r} in {pid!r}: the band must satisfy 0 <= LO < HI, got [{lo}, {hi}]")
+            band = (lo, hi)
+        else:
+            raise ValueError(f"unknown option {opt!r} in {pid!r}; expected ':loopK' or ':band=LO-HI'")
+    return loop, band
 
 
 def problem_ids(*, members: bool = False) -> list[str]:
-    """Canonical ids of the catalog: every requirement x variant x controller.
+    """Canonical ids of the catalog: every requirement x variant x controller, and the
+    paper's loop-at-a-time problems (:data:`PROBABILISTIC_PROBLEMS`).
 
     With ``members=True`` the members of the grid families are listed too.
     """
@@ -85,7 +130,7 @@ def problem_ids(*, members: bool = False) -> list[str]:
                 out.append(f"{base}@{ctrl}")
                 if members and variant:
                     out.extend(f"{req}/{m}@{ctrl}" for m in _grid_members(variant))
-    return out
+    return out + list(PROBABILISTIC_PROBLEMS)
 
 
 def problem(pid: str, *, realization: str | None = None) -> "Problem":
@@ -105,7 +150,7 @@ def problem(pid: str, *, realization: str | None = None) -> "Problem":
     if not m:
         raise ValueError(
             f"unknown problem id {pid!r}; expected REQ[/grid72|/grid1001|/theta=VAL[deg]|/sigma4=VAL]"
-            f"[@optimal|@initial][#minimal|#paper] with REQ in {list(REQUIREMENTS)}, "
+            f"[:loopK][:band=LO-HI][@optimal|@initial][#minimal|#paper] with REQ in {list(REQUIREMENTS)}, "
             f"e.g. 'req2/grid72@initial'"
         )
     ctrl = m["ctrl"] or DEFAULT_CONTROLLER
@@ -130,7 +175,8 @@ def problem(pid: str, *, realization: str | None = None) -> "Problem":
         variant = f"sigma4={m['sigma']}"
     if theta is not None:
         data.PARAMETERS_BY_NAME["theta"].check(theta)
-    return Problem(m["req"], ctrl, real, variant, theta)
+    loop, band = _parse_options(m["opts"] or "", m["req"], pid)
+    return Problem(m["req"], ctrl, real, variant, theta, loop=loop, band=band)
 
 
 class Problem:
@@ -152,19 +198,22 @@ class Problem:
         Parameters held fixed (theta of a grid member), physical values.
     """
 
-    def __init__(self, req: str, controller: str, realization: str, variant: str | None, theta: float | None):
+    def __init__(self, req: str, controller: str, realization: str, variant: str | None, theta: float | None,
+                 *, loop: int | None = None, band: tuple[float, float] | None = None):
         self.requirement = req
         self.controller = controller
         self.realization = realization
         self.variant = variant
+        self.loop = loop
         self._theta = theta
         self._req = REQUIREMENTS[req]
         self.bound = self._req.bound
         self.norm = self._req.norm
-        self.band = self._req.band
+        self.band = self._req.band if band is None else (float(band[0]), float(band[1]))
         self.fixed = {} if theta is None else {"theta": float(theta)}
+        self._options = (f":loop{loop}" if loop else "") + (f":band={band[0]:g}-{band[1]:g}" if band else "")
         tail = f"@{controller}" + ("" if realization == DEFAULT_REALIZATION else f"#{realization}")
-        self.id = req + (f"/{variant}" if variant else "") + tail
+        self.id = req + (f"/{variant}" if variant else "") + self._options + tail
 
     def __repr__(self) -> str:
         return f"<Problem {self.id}: {self._req.title}, {self.norm}, bound {self.bound}, band {self.band}>"
@@ -183,7 +232,10 @@ class Problem:
             what = f"the family {self.variant} ({len(self._member_ids)} values of theta)"
         elif self.fixed:
             what = f"theta fixed at {math.degrees(self.fixed['theta']):.4g} deg"
-        return f"{self._req.description}; {self.controller} gains; {what}"
+        extra = "" if not self.loop else f"; loop at a time: channel ({self.loop}, {self.loop})"
+        if self.band != self._req.band:
+            extra += f"; band [{self.band[0]:g}, {self.band[1]:g}] rad/s"
+        return f"{self._req.description}; {self.controller} gains; {what}{extra}"
 
     @property
     def is_family(self) -> bool:
@@ -194,7 +246,7 @@ class Problem:
         if not self.is_family:
             return []
         tail = self.id.split("@", 1)[1]
-        return [f"{self.requirement}/{m}@{tail}" for m in _grid_members(self.variant)]
+        return [f"{self.requirement}/{m}{self._options}@{tail}" for m in _grid_members(self.variant)]
 
     @property
     def members(self) -> tuple["Problem", ...]:
@@ -209,8 +261,8 @@ class Problem:
     def lft(self) -> LFR:
         """The uncertain transfer as an LFR over the problem's parameters (theta closed for a member)."""
         if self._theta is not None:
-            return _member_lft(self.requirement, self.controller, self.realization, self._theta)
-        return _requirement_lft(self.requirement, self.controller, self.realization)
+            return _member_lft(self.requirement, self.controller, self.realization, self._theta, self.loop)
+        return _requirement_lft(self.requirement, self.controller, self.realization, self.loop)
 
     @property
     def structure(self) -> BlockStructure:
