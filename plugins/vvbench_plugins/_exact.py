@@ -1,0 +1,208 @@
+"""Exact norms at batches of parameter points, shared by ``montecarlo`` and ``vertex``.
+
+The H-infinity norm on the band is Bruinsma and Steinbuch's algorithm
+(Systems & Control Letters 14(4), 1990; :mod:`vvbench.numerics.hinf`) started
+from a better lower bound than :func:`vvbench.numerics.hinf_norm_batch` uses:
+
+1. one eigendecomposition ``A = V diag(lambda) V^-1`` per point (it is also
+   the stability test);
+2. a cheap modal sweep ``(C V) diag(1 / (jw - lambda)) (V^-1 B) + D`` at the
+   band edges, a 64-point uniform grid and the frequencies ``|Im lambda|``,
+   ``|lambda|`` of the poles in the band (where the peaks of the modes damped
+   at 0.005 sit), then golden-section refinement (Kiefer, Proc. AMS 4(3),
+   1953) of every sampled local maximum within 10 % of the best;
+3. the best frequency is re-evaluated with the backward-stable solve of
+   :mod:`vvbench.numerics` and handed to Bruinsma and Steinbuch's iteration,
+   which certifies it (no crossing of ``(1 + 2 tol) peak`` in the band) or
+   climbs from it to the true norm.
+
+The start only saves iterations: correctness rests on step 3 alone, from any
+lower bound.  On ``req2`` samples it leaves one Hamiltonian eigenvalue
+problem (order 78) per point instead of four or five, about twice as fast as
+``hinf_norm_batch`` (``benchmarks/bench_analyzers.py``); the results agree to
+the tolerance (``tests/plugins/test_montecarlo.py``).  The H2 norm is the
+Gramian one (:func:`vvbench.numerics.h2_norm`).  Unstable points get ``inf``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from vvbench import Result
+from vvbench.numerics import h2_norm, hinf_norm_batch
+# The iteration itself, reused with our start (hinf_norm_batch has no start argument).
+from vvbench.numerics.hinf import _bruinsma_steinbuch
+from vvbench.numerics.frequency_response import sigma_max_pairs
+
+TOL = 1e-9  # the band norm lies in [peak, (1 + 2 TOL) peak]
+GRID = 64  # uniform grid of the modal sweep
+REFINE_WITHIN = 0.9  # refine sampled local maxima within this factor of the best
+_INVPHI = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+def _modal_sigma(CV, lam, ViB, D, idx, w):
+    r = 1.0 / (1j * w[:, None] - lam[idx])
+    H = np.einsum("kpi,ki,kim->kpm", CV[idx], r, ViB[idx]) + D[idx]
+    s = np.linalg.svd(H, compute_uv=False)[:, 0]
+    return np.where(np.isfinite(s), s, -np.inf)
+
+
+def _modal_start(A, B, C, D, lam, V, wmin, wmax):
+    """Frequency of the best modal-sweep value per system (``wmin`` where it fails)."""
+    N = A.shape[0]
+    w0 = np.full(N, wmin)
+    try:
+        ViB = np.linalg.solve(V, B.astype(complex))
+    except np.linalg.LinAlgError:  # a defective A: start from the band edge
+        return w0
+    CV = C @ V
+    ws = np.sort(np.concatenate([
+        np.broadcast_to([wmin, wmax], (N, 2)),
+        np.broadcast_to(np.linspace(wmin, wmax, GRID), (N, GRID)),
+        np.clip(np.abs(lam.imag), wmin, wmax),
+        np.clip(np.abs(lam), wmin, wmax),
+    ], axis=1), axis=1)
+    K = ws.shape[1]
+    s = _modal_sigma(CV, lam, ViB, D, np.repeat(np.arange(N), K), ws.ravel()).reshape(N, K)
+    pad = np.full((N, 1), -np.inf)
+    left, right = np.hstack([pad, s[:, :-1]]), np.hstack([s[:, 1:], pad])
+    sysi, i = np.nonzero((s > left) & (s >= right) & (s >= REFINE_WITHIN * s.max(axis=1)[:, None]))
+    # brackets end at the nearest *different* samples (pole frequencies repeat)
+    prev = np.stack([np.searchsorted(row, row, side="left") - 1 for row in ws])
+    nxt = np.stack([np.searchsorted(row, row, side="right") for row in ws])
+    a = ws[sysi, np.maximum(prev[sysi, i], 0)]
+    b = ws[sysi, np.minimum(nxt[sysi, i], K - 1)]
+    best_x, best_f = ws[sysi, i], s[sysi, i]
+    f = lambda x: _modal_sigma(CV, lam, ViB, D, sysi, x)  # noqa: E731
+    c, d = b - _INVPHI * (b - a), a + _INVPHI * (b - a)
+    fc, fd = f(c), f(d)
+    while sysi.size and np.max((b - a) / np.maximum(0.5 * (a + b), 1e-12)) > 1e-11:
+        left = fc >= fd  # the maximum is in [a, d]
+        a, b = np.where(left, a, c), np.where(left, d, b)
+        c, d = np.where(left, b - _INVPHI * (b - a), d), np.where(left, c, a + _INVPHI * (b - a))
+        x = np.where(left, c, d)
+        fx = f(x)
+        fc, fd = np.where(left, fx, fd), np.where(left, fc, fx)
+        up = fx > best_f
+        best_f, best_x = np.where(up, fx, best_f), np.where(up, x, best_x)
+    order = np.lexsort((best_f, sysi))  # per system, the last is the best
+    last = np.r_[sysi[order][1:] != sysi[order][:-1], True] if sysi.size else np.zeros(0, bool)
+    k = sysi[order][last]
+    w0[k] = best_x[order][last]
+    return w0
+
+
+def band_norms(A, B, C, D, band, tol=TOL):
+    """Exact H-infinity norms on ``band`` of a batch of systems (module docstring).
+
+    Returns
+    -------
+    peak, w : (N,) arrays
+        ``sigma_max(H(j w))`` with the band norm in ``[peak, (1 + 2 tol) peak]``;
+        ``(inf, nan)`` where ``A`` is not Hurwitz.
+    """
+    wmin, wmax = (float(x) for x in band)
+    N = A.shape[0]
+    peak, w = np.full(N, np.inf), np.full(N, np.nan)
+    lam, V = np.linalg.eig(A)
+    ok = lam.real.max(axis=1) < 0
+    if not ok.any():
+        return peak, w
+    A, B, C, D, lam, V = A[ok], B[ok], C[ok], D[ok], lam[ok], V[ok]
+    if not np.isfinite(wmax):
+        peak[ok], w[ok] = hinf_norm_batch(A, B, C, D, band=(wmin, wmax), tol=tol)
+        return peak, w
+    w0 = _modal_start(A, B, C, D, lam, V, wmin, wmax)
+    p0 = sigma_max_pairs(A, B, C, D, np.arange(len(A)), w0)
+    peak[ok], w[ok] = _bruinsma_steinbuch(A, B, C, D, p0, w0, wmin, wmax, tol)
+    return peak, w
+
+
+class Evaluator:
+    """The exact value of a problem's requirement at batches of normalized points.
+
+    ``evaluator(deltas)`` returns ``(values, frequencies)``: the band norm and
+    its frequency (H-infinity) or the H2 norm and ``nan``; ``inf`` where the
+    closed loop is unstable.  :attr:`evaluations` counts the points.
+    """
+
+    def __init__(self, problem):
+        self.problem = problem
+        self.lft = problem.lft
+        self.n = self.lft.nstates
+        self.evaluations = 0
+
+    def __call__(self, deltas):
+        d = np.atleast_2d(np.asarray(deltas, dtype=float))
+        ABCD = self.lft.close_parameters(d)
+        n = self.n
+        A, B, C, D = ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:]
+        self.evaluations += len(d)
+        if self.problem.norm == "hinf":
+            return band_norms(A, B, C, D, self.problem.band)
+        vals = np.full(len(d), np.inf)
+        stable = np.linalg.eigvals(A).real.max(axis=1) < 0
+        for k in np.flatnonzero(stable):
+            vals[k] = h2_norm(A[k], B[k], C[k], D[k])
+        return vals, np.full(len(d), np.nan)
+
+
+class Best:
+    """The worst finite value seen so far and where (normalized point, frequency)."""
+
+    def __init__(self):
+        self.value, self.delta, self.frequency = -math.inf, None, None
+
+    def update(self, deltas, values, freqs):
+        finite = np.isfinite(values)
+        if finite.any():
+            k = int(np.argmax(np.where(finite, values, -np.inf)))
+            if values[k] > self.value:
+                self.value, self.delta = float(values[k]), np.array(deltas[k], dtype=float)
+                self.frequency = None if not np.isfinite(freqs[k]) else float(freqs[k])
+
+    def witness(self, problem) -> dict:
+        params = problem.denormalize(self.delta)[0] if len(self.delta) else {}
+        return {"parameters": {**params, **problem.fixed}, "frequency": self.frequency}
+
+    def result(self, problem, **kw) -> Result:
+        """A :class:`Result` with this value as lower bound (none if no finite value)."""
+        if self.delta is None:
+            kw["messages"] = kw.get("messages", []) + ["no stable point: no lower bound"]
+            return Result(**kw)
+        return Result(lower_bound=self.value, witness=self.witness(problem), **kw)
+
+
+class Clock:
+    """The budget of a run: 85 % of the time limit (15 % margin) and the evaluation cap."""
+
+    MARGIN = 0.85
+
+    def __init__(self, budget):
+        self.t0 = time.monotonic()
+        self.deadline = self.t0 + self.MARGIN * budget.time_limit_s
+        self.max_evaluations = budget.max_evaluations
+
+    def elapsed(self) -> float:
+        return time.monotonic() - self.t0
+
+    def left(self, spent: int) -> int | float:
+        """How many more evaluations may be made (0 once the time is up)."""
+        if time.monotonic() > self.deadline:
+            return 0
+        return math.inf if self.max_evaluations is None else max(0, self.max_evaluations - spent)
+
+
+def family_result(problem, members: dict, messages: list[str], **kw) -> Result:
+    """A family's result: per-member results, and the best member's lower bound with its id."""
+    kw["evaluations"] = sum(r.evaluations for r in members.values())
+    bounded = {k: r for k, r in members.items() if r.lower_bound is not None}
+    if not bounded:
+        return Result(members=members, messages=messages + ["no stable point: no lower bound"], **kw)
+    key = max(bounded, key=lambda k: bounded[k].lower_bound)
+    best = bounded[key]
+    return Result(lower_bound=best.lower_bound, witness=dict(best.witness, member=key),
+                  members=members, messages=messages, **kw)

@@ -1,0 +1,108 @@
+"""``vertex``: the classical vertex enumeration, a baseline.
+
+The exact norm (:mod:`vvbench_plugins._exact`) at every corner of the box of
+the parameters other than theta (``2^7 = 128`` on the benchmark), times the
+values of theta of the problem: its fixed theta on a grid member, each
+member's on a family, and on a full problem (theta free) a grid every
+:data:`THETA_STEP_DEG` degrees (-175 to 180, the ``grid72`` values).  The worst
+vertex is a verified lower bound with its witness; nothing says the worst
+case is at a vertex (it need not be, Req2's is close to one: SPEC section 8).
+When the budget ends the best vertex so far is returned, with the count of
+vertices reached.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from vvbench import Analyzer, Result, hookimpl
+
+from ._exact import Best, Clock, Evaluator, family_result
+
+THETA_STEP_DEG = 5
+CHUNK = 128  # vertices per evaluation batch
+
+
+def vertices(problem) -> np.ndarray:
+    """Normalized vertices ``(V, k)``: the corners of the non-theta box x the theta grid."""
+    names = problem.parameter_names
+    others = [i for i, n in enumerate(names) if n != "theta"]
+    corners = np.array(list(itertools.product((-1.0, 1.0), repeat=len(others)))).reshape(-1, len(others))
+    if "theta" not in names:
+        return corners
+    thetas = np.radians(np.arange(-180 + THETA_STEP_DEG, 181, THETA_STEP_DEG))
+    out = np.zeros((len(thetas) * len(corners), len(names)))
+    out[:, others] = np.tile(corners, (len(thetas), 1))
+    out[:, names.index("theta")] = np.repeat(np.tan(thetas / 4), len(corners))
+    return out
+
+
+class _Enumeration:
+    """The vertices of one problem, evaluated a chunk at a time."""
+
+    def __init__(self, problem):
+        self.problem = problem
+        self.points = vertices(problem)
+        self.evaluate = Evaluator(problem)
+        self.best = Best()
+        self.done = self.unstable = 0
+
+    def step(self, m: int):
+        d = self.points[self.done:self.done + m]
+        vals, freqs = self.evaluate(d)
+        self.done += len(d)
+        self.unstable += int(np.sum(~np.isfinite(vals)))
+        self.best.update(d, vals, freqs)
+
+    @property
+    def finished(self) -> bool:
+        return self.done >= len(self.points)
+
+    def result(self) -> Result:
+        msg = f"{self.done} of {len(self.points)} vertices; {self.unstable} unstable (value inf)"
+        return self.best.result(self.problem, evaluations=self.done, messages=[msg])
+
+
+class Vertex(Analyzer):
+    """Vertex enumeration (x a theta grid when theta is free): worst vertex as lower bound."""
+
+    name = "vertex"
+    description = (f"vertex enumeration: exact norm at the 2^k corners of the box x theta "
+                   f"(every {THETA_STEP_DEG} deg when free); worst vertex as lower bound")
+
+    def supports(self, problem) -> bool:
+        return problem.norm in ("hinf", "h2")
+
+    def run(self, problem, budget) -> Result:
+        clock = Clock(budget)
+        targets = list(problem.members) if problem.is_family else [problem]
+        spent = 0
+        runs = []
+        for t in targets:
+            e = _Enumeration(t)
+            runs.append(e)
+            while not e.finished:
+                m = int(min(CHUNK, clock.left(spent)))
+                if m < 1:
+                    break
+                e.step(m)
+                spent += m
+            if not e.finished:
+                break
+        rate = f"{spent / max(clock.elapsed(), 1e-9):.1f} vertices/s ({spent} in {clock.elapsed():.3g} s)"
+        if not problem.is_family:
+            r = runs[0].result()
+            r.messages.append(rate)
+            return r
+        reached = [e for e in runs if e.done]
+        complete = sum(e.finished for e in reached)
+        msgs = [f"{complete} of {len(targets)} members complete, {len(reached)} reached", rate]
+        return family_result(problem, {e.problem.id: e.result() for e in reached}, msgs)
+
+
+@hookimpl
+def vvbench_analyzers():
+    return [Vertex]
+

@@ -1,0 +1,199 @@
+"""montecarlo: conformance, exact per-sample norms, Clopper-Pearson coverage on known cases."""
+
+import math
+
+import control
+import numpy as np
+import pytest
+from scipy import stats
+from scipy.optimize import minimize_scalar
+
+import vvbench
+from vvbench import LFR, Budget, Parameter, check_analyzer
+from vvbench.harness.verification import verify
+from vvbench.numerics import hinf_norm_batch
+from vvbench_plugins._exact import Evaluator
+from vvbench_plugins.montecarlo import (MonteCarlo, MonteCarloLHS, MonteCarloNormal, Sampler,
+                                        clopper_pearson)
+
+
+@pytest.mark.parametrize("cls", [MonteCarlo, MonteCarloLHS, MonteCarloNormal])
+def test_conformance(cls):
+    check_analyzer(cls)
+
+
+# ------------------------------------------------------------------ exact norms
+@pytest.fixture(scope="module")
+def req2_samples():
+    p = vvbench.problem("req2")
+    d = Sampler(p, "uniform", "random", np.random.default_rng(3))(20)
+    vals, freqs = Evaluator(p)(d)
+    return p, d, vals, freqs
+
+
+def _refined_sweep(p, point):
+    """Dense sweep of the band (20 001 points) refined by Brent around its best sample."""
+    w = np.linspace(*p.band, 20001)
+    g = p.gain(point, w)
+    k = int(np.argmax(g))
+    lo, hi = w[max(k - 1, 0)], w[min(k + 1, len(w) - 1)]
+    r = minimize_scalar(lambda x: -p.gain(point, [x])[0], bounds=(lo, hi), method="bounded",
+                        options={"xatol": 1e-12})
+    return max(g[k], -r.fun)
+
+
+def test_sample_norms_equal_a_refined_dense_sweep(req2_samples):
+    p, d, vals, freqs = req2_samples
+    assert np.all(np.isfinite(vals))
+    for point, v, w in zip(p.denormalize(d), vals, freqs):
+        ref = _refined_sweep(p, point)
+        assert v == pytest.approx(ref, rel=1e-6)
+        assert p.value(point, frequency=w) == pytest.approx(v, rel=1e-12)  # the witness reproduces
+
+
+def test_sample_norms_equal_linfnorm_where_the_global_peak_is_in_band(req2_samples):
+    p, d, vals, _ = req2_samples
+    compared = 0
+    for point, v in zip(p.denormalize(d), vals):
+        norm, w = control.linfnorm(p.statespace(point), tol=1e-10)
+        if p.band[0] <= w <= p.band[1]:
+            assert v == pytest.approx(norm, rel=1e-6)
+            compared += 1
+        else:  # the global peak is outside the band: the band norm is below it
+            assert v <= norm * (1 + 1e-9)
+    assert compared >= 5
+
+
+def test_sample_norms_equal_the_numerics_kernel(req2_samples):
+    p, d, vals, freqs = req2_samples
+    ABCD = p.lft.close_parameters(d)
+    n = p.lft.nstates
+    ref, _ = hinf_norm_batch(ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:], band=p.band)
+    np.testing.assert_allclose(vals, ref, rtol=1e-8)
+
+
+# ---------------------------------------------------------- Clopper-Pearson
+def test_clopper_pearson_closed_forms():
+    n = 50
+    assert clopper_pearson(0, n) == (0.0, pytest.approx(1 - 0.025 ** (1 / n)))
+    assert clopper_pearson(n, n) == (pytest.approx(0.025 ** (1 / n)), 1.0)
+    lo, hi = clopper_pearson(10, 100)
+    assert lo < 0.1 < hi
+    with pytest.raises(ValueError):
+        clopper_pearson(3, 2)
+
+
+class Toy:
+    """A one-parameter problem whose violation probability is known in closed form.
+
+    ``kind="gain"``: ``k / (s + 1)``, ``k`` in [0, 2]; its band norm is ``k`` (at w = 0).
+    ``kind="pole"``: ``1 / (s + c)``, ``c`` in [-0.5, 1.5]; norm ``1 / c``, unstable for ``c < 0``.
+    """
+
+    norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "toy"
+
+    def __init__(self, kind, bound):
+        self.bound = bound
+        plant = LFR.from_statespace(A=[[-1.0 if kind == "gain" else 0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        if kind == "gain":
+            self.param = Parameter("k", 1.0, 0.0, 2.0)
+            self.lft = LFR.parameter(self.param) @ plant
+        else:
+            self.param = Parameter("c", 0.5, -0.5, 1.5)
+            self.lft = plant.feedback(LFR.parameter(self.param))
+        self.parameters = (self.param,)
+        self.parameter_names = (self.param.name,)
+
+    def denormalize(self, d):
+        return [{self.param.name: float(self.param.denormalize(x[0]))} for x in np.atleast_2d(d)]
+
+    def truth(self, distribution):
+        """P(norm > bound): P(k > b) for the gain, P(c < 1 / b) (unstable included) for the pole."""
+        p = self.param
+        if self.param.name == "k":
+            edge, upper = self.bound, True
+        else:
+            edge, upper = 1.0 / self.bound, False
+        if distribution == "uniform":
+            cdf = (edge - p.low) / (p.high - p.low)
+        else:
+            sd = (p.high - p.low) / 6
+            cdf = stats.truncnorm.cdf(edge, (p.low - p.nominal) / sd, (p.high - p.nominal) / sd,
+                                      loc=p.nominal, scale=sd)
+        return 1 - cdf if upper else cdf
+
+
+def test_toy_norms_are_the_closed_forms():
+    toy = Toy("pole", 2.0)
+    c = np.array([[-0.6], [0.0 + 1e-3], [0.6]]) / 1.0  # normalized: c = 0.5 + delta
+    vals, freqs = Evaluator(toy)(c)
+    assert vals[0] == math.inf and np.isnan(freqs[0])
+    np.testing.assert_allclose(vals[1:], [1 / 0.501, 1 / 1.1], rtol=1e-9)
+
+
+@pytest.mark.parametrize("cls, kind, bound", [
+    (MonteCarlo, "gain", 1.8),        # P = 0.1
+    (MonteCarlo, "pole", 2.0),        # P = 0.5, half of it unstable
+    (MonteCarloLHS, "gain", 1.9),     # P = 0.05
+    (MonteCarloNormal, "gain", 1.5),  # P = 0.0062 (truncated normal tail)
+])
+def test_interval_coverage_on_a_known_probability(cls, kind, bound):
+    toy = Toy(kind, bound)
+    truth = toy.truth(cls.distribution)
+    hits = 0
+    for seed in range(200):
+        r = cls().run(toy, Budget(time_limit_s=30, max_evaluations=100, seed=seed))
+        assert r.evaluations == 100 and r.probability.confidence == 0.95
+        hits += r.probability.lower <= truth <= r.probability.upper
+    assert hits >= 180  # nominal >= 95 %
+    big = cls().run(toy, Budget(time_limit_s=60, max_evaluations=20000, seed=12345))
+    assert big.probability.lower <= truth <= big.probability.upper
+    assert big.probability.upper - big.probability.lower < 0.02
+    if kind == "pole":
+        assert any("unstable" in m for m in big.messages)
+
+
+def test_unstable_samples_are_violations_never_bounds():
+    toy = Toy("pole", 2.0)
+    r = MonteCarlo().run(toy, Budget(time_limit_s=30, max_evaluations=400, seed=1))
+    assert math.isfinite(r.lower_bound) and r.lower_bound > 2.0
+    assert r.probability.lower > 0.25  # the unstable quarter alone
+
+
+# -------------------------------------------------------------- the benchmark
+def test_req2_result_is_verified_with_rate_and_probability():
+    p = vvbench.problem("req2")
+    r = MonteCarlo().run(p, Budget(time_limit_s=30, max_evaluations=256, seed=5))
+    assert r.evaluations == 256
+    assert 1.3 < r.lower_bound < 1.5005
+    assert r.probability is not None and 0 <= r.probability.lower <= r.probability.upper <= 1
+    assert any("samples/s" in m for m in r.messages)
+    v = verify(p, r)
+    assert v.lower_bound_verified and not v.refuted
+
+
+def test_req3_has_no_probability():
+    p = vvbench.problem("req3")
+    r = MonteCarlo().run(p, Budget(time_limit_s=30, max_evaluations=64, seed=5))
+    assert r.probability is None and r.witness["frequency"] is None
+    assert verify(p, r).lower_bound_verified
+
+
+def test_family_gives_per_member_results():
+    p = vvbench.problem("req2/grid72")
+    r = MonteCarloLHS().run(p, Budget(time_limit_s=60, max_evaluations=72 * 8 * 2, seed=2))
+    assert len(r.members) == 72 and all(m.evaluations == 16 for m in r.members.values())
+    assert r.witness["member"] in r.members
+    assert r.probability is not None and any("2 full rounds" in m for m in r.messages)
+    v = verify(p, r)
+    assert v.lower_bound_verified and not v.refuted
+
+
+def test_time_limit_is_honoured():
+    import time
+
+    p = vvbench.problem("req2/grid1001")
+    t = time.monotonic()
+    r = MonteCarlo().run(p, Budget(time_limit_s=4.0, seed=0))
+    assert time.monotonic() - t < 4.0
+    assert 0 < len(r.members) <= 1001
