@@ -10,7 +10,7 @@ from a better lower bound than :func:`vvbench.numerics.hinf_norm_batch` uses:
    band edges, a 64-point uniform grid and the frequencies ``|Im lambda|``,
    ``|lambda|`` of the poles in the band (where the peaks of the modes damped
    at 0.005 sit), then golden-section refinement (Kiefer, Proc. AMS 4(3),
-   1953) of every sampled local maximum within 10 % of the best;
+   1953) of every sampled local maximum within 1 % of the best;
 3. the best frequency is re-evaluated with the backward-stable solve of
    :mod:`vvbench.numerics` and handed to Bruinsma and Steinbuch's iteration,
    which certifies it (no crossing of ``(1 + 2 tol) peak`` in the band) or
@@ -39,14 +39,16 @@ from vvbench.numerics.frequency_response import sigma_max_pairs
 
 TOL = 1e-9  # the band norm lies in [peak, (1 + 2 TOL) peak]
 GRID = 64  # uniform grid of the modal sweep
-REFINE_WITHIN = 0.9  # refine sampled local maxima within this factor of the best
+REFINE_WITHIN = 0.99  # refine sampled local maxima within this factor of the best
 _INVPHI = (math.sqrt(5.0) - 1.0) / 2.0
 
 
-def _modal_sigma(CV, lam, ViB, D, idx, w):
-    r = 1.0 / (1j * w[:, None] - lam[idx])
-    H = np.einsum("kpi,ki,kim->kpm", CV[idx], r, ViB[idx]) + D[idx]
-    s = np.linalg.svd(H, compute_uv=False)[:, 0]
+def _modal_sigma(CV, lam, ViB, D, w):
+    """``sigma_max`` of the modal form at ``w[k]`` for system ``k`` of the (indexed) stacks."""
+    H = np.einsum("kpi,ki,kim->kpm", CV, 1.0 / (1j * w[:, None] - lam), ViB) + D
+    if H.shape[1] > H.shape[2]:
+        H = np.swapaxes(H, 1, 2)
+    s = np.sqrt(np.abs(np.linalg.eigvalsh(H @ np.swapaxes(H.conj(), 1, 2))[:, -1]))
     return np.where(np.isfinite(s), s, -np.inf)
 
 
@@ -66,7 +68,8 @@ def _modal_start(A, B, C, D, lam, V, wmin, wmax):
         np.clip(np.abs(lam), wmin, wmax),
     ], axis=1), axis=1)
     K = ws.shape[1]
-    s = _modal_sigma(CV, lam, ViB, D, np.repeat(np.arange(N), K), ws.ravel()).reshape(N, K)
+    rep = np.repeat(np.arange(N), K)
+    s = _modal_sigma(CV[rep], lam[rep], ViB[rep], D[rep], ws.ravel()).reshape(N, K)
     pad = np.full((N, 1), -np.inf)
     left, right = np.hstack([pad, s[:, :-1]]), np.hstack([s[:, 1:], pad])
     sysi, i = np.nonzero((s > left) & (s >= right) & (s >= REFINE_WITHIN * s.max(axis=1)[:, None]))
@@ -76,10 +79,11 @@ def _modal_start(A, B, C, D, lam, V, wmin, wmax):
     a = ws[sysi, np.maximum(prev[sysi, i], 0)]
     b = ws[sysi, np.minimum(nxt[sysi, i], K - 1)]
     best_x, best_f = ws[sysi, i], s[sysi, i]
-    f = lambda x: _modal_sigma(CV, lam, ViB, D, sysi, x)  # noqa: E731
+    stacks = CV[sysi], lam[sysi], ViB[sysi], D[sysi]
+    f = lambda x: _modal_sigma(*stacks, x)  # noqa: E731
     c, d = b - _INVPHI * (b - a), a + _INVPHI * (b - a)
     fc, fd = f(c), f(d)
-    while sysi.size and np.max((b - a) / np.maximum(0.5 * (a + b), 1e-12)) > 1e-11:
+    while sysi.size and np.max((b - a) / np.maximum(0.5 * (a + b), 1e-12)) > 1e-8:
         left = fc >= fd  # the maximum is in [a, d]
         a, b = np.where(left, a, c), np.where(left, d, b)
         c, d = np.where(left, b - _INVPHI * (b - a), d), np.where(left, c, a + _INVPHI * (b - a))
@@ -188,6 +192,11 @@ class Clock:
 
     def elapsed(self) -> float:
         return time.monotonic() - self.t0
+
+    def rate(self, spent: int, unit: str) -> str:
+        """A message: how many ``unit`` per second the run evaluated."""
+        t = self.elapsed()
+        return f"{spent / max(t, 1e-9):.1f} {unit}/s ({spent} in {t:.3g} s)"
 
     def left(self, spent: int) -> int | float:
         """How many more evaluations may be made (0 once the time is up)."""

@@ -147,9 +147,9 @@ class Campaign:
             out.append("no bound on this requirement: no probability of violation")
         return out
 
-    def result(self) -> Result:
+    def result(self, extra=()) -> Result:
         return self.best.result(self.problem, probability=self.probability(), evaluations=self.n,
-                                messages=self.messages())
+                                messages=self.messages() + list(extra))
 
 
 class MonteCarlo(Analyzer):
@@ -181,11 +181,9 @@ class MonteCarlo(Analyzer):
                     break
                 c.run(m)
                 spent += m
-        rate = f"{spent / max(clock.elapsed(), 1e-9):.1f} samples/s ({spent} in {clock.elapsed():.3g} s)"
+        rate = clock.rate(spent, "samples")
         if not problem.is_family:
-            r = campaigns[0].result()
-            r.messages.append(rate)
-            return r
+            return campaigns[0].result([rate])
         reached = [c for c in campaigns if c.n]
         members = {c.problem.id: c.result() for c in reached}
         msgs = [f"sampled {len(reached)} of {len(campaigns)} members", rate]
@@ -197,8 +195,8 @@ class MonteCarlo(Analyzer):
             lo, hi = clopper_pearson(k, n)
             label = campaigns[0].sampler.label + f", theta uniform over the {len(campaigns)} grid values"
             probability = ProbabilityBounds(lo, hi, confidence=CONFIDENCE, distribution=label)
-            msgs.append(f"{k} violations in the {n} samples of {rounds} full rounds; P(violation) in [{lo:.4g}, {hi:.4g}] at "
-                        f"{CONFIDENCE:.0%} (Clopper-Pearson)")
+            msgs.append(f"{k} violations in the {n} samples of {rounds} full rounds; P(violation) "
+                        f"in [{lo:.4g}, {hi:.4g}] at {CONFIDENCE:.0%} (Clopper-Pearson)")
         elif problem.bound is not None:
             msgs.append("no full round over the members: no family probability (see members)")
         return family_result(problem, members, msgs, probability=probability)

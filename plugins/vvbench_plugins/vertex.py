@@ -60,9 +60,9 @@ class _Enumeration:
     def finished(self) -> bool:
         return self.done >= len(self.points)
 
-    def result(self) -> Result:
+    def result(self, extra=()) -> Result:
         msg = f"{self.done} of {len(self.points)} vertices; {self.unstable} unstable (value inf)"
-        return self.best.result(self.problem, evaluations=self.done, messages=[msg])
+        return self.best.result(self.problem, evaluations=self.done, messages=[msg, *extra])
 
 
 class Vertex(Analyzer):
@@ -91,11 +91,9 @@ class Vertex(Analyzer):
                 spent += m
             if not e.finished:
                 break
-        rate = f"{spent / max(clock.elapsed(), 1e-9):.1f} vertices/s ({spent} in {clock.elapsed():.3g} s)"
+        rate = clock.rate(spent, "vertices")
         if not problem.is_family:
-            r = runs[0].result()
-            r.messages.append(rate)
-            return r
+            return runs[0].result([rate])
         reached = [e for e in runs if e.done]
         complete = sum(e.finished for e in reached)
         msgs = [f"{complete} of {len(targets)} members complete, {len(reached)} reached", rate]
