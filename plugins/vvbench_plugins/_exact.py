@@ -56,10 +56,7 @@ def _modal_start(A, B, C, D, lam, V, wmin, wmax):
     """Frequency of the best modal-sweep value per system (``wmin`` where it fails)."""
     N = A.shape[0]
     w0 = np.full(N, wmin)
-    try:
-        ViB = np.linalg.solve(V, B.astype(complex))
-    except np.linalg.LinAlgError:  # a defective A: start from the band edge
-        return w0
+    ViB = np.linalg.solve(V, B.astype(complex))
     CV = C @ V
     ws = np.sort(np.concatenate([
         np.broadcast_to([wmin, wmax], (N, 2)),
@@ -119,7 +116,10 @@ def band_norms(A, B, C, D, band, tol=TOL):
     if not np.isfinite(wmax):
         peak[ok], w[ok] = hinf_norm_batch(A, B, C, D, band=(wmin, wmax), tol=tol)
         return peak, w
-    w0 = _modal_start(A, B, C, D, lam, V, wmin, wmax)
+    try:
+        w0 = _modal_start(A, B, C, D, lam, V, wmin, wmax)
+    except np.linalg.LinAlgError:  # a defective A (singular V): start from the band edge
+        w0 = np.full(len(A), wmin)
     p0 = sigma_max_pairs(A, B, C, D, np.arange(len(A)), w0)
     peak[ok], w[ok] = _bruinsma_steinbuch(A, B, C, D, p0, w0, wmin, wmax, tol)
     return peak, w

@@ -30,6 +30,12 @@ subclass setting class attributes):
     independent normals centred on the nominal values with standard
     deviation a sixth of the range, truncated to the box.
 
+Another variant is a subclass with its own ``name`` and the class attributes
+``distribution`` (``"uniform"`` or ``"normal"``) and ``design`` (``"random"``
+or ``"lhs"``).  The probability is that of violating the whole requirement
+(e.g. ``||S||_inf > 1.5`` for the 3x3 input sensitivity), not the paper's
+loop-at-a-time probabilities (SPEC section 7).
+
 On a family (a theta grid) every member is sampled in turn, a chunk each,
 until the budget ends; each member gets its own result and interval, and the
 family an interval for theta uniform over the grid, pooled over the rounds

@@ -72,6 +72,21 @@ def test_sample_norms_equal_the_numerics_kernel(req2_samples):
     np.testing.assert_allclose(vals, ref, rtol=1e-8)
 
 
+def test_band_norms_on_defective_and_clustered_systems():
+    from vvbench_plugins._exact import band_norms
+
+    A = np.array([[[-1.0, 1.0, 0.0], [0.0, -1.0, 1.0], [0.0, 0.0, -1.0]],   # one Jordan block
+                  [[-0.01, 5.0, 0.0], [-5.0, -0.01, 0.0], [0.0, 0.0, -0.0100001]]])  # sharp mode
+    B = np.ones((2, 3, 1))
+    C = np.ones((2, 1, 3))
+    D = np.zeros((2, 1, 1))
+    for band in [(0.0, 12.0), (1.0, 4.0)]:
+        ref, _ = hinf_norm_batch(A, B, C, D, band=band)
+        peak, w = band_norms(A, B, C, D, band)
+        np.testing.assert_allclose(peak, ref, rtol=1e-8)
+        assert np.all((band[0] <= w) & (w <= band[1]))
+
+
 # ---------------------------------------------------------- Clopper-Pearson
 def test_clopper_pearson_closed_forms():
     n = 50
