@@ -5,7 +5,8 @@
 ``-s`` shows a summary line per benchmark (also in ``extra_info`` of
 ``--benchmark-json``).  The machine has 2 cores shared with other work:
 timings are noisy, so the Monte Carlo comparison interleaves the two methods
-on the same samples and reports the ratio of their medians.
+on the same samples (5 rounds) and reports the ratio of their medians and of
+their best rounds.
 
 - ``test_montecarlo_vs_naive``: samples per second of the Monte Carlo exact
   band norm on ``req2`` (:class:`vvbench_plugins._exact.Evaluator`) against
@@ -37,7 +38,7 @@ from vvbench import Budget
 from vvbench.numerics import hinf_norm_batch
 from vvbench_plugins import wcsearch
 from vvbench_plugins._exact import Evaluator
-from vvbench_plugins.montecarlo import MonteCarlo, Sampler
+from vvbench_plugins.montecarlo import CHUNK, MonteCarlo, Sampler
 from vvbench_plugins.vertex import Vertex
 
 N_FAST = 200
@@ -75,17 +76,19 @@ def test_montecarlo_vs_naive(benchmark, req2):
 
     def both():
         t = time.perf_counter()
-        vals, _ = Evaluator(p)(d)
+        evaluate = Evaluator(p)
+        vals = np.concatenate([evaluate(d[i:i + CHUNK])[0] for i in range(0, len(d), CHUNK)])
         fast_t.append((time.perf_counter() - t) / len(d))
         t = time.perf_counter()
         naive = _naive(p, points)
         naive_t.append((time.perf_counter() - t) / len(points))
         return vals, naive
 
-    vals, naive = benchmark.pedantic(both, rounds=3, iterations=1)
+    vals, naive = benchmark.pedantic(both, rounds=5, iterations=1)
     fast, slow = float(np.median(fast_t)), float(np.median(naive_t))
     shortfall = float(np.max((vals[:N_NAIVE] - naive) / vals[:N_NAIVE]))
-    _report(benchmark, exact_samples_per_s=1 / fast, naive_samples_per_s=1 / slow, speedup=slow / fast,
+    _report(benchmark, exact_samples_per_s=1 / fast, naive_samples_per_s=1 / slow,
+            speedup_median=slow / fast, speedup_best=min(naive_t) / min(fast_t),
             naive_max_rel_shortfall=shortfall)
     assert shortfall >= -1e-9  # a sweep never exceeds the band norm
 

@@ -7,9 +7,9 @@ from a better lower bound than :func:`vvbench.numerics.hinf_norm_batch` uses:
 1. one eigendecomposition ``A = V diag(lambda) V^-1`` per point (it is also
    the stability test);
 2. a cheap modal sweep ``(C V) diag(1 / (jw - lambda)) (V^-1 B) + D`` at the
-   band edges, a 64-point uniform grid and the frequencies ``|Im lambda|``,
-   ``|lambda|`` of the poles in the band (where the peaks of the modes damped
-   at 0.005 sit), then golden-section refinement (Kiefer, Proc. AMS 4(3),
+   band edges, a 32-point uniform grid (for the broad peaks) and the
+   frequencies ``|Im lambda|`` of the poles in the band (where the peaks of
+   the modes damped at 0.005 sit), then golden-section refinement (Kiefer, Proc. AMS 4(3),
    1953) of every sampled local maximum within 1 % of the best;
 3. the best frequency is re-evaluated with the backward-stable solve of
    :mod:`vvbench.numerics` and handed to Bruinsma and Steinbuch's iteration,
@@ -38,7 +38,7 @@ from vvbench.numerics.hinf import _bruinsma_steinbuch
 from vvbench.numerics.frequency_response import sigma_max_pairs
 
 TOL = 1e-9  # the band norm lies in [peak, (1 + 2 TOL) peak]
-GRID = 64  # uniform grid of the modal sweep
+GRID = 32  # uniform grid of the modal sweep
 REFINE_WITHIN = 0.99  # refine sampled local maxima within this factor of the best
 _INVPHI = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -62,7 +62,6 @@ def _modal_start(A, B, C, D, lam, V, wmin, wmax):
         np.broadcast_to([wmin, wmax], (N, 2)),
         np.broadcast_to(np.linspace(wmin, wmax, GRID), (N, GRID)),
         np.clip(np.abs(lam.imag), wmin, wmax),
-        np.clip(np.abs(lam), wmin, wmax),
     ], axis=1), axis=1)
     K = ws.shape[1]
     rep = np.repeat(np.arange(N), K)
