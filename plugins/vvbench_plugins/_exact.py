@@ -9,8 +9,8 @@ from a better lower bound than :func:`vvbench.numerics.hinf_norm_batch` uses:
 2. a cheap modal sweep ``(C V) diag(1 / (jw - lambda)) (V^-1 B) + D`` at the
    band edges, a 32-point uniform grid (for the broad peaks) and the
    frequencies ``|Im lambda|`` of the poles in the band (where the peaks of
-   the modes damped at 0.005 sit), then golden-section refinement (Kiefer, Proc. AMS 4(3),
-   1953) of every sampled local maximum within 1 % of the best;
+   the modes damped at 0.005 sit), then refinement of every sampled local
+   maximum within 1 % of the best by regula falsi on the analytic slope;
 3. the best frequency is re-evaluated with the backward-stable solve of
    :mod:`vvbench.numerics` and handed to Bruinsma and Steinbuch's iteration,
    which certifies it (no crossing of ``(1 + 2 tol) peak`` in the band) or
@@ -40,7 +40,6 @@ from vvbench.numerics.frequency_response import sigma_max_pairs
 TOL = 1e-9  # the band norm lies in [peak, (1 + 2 TOL) peak]
 GRID = 32  # uniform grid of the modal sweep
 REFINE_WITHIN = 0.99  # refine sampled local maxima within this factor of the best
-_INVPHI = (math.sqrt(5.0) - 1.0) / 2.0
 
 
 def _modal_sigma(CV, lam, ViB, D, w):
@@ -50,6 +49,51 @@ def _modal_sigma(CV, lam, ViB, D, w):
         H = np.swapaxes(H, 1, 2)
     s = np.sqrt(np.abs(np.linalg.eigvalsh(H @ np.swapaxes(H.conj(), 1, 2))[:, -1]))
     return np.where(np.isfinite(s), s, -np.inf)
+
+
+def _modal_slope(CV, lam, ViB, D, w):
+    """``sigma_max`` of the modal form and its derivative in ``w``, ``Re(u^H H'(jw) v)``.
+
+    ``H'(jw) = (C V) diag(-j / (jw - lambda)^2) (V^-1 B)``; ``u``, ``v`` the top
+    singular vectors (the derivative of a simple singular value).
+    """
+    r = 1.0 / (1j * w[:, None] - lam)
+    H = np.einsum("kpi,ki,kim->kpm", CV, r, ViB) + D
+    dH = np.einsum("kpi,ki,kim->kpm", CV, -1j * r * r, ViB)
+    U, sv, Vh = np.linalg.svd(H)
+    slope = np.einsum("kp,kpm,km->k", U[:, :, 0].conj(), dH, Vh[:, 0, :].conj()).real
+    ok = np.isfinite(sv[:, 0]) & np.isfinite(slope)
+    return np.where(ok, sv[:, 0], -np.inf), np.where(ok, slope, 0.0)
+
+
+def _refine(stacks, a, b, best_x, best_f, xtol=1e-10, maxiter=40):
+    """Local maxima of ``sigma_max`` on brackets ``[a, b]``: Illinois regula falsi on its slope.
+
+    Where the slope is > 0 at ``a`` and < 0 at ``b`` the bracket holds a
+    local maximum; the Illinois variant of regula falsi (Dowell and Jarratt,
+    BIT 11(2), 1971) converges to it superlinearly.  Returns the best point
+    and value seen per bracket (the sampled ``best_x, best_f`` otherwise).
+    """
+    (fa, ga), (fb, gb) = _modal_slope(*stacks, a), _modal_slope(*stacks, b)
+    go = (ga > 0) & (gb < 0)
+    side = np.zeros(a.shape, dtype=int)  # which end moved last: -1 a, +1 b
+    for _ in range(maxiter):
+        if not go.any():
+            break
+        with np.errstate(divide="ignore", invalid="ignore"):  # finished brackets: 0 / 0
+            x = b - gb * (b - a) / (gb - ga)
+        x = np.where(np.isfinite(x) & (x > a) & (x < b), x, 0.5 * (a + b))
+        fx, gx = _modal_slope(*stacks, x)
+        up = go & (fx > best_f)
+        best_f, best_x = np.where(up, fx, best_f), np.where(up, x, best_x)
+        right = gx < 0  # the maximum is in [a, x]
+        ga = np.where(right & (side == 1), 0.5 * ga, ga)
+        gb = np.where(~right & (side == -1), 0.5 * gb, gb)
+        b, gb = np.where(right, x, b), np.where(right, gx, gb)
+        a, ga = np.where(right, a, x), np.where(right, ga, gx)
+        side = np.where(right, 1, -1)
+        go &= (b - a) > xtol * np.maximum(x, 1.0)
+    return best_x, best_f
 
 
 def _modal_start(A, B, C, D, lam, V, wmin, wmax):
@@ -74,20 +118,7 @@ def _modal_start(A, B, C, D, lam, V, wmin, wmax):
     nxt = np.stack([np.searchsorted(row, row, side="right") for row in ws])
     a = ws[sysi, np.maximum(prev[sysi, i], 0)]
     b = ws[sysi, np.minimum(nxt[sysi, i], K - 1)]
-    best_x, best_f = ws[sysi, i], s[sysi, i]
-    stacks = CV[sysi], lam[sysi], ViB[sysi], D[sysi]
-    f = lambda x: _modal_sigma(*stacks, x)  # noqa: E731
-    c, d = b - _INVPHI * (b - a), a + _INVPHI * (b - a)
-    fc, fd = f(c), f(d)
-    while sysi.size and np.max((b - a) / np.maximum(0.5 * (a + b), 1e-12)) > 1e-8:
-        left = fc >= fd  # the maximum is in [a, d]
-        a, b = np.where(left, a, c), np.where(left, d, b)
-        c, d = np.where(left, b - _INVPHI * (b - a), d), np.where(left, c, a + _INVPHI * (b - a))
-        x = np.where(left, c, d)
-        fx = f(x)
-        fc, fd = np.where(left, fx, fd), np.where(left, fc, fx)
-        up = fx > best_f
-        best_f, best_x = np.where(up, fx, best_f), np.where(up, x, best_x)
+    best_x, best_f = _refine((CV[sysi], lam[sysi], ViB[sysi], D[sysi]), a, b, ws[sysi, i], s[sysi, i])
     order = np.lexsort((best_f, sysi))  # per system, the last is the best
     last = np.r_[sysi[order][1:] != sysi[order][:-1], True] if sysi.size else np.zeros(0, bool)
     k = sysi[order][last]
