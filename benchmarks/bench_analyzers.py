@@ -66,7 +66,7 @@ def _naive(p, points):
 
 def _report(benchmark, **info):
     benchmark.extra_info.update(info)
-    print("\n  " + ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}" for k, v in info.items()))
+    print("\n  " + ", ".join(f"{k} = {v:.7g}" if isinstance(v, float) else f"{k} = {v}" for k, v in info.items()))
 
 
 def test_montecarlo_vs_naive(benchmark, req2):
