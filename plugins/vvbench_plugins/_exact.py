@@ -2,7 +2,8 @@
 
 The H-infinity norm on the band is Bruinsma and Steinbuch's algorithm
 (Systems & Control Letters 14(4), 1990; :mod:`vvbench.numerics.hinf`) started
-from a better lower bound than :func:`vvbench.numerics.hinf_norm_batch` uses:
+from a better lower bound than :func:`vvbench.numerics.hinf_norm_batch` finds alone
+(its ``start_w``):
 
 1. one eigendecomposition ``A = V diag(lambda) V^-1`` per point (it is also
    the stability test);
@@ -34,8 +35,6 @@ import numpy as np
 from vvbench import Result
 from vvbench.numerics import h2_norm, hinf_norm_batch
 # The iteration itself, reused with our start (hinf_norm_batch has no start argument).
-from vvbench.numerics.hinf import _bruinsma_steinbuch
-from vvbench.numerics.frequency_response import sigma_max_pairs
 
 TOL = 1e-9  # the band norm lies in [peak, (1 + 2 TOL) peak]
 GRID = 32  # uniform grid of the modal sweep
@@ -150,8 +149,7 @@ def band_norms(A, B, C, D, band, tol=TOL):
         w0 = _modal_start(A, B, C, D, lam, V, wmin, wmax)
     except np.linalg.LinAlgError:  # a defective A (singular V): start from the band edge
         w0 = np.full(len(A), wmin)
-    p0 = sigma_max_pairs(A, B, C, D, np.arange(len(A)), w0)
-    peak[ok], w[ok] = _bruinsma_steinbuch(A, B, C, D, p0, w0, wmin, wmax, tol)
+    peak[ok], w[ok] = hinf_norm_batch(A, B, C, D, band=(wmin, wmax), tol=tol, start_w=w0)
     return peak, w
 
 

@@ -202,3 +202,20 @@ def test_shape_errors(args, match):
 def test_band_errors(band):
     with pytest.raises(ValueError, match="band"):
         hinf_norm(*second_order(1.0, 0.1), band=band)
+
+
+def test_start_frequency_gives_the_same_certified_norm():
+    """hinf_norm_batch(start_w=...) starts the Hamiltonian iteration elsewhere; the
+    certified result must not depend on it (same norm to the 2 tol certificate)."""
+    import vvbench
+
+    p = vvbench.problem("req2")
+    rng = np.random.default_rng(3)
+    pts = {q.name: rng.uniform(q.low, q.high, 6) for q in p.parameters}
+    A, B, C, D = p._abcd(pts)
+    ref, _ = hinf_norm_batch(A, B, C, D, band=p.band)
+    for w0 in (np.zeros(6), np.full(6, 12.0), rng.uniform(0, 12, 6)):
+        got, w = hinf_norm_batch(A, B, C, D, band=p.band, start_w=w0)
+        np.testing.assert_allclose(got, ref, rtol=3e-9)
+    with pytest.raises(ValueError, match="start_w"):
+        hinf_norm_batch(A, B, C, D, band=p.band, start_w=np.full(6, 20.0))

@@ -118,28 +118,51 @@ def hinf_norm(A, B=None, C=None, D=None, band=(0.0, np.inf), tol=1e-9,
 
 
 def hinf_norm_batch(A, B, C, D=None, band=(0.0, np.inf), tol=1e-9,
-                    method="hamiltonian"):
+                    method="hamiltonian", start_w=None):
     """H-infinity norms on a band of N stable systems of the same dimensions.
 
     Same as :func:`hinf_norm` with ``A`` of shape (N, n, n), ``B`` (N, n, m),
     ``C`` (N, p, n), ``D`` (N, p, m) or ``None``.  Eigenvalue problems and
     frequency evaluations of all systems are stacked into single LAPACK calls.
 
+    Parameters
+    ----------
+    start_w : (N,) array, optional
+        A frequency in the band per system where the gain is already high
+        (e.g. from a cheaper sweep): the Hamiltonian iteration starts from
+        the gain there instead of its own candidates.  It saves iterations;
+        the result is certified from any start.
+
     Returns
     -------
     peak, w_peak : ndarray, shape (N,)
     """
     A, B, C, D = as_batch(A, B, C, D, batched=True)
-    return _hinf(A, B, C, D, band, tol, method)
+    return _hinf(A, B, C, D, band, tol, method, start_w)
 
 
-def _hinf(A, B, C, D, band, tol, method):
+def _hinf(A, B, C, D, band, tol, method, start_w=None):
     wmin, wmax = check_band(band)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if not 0 < tol < 1:
         raise ValueError(f"tol must be in (0, 1), got {tol!r}")
     poles = require_stable(A)
+    if start_w is not None and method == "hamiltonian":
+        w0 = np.asarray(start_w, dtype=float).reshape(-1)
+        if w0.shape != (A.shape[0],) or np.any(~np.isfinite(w0)) or np.any((w0 < wmin) | (w0 > wmax)):
+            raise ValueError(f"start_w must hold one finite frequency in the band per system, got {start_w!r}")
+        N = A.shape[0]
+        # the band edges too: a start where the gain is 0 (a zero of the system) would stall
+        ws = [w0, np.full(N, wmin)] + ([np.full(N, wmax)] if np.isfinite(wmax) else [])
+        gains = np.stack([sigma_max_pairs(A, B, C, D, np.arange(N), x) for x in ws])
+        best = gains.argmax(axis=0)
+        p0 = gains[best, np.arange(N)]
+        w0 = np.stack(ws)[best, np.arange(N)]
+        if np.any(p0 <= 0):
+            peak, w = _candidates(A, B, C, D, poles, wmin, wmax, grid=False)
+            p0, w0 = np.where(p0 > 0, p0, peak), np.where(p0 > 0, w0, w)
+        return _bruinsma_steinbuch(A, B, C, D, p0, w0, wmin, wmax, tol)
     peak, w = _candidates(A, B, C, D, poles, wmin, wmax, grid=method == "sweep")
     if method == "hamiltonian":
         return _bruinsma_steinbuch(A, B, C, D, peak, w, wmin, wmax, tol)
