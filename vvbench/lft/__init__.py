@@ -9,6 +9,7 @@
 0.25
 """
 
+from .distributions import Distribution, Marginal
 from .lfr import INTEGRATOR, LFR, append, block_diag, hstack, interconnect, vstack
 from .parameters import Parameter
 from .sensitivity import GainGradient, gain_gradient
@@ -17,9 +18,11 @@ from .structure import Block, BlockStructure
 __all__ = [
     "INTEGRATOR",
     "LFR",
+    "Marginal",
     "Block",
     "GainGradient",
     "BlockStructure",
+    "Distribution",
     "Parameter",
     "append",
     "block_diag",
