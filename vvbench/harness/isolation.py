@@ -178,6 +178,19 @@ def start(fn, args, kill_after_s: float) -> Child:
     return Child(fn, args, kill_after_s)
 
 
+def _one_blas_thread():
+    """Runs are parallel processes (``-j N``): each gets one BLAS thread.
+
+    OpenBLAS's own threads on the small matrices of these analyses only spin:
+    with two runs on two cores, a 40x40 LU solve was measured 60 times slower
+    with the default threads than with one (0.7 s against 12 ms to build the
+    loop's LFR).
+    """
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1)
+
+
 def run_isolated(fn, args, kill_after_s: float) -> Outcome:
     """Run ``fn(*args)`` in a child process and wait for its :class:`Outcome`."""
     return start(fn, args, kill_after_s).wait()
@@ -202,6 +215,7 @@ def _child_main(fn, args, write_fd, log_fd):  # pragma: no cover - child side
 
 def _child_setup(log_fd):  # pragma: no cover - child side
     os.setpgid(0, 0)  # own group: Ctrl-C reaches the harness, which kills us
+    _one_blas_thread()
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for stream in (sys.stdout, sys.stderr):
