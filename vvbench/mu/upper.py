@@ -32,6 +32,7 @@ from vvbench.lft.structure import Block, BlockStructure
 
 from ._core import block_slices, check_matrix, check_structure
 from .certificate import Certificate, make_certificate
+from .dg_fast import ClarabelSDP, LMIBasis, ipm_blocks, sdp_ipm, single_thread_blas
 
 _PERF = "__performance__"
 
@@ -216,7 +217,7 @@ def _read_hermitian(entries, r, x):
 
 
 class DGProblem:
-    """The D-G scaling SDP of one structure, compiled once (DPP).
+    """The D-G scaling SDP of one structure, set up once and solved per frequency.
 
     Parameters
     ----------
@@ -226,34 +227,51 @@ class DGProblem:
     use_g : bool
         False gives the D-only bound (``G = 0``), cheaper and still certified.
     solver : str
-        A cvxpy solver name; CLARABEL by default (interior point: SCS's
-        first-order answers are too coarse here, see NOTES.md).
+        ``"ipm"`` (default): the primal-dual interior point method of
+        :mod:`vvbench.mu.dg_fast` on the complex Hermitian LMI, no cvxpy (tens
+        of milliseconds on the 18-repetition benchmark structure);
+        ``"clarabel-direct"``: the same SDP handed to Clarabel without cvxpy;
+        ``"cvxpy-clarabel"`` or any cvxpy solver name (``"CLARABEL"``,
+        ``"SCS"``, ...): the reference cvxpy formulation below, compiled once
+        (DPP).  SCS's first-order answers are too coarse here (NOTES.md).
     solver_opts : dict, optional
+        ``"ipm"``: ``tol`` (relative duality gap, default 1e-7) and
+        ``max_iter``; ``"clarabel-direct"``: Clarabel settings; cvxpy: passed
+        to ``Problem.solve``.
 
     Notes
     -----
     Fan, Tits & Doyle (1991); Young (1993).  The LMI
     ``N^H Dl N + j(G N - N^H G^H) - Dr <= 0`` is linear in the scalings with
     coefficients ``N^H E_k N`` (``E_k`` a basis of the admissible ``Dl``) and
-    ``j(F_k N - N^H F_k^H)`` (a basis of ``G``): those coefficient matrices
-    are the cvxpy Parameters (computed in numpy at each frequency), so the
-    problem is DPP and compiled once.  This keeps the PSD cone at the size
-    of the LMI (the Schur-complement form doubles it, and an interior-point
-    solver's work grows with the cube of the cone's entries).  For mu the
-    LMI is homogeneous in ``beta``: a feasibility problem in ``N = S M S^-1 /
-    beta`` with ``D >= I``, bisected by :meth:`upper_bound`.  For the
-    worst-case gain the objective is ``gamma^2`` itself (one solve).
+    ``j(F_k N - N^H F_k^H)`` (a basis of ``G``).  In the cvxpy formulation
+    those coefficient matrices are Parameters (computed in numpy at each
+    frequency), so the problem is DPP and compiled once.  This keeps the PSD
+    cone at the size of the LMI (the Schur-complement form doubles it, and an
+    interior-point solver's work grows with the cube of the cone's entries).
+    For mu the LMI is homogeneous in ``beta``: a feasibility problem in
+    ``N = S M S^-1 / beta`` with ``D >= I``, bisected by :meth:`upper_bound`.
+    For the worst-case gain the objective is ``gamma^2`` itself (one solve).
+    Whatever the solver, the value returned is the one the scalings certify.
     """
 
+    _FAST = ("ipm", "clarabel-direct")
+
     def __init__(self, structure, n_out: int = 0, n_in: int = 0, use_g: bool = True,
-                 solver: str = "CLARABEL", solver_opts: dict | None = None):
+                 solver: str = "ipm", solver_opts: dict | None = None):
         self.structure = check_structure(structure)
         self.n_out, self.n_in = int(n_out), int(n_in)
         self.kind = "gain" if (n_out or n_in) else "mu"
         self.use_g = bool(use_g)
-        self.solver = solver
+        self.solver = "CLARABEL" if solver == "cvxpy-clarabel" else solver
         self.solver_opts = dict(solver_opts or {})
-        self._build()
+        self._floor = 1e-6 if self.kind == "gain" else 1.0
+        if self.solver in self._FAST:
+            self._basis = LMIBasis(self.structure, self.n_out, self.n_in, self.use_g)
+            if self.solver == "clarabel-direct":
+                self._clarabel = ClarabelSDP(self._basis, self._floor, self.solver_opts)
+        else:
+            self._build()
 
     def _build(self):
         s, p, m = self.structure, self.n_out, self.n_in
@@ -336,7 +354,15 @@ class DGProblem:
             np.add.at(Y, (v, r), coef[:, None] * N[c, :])
             self.Pg.value = _emb_stack(1j * (Y - Y.conj().transpose(0, 2, 1)))
 
-    def _solve(self, N):
+    def _solve(self, N, x0=None):
+        if self.solver == "ipm":
+            return self._solve_ipm(N, x0)
+        if self.solver == "clarabel-direct":
+            x, status, _ = self._clarabel.solve(N)
+            if not np.all(np.isfinite(x)) or x.size != self._basis.n:
+                return None, None, status
+            D, G = self._basis.scalings(x)
+            return D, G, status
         self._set_parameters(N)
         try:
             with warnings.catch_warnings():
@@ -355,6 +381,29 @@ class DGProblem:
         G = [None if e is None else _read_hermitian(e, b.rows, g)
              for b, e in zip(self.structure, self._gvars)]
         return D, G, status
+
+    def _solve_ipm(self, N, x0=None):
+        B = self._basis
+        C, A = B.matrices(N)
+        blocks = ipm_blocks(B, C, A, self._floor)
+        if x0 is None:
+            D0 = [np.eye(b.rows if b.is_scalar else 1) for b in self.structure]
+            x0 = B.coordinates(D0, [None] * len(self.structure),
+                               t=1 + np.linalg.norm(N, 2) ** 2)
+        S0 = [b.value(x0) for b in blocks]
+        for k, Sk in enumerate(S0):  # an infeasible start: shift into the cone
+            lam = np.linalg.eigvalsh(Sk)[0]
+            scale = 1.0 if k else max(1.0, np.linalg.norm(Sk, 2) * 1e-2)
+            if lam < 1e-2 * scale:
+                S0[k] = Sk + (1e-2 * scale - lam) * np.eye(len(Sk))
+        opts = {"tol": 1e-7, "max_iter": 60}
+        opts.update(self.solver_opts)
+        with single_thread_blas():
+            x, info = sdp_ipm(blocks, B.objective(), x0, S0=S0, **opts)
+        if not np.all(np.isfinite(x)):
+            return None, None, info["status"]
+        D, G = B.scalings(x)
+        return D, G, info["status"]
 
     def _unscale(self, D, G, d, beta=1.0):
         """Scalings of the pre-scaled (and 1/beta-scaled) matrix -> of M."""
