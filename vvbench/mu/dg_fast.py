@@ -136,8 +136,14 @@ class LMIBasis:
         if self.kind == "gain":
             c[self.t] = 1.0
         else:
-            for Bk, (sl, r) in zip(self.block_matrices(), self.blocks):
-                c[sl] = 1.0 if Bk is None else np.real(np.einsum("kii->k", Bk))
+            c = self.trace_weights(np.ones(len(self.blocks)))
+        return c
+
+    def trace_weights(self, w):
+        """Cost vector of ``sum_i w_i tr(D_i)`` (one weight per block)."""
+        c = np.zeros(self.n)
+        for wi, Bk, (sl, r) in zip(w, self.block_matrices(), self.blocks):
+            c[sl] = wi * (1.0 if Bk is None else np.real(np.einsum("kii->k", Bk)))
         return c
 
     def block_matrices(self):
@@ -452,9 +458,16 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
 
 
 def ipm_blocks(basis: LMIBasis, C, A, floor: float):
-    """The blocks of the D-G SDP: ``-L(x) >= 0`` and ``D_i >= floor I``."""
+    """The blocks of the D-G SDP: ``-L(x) >= 0``, and ``D_i >= floor I`` of all
+    uncertainty blocks as one block-diagonal matrix (fewer, larger matrix
+    operations: the interior point method's time is mostly Python overhead)."""
     blocks = [_Block(np.arange(basis.n), -C, -A)]
+    sizes = [r for _, r in basis.blocks]
+    nd, k1 = sum(sizes), basis.blocks[-1][0].stop
+    F = np.zeros((k1, nd, nd), complex)
+    o = 0
     for Bk, (sl, r) in zip(basis.block_matrices(), basis.blocks):
-        F = np.ones((1, 1, 1), complex) if Bk is None else Bk
-        blocks.append(_Block(np.arange(sl.start, sl.stop), -floor * np.eye(r), F))
+        F[sl, o:o + r, o:o + r] = 1.0 if Bk is None else Bk
+        o += r
+    blocks.append(_Block(np.arange(k1), -floor * np.eye(nd), F))
     return blocks

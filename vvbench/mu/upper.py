@@ -31,7 +31,7 @@ import scipy.sparse as sp
 from vvbench.lft.structure import Block, BlockStructure
 
 from ._core import block_slices, check_matrix, check_structure
-from .certificate import Certificate, make_certificate
+from .certificate import Certificate, certified_value, make_certificate
 from .dg_fast import ClarabelSDP, LMIBasis, ipm_blocks, sdp_ipm, single_thread_blas
 
 _PERF = "__performance__"
@@ -125,6 +125,11 @@ def _osborne_certificate(M, structure, n_out, n_in, kind):
 
 
 # --------------------------------------------------------------- D-G SDP ----
+
+def _herm(X):
+    X = np.asarray(X, complex)
+    return (X + X.conj().T) / 2
+
 
 def _emb_stack(Q):
     """Columns vec_F(emb(Q_k)) of the real embeddings
@@ -354,9 +359,9 @@ class DGProblem:
             np.add.at(Y, (v, r), coef[:, None] * N[c, :])
             self.Pg.value = _emb_stack(1j * (Y - Y.conj().transpose(0, 2, 1)))
 
-    def _solve(self, N, x0=None):
+    def _solve(self, N, d=None):
         if self.solver == "ipm":
-            return self._solve_ipm(N, x0)
+            return self._solve_ipm(N, d=d)
         if self.solver == "clarabel-direct":
             x, status, _ = self._clarabel.solve(N)
             if not np.all(np.isfinite(x)) or x.size != self._basis.n:
@@ -382,24 +387,29 @@ class DGProblem:
              for b, e in zip(self.structure, self._gvars)]
         return D, G, status
 
-    def _solve_ipm(self, N, x0=None):
+    def _solve_ipm(self, N, d=None):
         B = self._basis
         C, A = B.matrices(N)
+        c = B.objective()
+        if self.kind == "gain" and d is not None:
+            # Among (near-)optimal scalings, prefer a small D in M's coordinates:
+            # the certificate's rounding margin grows with ||Dl|| there.
+            d2 = np.asarray(d[:-1]) ** 2
+            c = c + B.trace_weights(self.solver_opts.get("d_weight", 1e-6) * d2
+                                    / max(1.0, d2.max()))
         blocks = ipm_blocks(B, C, A, self._floor)
-        if x0 is None:
-            D0 = [np.eye(b.rows if b.is_scalar else 1) for b in self.structure]
-            x0 = B.coordinates(D0, [None] * len(self.structure),
-                               t=1 + np.linalg.norm(N, 2) ** 2)
+        D0 = [np.eye(b.rows if b.is_scalar else 1) for b in self.structure]
+        x0 = B.coordinates(D0, [None] * len(self.structure), t=1 + np.linalg.norm(N, 2) ** 2)
         S0 = [b.value(x0) for b in blocks]
         for k, Sk in enumerate(S0):  # an infeasible start: shift into the cone
             lam = np.linalg.eigvalsh(Sk)[0]
             scale = 1.0 if k else max(1.0, np.linalg.norm(Sk, 2) * 1e-2)
             if lam < 1e-2 * scale:
                 S0[k] = Sk + (1e-2 * scale - lam) * np.eye(len(Sk))
-        opts = {"tol": 1e-7, "max_iter": 60}
-        opts.update(self.solver_opts)
+        opts = {"tol": 1e-6, "max_iter": 60}
+        opts.update({k: v for k, v in self.solver_opts.items() if k != "d_weight"})
         with single_thread_blas():
-            x, info = sdp_ipm(blocks, B.objective(), x0, S0=S0, **opts)
+            x, info = sdp_ipm(blocks, c, x0, S0=S0, **opts)
         if not np.all(np.isfinite(x)):
             return None, None, info["status"]
         D, G = B.scalings(x)
@@ -411,7 +421,8 @@ class DGProblem:
         G = [None if Gi is None else Gi * di**2 * beta for Gi, di in zip(G, d)]
         return D, G
 
-    def upper_bound(self, M, lower: float = 0.0, rtol: float = 1e-4, max_iter: int = 30) -> UpperBound:
+    def upper_bound(self, M, lower: float = 0.0, rtol: float = 1e-4, max_iter: int = 30,
+                    start: Certificate | None = None) -> UpperBound:
         """Certified D-G upper bound at one frequency.
 
         Parameters
@@ -424,9 +435,22 @@ class DGProblem:
             Relative width of the final mu bisection bracket.
         max_iter : int
             Maximum number of SDP solves for mu.
+        start : Certificate, optional
+            Scalings from a neighbouring frequency (or grid member): their
+            certified value at ``M`` (:func:`refine_certificate`, no solver) is
+            a candidate, kept when the solve does no better.
         """
         M = check_matrix(M, self.structure, self.n_out, self.n_in, stack=False)
-        best = _osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind)
+        # The IPM's gain scalings need no common-factor search (they are optimal
+        # for the fixed performance scaling): the Osborne candidate and that
+        # search are only a fallback there.
+        direct = self.kind == "gain" and self.solver == "ipm"
+        best = None if direct else _osborne_certificate(M, self.structure, self.n_out, self.n_in,
+                                                        self.kind)
+        if start is not None:
+            c = refine_certificate(M, start)
+            if best is None or c.value < best.value:
+                best = c
         d = osborne_scaling(M, self.structure, self.n_out, self.n_in)
         N0 = _scale_matrix(M, self.structure, d, self.n_out, self.n_in)
         statuses = []
@@ -434,20 +458,34 @@ class DGProblem:
         def consider(D, G, beta=1.0):
             nonlocal best
             D, G = self._unscale(D, G, d, beta)
+            method = "dg" if self.use_g else "d"
             try:
-                c = make_certificate(M, self.structure, D, G, self.kind, self.n_out, self.n_in,
-                                     method="dg" if self.use_g else "d")
+                c = None
+                if direct:
+                    D = tuple(_herm(Di) for Di in D)
+                    G = tuple(None if Gi is None else _herm(Gi) for Gi in G)
+                    v = certified_value(M, self.structure, D, G, self.kind, self.n_out, self.n_in)
+                    if np.isfinite(v):
+                        c = Certificate(self.structure, D, G, v, self.kind, self.n_out, self.n_in,
+                                        {"method": method})
+                if c is None:
+                    c = make_certificate(M, self.structure, D, G, self.kind, self.n_out, self.n_in,
+                                         method=method)
             except (ValueError, np.linalg.LinAlgError):
                 return float("inf")
-            if c.value < best.value:
+            if best is None or c.value < best.value:
                 best = c
             return c.value
 
         if self.kind == "gain":
-            D, G, status = self._solve(N0)
+            D, G, status = self._solve(N0, d=d)
             statuses.append(status)
             if D is not None:
                 consider(D, G)
+            if best is None or not np.isfinite(best.value):
+                osb = _osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind)
+                if best is None or osb.value < best.value:
+                    best = osb
         else:
             lo, hi = max(float(lower), 0.0), best.value
             if hi == 0:
@@ -467,6 +505,20 @@ class DGProblem:
         if best.info.get("method") == "osborne":
             status = f"osborne ({status})"
         return UpperBound(best.value, best, str(status), "dg" if self.use_g else "d")
+
+
+def refine_certificate(M, cert: Certificate) -> Certificate:
+    """The certificate that the scalings of ``cert`` give at another matrix.
+
+    The cheap path of a frequency sweep: scalings from the previous frequency
+    (or grid member) certify a bound at ``M`` by an eigenvalue problem, no
+    solver (for the worst-case gain after the best common factor of (D, G),
+    see :func:`~vvbench.mu.certificate.make_certificate`).  Any scalings give
+    a valid bound; this one is tight when ``M`` is close to the matrix that
+    ``cert`` was computed for.
+    """
+    return make_certificate(M, cert.structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in,
+                            method="start")
 
 
 def upper_bound(M, structure, method: str = "dg", n_out: int = 0, n_in: int = 0,
