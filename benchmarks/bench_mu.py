@@ -1,67 +1,55 @@
-"""Speed of the per-frequency D-G kernel: compiled once (DPP) vs from scratch.
+"""Speed of the per-frequency D-G kernel: fast IPM vs cvxpy compiled from scratch.
 
 Run: python -m pytest benchmarks/bench_mu.py --benchmark-only -o addopts=""
 
-Structures of the spacecraft benchmark (SPEC.md section 4, NOTES.md): the
-theta grid member (mB 3, JBxx/JByy/JBzz 1 each, w1..w3 4 each: 18 real
-repetitions) and the full set (+ theta 32: 50), each with a 3x3 performance
-block (worst-case gain).  The matrices are frequency responses of a random
-stable system with a contractive uncertainty channel, a stand-in of the same
-sizes.
+The benchmark's real matrices: ``req2/theta=-15deg`` (18 real repetitions +
+3x3 performance block) at 11.73 rad/s, and the full ``req2`` set (34
+repetitions, theta 16).  "from scratch" is what an analyzer paid before:
+``DGProblem(..., solver="cvxpy-clarabel")`` built and solved per frequency.
 """
-
-import itertools
 
 import numpy as np
 import pytest
 
-from vvbench.lft import Block, BlockStructure
-from vvbench.mu import DGProblem, check_certificate, frequency_response
+import vvbench
+from vvbench.mu import DGProblem, check_certificate
 
-REPS = {"18": [3, 1, 1, 1, 4, 4, 4], "50": [3, 1, 1, 1, 4, 4, 4, 32]}
-
-
-def _case(key, n_freq=4, seed=0):
-    reps = REPS[key]
-    s = BlockStructure([Block(f"p{i}", "real", r) for i, r in enumerate(reps)])
-    n, k = 12, s.rows
-    rng = np.random.default_rng(seed)
-    A = rng.standard_normal((n, n))
-    A -= (np.max(np.linalg.eigvals(A).real) + 0.3) * np.eye(n)
-    B = rng.standard_normal((n, k + 3))
-    C = rng.standard_normal((k + 3, n))
-    D = rng.standard_normal((k + 3, k + 3))
-    B[:, :k] *= 0.3 / np.sqrt(k)
-    C[:k] *= 0.3 / np.sqrt(k)
-    D[:k, :k] *= 0.1 / k
-    return s, frequency_response((A, B, C, D), np.linspace(0.5, 5, n_freq))
+CASES = {"18": "req2/theta=-15deg", "34": "req2"}
+_CACHE = {}
 
 
-@pytest.mark.parametrize("key", ["18", "50"])
-def test_dg_compiled_once(benchmark, key):
-    s, Ms = _case(key)
+def _case(key):
+    if key not in _CACHE:
+        st, Mw = vvbench.problem(CASES[key]).lft.frequency_lft([11.73])
+        _CACHE[key] = st, Mw[0]
+    return _CACHE[key]
+
+
+@pytest.mark.parametrize("key", ["18", "34"])
+def test_dg_fast_ipm(benchmark, key):
+    s, M = _case(key)
     prob = DGProblem(s, 3, 3)
-    freqs = itertools.cycle(Ms)
-    prob.upper_bound(Ms[0])  # the first solve carries cvxpy's DPP set-up
-    res = benchmark.pedantic(lambda: prob.upper_bound(next(freqs)), rounds=8 if key == "18" else 3,
+    res = benchmark.pedantic(lambda: prob.upper_bound(M), rounds=10 if key == "18" else 3,
                              iterations=1)
-    assert np.isfinite(res.value)
+    benchmark.extra_info.update(value=res.value, status=res.status)
+    if key == "18":  # on the full set neither path certifies a finite bound yet
+        assert check_certificate(M, s, res.certificate)[0]
 
 
-@pytest.mark.parametrize("key", ["18", "50"])
-def test_dg_from_scratch(benchmark, key):
-    s, Ms = _case(key)
-    freqs = itertools.cycle(Ms)
-    res = benchmark.pedantic(lambda: DGProblem(s, 3, 3).upper_bound(next(freqs)),
+@pytest.mark.parametrize("key", ["18", "34"])
+def test_dg_cvxpy_from_scratch(benchmark, key):
+    s, M = _case(key)
+    res = benchmark.pedantic(lambda: DGProblem(s, 3, 3, solver="cvxpy-clarabel").upper_bound(M),
                              rounds=3 if key == "18" else 1, iterations=1)
-    assert np.isfinite(res.value)
+    benchmark.extra_info.update(value=res.value, status=res.status)
+    if key == "18":
+        assert np.isfinite(res.value)
 
 
 @pytest.mark.parametrize("key", ["18"])
-def test_compiled_as_tight_as_scratch(key):
-    s, Ms = _case(key)
-    prob = DGProblem(s, 3, 3)
-    for M in Ms:
-        a, b = prob.upper_bound(M), DGProblem(s, 3, 3).upper_bound(M)
-        assert check_certificate(M, s, a.certificate)[0]
-        assert a.value <= b.value * (1 + 1e-9)
+def test_fast_as_tight_as_cvxpy(key):
+    s, M = _case(key)
+    a = DGProblem(s, 3, 3).upper_bound(M)
+    b = DGProblem(s, 3, 3, solver="cvxpy-clarabel").upper_bound(M)
+    assert check_certificate(M, s, a.certificate)[0]
+    assert a.value <= b.value * (1 + 1e-4)

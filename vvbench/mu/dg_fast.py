@@ -427,28 +427,29 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
             dZ = [_herm((rcb - z @ ds) @ si) - z for z, ds, si, rcb in zip(Z, dS, Sinv, Rc)]
             return dx, dS, dZ
 
-        def steps(dS, dZ):
+        def step_to(Rc):
+            """Direction and step lengths to the boundary, None if not finite."""
+            with np.errstate(all="ignore"):
+                dx, dS, dZ = direction(Rc)
+            if not (np.all(np.isfinite(dx)) and all(np.all(np.isfinite(d)) for d in dZ)):
+                return None
             ap = min([1.0] + [_max_step(s, d, l) for s, d, l in zip(S, dS, Ls)])
             ad = min([1.0] + [_max_step(z, d, l) for z, d, l in zip(Z, dZ, Lz)])
-            return ap, ad
+            return dx, dS, dZ, ap, ad
 
-        zero = [np.zeros_like(s) for s in S]
-        with np.errstate(all="ignore"):
-            dx, dS, dZ = direction(zero)
-        if not (np.all(np.isfinite(dx)) and all(np.all(np.isfinite(d)) for d in dZ)):
+        pred = step_to([np.zeros_like(s) for s in S])
+        if pred is None:
             status = "numerical"
             break
-        ap, ad = steps(dS, dZ)
+        _, dS, dZ, ap, ad = pred
         mu_aff = sum(np.real(np.vdot(s + ap * ds, z + ad * dz))
                      for s, ds, z, dz in zip(S, dS, Z, dZ)) / nu
         sigma = min(1.0, (mu_aff / mu) ** 3)
-        Rc = [sigma * mu * np.eye(len(s)) - dz @ ds for s, ds, dz in zip(S, dS, dZ)]
-        with np.errstate(all="ignore"):
-            dx, dS, dZ = direction(Rc)
-        if not (np.all(np.isfinite(dx)) and all(np.all(np.isfinite(d)) for d in dZ)):
+        corr = step_to([sigma * mu * np.eye(len(s)) - dz @ ds for s, ds, dz in zip(S, dS, dZ)])
+        if corr is None:
             status = "numerical"
             break
-        ap, ad = steps(dS, dZ)
+        dx, dS, dZ, ap, ad = corr
         ap, ad = min(1.0, step * ap), min(1.0, step * ad)
         x = x + ap * dx
         S = [_herm(s + ap * ds) for s, ds in zip(S, dS)]

@@ -457,6 +457,14 @@ class DGProblem:
 
         def consider(D, G, beta=1.0):
             nonlocal best
+            vN = np.inf
+            if direct:  # the value in the well-scaled coordinates: what rounding may cost in M's
+                try:
+                    vN = certified_value(N0, self.structure, [_herm(x) for x in D],
+                                         [None if g is None else _herm(g) for g in G],
+                                         self.kind, self.n_out, self.n_in)
+                except (ValueError, np.linalg.LinAlgError):
+                    pass
             D, G = self._unscale(D, G, d, beta)
             method = "dg" if self.use_g else "d"
             try:
@@ -468,6 +476,12 @@ class DGProblem:
                     if np.isfinite(v):
                         c = Certificate(self.structure, D, G, v, self.kind, self.n_out, self.n_in,
                                         {"method": method})
+                if c is None or c.value > vN * (1 + 1e-5):
+                    # far above: the checker's rounding margin in M's coordinates
+                    # dominates; the common-factor search may recover it.
+                    c2 = make_certificate(M, self.structure, D, G, self.kind, self.n_out,
+                                          self.n_in, method=method)
+                    c = c2 if c is None or c2.value < c.value else c
                 if c is None:
                     c = make_certificate(M, self.structure, D, G, self.kind, self.n_out, self.n_in,
                                          method=method)
@@ -482,6 +496,14 @@ class DGProblem:
             statuses.append(status)
             if D is not None:
                 consider(D, G)
+            if direct and (best is None or not np.isfinite(best.value)):
+                # the IPM broke down (seen on req1): the same SDP through Clarabel
+                if not hasattr(self, "_clarabel"):
+                    self._clarabel = ClarabelSDP(self._basis, self._floor)
+                x, status, _ = self._clarabel.solve(N0)
+                statuses.append(f"clarabel-direct: {status}")
+                if x.size == self._basis.n and np.all(np.isfinite(x)):
+                    consider(*self._basis.scalings(x))
             if best is None or not np.isfinite(best.value):
                 osb = _osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind)
                 if best is None or osb.value < best.value:

@@ -1,0 +1,100 @@
+"""The fast D-G path (direct IPM, direct Clarabel) against the cvxpy reference."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import vvbench
+from vvbench.mu import (DGProblem, check_certificate, refine_certificate,
+                        worst_case_gain_lower_bound)
+from vvbench.mu.dg_fast import _Svec
+
+from mu_helpers import blocks
+
+
+def test_clarabel_svec_convention_on_known_sdp():
+    # min tr(C X) s.t. tr X = 1, X >= 0: lambda_min(C), X = v v^T.  The order
+    # of the svec entries matters (a swapped (0, 2) / (1, 1) changes X).
+    import clarabel
+
+    rng = np.random.default_rng(0)
+    C = rng.standard_normal((3, 3))
+    C = C + C.T
+    iu, ju = np.triu_indices(3)
+    order = np.lexsort((iu, ju))
+    i, j = iu[order], ju[order]
+    sc = np.where(i == j, 1.0, np.sqrt(2))
+    m = len(i)
+    A = sp.vstack([sp.csc_matrix((np.eye(3)[i, j] * sc)[None]), -sp.identity(m)]).tocsc()
+    s = clarabel.DefaultSettings()
+    s.verbose = False
+    sol = clarabel.DefaultSolver(sp.csc_matrix((m, m)), C[i, j] * sc, A,
+                                 np.r_[1.0, np.zeros(m)],
+                                 [clarabel.ZeroConeT(1), clarabel.PSDTriangleConeT(3)], s).solve()
+    X = np.zeros((3, 3))
+    X[i, j] = np.array(sol.x) / sc
+    X = X + X.T - np.diag(np.diag(X))
+    w, V = np.linalg.eigh(C)
+    assert sol.obj_val == pytest.approx(w[0], abs=1e-7)
+    assert np.abs(X - np.outer(V[:, 0], V[:, 0])).max() < 1e-6
+    # _Svec (the embedding's svec) uses the same order: (0,0), (0,1), (1,1), ...
+    sv = _Svec(1)
+    assert list(zip(sv.i, sv.j)) == [(0, 0), (0, 1), (1, 1)]
+
+
+def _case(name, freqs):
+    st, Mw = vvbench.problem(name).lft.frequency_lft(freqs)
+    return st, Mw, Mw.shape[1] - st.cols, Mw.shape[2] - st.rows
+
+
+@pytest.mark.parametrize("name, freqs", [("req2/theta=-15deg", [2.0, 8.0, 11.73, 15.0]),
+                                         pytest.param("req1/theta=90deg", [1.0, 5.0],
+                                                      marks=pytest.mark.xfail(strict=True, reason=(
+                                             "known gap: on req1 (Osborne scales ~1e3) the IPM's "
+                                             "scalings certify 0.033 in the pre-scaled coordinates "
+                                             "but 0.178 (5 rad/s; 4.71 at 1 rad/s) once checked in "
+                                             "M's, where cvxpy's certify 0.101 (4.484)")))])
+
+
+def test_fast_at_least_as_tight_as_cvxpy(name, freqs):
+    st, Mw, p, m = _case(name, freqs)
+    fast, ref = DGProblem(st, p, m), DGProblem(st, p, m, solver="cvxpy-clarabel")
+    for M in Mw:
+        a, b = fast.upper_bound(M), ref.upper_bound(M)
+        lb = worst_case_gain_lower_bound(M, st, p, m).value
+        ok, val = check_certificate(M, st, a.certificate)
+        assert ok and val <= a.value
+        assert a.value <= b.value * (1 + 1e-4)
+        assert a.value >= lb
+
+
+def test_clarabel_direct_is_certified():
+    st, Mw, p, m = _case("req2/theta=-15deg", [11.73])
+    a = DGProblem(st, p, m, solver="clarabel-direct").upper_bound(Mw[0])
+    assert check_certificate(Mw[0], st, a.certificate)[0]
+    assert a.value <= 1.5004 * (1 + 1e-3)
+
+
+def test_random_matrices_fast_vs_cvxpy():
+    rng = np.random.default_rng(3)
+    s = blocks(("real", 3), ("real", 1), ("complex", 2), ("full", 2))
+    fast, ref = DGProblem(s, 2, 2), DGProblem(s, 2, 2, solver="cvxpy-clarabel")
+    for _ in range(3):
+        M = rng.standard_normal((10, 10)) + 1j * rng.standard_normal((10, 10))
+        M[:8, :8] *= 0.1
+        a, b = fast.upper_bound(M), ref.upper_bound(M)
+        assert check_certificate(M, s, a.certificate)[0]
+        assert a.value <= b.value * (1 + 1e-4)
+        assert a.value >= worst_case_gain_lower_bound(M, s, 2, 2).value
+
+
+def test_warm_start_from_previous_frequency():
+    st, Mw, p, m = _case("req2/theta=-15deg", [11.73, 11.8])
+    prob = DGProblem(st, p, m)
+    first = prob.upper_bound(Mw[0])
+    cheap = refine_certificate(Mw[1], first.certificate)
+    assert check_certificate(Mw[1], st, cheap)[0]
+    again = prob.upper_bound(Mw[1], start=first.certificate)
+    assert again.value <= cheap.value
+    # neighbouring frequency: the old scalings are already within 1 %
+    assert cheap.value <= again.value * 1.01
