@@ -31,7 +31,8 @@ import scipy.sparse as sp
 from vvbench.lft.structure import Block, BlockStructure
 
 from ._core import block_slices, check_matrix, check_structure
-from .certificate import Certificate, make_certificate
+from .certificate import Certificate, certified_value, make_certificate
+from .dg_fast import ClarabelSDP, LMIBasis, ipm_blocks, sdp_ipm, single_thread_blas
 
 _PERF = "__performance__"
 
@@ -125,6 +126,11 @@ def _osborne_certificate(M, structure, n_out, n_in, kind):
 
 # --------------------------------------------------------------- D-G SDP ----
 
+def _herm(X):
+    X = np.asarray(X, complex)
+    return (X + X.conj().T) / 2
+
+
 def _emb_stack(Q):
     """Columns vec_F(emb(Q_k)) of the real embeddings
     X -> [[Re X, -Im X], [Im X, Re X]] of a stack of complex matrices."""
@@ -216,7 +222,7 @@ def _read_hermitian(entries, r, x):
 
 
 class DGProblem:
-    """The D-G scaling SDP of one structure, compiled once (DPP).
+    """The D-G scaling SDP of one structure, set up once and solved per frequency.
 
     Parameters
     ----------
@@ -226,34 +232,51 @@ class DGProblem:
     use_g : bool
         False gives the D-only bound (``G = 0``), cheaper and still certified.
     solver : str
-        A cvxpy solver name; CLARABEL by default (interior point: SCS's
-        first-order answers are too coarse here, see NOTES.md).
+        ``"ipm"`` (default): the primal-dual interior point method of
+        :mod:`vvbench.mu.dg_fast` on the complex Hermitian LMI, no cvxpy (tens
+        of milliseconds on the 18-repetition benchmark structure);
+        ``"clarabel-direct"``: the same SDP handed to Clarabel without cvxpy;
+        ``"cvxpy-clarabel"`` or any cvxpy solver name (``"CLARABEL"``,
+        ``"SCS"``, ...): the reference cvxpy formulation below, compiled once
+        (DPP).  SCS's first-order answers are too coarse here (NOTES.md).
     solver_opts : dict, optional
+        ``"ipm"``: ``tol`` (relative duality gap, default 1e-7) and
+        ``max_iter``; ``"clarabel-direct"``: Clarabel settings; cvxpy: passed
+        to ``Problem.solve``.
 
     Notes
     -----
     Fan, Tits & Doyle (1991); Young (1993).  The LMI
     ``N^H Dl N + j(G N - N^H G^H) - Dr <= 0`` is linear in the scalings with
     coefficients ``N^H E_k N`` (``E_k`` a basis of the admissible ``Dl``) and
-    ``j(F_k N - N^H F_k^H)`` (a basis of ``G``): those coefficient matrices
-    are the cvxpy Parameters (computed in numpy at each frequency), so the
-    problem is DPP and compiled once.  This keeps the PSD cone at the size
-    of the LMI (the Schur-complement form doubles it, and an interior-point
-    solver's work grows with the cube of the cone's entries).  For mu the
-    LMI is homogeneous in ``beta``: a feasibility problem in ``N = S M S^-1 /
-    beta`` with ``D >= I``, bisected by :meth:`upper_bound`.  For the
-    worst-case gain the objective is ``gamma^2`` itself (one solve).
+    ``j(F_k N - N^H F_k^H)`` (a basis of ``G``).  In the cvxpy formulation
+    those coefficient matrices are Parameters (computed in numpy at each
+    frequency), so the problem is DPP and compiled once.  This keeps the PSD
+    cone at the size of the LMI (the Schur-complement form doubles it, and an
+    interior-point solver's work grows with the cube of the cone's entries).
+    For mu the LMI is homogeneous in ``beta``: a feasibility problem in
+    ``N = S M S^-1 / beta`` with ``D >= I``, bisected by :meth:`upper_bound`.
+    For the worst-case gain the objective is ``gamma^2`` itself (one solve).
+    Whatever the solver, the value returned is the one the scalings certify.
     """
 
+    _FAST = ("ipm", "clarabel-direct")
+
     def __init__(self, structure, n_out: int = 0, n_in: int = 0, use_g: bool = True,
-                 solver: str = "CLARABEL", solver_opts: dict | None = None):
+                 solver: str = "ipm", solver_opts: dict | None = None):
         self.structure = check_structure(structure)
         self.n_out, self.n_in = int(n_out), int(n_in)
         self.kind = "gain" if (n_out or n_in) else "mu"
         self.use_g = bool(use_g)
-        self.solver = solver
+        self.solver = "CLARABEL" if solver == "cvxpy-clarabel" else solver
         self.solver_opts = dict(solver_opts or {})
-        self._build()
+        self._floor = 1e-6 if self.kind == "gain" else 1.0
+        if self.solver in self._FAST:
+            self._basis = LMIBasis(self.structure, self.n_out, self.n_in, self.use_g)
+            if self.solver == "clarabel-direct":
+                self._clarabel = ClarabelSDP(self._basis, self._floor, self.solver_opts)
+        else:
+            self._build()
 
     def _build(self):
         s, p, m = self.structure, self.n_out, self.n_in
@@ -336,7 +359,15 @@ class DGProblem:
             np.add.at(Y, (v, r), coef[:, None] * N[c, :])
             self.Pg.value = _emb_stack(1j * (Y - Y.conj().transpose(0, 2, 1)))
 
-    def _solve(self, N):
+    def _solve(self, N, d=None):
+        if self.solver == "ipm":
+            return self._solve_ipm(N, d=d)
+        if self.solver == "clarabel-direct":
+            x, status, _ = self._clarabel.solve(N)
+            if not np.all(np.isfinite(x)) or x.size != self._basis.n:
+                return None, None, status
+            D, G = self._basis.scalings(x)
+            return D, G, status
         self._set_parameters(N)
         try:
             with warnings.catch_warnings():
@@ -356,13 +387,42 @@ class DGProblem:
              for b, e in zip(self.structure, self._gvars)]
         return D, G, status
 
+    def _solve_ipm(self, N, d=None):
+        B = self._basis
+        C, A = B.matrices(N)
+        c = B.objective()
+        if self.kind == "gain" and d is not None:
+            # Among (near-)optimal scalings, prefer a small D in M's coordinates:
+            # the certificate's rounding margin grows with ||Dl|| there.
+            d2 = np.asarray(d[:-1]) ** 2
+            c = c + B.trace_weights(self.solver_opts.get("d_weight", 1e-6) * d2
+                                    / max(1.0, d2.max()))
+        blocks = ipm_blocks(B, C, A, self._floor)
+        D0 = [np.eye(b.rows if b.is_scalar else 1) for b in self.structure]
+        x0 = B.coordinates(D0, [None] * len(self.structure), t=1 + np.linalg.norm(N, 2) ** 2)
+        S0 = [b.value(x0) for b in blocks]
+        for k, Sk in enumerate(S0):  # an infeasible start: shift into the cone
+            lam = np.linalg.eigvalsh(Sk)[0]
+            scale = 1.0 if k else max(1.0, np.linalg.norm(Sk, 2) * 1e-2)
+            if lam < 1e-2 * scale:
+                S0[k] = Sk + (1e-2 * scale - lam) * np.eye(len(Sk))
+        opts = {"tol": 1e-6, "max_iter": 60}
+        opts.update({k: v for k, v in self.solver_opts.items() if k != "d_weight"})
+        with single_thread_blas():
+            x, info = sdp_ipm(blocks, c, x0, S0=S0, **opts)
+        if not np.all(np.isfinite(x)):
+            return None, None, info["status"]
+        D, G = B.scalings(x)
+        return D, G, info["status"]
+
     def _unscale(self, D, G, d, beta=1.0):
         """Scalings of the pre-scaled (and 1/beta-scaled) matrix -> of M."""
         D = [Di * di**2 for Di, di in zip(D, d)]
         G = [None if Gi is None else Gi * di**2 * beta for Gi, di in zip(G, d)]
         return D, G
 
-    def upper_bound(self, M, lower: float = 0.0, rtol: float = 1e-4, max_iter: int = 30) -> UpperBound:
+    def upper_bound(self, M, lower: float = 0.0, rtol: float = 1e-4, max_iter: int = 30,
+                    start: Certificate | None = None) -> UpperBound:
         """Certified D-G upper bound at one frequency.
 
         Parameters
@@ -375,30 +435,79 @@ class DGProblem:
             Relative width of the final mu bisection bracket.
         max_iter : int
             Maximum number of SDP solves for mu.
+        start : Certificate, optional
+            Scalings from a neighbouring frequency (or grid member): their
+            certified value at ``M`` (:func:`refine_certificate`, no solver) is
+            a candidate, kept when the solve does no better.
         """
         M = check_matrix(M, self.structure, self.n_out, self.n_in, stack=False)
-        best = _osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind)
+        # The IPM's gain scalings need no common-factor search (they are optimal
+        # for the fixed performance scaling): the Osborne candidate and that
+        # search are only a fallback there.
+        direct = self.kind == "gain" and self.solver == "ipm"
+        best = None if direct else _osborne_certificate(M, self.structure, self.n_out, self.n_in,
+                                                        self.kind)
+        if start is not None:
+            c = refine_certificate(M, start)
+            if best is None or c.value < best.value:
+                best = c
         d = osborne_scaling(M, self.structure, self.n_out, self.n_in)
         N0 = _scale_matrix(M, self.structure, d, self.n_out, self.n_in)
         statuses = []
 
         def consider(D, G, beta=1.0):
             nonlocal best
+            vN = np.inf
+            if direct:  # the value in the well-scaled coordinates: what rounding may cost in M's
+                try:
+                    vN = certified_value(N0, self.structure, [_herm(x) for x in D],
+                                         [None if g is None else _herm(g) for g in G],
+                                         self.kind, self.n_out, self.n_in)
+                except (ValueError, np.linalg.LinAlgError):
+                    pass
             D, G = self._unscale(D, G, d, beta)
+            method = "dg" if self.use_g else "d"
             try:
-                c = make_certificate(M, self.structure, D, G, self.kind, self.n_out, self.n_in,
-                                     method="dg" if self.use_g else "d")
+                c = None
+                if direct:
+                    D = tuple(_herm(Di) for Di in D)
+                    G = tuple(None if Gi is None else _herm(Gi) for Gi in G)
+                    v = certified_value(M, self.structure, D, G, self.kind, self.n_out, self.n_in)
+                    if np.isfinite(v):
+                        c = Certificate(self.structure, D, G, v, self.kind, self.n_out, self.n_in,
+                                        {"method": method})
+                if c is None or c.value > vN * (1 + 1e-5):
+                    # far above: the checker's rounding margin in M's coordinates
+                    # dominates; the common-factor search may recover it.
+                    c2 = make_certificate(M, self.structure, D, G, self.kind, self.n_out,
+                                          self.n_in, method=method)
+                    c = c2 if c is None or c2.value < c.value else c
+                if c is None:
+                    c = make_certificate(M, self.structure, D, G, self.kind, self.n_out, self.n_in,
+                                         method=method)
             except (ValueError, np.linalg.LinAlgError):
                 return float("inf")
-            if c.value < best.value:
+            if best is None or c.value < best.value:
                 best = c
             return c.value
 
         if self.kind == "gain":
-            D, G, status = self._solve(N0)
+            D, G, status = self._solve(N0, d=d)
             statuses.append(status)
             if D is not None:
                 consider(D, G)
+            if direct and (best is None or not np.isfinite(best.value)):
+                # the IPM broke down (seen on req1): the same SDP through Clarabel
+                if not hasattr(self, "_clarabel"):
+                    self._clarabel = ClarabelSDP(self._basis, self._floor)
+                x, status, _ = self._clarabel.solve(N0)
+                statuses.append(f"clarabel-direct: {status}")
+                if x.size == self._basis.n and np.all(np.isfinite(x)):
+                    consider(*self._basis.scalings(x))
+            if best is None or not np.isfinite(best.value):
+                osb = _osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind)
+                if best is None or osb.value < best.value:
+                    best = osb
         else:
             lo, hi = max(float(lower), 0.0), best.value
             if hi == 0:
@@ -418,6 +527,20 @@ class DGProblem:
         if best.info.get("method") == "osborne":
             status = f"osborne ({status})"
         return UpperBound(best.value, best, str(status), "dg" if self.use_g else "d")
+
+
+def refine_certificate(M, cert: Certificate) -> Certificate:
+    """The certificate that the scalings of ``cert`` give at another matrix.
+
+    The cheap path of a frequency sweep: scalings from the previous frequency
+    (or grid member) certify a bound at ``M`` by an eigenvalue problem, no
+    solver (for the worst-case gain after the best common factor of (D, G),
+    see :func:`~vvbench.mu.certificate.make_certificate`).  Any scalings give
+    a valid bound; this one is tight when ``M`` is close to the matrix that
+    ``cert`` was computed for.
+    """
+    return make_certificate(M, cert.structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in,
+                            method="start")
 
 
 def upper_bound(M, structure, method: str = "dg", n_out: int = 0, n_in: int = 0,
