@@ -65,9 +65,14 @@ def test_rows_hold_what_they_should(campaign):
 def test_leaderboard_holds_ranking_paper_rows_and_plots(campaign):
     page = (campaign / "report" / "leaderboard.html").read_text()
     md_text = (campaign / "report" / "leaderboard.md").read_text()
+    import json
+    from pathlib import Path
+
+    best = json.loads((Path(__file__).parents[2] / "baselines" / "best_known.json").read_text())
+    best_grid = best["problems"]["req2/grid72@optimal"]["value"]
     for text in ("req1@optimal", "req2/grid72@optimal", "example-random", "example-nominal",
                  "Published in the paper", "SMAC muub", "1.2092", "gap to best", "ub / best lb",
-                 "Best verified worst case known: <b>1.50047</b>"):
+                 f"Best verified worst case known: <b>{best_grid:.6g}</b>"):
         assert text in page, text
     assert "SMAC muub" in md_text and "req2_grid72_optimal_theta.png" in md_text
     assert (campaign / "report" / "figures" / "req2_grid72_optimal_theta.png").exists()
