@@ -1,0 +1,319 @@
+"""Covering a frequency band with D-G certificates, without gaps (shared by the mu analyzers).
+
+A D-G certificate computed at one frequency ``w0`` stays valid on the
+largest interval around ``w0`` on which its LMI stays negative definite
+(:func:`vvbench.mu.certified_interval`: a Hamiltonian-pencil test, as in
+ONERA's SMAC; Ferreres & Biannic, IJRNC 11, 2001; Roos & Biannic, ACC 2010).
+:func:`cover_band` walks the band from its lower end: at each frequency it
+takes scalings (the previous ones, rescaled, when they still certify the
+target value there; else the Osborne scalings; else a D-G solve), extends
+them to the largest interval certifying ``max(target, local bound)``, and
+continues from that interval's end.  The union of the intervals is the band,
+so the largest value certified is an upper bound of the worst-case gain on
+the whole band, not only at grid points.
+
+The target is a verified lower bound times ``1 + tol``: the wider the
+slack, the wider the intervals and the fewer the solves.
+
+Certificates travel as JSON (:func:`certificate_json`, kind
+``"dg-intervals"``)::
+
+    {"kind": "dg-intervals", "version": 1, "value": max of the interval values,
+     "band": [wmin, wmax], "n_out": p, "n_in": m,
+     "structure": [{"name": .., "kind": "real", "rows": r, "cols": r}, ...],
+     "intervals": [{"lo": .., "hi": .., "w0": .., "value": ..,
+                    "D": [{"re": [[..]], "im": [[..]]} per block],
+                    "G": [{"re": .., "im": ..} or null per block]}, ...]}
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vvbench.mu import Certificate, DGProblem, FrequencyInterval, certified_interval
+from vvbench.mu.certificate import make_certificate
+from vvbench.mu.upper import osborne_scaling
+
+#: Relative slack of the target value over the lower bound.
+DEFAULT_TOL = 1e-3
+#: Smallest step, relative to the band width, that a reused certificate must win before a solve.
+MIN_REUSE_STEP = 0.02
+#: Inflation of the box for the scalings (first try, bounds, see :meth:`Sweeper.solve`).
+INFLATION_START, INFLATION_MIN, INFLATION_MAX = 1.1, 1.01, 1.2
+#: Maximum number of intervals of one cover (a guard against stalling at a crossing).
+MAX_INTERVALS = 2000
+
+
+@dataclass
+class Cover:
+    """The outcome of :func:`cover_band`.
+
+    ``complete`` is True when the intervals cover the whole band; then
+    ``value`` (the largest value certified) bounds the worst-case gain on it.
+    """
+
+    band: tuple[float, float]
+    intervals: list[FrequencyInterval] = field(default_factory=list)
+    complete: bool = False
+    solves: int = 0
+    reused: int = 0
+    message: str = ""
+
+    @property
+    def value(self) -> float:
+        return max((iv.value for iv in self.intervals), default=math.inf) if self.complete else math.inf
+
+    def peak(self) -> float:
+        """Frequency at which the largest value was certified."""
+        return max(self.intervals, key=lambda iv: iv.value).certificate.info.get("w0", math.nan)
+
+
+class Sweeper:
+    """D-G certificates of one LFR's worst-case gain, frequency by frequency.
+
+    Parameters
+    ----------
+    lfr : vvbench.LFR
+        The uncertain system (parameter blocks only: theta closed for a grid
+        member, or present for the full set).
+    dg : DGProblem, optional
+        A compiled D-G problem of the same structure to share (e.g. between
+        the members of a grid).
+    """
+
+    def __init__(self, lfr, dg: DGProblem | None = None):
+        self.lfr = lfr
+        self.structure = lfr.structure
+        self.n_out, self.n_in = lfr.shape
+        self.ss = lfr.interconnection()
+        if dg is None or (dg.structure, dg.n_out, dg.n_in) != (self.structure, self.n_out, self.n_in):
+            dg = DGProblem(self.structure, self.n_out, self.n_in)
+        self.dg = dg
+
+    def matrix(self, w: float) -> np.ndarray:
+        return self.lfr.frequency_lft([w])[1][0]
+
+    def channel_scales(self, d):
+        """Row and column scale vectors of ``T_l M T_r^-1`` for the block scalars ``d``."""
+        d = np.asarray(d, float)
+        rows = np.concatenate([np.full(b.cols, di) for b, di in zip(self.structure, d)] + [np.ones(self.n_out)])
+        cols = np.concatenate([np.full(b.rows, di) for b, di in zip(self.structure, d)] + [np.ones(self.n_in)])
+        return rows, cols
+
+    def scaled(self, M, d):
+        """``T_l M T_r^-1`` with ``T = blkdiag(d_i I)``: an exact similarity commuting with Delta."""
+        r, c = self.channel_scales(d)
+        return r[:, None] * M / c[None, :]
+
+    def scaled_ss(self, d):
+        A, B, C, D = self.ss
+        r, c = self.channel_scales(d)
+        return A, B / c[None, :], r[:, None] * C, r[:, None] * D / c[None, :]
+
+    def rescaled(self, M, cert, w):
+        """The scalings of ``cert`` with their best common factor at ``M`` (cheap: no solver)."""
+        d = cert.info["scaling"]
+        try:
+            with np.errstate(all="ignore"):
+                c = make_certificate(self.scaled(M, d), self.structure, cert.D, cert.G, "gain", self.n_out,
+                                     self.n_in, method="reused", w0=w, scaling=d)
+        except (ValueError, np.linalg.LinAlgError):
+            return None
+        return c if math.isfinite(c.value) else None
+
+    def solve(self, M, w, inflation: float = 1.0):
+        """D-G scalings at ``w`` solved for the box inflated by ``inflation``.
+
+        The scalings are those of the balanced matrix ``T_l M T_r^-1``
+        (per-block Osborne scalars ``d`` in ``info["scaling"]``, kept with
+        the certificate): the entries of this problem's ``M`` span ten
+        decades (Req1: ``M12 ~ 1e-8``, ``M21 ~ 1e3``), and scalings of ``M``
+        itself would be too large for the eigenvalue test to certify them.
+
+        The optimal scalings of the box itself leave the LMI singular in the
+        uncertainty channels (only the performance level gets the slack of a
+        target above the optimum), so their interval is often tiny.  Scalings
+        ``(D, G)`` proving a bound for the box inflated by ``k`` (the rows of
+        ``z`` times ``k``) give ``(k^2 D, k G)`` for the box itself, with the
+        margin ``(k^2 - 1) D`` in those channels.
+        """
+        with np.errstate(all="ignore"):
+            d = osborne_scaling(M, self.structure, self.n_out, self.n_in)[:-1]
+        if not np.all(np.isfinite(d)) or np.any(d <= 0):
+            d = np.ones(len(self.structure))
+        Ms = self.scaled(M, d)
+        Mk = Ms.copy()
+        Mk[: self.structure.cols] *= inflation
+        ub = self.dg.upper_bound(Mk)
+        c = ub.certificate
+        D = [inflation**2 * x for x in c.D]
+        G = [None if g is None else inflation * g for g in c.G]
+        with np.errstate(all="ignore"):
+            return make_certificate(Ms, self.structure, D, G, "gain", self.n_out, self.n_in,
+                                    method=c.info.get("method"), w0=w, status=ub.status,
+                                    inflation=inflation, scaling=d)
+
+    def interval(self, w, cert, target) -> FrequencyInterval:
+        return certified_interval(self.scaled_ss(cert.info["scaling"]), w, cert, max(target, cert.value))
+
+
+def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf,
+               hints=(), on_excess=None) -> Cover:
+    """Cover ``band`` with certified intervals of value ``max(target, local bound)``.
+
+    Parameters
+    ----------
+    sweeper : Sweeper
+    band : (wmin, wmax)
+    target : float
+        The value to certify everywhere (a lower bound times ``1 + tol``).
+    deadline : float
+        ``time.monotonic()`` after which the cover stops, incomplete.
+    hints : iterable of Certificate
+        Scalings to try before solving (e.g. a neighbouring grid member's,
+        or a parent box's in a branch and bound).
+    on_excess : callable, optional
+        ``on_excess(w, M, value) -> new target or None``, called when the
+        local bound at ``w`` exceeds the target: a chance to raise the lower
+        bound there (a local worst-case search) and with it the target.
+
+    Notes
+    -----
+    Poles of ``M(s)`` on the imaginary axis end an interval
+    (:func:`~vvbench.mu.certified_interval`); the next frequency is then the
+    pole itself, where ``M`` is not finite: the cover stops there,
+    incomplete, with a message naming the pole (the gain is unbounded).
+    """
+    wmin, wmax = float(band[0]), float(band[1])
+    out = Cover((wmin, wmax))
+    hints = list(hints)
+    width = max(wmax - wmin, 1e-12)
+    state = {"target": target, "prev": None, "inflation": INFLATION_START}
+
+    def step(w):
+        """The interval at ``w``, or a message why there is none."""
+        M = sweeper.matrix(w)
+        if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
+            return f"pole of M(s) on the imaginary axis at {w:.9g} rad/s: unbounded gain"
+        prev = state["prev"]
+        iv = _reuse(sweeper, M, w, ([prev] if prev is not None else []) + hints, state["target"], width)
+        if iv is not None:
+            out.reused += 1
+            return iv
+        cert, tried = None, []
+        for k in _inflations(state["inflation"]):
+            try:
+                c = sweeper.solve(M, w, k)
+            except (ValueError, np.linalg.LinAlgError) as exc:
+                tried.append(f"x{k:.4g}: {type(exc).__name__}: {exc}")
+                continue
+            out.solves += 1
+            if cert is None or c.value < cert.value:
+                cert = c
+            if c.value <= state["target"]:
+                state["inflation"] = min(INFLATION_MAX, 1 + 2 * (k - 1)) if k > 1 else INFLATION_MIN
+                break
+        if cert is None or not math.isfinite(cert.value):
+            return f"D-G kernel found no finite bound at {w:.9g} rad/s ({'; '.join(tried)})"
+        if cert.value > state["target"] and on_excess is not None:
+            new = on_excess(w, M, cert.value)
+            if new is not None and new > state["target"]:
+                state["target"] = new
+        return sweeper.interval(w, cert, state["target"])
+
+    # The first point: just above wmin, where the D-G kernel is better conditioned (at
+    # w = 0 the Osborne scalings of M(0) overflow), as long as its interval reaches wmin.
+    iv = None
+    for w in [wmin + f * width for f in (1e-2, 1e-4)] + [wmin]:
+        iv = step(w)
+        if isinstance(iv, FrequencyInterval) and iv.lo <= wmin:
+            break
+        iv = None
+    if iv is None:
+        out.message = f"could not certify the lower end {wmin:.6g} rad/s of the band"
+        return out
+    while True:
+        out.intervals.append(iv)
+        state["prev"] = iv.certificate
+        if iv.hi >= wmax:
+            out.complete = True
+            return out
+        w = iv.hi
+        if time.monotonic() > deadline:
+            out.message = f"deadline: covered [{wmin:.6g}, {w:.6g}] of [{wmin:.6g}, {wmax:.6g}] rad/s"
+            return out
+        if len(out.intervals) >= MAX_INTERVALS:
+            out.message = f"more than {MAX_INTERVALS} intervals"
+            return out
+        iv = step(w)
+        if not isinstance(iv, FrequencyInterval):
+            out.message = iv
+            return out
+        if not iv.hi > w:
+            out.message = f"no progress at {w:.9g} rad/s"
+            return out
+
+
+def _inflations(start):
+    """Inflations of the box to try, from ``start`` down to 1 (the box itself)."""
+    out, k = [], start
+    while k > INFLATION_MIN:
+        out.append(k)
+        k = 1 + (k - 1) / 8
+    return out + [1.0]
+
+
+def _reuse(sweeper: Sweeper, M, w, certs, target, width):
+    """An interval from known scalings that certify ``target`` at ``w`` and win a useful step."""
+    candidates = list(certs)
+    with np.errstate(all="ignore"):
+        d = osborne_scaling(M, sweeper.structure, sweeper.n_out, sweeper.n_in)[:-1]
+    if np.all(np.isfinite(d)) and np.all(d > 0):  # the balanced matrix with unit D, G = 0
+        candidates.append(Certificate(sweeper.structure, tuple(np.eye(b.rows, dtype=complex) for b in sweeper.structure),
+                                      (None,) * len(sweeper.structure), math.inf, "gain", sweeper.n_out,
+                                      sweeper.n_in, {"scaling": d}))
+    best = None
+    for cert in candidates:
+        c = sweeper.rescaled(M, cert, w)
+        if c is None or not c.value <= target:
+            continue
+        try:
+            iv = sweeper.interval(w, c, target)
+        except ValueError:
+            continue
+        if best is None or iv.hi > best.hi:
+            best = iv
+        if best.hi - w >= MIN_REUSE_STEP * width:
+            return best
+    return None
+
+
+# ---------------------------------------------------------------- JSON form ----
+
+def _complex_json(X):
+    X = np.asarray(X, complex)
+    return {"re": X.real.tolist(), "im": X.imag.tolist()}
+
+
+def certificate_json(cover: Cover, structure, n_out: int, n_in: int) -> dict:
+    """The JSON certificate (module docstring) of a complete cover, intervals clipped to its band."""
+    wmin, wmax = cover.band
+    intervals = []
+    for iv in cover.intervals:
+        c = iv.certificate
+        intervals.append({
+            "lo": max(iv.lo, wmin), "hi": min(iv.hi, wmax), "w0": float(c.info.get("w0", math.nan)),
+            "value": float(iv.value),
+            "D": [_complex_json(d) for d in c.D],
+            "G": [None if g is None else _complex_json(g) for g in c.G],
+        })
+    return {
+        "kind": "dg-intervals", "version": 1, "value": cover.value, "band": [wmin, wmax],
+        "n_out": int(n_out), "n_in": int(n_in),
+        "structure": [{"name": b.name, "kind": b.kind, "rows": b.rows, "cols": b.cols} for b in structure],
+        "intervals": intervals,
+    }
