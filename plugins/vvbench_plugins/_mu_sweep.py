@@ -317,3 +317,73 @@ def certificate_json(cover: Cover, structure, n_out: int, n_in: int) -> dict:
         "structure": [{"name": b.name, "kind": b.kind, "rows": b.rows, "cols": b.cols} for b in structure],
         "intervals": intervals,
     }
+
+
+# ------------------------------------------------------- bounds of one problem ----
+
+def local_witness(problem, lfr, w, M, seed=0):
+    """A verified point from the mu lower bound at one frequency: ``(value, witness)`` or None.
+
+    :func:`vvbench.mu.worst_case_gain_lower_bound` on ``M(jw)`` gives
+    normalized values per block of ``lfr`` (which may be ``problem.lft``
+    restricted to a sub-box); they are mapped to physical values and the
+    value is recomputed exactly on ``problem`` (stability included).
+    """
+    from vvbench.mu import worst_case_gain_lower_bound
+
+    n_out, n_in = lfr.shape
+    lb = worst_case_gain_lower_bound(M, lfr.structure, n_out, n_in, n_random=4, max_vertices=16, seed=seed)
+    by = {p.name: p for p in lfr.parameters}
+    params = {b.name: float(by[b.name].denormalize(float(np.real(v)))) for b, v in zip(lfr.structure, lb.values)}
+    try:
+        value = problem.value(params, frequency=w)
+    except ValueError:
+        return None
+    if not math.isfinite(value):
+        return None
+    return value, {"parameters": {**params, **problem.fixed}, "frequency": float(w)}
+
+
+def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=None, seed=0):
+    """Certified upper bound on ``problem``'s band, raising ``lower`` on the way.
+
+    Parameters
+    ----------
+    problem : vvbench Problem
+        An H-infinity problem (a grid member, or the full set).
+    lower : vvbench.Result
+        A verified lower bound with its witness (may be empty).
+    lfr : LFR, optional
+        The LFR to cover (default ``problem.lft``; a sub-box of it in a branch and bound).
+
+    Returns
+    -------
+    result : vvbench.Result
+        Lower bound (the best of ``lower`` and the local searches) and, when
+        the band is covered, the upper bound and its ``"dg-intervals"``
+        certificate.
+    cover : Cover
+    """
+    from vvbench import Result
+
+    lfr = problem.lft if lfr is None else lfr
+    best = {"value": lower.lower_bound if lower.lower_bound is not None else 0.0, "witness": lower.witness}
+
+    def on_excess(w, M, value):
+        found = local_witness(problem, lfr, w, M, seed)
+        if found and found[0] > best["value"]:
+            best["value"], best["witness"] = found
+        return best["value"] * (1 + tol) if best["value"] > 0 else None
+
+    target = best["value"] * (1 + tol) if best["value"] > 0 else 0.0
+    sweeper = Sweeper(lfr, dg)
+    cover = cover_band(sweeper, problem.band, target, deadline, hints, on_excess)
+    msgs = [f"{problem.id}: {cover.message}"] if cover.message else []
+    ub = cert = None
+    if cover.complete:
+        ub = cover.value
+        cert = certificate_json(cover, lfr.structure, *lfr.shape)
+    res = Result(lower_bound=best["value"] if best["witness"] else None, witness=best["witness"],
+                 upper_bound=ub, certificate=cert, evaluations=lower.evaluations + cover.solves + cover.reused,
+                 messages=msgs)
+    return res, cover

@@ -1,0 +1,81 @@
+"""``mu-grid``: bounds of the worst-case gain per value of theta (the paper's gridded mu analysis).
+
+For each member of a theta grid (``req1/grid72``, ``req2/grid72``, or one
+member such as ``req2/theta=-15deg``), with the other seven parameters
+uncertain:
+
+- lower bound: the worst-case search of :mod:`vvbench_plugins.wcsearch`
+  (screening shared by the members, then local searches), raised by the mu
+  lower bound (:func:`vvbench.mu.worst_case_gain_lower_bound`) at the
+  frequencies where the D-G bound exceeds it; every one has a witness;
+- upper bound: D-G scalings covering the whole band without gaps
+  (:mod:`vvbench_plugins._mu_sweep`), certified on each interval, the
+  scalings of the previous member tried first.
+
+The family's bounds are the largest over the members (its upper bound only
+when every member is covered).  SPEC sections 7 and 8; the paper's tools
+(wcgain, SMAC) do the same on a frequency grid.
+"""
+
+from __future__ import annotations
+
+import time
+
+from vvbench import Analyzer, Budget, Result, hookimpl
+from vvbench.mu import DGProblem
+
+from ._mu_sweep import DEFAULT_TOL, certify
+from .wcsearch import WorstCaseSearch
+
+#: Share of the time budget given to the worst-case search before the certificates.
+SEARCH_SHARE = 0.25
+
+
+class MuGrid(Analyzer):
+    """Per-member lower and certified upper bounds of the worst-case gain on a theta grid."""
+
+    name = "mu-grid"
+    description = ("gridded mu: per theta, worst-case search + mu lower bound (witness) and D-G "
+                   "scalings covering the band without gaps (certified upper bound)")
+    tol = DEFAULT_TOL
+
+    def supports(self, problem) -> bool:
+        return problem.norm == "hinf" and (problem.is_family or "theta" in problem.fixed)
+
+    def run(self, problem, budget) -> Result:
+        t0 = time.monotonic()
+        deadline = t0 + 0.85 * budget.time_limit_s
+        search = WorstCaseSearch().run(problem, Budget(time_limit_s=SEARCH_SHARE * budget.time_limit_s,
+                                                       max_evaluations=budget.max_evaluations,
+                                                       seed=budget.seed))
+        members = problem.members or (problem,)
+        lower = search.members if problem.is_family else {problem.id: search}
+        results, hints, covered = {}, [], 0
+        dg = DGProblem(members[0].structure, *members[0].shape)  # one compiled SDP for every member
+        for m in members:
+            res, cover = certify(m, lower.get(m.id, Result()), deadline, self.tol, dg, hints,
+                                 seed=budget.seed)
+            hints = [iv.certificate for iv in cover.intervals]
+            covered += cover.complete
+            if res.lower_bound is not None or res.upper_bound is not None:
+                results[m.id] = res
+        msgs = search.messages + [f"upper bounds certified on {covered} of {len(members)} members"]
+        if not problem.is_family:
+            r = results.get(problem.id, Result())
+            return Result(lower_bound=r.lower_bound, witness=r.witness, upper_bound=r.upper_bound,
+                          certificate=r.certificate, evaluations=r.evaluations,
+                          messages=msgs + r.messages)
+        lbs = {k: r for k, r in results.items() if r.lower_bound is not None}
+        out = Result(members=results, evaluations=sum(r.evaluations for r in results.values()),
+                     messages=msgs + [m for r in results.values() for m in r.messages])
+        if lbs:
+            k = max(lbs, key=lambda k: lbs[k].lower_bound)
+            out.lower_bound, out.witness = lbs[k].lower_bound, dict(lbs[k].witness, member=k)
+        if covered == len(members):
+            out.upper_bound = max(r.upper_bound for r in results.values())
+        return out
+
+
+@hookimpl
+def vvbench_analyzers():
+    return [MuGrid]
