@@ -22,6 +22,8 @@ Certificates travel as JSON (:func:`certificate_json`, kind
      "band": [wmin, wmax], "n_out": p, "n_in": m,
      "structure": [{"name": .., "kind": "real", "rows": r, "cols": r}, ...],
      "intervals": [{"lo": .., "hi": .., "w0": .., "value": ..,
+                    "scaling": [d_i per block] (the balanced coordinates T_l M T_r^-1,
+                                T = blkdiag(d_i I), in which D and G are given),
                     "D": [{"re": [[..]], "im": [[..]]} per block],
                     "G": [{"re": .., "im": ..} or null per block]}, ...]}
 """
@@ -34,7 +36,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vvbench.mu import Certificate, DGProblem, FrequencyInterval, certified_interval
+from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certified_interval, check_certificate,
+                        frequency_response)
 from vvbench.mu.certificate import make_certificate
 from vvbench.mu.upper import osborne_scaling
 
@@ -44,6 +47,8 @@ DEFAULT_TOL = 1e-3
 MIN_REUSE_STEP = 0.02
 #: Inflation of the box for the scalings (first try, bounds, see :meth:`Sweeper.solve`).
 INFLATION_START, INFLATION_MIN, INFLATION_MAX = 1.1, 1.01, 1.2
+#: Points of each interval (fractions) where the LMI must pass an eigenvalue test with margin.
+SAMPLES = (0.02, 0.25, 0.5, 0.75, 0.98)
 #: Maximum number of intervals of one cover (a guard against stalling at a crossing).
 MAX_INTERVALS = 2000
 
@@ -157,8 +162,30 @@ class Sweeper:
                                     method=c.info.get("method"), w0=w, status=ub.status,
                                     inflation=inflation, scaling=d)
 
-    def interval(self, w, cert, target) -> FrequencyInterval:
-        return certified_interval(self.scaled_ss(cert.info["scaling"]), w, cert, max(target, cert.value))
+    def interval(self, w, cert, target, band) -> FrequencyInterval:
+        """The interval of ``cert`` around ``w``, clipped to ``band`` and to where a checker can confirm it.
+
+        Between the crossings of :func:`~vvbench.mu.certified_interval` the
+        LMI is negative definite in exact arithmetic, but far from ``w`` (in
+        coordinates balanced at ``w``) it can come too close to singular for
+        an eigenvalue test with a rounding margin; the interval is shrunk
+        towards ``w`` (a sub-interval is as true) until the test passes at
+        its sample points.
+        """
+        ss = self.scaled_ss(cert.info["scaling"])
+        iv = certified_interval(ss, w, cert, max(target, cert.value))
+        lo, hi = max(iv.lo, band[0]), min(iv.hi, band[1])
+        at = Certificate(cert.structure, cert.D, cert.G, iv.value, "gain", self.n_out, self.n_in)
+        for _ in range(30):
+            bad = [x for x in [0.5 * (lo + hi)] + [lo + t * (hi - lo) for t in SAMPLES]
+                   if not check_certificate(frequency_response(ss, [x])[0], self.structure, at)[0]]
+            if not bad:
+                return FrequencyInterval(lo, hi, iv.value, cert)
+            if any(x > w for x in bad):
+                hi = w + 0.5 * (hi - w)
+            if any(x <= w for x in bad):
+                lo = w - 0.5 * (w - lo)
+        raise ValueError(f"the LMI has no margin near {w:.9g} rad/s")
 
 
 def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf,
@@ -200,11 +227,11 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
             return f"pole of M(s) on the imaginary axis at {w:.9g} rad/s: unbounded gain"
         prev = state["prev"]
-        iv = _reuse(sweeper, M, w, ([prev] if prev is not None else []) + hints, state["target"], width)
+        iv = _reuse(sweeper, M, w, ([prev] if prev is not None else []) + hints, state["target"], width, band)
         if iv is not None:
             out.reused += 1
             return iv
-        cert, tried = None, []
+        best, tried = None, []
         for k in _inflations(state["inflation"]):
             try:
                 c = sweeper.solve(M, w, k)
@@ -212,50 +239,55 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
                 tried.append(f"x{k:.4g}: {type(exc).__name__}: {exc}")
                 continue
             out.solves += 1
-            if cert is None or c.value < cert.value:
-                cert = c
+            if not math.isfinite(c.value):
+                continue
+            if c.value > state["target"] and on_excess is not None:
+                new = on_excess(w, M, c.value)
+                if new is not None and new > state["target"]:
+                    state["target"] = new
+            try:
+                iv = sweeper.interval(w, c, state["target"], band)
+            except ValueError as exc:
+                tried.append(f"x{k:.4g}: {exc}")
+                continue
+            if best is None or iv.value < best.value:
+                best = iv
             if c.value <= state["target"]:
                 state["inflation"] = min(INFLATION_MAX, 1 + 2 * (k - 1)) if k > 1 else INFLATION_MIN
                 break
-        if cert is None or not math.isfinite(cert.value):
-            return f"D-G kernel found no finite bound at {w:.9g} rad/s ({'; '.join(tried)})"
-        if cert.value > state["target"] and on_excess is not None:
-            new = on_excess(w, M, cert.value)
-            if new is not None and new > state["target"]:
-                state["target"] = new
-        return sweeper.interval(w, cert, state["target"])
+        if best is None:
+            return f"D-G kernel found no usable bound at {w:.9g} rad/s ({'; '.join(tried)})"
+        return best
 
-    # The first point: just above wmin, where the D-G kernel is better conditioned (at
-    # w = 0 the Osborne scalings of M(0) overflow), as long as its interval reaches wmin.
-    iv = None
-    for w in [wmin + f * width for f in (1e-2, 1e-4)] + [wmin]:
-        iv = step(w)
-        if isinstance(iv, FrequencyInterval) and iv.lo <= wmin:
-            break
-        iv = None
-    if iv is None:
-        out.message = f"could not certify the lower end {wmin:.6g} rad/s of the band"
+
+    # The first point just above wmin, where the D-G kernel is better conditioned (at
+    # w = 0 the Osborne scalings of M(0) can overflow); then walk up, and down if needed.
+    iv = step(wmin + 1e-2 * width)
+    if not isinstance(iv, FrequencyInterval):
+        out.message = iv
         return out
-    while True:
-        out.intervals.append(iv)
+    out.intervals.append(iv)
+    for up in (True, False):
         state["prev"] = iv.certificate
-        if iv.hi >= wmax:
-            out.complete = True
-            return out
-        w = iv.hi
-        if time.monotonic() > deadline:
-            out.message = f"deadline: covered [{wmin:.6g}, {w:.6g}] of [{wmin:.6g}, {wmax:.6g}] rad/s"
-            return out
-        if len(out.intervals) >= MAX_INTERVALS:
-            out.message = f"more than {MAX_INTERVALS} intervals"
-            return out
-        iv = step(w)
-        if not isinstance(iv, FrequencyInterval):
-            out.message = iv
-            return out
-        if not iv.hi > w:
-            out.message = f"no progress at {w:.9g} rad/s"
-            return out
+        last = iv
+        while (last.hi < wmax) if up else (last.lo > wmin):
+            w = last.hi if up else last.lo
+            if time.monotonic() > deadline or len(out.intervals) >= MAX_INTERVALS:
+                out.message = f"deadline or {MAX_INTERVALS} intervals: stopped at {w:.6g} rad/s"
+                return out
+            nxt = step(w)
+            if not isinstance(nxt, FrequencyInterval):
+                out.message = nxt
+                return out
+            if not ((nxt.hi > w) if up else (nxt.lo < w)):
+                out.message = f"no progress at {w:.9g} rad/s"
+                return out
+            out.intervals.append(nxt)
+            state["prev"] = nxt.certificate
+            last = nxt
+    out.intervals.sort(key=lambda iv: iv.lo)
+    out.complete = True
+    return out
 
 
 def _inflations(start):
@@ -267,7 +299,7 @@ def _inflations(start):
     return out + [1.0]
 
 
-def _reuse(sweeper: Sweeper, M, w, certs, target, width):
+def _reuse(sweeper: Sweeper, M, w, certs, target, width, band):
     """An interval from known scalings that certify ``target`` at ``w`` and win a useful step."""
     candidates = list(certs)
     with np.errstate(all="ignore"):
@@ -282,7 +314,7 @@ def _reuse(sweeper: Sweeper, M, w, certs, target, width):
         if c is None or not c.value <= target:
             continue
         try:
-            iv = sweeper.interval(w, c, target)
+            iv = sweeper.interval(w, c, target, band)
         except ValueError:
             continue
         if best is None or iv.hi > best.hi:
@@ -307,7 +339,7 @@ def certificate_json(cover: Cover, structure, n_out: int, n_in: int) -> dict:
         c = iv.certificate
         intervals.append({
             "lo": max(iv.lo, wmin), "hi": min(iv.hi, wmax), "w0": float(c.info.get("w0", math.nan)),
-            "value": float(iv.value),
+            "value": float(iv.value), "scaling": np.asarray(c.info["scaling"], float).tolist(),
             "D": [_complex_json(d) for d in c.D],
             "G": [None if g is None else _complex_json(g) for g in c.G],
         })
@@ -368,6 +400,11 @@ def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=No
 
     lfr = problem.lft if lfr is None else lfr
     best = {"value": lower.lower_bound if lower.lower_bound is not None else 0.0, "witness": lower.witness}
+    if lower.lower_bound is None:  # at least the centre of the box, exactly
+        centre = {p.name: p.mid if p.map == "affine" else p.denormalize(0.0) for p in lfr.parameters}
+        value, w = problem.hinfnorm(centre)
+        if math.isfinite(value):
+            best = {"value": value, "witness": {"parameters": {**centre, **problem.fixed}, "frequency": float(w)}}
 
     def on_excess(w, M, value):
         found = local_witness(problem, lfr, w, M, seed)

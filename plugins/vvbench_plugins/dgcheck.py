@@ -1,0 +1,129 @@
+"""``dgcheck``: an independent checker of ``"dg-intervals"`` certificates (D-G scalings on frequency intervals).
+
+It knows nothing of the analyzer that produced the certificate; from the
+problem alone it rebuilds ``M(s)`` (:meth:`vvbench.LFR.interconnection`) and
+checks that:
+
+1. the structure and channels are the problem's, the intervals cover its
+   band without gaps, and the result's upper bound is at least every
+   interval's value;
+2. on each interval, the scalings ``(D, G)`` (in the balanced coordinates
+   ``T_l M T_r^-1`` named by ``scaling``: an exact similarity commuting
+   with Delta) are admissible and make the LMI negative definite, by an
+   eigenvalue test (:func:`vvbench.mu.check_certificate`), at the
+   interval's centre and interior points;
+3. the whole interval is certified: :func:`vvbench.mu.certified_interval`,
+   recomputed from the scalings at the centre, contains it (the LMI matrix
+   is a Popov function of ``w``; it cannot become singular inside without a
+   crossing of the Hamiltonian pencil).
+
+Fan, Tits & Doyle (IEEE TAC 36(1), 1991) for the bound; Ferreres & Biannic
+(IJRNC 11, 2001) for the frequency intervals.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vvbench import hookimpl
+from vvbench.lft import Block, BlockStructure
+from vvbench.mu import Certificate, certified_interval, check_certificate, frequency_response
+
+KIND = "dg-intervals"
+#: Interior points checked by the eigenvalue test, as fractions of each interval.
+INTERIOR = (0.02, 0.25, 0.5, 0.75, 0.98)
+
+
+class Rejected(Exception):
+    pass
+
+
+def _complex(x, what):
+    try:
+        return np.asarray(x["re"], float) + 1j * np.asarray(x["im"], float)
+    except (KeyError, TypeError, ValueError):
+        raise Rejected(f"{what} is not {{'re': [[..]], 'im': [[..]]}}") from None
+
+
+def _structure(cert, problem) -> BlockStructure:
+    try:
+        s = BlockStructure(Block(b["name"], b["kind"], int(b["rows"]), b.get("cols")) for b in cert["structure"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise Rejected(f"malformed structure ({exc})") from None
+    if s != problem.lft.structure:
+        raise Rejected(f"structure {s!r} is not the problem's {problem.lft.structure!r}")
+    if (cert.get("n_out"), cert.get("n_in")) != problem.lft.shape:
+        raise Rejected(f"channels {(cert.get('n_out'), cert.get('n_in'))} are not the problem's {problem.lft.shape}")
+    return s
+
+
+def _scaled(problem, d, structure):
+    A, B, C, D = problem.lft.interconnection()
+    n_out, n_in = problem.lft.shape
+    rows = np.concatenate([np.full(b.cols, x) for b, x in zip(structure, d)] + [np.ones(n_out)])
+    cols = np.concatenate([np.full(b.rows, x) for b, x in zip(structure, d)] + [np.ones(n_in)])
+    return A, B / cols[None, :], rows[:, None] * C, rows[:, None] * D / cols[None, :]
+
+
+def _check_interval(problem, structure, iv, k):
+    lo, hi, value = float(iv["lo"]), float(iv["hi"]), float(iv["value"])
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and math.isfinite(value)):
+        raise Rejected(f"interval {k}: bad bounds [{lo}, {hi}] or value {value}")
+    d = np.asarray(iv["scaling"], float)
+    if d.shape != (len(structure),) or not np.all(np.isfinite(d)) or np.any(d <= 0):
+        raise Rejected(f"interval {k}: scaling must be {len(structure)} positive numbers")
+    D = tuple(_complex(x, f"interval {k} D[{i}]") for i, x in enumerate(iv["D"]))
+    G = tuple(None if x is None else _complex(x, f"interval {k} G[{i}]") for i, x in enumerate(iv["G"]))
+    n_out, n_in = problem.lft.shape
+    cert = Certificate(structure, D, G, value, "gain", n_out, n_in)
+    ss = _scaled(problem, d, structure)
+    mid = 0.5 * (lo + hi)
+    for w in [mid] + [lo + t * (hi - lo) for t in INTERIOR]:
+        try:
+            ok, _ = check_certificate(frequency_response(ss, [w])[0], structure, cert)
+        except ValueError as exc:
+            raise Rejected(f"interval {k}: {exc}") from None
+        if not ok:
+            raise Rejected(f"interval {k} [{lo:.9g}, {hi:.9g}]: the LMI fails at {w:.9g} rad/s for value {value:.12g}")
+    got = certified_interval(ss, mid, cert, value)
+    if not (got.lo <= lo and got.hi >= hi):
+        raise Rejected(f"interval {k}: claimed [{lo:.9g}, {hi:.9g}] but the scalings certify {value:.12g} "
+                       f"only on [{got.lo:.9g}, {got.hi:.9g}]")
+    return lo, hi, value
+
+
+def check(problem, result) -> tuple[bool, str]:
+    """``(ok, why)`` for a ``"dg-intervals"`` certificate of ``result.upper_bound`` on ``problem``."""
+    cert = result.certificate
+    try:
+        if problem.norm != "hinf" or problem.band is None:
+            raise Rejected(f"{problem.id} is not an H-infinity problem on a band")
+        structure = _structure(cert, problem)
+        intervals = sorted((_check_interval(problem, structure, iv, k) for k, iv in enumerate(cert["intervals"])),
+                           key=lambda t: t[0])
+        wmin, wmax = problem.band
+        reach = wmin
+        for lo, hi, _ in intervals:
+            if lo > reach:
+                raise Rejected(f"gap in the band: [{reach:.9g}, {lo:.9g}] rad/s is not covered")
+            reach = max(reach, hi)
+        if not intervals or reach < wmax:
+            raise Rejected(f"the band is covered only up to {reach:.9g} of {wmax:.9g} rad/s")
+        top = max(v for _, _, v in intervals)
+        if result.upper_bound is None or result.upper_bound < top:
+            raise Rejected(f"upper bound {result.upper_bound} is below the certified value {top:.12g}")
+    except Rejected as exc:
+        return False, str(exc)
+    except (KeyError, TypeError, ValueError, np.linalg.LinAlgError) as exc:
+        return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    return True, f"D-G scalings certify {top:.9g} on {len(intervals)} intervals covering [{wmin:.6g}, {wmax:.6g}] rad/s"
+
+
+@hookimpl
+def vvbench_check_certificate(problem, result):
+    cert = result.certificate
+    if not isinstance(cert, dict) or cert.get("kind") != KIND:
+        return None
+    return check(problem, result)
