@@ -121,9 +121,55 @@ def check(problem, result) -> tuple[bool, str]:
     return True, f"D-G scalings certify {top:.9g} on {len(intervals)} intervals covering [{wmin:.6g}, {wmax:.6g}] rad/s"
 
 
+class _Box:
+    """A problem restricted to a sub-box: what :func:`check` reads of a problem."""
+
+    def __init__(self, problem, ranges):
+        self.id = f"{problem.id} on {ranges}"
+        self.norm, self.band = problem.norm, problem.band
+        self.lft = problem.lft.restrict(ranges)
+
+
+def check_boxes(problem, result) -> tuple[bool, str]:
+    """``(ok, why)`` for a ``"dg-boxes"`` certificate: a split tree of the box, a
+    ``"dg-intervals"`` certificate on every leaf.  The boxes are rebuilt here
+    from the problem's box and the split points, so they cover it by construction."""
+    from vvbench import Result
+
+    full = {p.name: (p.low, p.high) for p in problem.parameters}
+    leaves, stack = 0, [(result.certificate.get("tree"), full)]
+    while stack:
+        node, ranges = stack.pop()
+        if not isinstance(node, dict):
+            return False, "malformed tree node"
+        if "leaf" in node:
+            sub = _Box(problem, ranges) if ranges != full else problem
+            ok, why = check(sub, Result(upper_bound=result.upper_bound, certificate=node["leaf"]))
+            if not ok:
+                return False, f"box {ranges}: {why}"
+            leaves += 1
+            continue
+        name, at = node.get("split"), node.get("at")
+        if name not in ranges or not isinstance(at, (int, float)) or not ranges[name][0] < at < ranges[name][1]:
+            return False, f"bad split {name!r} at {at!r} of {ranges.get(name)}"
+        children = node.get("children")
+        if not isinstance(children, list) or len(children) != 2:
+            return False, "a split needs two children"
+        lo, hi = ranges[name]
+        stack += [(children[0], dict(ranges, **{name: (lo, at)})), (children[1], dict(ranges, **{name: (at, hi)}))]
+    return True, f"D-G scalings certify {result.upper_bound:.9g} on {leaves} boxes covering the box"
+
+
 @hookimpl
 def vvbench_check_certificate(problem, result):
     cert = result.certificate
-    if not isinstance(cert, dict) or cert.get("kind") != KIND:
+    if not isinstance(cert, dict):
         return None
-    return check(problem, result)
+    if cert.get("kind") == KIND:
+        return check(problem, result)
+    if cert.get("kind") == "dg-boxes":
+        try:
+            return check_boxes(problem, result)
+        except (KeyError, TypeError, ValueError, np.linalg.LinAlgError) as exc:
+            return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    return None

@@ -1,0 +1,64 @@
+"""mu-grid, mu-lmi, mu-bnb: conformance, the paper's worst cases, and certified upper bounds."""
+
+import pytest
+
+import vvbench
+from vvbench import Budget, check_analyzer
+from vvbench.harness.verification import verify
+from vvbench_plugins.dgcheck import vvbench_check_certificate
+from vvbench_plugins.mubnb import MuBnB
+from vvbench_plugins.mugrid import MuGrid
+from vvbench_plugins.mulmi import MuLMI
+
+# Cheap problems on which every mu analyzer finishes: req1 at theta = 90 deg is
+# certified by balanced scalings alone; req3 (H2) is declined.
+CHEAP = ["req1/theta=90deg", "req3"]
+# The verified worst case of req1/theta=90deg (tests/test_benchmark.py::test_req1_worst_case_is_not_at_dc).
+REQ1_90_WORST = 1.000197
+
+
+def bounds(cls, pid, time_limit_s=60.0):
+    p = vvbench.problem(pid)
+    r = cls().run(p, Budget(time_limit_s=time_limit_s, seed=5))
+    v = verify(p, r)
+    assert v.lower_bound_verified and not v.refuted, v
+    assert r.upper_bound is not None, r.messages
+    ok, why = vvbench_check_certificate(problem=p, result=r)
+    assert ok, why
+    assert r.upper_bound >= r.lower_bound
+    return r
+
+
+@pytest.mark.parametrize("cls", [MuGrid, MuLMI, MuBnB])
+def test_conformance(cls):
+    check_analyzer(cls, problems=CHEAP, time_limit_s=30.0)
+
+
+@pytest.mark.parametrize("cls", [MuGrid, MuLMI, MuBnB])
+def test_req3_declined(cls):
+    assert not cls().supports(vvbench.problem("req3"))
+
+
+def test_grid_declines_the_full_set_and_lmi_the_family():
+    assert not MuGrid().supports(vvbench.problem("req2"))
+    assert MuGrid().supports(vvbench.problem("req2/grid72"))
+    assert not MuLMI().supports(vvbench.problem("req2/grid72"))
+
+
+@pytest.mark.parametrize("cls", [MuGrid, MuLMI, MuBnB])
+def test_req1_theta90_bounds_bracket_the_verified_violation(cls):
+    # The issue expected lower bounds below 1 on req1/grid72; this member violates
+    # the requirement (1.000197 at 0.2113 rad/s), and the certified bound brackets it.
+    r = bounds(cls, "req1/theta=90deg")
+    assert r.lower_bound <= r.upper_bound
+    assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound
+    assert REQ1_90_WORST <= r.upper_bound <= 1.01 * r.lower_bound
+    assert 0.1 < r.witness["frequency"] < 0.4
+
+
+@pytest.mark.slow
+def test_grid_member_reproduces_the_paper_worst_case():
+    r = bounds(MuGrid, "req2/theta=-15deg", time_limit_s=240.0)
+    assert r.lower_bound >= 1.5003  # SPEC section 8: 1.5003 at 11.7146 rad/s (wcgain), 1.5004 (SMAC)
+    assert abs(r.witness["frequency"] - 11.72) < 0.05
+    assert r.upper_bound <= 1.01 * r.lower_bound
