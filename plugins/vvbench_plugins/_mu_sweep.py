@@ -240,6 +240,7 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
                 continue
             out.solves += 1
             if not math.isfinite(c.value):
+                tried.append(f"x{k:.4g}: no finite bound ({c.info.get('status')})")
                 continue
             if c.value > state["target"] and on_excess is not None:
                 new = on_excess(w, M, c.value)
@@ -275,12 +276,9 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
             if time.monotonic() > deadline or len(out.intervals) >= MAX_INTERVALS:
                 out.message = f"deadline or {MAX_INTERVALS} intervals: stopped at {w:.6g} rad/s"
                 return out
-            nxt = step(w)
+            nxt = _advance(step, w, up, width)
             if not isinstance(nxt, FrequencyInterval):
                 out.message = nxt
-                return out
-            if not ((nxt.hi > w) if up else (nxt.lo < w)):
-                out.message = f"no progress at {w:.9g} rad/s"
                 return out
             out.intervals.append(nxt)
             state["prev"] = nxt.certificate
@@ -288,6 +286,26 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
     out.intervals.sort(key=lambda iv: iv.lo)
     out.complete = True
     return out
+
+
+def _advance(step, w, up, width):
+    """An interval that contains ``w`` and goes beyond it (upwards if ``up``).
+
+    Solved at ``w`` first; where the D-G kernel finds no usable scalings
+    there (near a lightly damped mode, say), at points a little inside the
+    part already covered, whose intervals may reach past ``w``.
+    """
+    why = []
+    for shift in (0.0, 1e-4, 1e-3, 1e-2):
+        x = w - shift * width if up else w + shift * width
+        iv = step(x)
+        if not isinstance(iv, FrequencyInterval):
+            why.append(iv)
+            continue
+        if (iv.lo <= w < iv.hi) if up else (iv.lo < w <= iv.hi):
+            return iv
+        why.append(f"the interval at {x:.9g} rad/s does not pass {w:.9g} rad/s")
+    return "; ".join(why)
 
 
 def _inflations(start):
