@@ -442,3 +442,19 @@ def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=No
                  upper_bound=ub, certificate=cert, evaluations=lower.evaluations + cover.solves + cover.reused,
                  messages=msgs)
     return res, cover
+
+
+def search_first(problem, budget, share):
+    """The worst-case search (:mod:`.wcsearch`) on ``share`` of the budget, and the run's deadline.
+
+    Every mu analyzer starts from its verified lower bound: the target of
+    the band covers, and the witness the harness re-evaluates.
+    """
+    from vvbench import Budget
+
+    from .wcsearch import WorstCaseSearch
+
+    deadline = time.monotonic() + 0.85 * budget.time_limit_s
+    search = WorstCaseSearch().run(problem, Budget(time_limit_s=share * budget.time_limit_s,
+                                                   max_evaluations=budget.max_evaluations, seed=budget.seed))
+    return deadline, search

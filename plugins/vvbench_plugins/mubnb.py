@@ -24,11 +24,10 @@ import heapq
 import math
 import time
 
-from vvbench import Analyzer, Budget, Result, hookimpl
+from vvbench import Analyzer, Result, hookimpl
 from vvbench.mu import DGProblem
 
-from ._mu_sweep import DEFAULT_TOL, certify
-from .wcsearch import WorstCaseSearch
+from ._mu_sweep import DEFAULT_TOL, certify, search_first
 
 SEARCH_SHARE = 0.2
 
@@ -50,10 +49,7 @@ class MuBnB(Analyzer):
         return problem.norm == "hinf" and not problem.is_family
 
     def run(self, problem, budget) -> Result:
-        deadline = time.monotonic() + 0.85 * budget.time_limit_s
-        search = WorstCaseSearch().run(problem, Budget(time_limit_s=SEARCH_SHARE * budget.time_limit_s,
-                                                       max_evaluations=budget.max_evaluations,
-                                                       seed=budget.seed))
+        deadline, search = search_first(problem, budget, SEARCH_SHARE)
         full = {p.name: (p.low, p.high) for p in problem.parameters}
         dg = DGProblem(problem.structure, *problem.shape)
         best = search if search.lower_bound is not None else Result()

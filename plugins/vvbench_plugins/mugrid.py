@@ -19,13 +19,11 @@ when every member is covered).  SPEC sections 7 and 8; the paper's tools
 
 from __future__ import annotations
 
-import time
 
-from vvbench import Analyzer, Budget, Result, hookimpl
+from vvbench import Analyzer, Result, hookimpl
 from vvbench.mu import DGProblem
 
-from ._mu_sweep import DEFAULT_TOL, certify
-from .wcsearch import WorstCaseSearch
+from ._mu_sweep import DEFAULT_TOL, certify, search_first
 
 #: Share of the time budget given to the worst-case search before the certificates.
 SEARCH_SHARE = 0.25
@@ -43,11 +41,7 @@ class MuGrid(Analyzer):
         return problem.norm == "hinf" and (problem.is_family or "theta" in problem.fixed)
 
     def run(self, problem, budget) -> Result:
-        t0 = time.monotonic()
-        deadline = t0 + 0.85 * budget.time_limit_s
-        search = WorstCaseSearch().run(problem, Budget(time_limit_s=SEARCH_SHARE * budget.time_limit_s,
-                                                       max_evaluations=budget.max_evaluations,
-                                                       seed=budget.seed))
+        deadline, search = search_first(problem, budget, SEARCH_SHARE)
         members = problem.members or (problem,)
         lower = search.members if problem.is_family else {problem.id: search}
         results, hints, covered = {}, [], 0

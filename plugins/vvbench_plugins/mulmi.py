@@ -12,12 +12,10 @@ bound exceeds it.  This is the problem on which the paper's tools gave
 
 from __future__ import annotations
 
-import time
 
-from vvbench import Analyzer, Budget, Result, hookimpl
+from vvbench import Analyzer, Result, hookimpl
 
-from ._mu_sweep import DEFAULT_TOL, certify
-from .wcsearch import WorstCaseSearch
+from ._mu_sweep import DEFAULT_TOL, certify, search_first
 
 #: Share of the time budget given to the worst-case search before the certificates.
 SEARCH_SHARE = 0.3
@@ -35,10 +33,7 @@ class MuLMI(Analyzer):
         return problem.norm == "hinf" and not problem.is_family
 
     def run(self, problem, budget) -> Result:
-        deadline = time.monotonic() + 0.85 * budget.time_limit_s
-        search = WorstCaseSearch().run(problem, Budget(time_limit_s=SEARCH_SHARE * budget.time_limit_s,
-                                                       max_evaluations=budget.max_evaluations,
-                                                       seed=budget.seed))
+        deadline, search = search_first(problem, budget, SEARCH_SHARE)
         res, cover = certify(problem, search, deadline, self.tol, seed=budget.seed)
         res.messages = search.messages + res.messages + [
             f"{len(cover.intervals)} intervals, {cover.solves} D-G solves, {cover.reused} reused scalings"]
