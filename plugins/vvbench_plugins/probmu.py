@@ -1,0 +1,327 @@
+"""``prob-mu``: guaranteed bounds on the probability of violation, by branch and bound on the box.
+
+The method of ONERA's STOWAT (Thai, Roos and Biannic, "Probabilistic
+mu-analysis for stability and H-infinity performance", ACC 2019; Biannic et
+al., "Advanced probabilistic mu-analysis techniques for AOCS validation",
+European Journal of Control 62, 2021).  The parameter box (theta included,
+split in angle) is partitioned into sub-boxes, each
+
+- **good**: the requirement holds at every point of the box;
+- **bad**: it is violated at every point of the box;
+- **undecided**.
+
+With the exact box probabilities of :class:`vvbench.lft.Distribution`,
+``P(bad boxes) <= P(violation) <= 1 - P(good boxes)``: guaranteed bounds
+(``ProbabilityBounds(confidence=None)``).
+
+Each box is first evaluated exactly at its centre and a few random points
+(:class:`vvbench_plugins._exact.Evaluator`): a violating point rules out
+"good", a satisfying one rules out "bad", and the impossible proof is
+skipped.
+
+Good proof (both needed)
+    1. *performance*: :func:`vvbench_plugins._mu_sweep.cover_band` of
+       ``lfr.restrict(box)`` on the band, complete, with value ``<= bound``:
+       certified D-G intervals without gaps, so ``||F(box)||_band <= bound``
+       for every stable point of the box;
+    2. *stability*: the centre is stable (it was evaluated) and no closed-loop
+       pole crosses the imaginary axis over the box (a homotopy from the
+       centre).  A crossing at ``jw`` makes the gain unbounded at ``w``, so a
+       complete cover of ``[0, W]`` at any finite target excludes crossings
+       there (the band is already covered; the rest of ``[0, W]`` is covered
+       at the loose target :attr:`ProbMu.stability_target`).  Above ``W`` no
+       pole can lie: with ``A(Delta) = A + B1 Delta (I - D11 Delta)^-1 C1``
+       (the interconnection :meth:`LFR.interconnection`, ``|Delta| <= 1``),
+       ``|lambda| <= ||A|| + ||B1|| ||C1|| / (1 - ||D11||)`` when
+       ``||D11|| < 1``, in coordinates balanced by a diagonal state
+       similarity and the per-block Osborne scalars (both leave the poles
+       and the structure unchanged): :func:`pole_radius`.
+
+Bad proof (sufficient)
+    At the centre's peak frequency ``w0`` in the band, a certified
+    worst-case gain bound ``g`` of the inverse ``lfr.restrict(box).inv()``
+    (a biproper requirement: Req2's input sensitivity, ``S(inf) = I``) with
+    ``g < 1 / bound`` gives ``sigma_min(S(jw0)) > bound`` at every point of
+    the box, so the requirement is violated everywhere (unstable points
+    violate it too: no stability proof is needed).  One single-frequency
+    D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).
+
+Branching: the undecided box carrying the most probability first, split at
+its midpoint along its widest side in normalized units (the fraction of
+the parameter's whole range; theta in angle).  Stops at the target width
+:attr:`ProbMu.target_width` or at the budget (85 % of the time limit).
+
+The leaf boxes and the history of the interval travel in
+``Result.certificate``::
+
+    {"kind": "prob-boxes", "version": 1, "parameters": [names],
+     "ranges": [[low, high] per parameter],
+     "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided"], ...],
+     "history": [[seconds, lower, upper, boxes], ...]}
+
+from which :func:`vvbench_plugins._probmu_plot.plot` draws the picture.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
+from vvbench.lft.distributions import Distribution
+from vvbench.mu import DGProblem
+from vvbench.mu.upper import osborne_scaling
+
+from ._exact import Best, Clock, Evaluator
+from ._mu_sweep import Sweeper, cover_band
+
+GOOD, BAD, UNDECIDED = "good", "bad", "undecided"
+
+
+@dataclass
+class Box:
+    """A sub-box in physical units (theta in angle) and what is known of it."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    prob: float
+    status: str = UNDECIDED
+    hints: list = field(default_factory=list)  # certificates of the parent's cover
+
+    def ranges(self, names) -> dict:
+        return {n: (float(a), float(b)) for n, a, b in zip(names, self.lo, self.hi)}
+
+
+def pole_radius(lfr) -> float:
+    """A certified bound on the modulus of the closed-loop poles over ``lfr``'s box (module docstring).
+
+    ``inf`` when the bound does not apply (``||D11|| >= 1`` after scaling).
+    """
+    from scipy.linalg import matrix_balance
+
+    A, B, C, D = lfr.interconnection()
+    R = lfr.structure.cols
+    if R == 0:
+        return float(np.max(np.abs(np.linalg.eigvals(A)), initial=0.0))
+    Ab, (s, _) = matrix_balance(A, permute=False, separate=True)
+    B1, C1, D11 = B[:, :R] / s[:, None], C[:R] * s[None, :], D[:R, :R]
+    with np.errstate(all="ignore"):
+        d = osborne_scaling(D11, lfr.structure, 0, 0)
+    d = np.asarray(d, float)[: len(lfr.structure)]
+    if not (np.all(np.isfinite(d)) and np.all(d > 0)):
+        d = np.ones(len(lfr.structure))
+    t = np.concatenate([np.full(b.rows, x) for b, x in zip(lfr.structure, d)])
+    B1, C1, D11 = B1 / t[None, :], t[:, None] * C1, t[:, None] * D11 / t[None, :]
+    c = np.linalg.norm(D11, 2)
+    if not c < 1:
+        return math.inf
+    return float(np.linalg.norm(Ab, 2) + np.linalg.norm(B1, 2) * np.linalg.norm(C1, 2) / (1 - c))
+
+
+class ProbMu(Analyzer):
+    """Guaranteed bounds on P(violation) by branch and bound with mu certificates."""
+
+    name = "prob-mu"
+    description = ("probabilistic mu (STOWAT): branch and bound on the box, boxes proved good by "
+                   "D-G band covers + robust stability, bad by a D-G bound of the inverse; "
+                   "guaranteed P(violation) interval")
+    #: stop once ``upper - lower`` is at most this
+    target_width = 0.005
+    #: marginals of the parameters (see :class:`vvbench.lft.Distribution`); ``{}`` is uniform
+    marginals: dict = {}
+    #: random points evaluated exactly per box, besides its centre
+    points_per_box = 2
+    #: target of the stability covers outside the band (any finite value proves no crossing)
+    stability_target = 1e3
+    #: splitting rule: "widest" (normalized units)
+    split = "widest"
+
+    def supports(self, problem) -> bool:
+        return problem.norm == "hinf" and problem.bound is not None and not problem.is_family
+
+    # ----------------------------------------------------------------- run
+    def run(self, problem, budget) -> Result:
+        clock = Clock(budget)
+        run = _Run(self, problem, clock, np.random.default_rng(budget.seed), budget.max_evaluations)
+        run.go()
+        return run.result()
+
+
+class _Run:
+    """One branch and bound."""
+
+    def __init__(self, cfg: ProbMu, problem, clock: Clock, rng, max_evaluations):
+        self.cfg, self.problem, self.clock, self.rng = cfg, problem, clock, rng
+        self.max_evaluations = max_evaluations
+        self.lfr = problem.lft
+        self.params = tuple(problem.parameters)
+        self.names = tuple(p.name for p in self.params)
+        self.dist = Distribution(self.params, dict(cfg.marginals))
+        self.evaluate = Evaluator(problem)
+        self.best = Best()
+        self.dg = None
+        self.solves = 0
+        self.good = self.bad = 0.0
+        self.leaves: list[Box] = []
+        self.queue: list = []
+        self.history = []
+        self.counts = {"good proofs": 0, "bad proofs": 0, "failed good": 0, "failed bad": 0}
+        self.full = np.array([[p.low, p.high] for p in self.params], float).reshape(-1, 2)
+
+    # ------------------------------------------------------------ points
+    def _normalized(self, X):
+        """Normalized points of the problem's box from physical ones (rows)."""
+        return np.stack([np.atleast_1d(p.normalize(X[:, j])) for j, p in enumerate(self.params)], axis=1) \
+            if self.params else np.zeros((len(X), 0))
+
+    def _points(self, box: Box):
+        """Exact values at the centre and random points of ``box``: ``(values, frequencies)``."""
+        c = 0.5 * (box.lo + box.hi)
+        X = [c] + [box.lo + self.rng.random(len(c)) * (box.hi - box.lo) for _ in range(self.cfg.points_per_box)]
+        d = self._normalized(np.array(X, float).reshape(len(X), -1))
+        vals, freqs = self.evaluate(d)
+        self.best.update(d, vals, freqs)
+        return vals, freqs
+
+    # ------------------------------------------------------------ proofs
+    def _dg(self, lfr):
+        if self.dg is None:
+            self.dg = DGProblem(lfr.structure, *lfr.shape)
+        return self.dg
+
+    def _prove_good(self, box: Box, sub) -> bool:
+        p = self.problem
+        sweeper = Sweeper(sub, self._dg(sub))
+        cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints)
+        self.solves += cover.solves
+        box.hints = [iv.certificate for iv in cover.intervals][-8:]
+        if not (cover.complete and cover.value <= p.bound):
+            return False
+        W = pole_radius(sub)
+        if not math.isfinite(W):
+            return False
+        W *= 1.01
+        for band in ((0.0, p.band[0]), (p.band[1], W)):
+            if band[1] - band[0] <= 1e-12 * max(1.0, W):
+                continue
+            rest = cover_band(sweeper, band, self.cfg.stability_target, self.clock.deadline)
+            self.solves += rest.solves
+            if not (rest.complete and math.isfinite(rest.value)):
+                return False
+        return True
+
+    def _prove_bad(self, sub, w0) -> bool:
+        if not (math.isfinite(w0) and self.problem.band[0] <= w0 <= self.problem.band[1]):
+            return False
+        try:
+            inv = sub.inv()
+        except ValueError:  # not biproper: no inverse, no proof of this kind
+            return False
+        st, M = inv.frequency_lft([w0])
+        if not np.all(np.isfinite(M[0])):
+            return False
+        try:
+            ub = self._dg(inv).upper_bound(M[0])
+        except (ValueError, np.linalg.LinAlgError):
+            return False
+        self.solves += 1
+        return ub.value * self.problem.bound < 1.0
+
+    # ------------------------------------------------------------ loop
+    def _push(self, box: Box):
+        heapq.heappush(self.queue, (-box.prob, id(box), box))
+
+    def _undecided(self) -> float:
+        return max(0.0, 1.0 - self.good - self.bad)
+
+    def _record(self):
+        self.history.append([round(self.clock.elapsed(), 4), self.bad, min(1.0, 1.0 - self.good),
+                             len(self.leaves) + len(self.queue)])
+
+    def _out_of_budget(self) -> bool:
+        if time.monotonic() > self.clock.deadline:
+            return True
+        spent = self.evaluate.evaluations + self.solves
+        return self.max_evaluations is not None and spent >= self.max_evaluations
+
+    def go(self):
+        root = Box(self.full[:, 0].copy(), self.full[:, 1].copy(), 1.0)
+        self._push(root)
+        self._record()
+        bound = self.problem.bound
+        while self.queue and not self._out_of_budget():
+            if 1.0 - self.good - self.bad <= self.cfg.target_width:
+                break
+            _, _, box = heapq.heappop(self.queue)
+            vals, freqs = self._points(box)
+            sub = self.lfr.restrict(box.ranges(self.names)) if self.params else self.lfr
+            if np.all(vals <= bound):
+                box.status = GOOD if self._prove_good(box, sub) else UNDECIDED
+                self.counts["failed good"] += box.status != GOOD
+            elif np.all(vals > bound):
+                box.status = BAD if self._prove_bad(sub, float(freqs[0])) else UNDECIDED
+                self.counts["failed bad"] += box.status != BAD
+            key = {GOOD: "good proofs", BAD: "bad proofs"}.get(box.status)
+            if key:
+                self.counts[key] += 1
+                self.good += box.prob if box.status == GOOD else 0.0
+                self.bad += box.prob if box.status == BAD else 0.0
+                self.leaves.append(box)
+            elif self._out_of_budget():
+                self.leaves.append(box)
+            else:
+                for child in self._children(box):
+                    self._push(child)
+            self._record()
+        self.leaves.extend(b for _, _, b in self.queue)
+        self.queue = []
+
+    def _children(self, box: Box):
+        span = (box.hi - box.lo) / (self.full[:, 1] - self.full[:, 0])
+        j = int(np.argmax(span))
+        mid = 0.5 * (box.lo[j] + box.hi[j])
+        out = []
+        for a, b in ((box.lo[j], mid), (mid, box.hi[j])):
+            lo, hi = box.lo.copy(), box.hi.copy()
+            lo[j], hi[j] = a, b
+            prob = self.dist.box_probability({n: (x, y) for n, x, y in zip(self.names, lo, hi)})
+            out.append(Box(lo, hi, prob, hints=list(box.hints)))
+        return out
+
+    # ------------------------------------------------------------ result
+    def result(self) -> Result:
+        self._record()
+        lower, upper = self.bad, min(1.0, max(self.bad, 1.0 - self.good))
+        label = "uniform" if not self.cfg.marginals else f"independent marginals {sorted(self.cfg.marginals)}"
+        n = len(self.leaves)
+        msgs = [f"{n} leaf boxes: {sum(b.status == GOOD for b in self.leaves)} good, "
+                f"{sum(b.status == BAD for b in self.leaves)} bad, "
+                f"{sum(b.status == UNDECIDED for b in self.leaves)} undecided",
+                f"P(violation) in [{lower:.4%}, {upper:.4%}] (guaranteed); probability left undecided "
+                f"{upper - lower:.4%}",
+                f"{self.evaluate.evaluations} exact points, {self.solves} D-G solves; "
+                + ", ".join(f"{k} {v}" for k, v in self.counts.items()),
+                self.clock.rate(self.evaluate.evaluations, "points")]
+        cert = {"kind": "prob-boxes", "version": 1, "parameters": list(self.names),
+                "ranges": self.full.tolist(),
+                "boxes": [[b.lo.tolist(), b.hi.tolist(), b.status] for b in self.leaves],
+                "history": self.history}
+        return self.best.result(self.problem, probability=ProbabilityBounds(lower, upper, None, label),
+                                certificate=cert, evaluations=self.evaluate.evaluations + self.solves,
+                                messages=msgs)
+
+
+def plot(result_or_certificate, path, params=None):
+    """Write the picture of a run (box partition on two parameters, interval against time) as a PNG."""
+    from ._probmu_plot import plot as _plot
+
+    return _plot(result_or_certificate, path, params)
+
+
+@hookimpl
+def vvbench_analyzers():
+    return [ProbMu]
