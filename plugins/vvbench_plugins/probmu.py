@@ -134,7 +134,7 @@ class ProbMu(Analyzer):
     #: marginals of the parameters (see :class:`vvbench.lft.Distribution`); ``{}`` is uniform
     marginals: dict = {}
     #: random points evaluated exactly per box, besides its centre
-    points_per_box = 2
+    points_per_box = 16
     #: target of the stability covers outside the band (any finite value proves no crossing)
     stability_target = 1e3
     #: splitting rule: "widest" (normalized units)
@@ -165,6 +165,7 @@ class _Run:
         self.best = Best()
         self.dg = None
         self.solves = 0
+        self.solve_time = None  # seconds per D-G solve, the largest measured
         self.good = self.bad = 0.0
         self.leaves: list[Box] = []
         self.queue: list = []
@@ -193,11 +194,40 @@ class _Run:
             self.dg = DGProblem(lfr.structure, *lfr.shape)
         return self.dg
 
-    def _prove_good(self, box: Box, sub) -> bool:
+    def _affordable(self, solves: float) -> bool:
+        """Whether ``solves`` D-G solves fit in the time left (a solve cannot be interrupted)."""
+        if self.max_evaluations is not None and (self.evaluate.evaluations + self.solves + solves
+                                                 > self.max_evaluations):
+            return False
+        if self.solve_time is None:  # a guess from the size of the LMI, until one is measured
+            n = self.lfr.structure.cols + max(self.lfr.shape)
+            self.solve_time = 3e-4 * n**3
+        return time.monotonic() + solves * self.solve_time < self.clock.deadline
+
+    def _timed(self, t0, solves):
+        if solves:
+            self.solve_time = max(self.solve_time or 0.0, (time.monotonic() - t0) / solves)
+
+    def _prove_good(self, box: Box, sub, w0) -> bool:
         p = self.problem
+        if not self._affordable(4):
+            return False
+        t0 = time.monotonic()
         sweeper = Sweeper(sub, self._dg(sub))
+        if math.isfinite(w0):  # one solve at the centre's peak first: a cover cannot beat it
+            try:
+                pre = sweeper.solve(sweeper.matrix(w0), w0)
+                self.solves += 1
+                self._timed(t0, 1)
+                if not pre.value <= p.bound:
+                    return False
+                box.hints = [pre] + box.hints
+            except (ValueError, np.linalg.LinAlgError):
+                pass
+        t0 = time.monotonic()
         cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints)
         self.solves += cover.solves
+        self._timed(t0, cover.solves)
         box.hints = [iv.certificate for iv in cover.intervals][-8:]
         if not (cover.complete and cover.value <= p.bound):
             return False
@@ -224,11 +254,15 @@ class _Run:
         st, M = inv.frequency_lft([w0])
         if not np.all(np.isfinite(M[0])):
             return False
+        if not self._affordable(1):
+            return False
+        t0 = time.monotonic()
         try:
             ub = self._dg(inv).upper_bound(M[0])
         except (ValueError, np.linalg.LinAlgError):
             return False
         self.solves += 1
+        self._timed(t0, 1)
         return ub.value * self.problem.bound < 1.0
 
     # ------------------------------------------------------------ loop
@@ -260,7 +294,7 @@ class _Run:
             vals, freqs = self._points(box)
             sub = self.lfr.restrict(box.ranges(self.names)) if self.params else self.lfr
             if np.all(vals <= bound):
-                box.status = GOOD if self._prove_good(box, sub) else UNDECIDED
+                box.status = GOOD if self._prove_good(box, sub, float(freqs[0])) else UNDECIDED
                 self.counts["failed good"] += box.status != GOOD
             elif np.all(vals > bound):
                 box.status = BAD if self._prove_bad(sub, float(freqs[0])) else UNDECIDED

@@ -1,0 +1,98 @@
+"""prob-mu: conformance, closed-form probabilities on toys, the paper's loop-2 problem, Monte Carlo."""
+
+import json
+
+import numpy as np
+import pytest
+
+import vvbench
+from vvbench import LFR, Budget, Parameter, check_analyzer
+from vvbench_plugins.montecarlo import MonteCarlo
+from vvbench_plugins.probmu import ProbMu, pole_radius, plot
+
+
+def test_conformance():
+    check_analyzer(ProbMu)
+
+
+class BiproperToy:
+    """``(s + k) / (s + 1)``, ``k`` in [0.5, 3]: band norm on [0, 12] is ``max(k, ~1)``, biproper.
+
+    For a bound ``b > 1``, ``P(violation) = P(k > b) = (3 - b) / 2.5`` (uniform).
+    """
+
+    norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "toy"
+
+    def __init__(self, bound):
+        self.bound = bound
+        plant = LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.param = Parameter("k", 1.0, 0.5, 3.0)
+        self.lft = LFR.constant([[1.0]]) + (LFR.parameter(self.param) - 1.0) @ plant
+        self.parameters = (self.param,)
+        self.parameter_names = ("k",)
+
+    def denormalize(self, d):
+        return [{"k": float(self.param.denormalize(x[0]))} for x in np.atleast_2d(d)]
+
+    def truth(self):
+        return (self.param.high - self.bound) / (self.param.high - self.param.low)
+
+
+class Fine(ProbMu):
+    target_width = 1e-4
+
+
+def test_toy_interval_contains_the_exact_probability_and_shrinks():
+    toy = BiproperToy(2.0)
+    widths = []
+    for n in (20, 60, 400):
+        r = Fine().run(toy, Budget(time_limit_s=30, max_evaluations=n, seed=1))
+        pr = r.probability
+        assert pr.confidence is None
+        assert pr.lower <= toy.truth() <= pr.upper
+        widths.append(pr.upper - pr.lower)
+    assert widths[0] > widths[1] > widths[2] and widths[2] < 2e-3
+    assert r.certificate["kind"] == "prob-boxes"
+    json.dumps(r.certificate)
+    assert any("undecided" in m for m in r.messages)
+
+
+def test_pole_radius_bounds_the_poles():
+    toy = BiproperToy(2.0)
+    assert pole_radius(toy.lft) >= 1.0
+
+
+def test_supports():
+    a = ProbMu()
+    assert a.supports(vvbench.problem("req2:loop2:band=11-12@initial"))
+    assert not a.supports(vvbench.problem("req3"))
+    assert not a.supports(vvbench.problem("req2/grid72"))
+
+
+def test_plot_writes_a_png(tmp_path):
+    r = Fine().run(BiproperToy(2.0), Budget(time_limit_s=30, max_evaluations=60, seed=1))
+    path = plot(r, tmp_path / "boxes.png", params=("k",))
+    assert path.stat().st_size > 1000
+
+
+@pytest.mark.slow
+def test_req2_loop2_initial_inside_the_paper_interval_and_monte_carlo():
+    p = vvbench.problem("req2:loop2:band=11-12@initial")
+    r = ProbMu().run(p, Budget(time_limit_s=90, seed=0))
+    pr = r.probability
+    assert 0.0 <= pr.lower <= pr.upper <= 1.0
+    # the paper's [0.5 %, 3.7 %] must hold the guaranteed interval once it is decided; the
+    # certain part never contradicts it
+    assert pr.lower <= 0.037
+    mc = MonteCarlo().run(p, Budget(time_limit_s=60, max_evaluations=2000, seed=3)).probability
+    assert pr.lower <= mc.upper and mc.lower <= pr.upper
+    # no good box holds a verified witness of violation
+    good = [(np.array(lo), np.array(hi)) for lo, hi, s in r.certificate["boxes"] if s == "good"]
+    names = r.certificate["parameters"]
+    rng = np.random.default_rng(7)
+    pts = {q.name: q.low + rng.random(400) * (q.high - q.low) for q in p.parameters}
+    for k in range(400):
+        x = np.array([pts[n][k] for n in names])
+        value, _ = p.hinfnorm({n: float(v) for n, v in zip(names, x)})
+        if value > p.bound:
+            assert not any(np.all(lo <= x) and np.all(x <= hi) for lo, hi in good)
