@@ -91,6 +91,8 @@ class Box:
     prob: float
     status: str = UNDECIDED
     hints: list = field(default_factory=list)  # certificates of the parent's cover
+    skip: int = 0  # generations left without a good proof attempt (the parent's failed by far)
+    axis: int | None = None  # the axis to split along (set when the box is evaluated)
 
     def ranges(self, names) -> dict:
         return {n: (float(a), float(b)) for n, a, b in zip(names, self.lo, self.hi)}
@@ -137,8 +139,9 @@ class ProbMu(Analyzer):
     points_per_box = 16
     #: target of the stability covers outside the band (any finite value proves no crossing)
     stability_target = 1e3
-    #: splitting rule: "widest" (normalized units)
-    split = "widest"
+    #: splitting rule: "sensitivity" (largest first-order change of the gain across the box at
+    #: the centre's peak, :func:`vvbench.lft.gain_gradient`) or "widest" (normalized units)
+    split = "sensitivity"
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and problem.bound is not None and not problem.is_family
@@ -185,7 +188,12 @@ class _Run:
         X = [c] + [box.lo + self.rng.random(len(c)) * (box.hi - box.lo) for _ in range(self.cfg.points_per_box)]
         d = self._normalized(np.array(X, float).reshape(len(X), -1))
         vals, freqs = self.evaluate(d)
-        self.best.update(d, vals, freqs)
+        # the worst point, ties at rounding level broken by order (Req1's value at w = 0 is the same
+        # at every point: its last bits must not pick the witness)
+        q = np.where(np.isfinite(vals), np.round(vals, 10), -np.inf)
+        k = int(np.argmax(q))
+        if q[k] > (round(self.best.value, 10) if math.isfinite(self.best.value) else -math.inf):
+            self.best.update(d[k:k + 1], vals[k:k + 1], freqs[k:k + 1])
         return vals, freqs
 
     # ------------------------------------------------------------ proofs
@@ -208,8 +216,21 @@ class _Run:
         if solves:
             self.solve_time = max(self.solve_time or 0.0, (time.monotonic() - t0) / solves)
 
-    def _prove_good(self, box: Box, sub, w0) -> bool:
+    def _generations(self, value, centre) -> int:
+        """Splits before the next attempt, if the bound falls linearly with the box's radius.
+
+        Halving every side once halves the radius: ``len(params) * log2((value - c) / (bound - c))``
+        splits for the single-frequency bound ``value`` to reach the bound, ``c`` the centre's value.
+        """
+        n, b = max(1, len(self.params)), self.problem.bound
+        if not (math.isfinite(value) and centre < b):
+            return n
+        return int(min(3 * n, max(0, math.ceil(n * math.log2((value - centre) / (b - centre))) - 1)))
+
+    def _prove_good(self, box: Box, sub, w0, centre) -> bool:
         p = self.problem
+        if box.skip > 0:
+            return False
         if not self._affordable(4):
             return False
         t0 = time.monotonic()
@@ -220,6 +241,7 @@ class _Run:
                 self.solves += 1
                 self._timed(t0, 1)
                 if not pre.value <= p.bound:
+                    box.skip = self._generations(pre.value, centre)
                     return False
                 box.hints = [pre] + box.hints
             except (ValueError, np.linalg.LinAlgError):
@@ -293,8 +315,9 @@ class _Run:
             _, _, box = heapq.heappop(self.queue)
             vals, freqs = self._points(box)
             sub = self.lfr.restrict(box.ranges(self.names)) if self.params else self.lfr
+            box.axis = self._axis(box, sub, float(freqs[0]))
             if np.all(vals <= bound):
-                box.status = GOOD if self._prove_good(box, sub, float(freqs[0])) else UNDECIDED
+                box.status = GOOD if self._prove_good(box, sub, float(freqs[0]), float(vals[0])) else UNDECIDED
                 self.counts["failed good"] += box.status != GOOD
             elif np.all(vals > bound):
                 box.status = BAD if self._prove_bad(sub, float(freqs[0])) else UNDECIDED
@@ -314,16 +337,30 @@ class _Run:
         self.leaves.extend(b for _, _, b in self.queue)
         self.queue = []
 
-    def _children(self, box: Box):
+    def _axis(self, box: Box, sub, w0) -> int:
         span = (box.hi - box.lo) / (self.full[:, 1] - self.full[:, 0])
-        j = int(np.argmax(span))
+        if self.cfg.split == "sensitivity" and math.isfinite(w0) and self.params:
+            from vvbench.lft import gain_gradient
+
+            try:
+                g = gain_gradient(sub, np.zeros(len(sub.parameter_blocks)), w0).d_delta
+                by = dict(zip((n for n, _ in sub.parameter_blocks), np.abs(g)))
+                score = np.array([by.get(n, 0.0) for n in self.names]) + 1e-3 * span * np.max(np.abs(g))
+                if np.all(np.isfinite(score)) and score.max() > 0:
+                    return int(np.argmax(score))
+            except (ValueError, np.linalg.LinAlgError):
+                pass
+        return int(np.argmax(span))
+
+    def _children(self, box: Box):
+        j = box.axis if box.axis is not None else int(np.argmax((box.hi - box.lo) / (self.full[:, 1] - self.full[:, 0])))
         mid = 0.5 * (box.lo[j] + box.hi[j])
         out = []
         for a, b in ((box.lo[j], mid), (mid, box.hi[j])):
             lo, hi = box.lo.copy(), box.hi.copy()
             lo[j], hi[j] = a, b
             prob = self.dist.box_probability({n: (x, y) for n, x, y in zip(self.names, lo, hi)})
-            out.append(Box(lo, hi, prob, hints=list(box.hints)))
+            out.append(Box(lo, hi, prob, hints=list(box.hints), skip=max(0, box.skip - 1)))
         return out
 
     # ------------------------------------------------------------ result
