@@ -173,7 +173,7 @@ class _Run:
         self.leaves: list[Box] = []
         self.queue: list = []
         self.history = []
-        self.counts = {"good proofs": 0, "bad proofs": 0, "failed good": 0, "failed bad": 0}
+        self.counts = {"good proofs": 0, "bad proofs": 0, "failed good": 0, "failed bad": 0, "no pole radius": 0}
         self.full = np.array([[p.low, p.high] for p in self.params], float).reshape(-1, 2)
 
     # ------------------------------------------------------------ points
@@ -231,6 +231,11 @@ class _Run:
         p = self.problem
         if box.skip > 0:
             return False
+        W = pole_radius(sub)  # cheap, and without it no stability proof: first
+        if not math.isfinite(W):
+            self.counts["no pole radius"] += 1
+            return False
+        W *= 1.01
         if not self._affordable(4):
             return False
         t0 = time.monotonic()
@@ -253,10 +258,6 @@ class _Run:
         box.hints = [iv.certificate for iv in cover.intervals][-8:]
         if not (cover.complete and cover.value <= p.bound):
             return False
-        W = pole_radius(sub)
-        if not math.isfinite(W):
-            return False
-        W *= 1.01
         for band in ((0.0, p.band[0]), (p.band[1], W)):
             if band[1] - band[0] <= 1e-12 * max(1.0, W):
                 continue
@@ -377,6 +378,9 @@ class _Run:
                 f"{self.evaluate.evaluations} exact points, {self.solves} D-G solves; "
                 + ", ".join(f"{k} {v}" for k, v in self.counts.items()),
                 self.clock.rate(self.evaluate.evaluations, "points")]
+        if self.counts["no pole radius"]:
+            msgs.append(f"{self.counts['no pole radius']} boxes could not be proved good: no finite bound "
+                        "on the poles' modulus (||D11|| >= 1 after scaling), so no stability proof")
         cert = {"kind": "prob-boxes", "version": 1, "parameters": list(self.names),
                 "ranges": self.full.tolist(),
                 "boxes": [[b.lo.tolist(), b.hi.tolist(), b.status] for b in self.leaves],
