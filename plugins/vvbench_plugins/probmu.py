@@ -35,7 +35,11 @@ Good proof (both needed)
        ``|lambda| <= ||A|| + ||B1|| ||C1|| / (1 - ||D11||)`` when
        ``||D11|| < 1``, in coordinates balanced by a diagonal state
        similarity and the per-block Osborne scalars (both leave the poles
-       and the structure unchanged): :func:`pole_radius`.
+       and the structure unchanged): :func:`pole_radius`.  When that bound
+       is infinite (Req2: ``||D11|| > 1`` even scaled), one D-G certificate
+       at a high frequency ``wH`` whose Hamiltonian-pencil interval
+       (:func:`vvbench.mu.certified_interval`) reaches ``inf`` covers
+       ``[W, inf)``, ``W`` its lower end (:meth:`_Run._tail`).
 
 Bad proof (sufficient)
     At the centre's peak frequency ``w0`` in the band, a certified
@@ -73,7 +77,7 @@ import numpy as np
 
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
 from vvbench.lft.distributions import Distribution
-from vvbench.mu import DGProblem
+from vvbench.mu import Certificate, DGProblem, certified_interval, check_certificate, frequency_response
 from vvbench.mu.upper import osborne_scaling
 
 from ._exact import Best, Clock, Evaluator
@@ -173,7 +177,7 @@ class _Run:
         self.leaves: list[Box] = []
         self.queue: list = []
         self.history = []
-        self.counts = {"good proofs": 0, "bad proofs": 0, "failed good": 0, "failed bad": 0, "no pole radius": 0}
+        self.counts = {"good proofs": 0, "bad proofs": 0, "failed good": 0, "failed bad": 0, "no high-frequency proof": 0}
         self.full = np.array([[p.low, p.high] for p in self.params], float).reshape(-1, 2)
 
     # ------------------------------------------------------------ points
@@ -231,11 +235,6 @@ class _Run:
         p = self.problem
         if box.skip > 0:
             return False
-        W = pole_radius(sub)  # cheap, and without it no stability proof: first
-        if not math.isfinite(W):
-            self.counts["no pole radius"] += 1
-            return False
-        W *= 1.01
         if not self._affordable(4):
             return False
         t0 = time.monotonic()
@@ -258,6 +257,11 @@ class _Run:
         box.hints = [iv.certificate for iv in cover.intervals][-8:]
         if not (cover.complete and cover.value <= p.bound):
             return False
+        W = pole_radius(sub)  # no pole above W; else a certificate valid up to infinity
+        W = 1.01 * W if math.isfinite(W) else self._tail(sweeper, p.band[1])
+        if not math.isfinite(W):
+            self.counts["no high-frequency proof"] += 1
+            return False
         for band in ((0.0, p.band[0]), (p.band[1], W)):
             if band[1] - band[0] <= 1e-12 * max(1.0, W):
                 continue
@@ -266,6 +270,39 @@ class _Run:
             if not (rest.complete and math.isfinite(rest.value)):
                 return False
         return True
+
+    def _tail(self, sweeper, w_from) -> float:
+        """``lo >= w_from`` with a finite gain certificate on ``[lo, inf)``, or ``inf``.
+
+        One solve at a high frequency ``wH``; :func:`vvbench.mu.certified_interval`
+        (a Hamiltonian-pencil test) returns ``hi = inf`` when no crossing lies
+        above ``wH``; the LMI is also checked with its rounding margin at
+        frequencies from ``lo`` to ``1e6 wH``, as :meth:`Sweeper.interval` does.
+        """
+        A = sweeper.ss[0]
+        rho = float(np.max(np.abs(np.linalg.eigvals(A)), initial=1.0)) if A.size else 1.0
+        wH = max(10.0 * w_from, 10.0 * rho)
+        if not self._affordable(1):
+            return math.inf
+        t0 = time.monotonic()
+        try:
+            c = sweeper.solve(sweeper.matrix(wH), wH)
+            self.solves += 1
+            self._timed(t0, 1)
+            if not math.isfinite(c.value):
+                return math.inf
+            ss = sweeper.scaled_ss(c.info["scaling"])
+            iv = certified_interval(ss, wH, c, max(self.cfg.stability_target, c.value))
+        except (ValueError, np.linalg.LinAlgError):
+            return math.inf
+        if not (iv.hi == math.inf and iv.lo < wH):
+            return math.inf
+        lo = max(iv.lo, w_from)
+        at = Certificate(c.structure, c.D, c.G, iv.value, "gain", sweeper.n_out, sweeper.n_in)
+        for x in np.geomspace(max(lo, 1e-9) * 1.001, 1e6 * wH, 25):
+            if not check_certificate(frequency_response(ss, [x])[0], sweeper.structure, at)[0]:
+                return math.inf
+        return max(lo * 1.001, w_from + 1e-9)
 
     def _prove_bad(self, sub, w0) -> bool:
         if not (math.isfinite(w0) and self.problem.band[0] <= w0 <= self.problem.band[1]):
@@ -378,9 +415,9 @@ class _Run:
                 f"{self.evaluate.evaluations} exact points, {self.solves} D-G solves; "
                 + ", ".join(f"{k} {v}" for k, v in self.counts.items()),
                 self.clock.rate(self.evaluate.evaluations, "points")]
-        if self.counts["no pole radius"]:
-            msgs.append(f"{self.counts['no pole radius']} boxes could not be proved good: no finite bound "
-                        "on the poles' modulus (||D11|| >= 1 after scaling), so no stability proof")
+        if self.counts["no high-frequency proof"]:
+            msgs.append(f"{self.counts['no high-frequency proof']} boxes could not be proved good: no "
+                        "stability proof above the band (no pole-radius bound, no certificate to infinity)")
         cert = {"kind": "prob-boxes", "version": 1, "parameters": list(self.names),
                 "ranges": self.full.tolist(),
                 "boxes": [[b.lo.tolist(), b.hi.tolist(), b.status] for b in self.leaves],

@@ -96,3 +96,15 @@ def test_req2_loop2_initial_inside_the_paper_interval_and_monte_carlo():
         value, _ = p.hinfnorm({n: float(v) for n, v in zip(names, x)})
         if value > p.bound:
             assert not any(np.all(lo <= x) and np.all(x <= hi) for lo, hi in good)
+
+
+def test_high_frequency_tail_certificate_on_the_toy():
+    from vvbench_plugins._mu_sweep import Sweeper
+    from vvbench_plugins.probmu import _Run
+    from vvbench_plugins._exact import Clock
+
+    toy = BiproperToy(2.0)
+    run = _Run(ProbMu(), toy, Clock(Budget(time_limit_s=30)), np.random.default_rng(0), None)
+    sub = toy.lft.restrict({"k": (0.5, 1.5)})
+    lo = run._tail(Sweeper(sub), 12.0)
+    assert 12.0 <= lo < 1e3
