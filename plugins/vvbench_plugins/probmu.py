@@ -52,7 +52,8 @@ Bad proof (sufficient)
 
 Branching: the undecided box carrying the most probability first, split at
 its midpoint along its widest side in normalized units (the fraction of
-the parameter's whole range; theta in angle).  Stops at the target width
+the parameter's whole range; theta in angle), or along the parameter of
+largest sensitivity (:attr:`ProbMu.split`).  Stops at the target width
 :attr:`ProbMu.target_width` or at the budget (85 % of the time limit).
 
 The leaf boxes and the history of the interval travel in
@@ -143,9 +144,10 @@ class ProbMu(Analyzer):
     points_per_box = 16
     #: target of the stability covers outside the band (any finite value proves no crossing)
     stability_target = 1e3
-    #: splitting rule: "sensitivity" (largest first-order change of the gain across the box at
-    #: the centre's peak, :func:`vvbench.lft.gain_gradient`) or "widest" (normalized units)
-    split = "sensitivity"
+    #: splitting rule: "widest" (normalized units) or "sensitivity" (largest first-order change of
+    #: the gain across the box at the centre's peak, :func:`vvbench.lft.gain_gradient`; on Req2 it
+    #: slices theta alone into ~1000 strips in 5 min: not the default)
+    split = "widest"
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and problem.bound is not None and not problem.is_family
