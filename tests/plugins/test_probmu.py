@@ -89,13 +89,16 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
     p, r = loop2_run
     pr = r.probability
     assert pr.confidence is None and 0.0 <= pr.lower <= pr.upper <= 1.0
-    mc = MonteCarlo().run(p, Budget(time_limit_s=60, max_evaluations=2000, seed=3)).probability
+    run = MonteCarlo().run(p, Budget(time_limit_s=60, max_evaluations=2000, seed=3))
+    mc = run.probability
     assert pr.lower <= mc.upper and mc.lower <= pr.upper
     # no good box holds a verified violation: random points, and the worst Monte Carlo witnesses
     names = r.certificate["parameters"]
     good = [(np.array(lo), np.array(hi)) for lo, hi, s in r.certificate["boxes"] if s == "good"]
     rng = np.random.default_rng(7)
     points = [np.array([q.low + rng.random() * (q.high - q.low) for q in p.parameters]) for _ in range(300)]
+    points.append(np.array([run.witness["parameters"][n] for n in names]))  # the worst sample
+    assert run.lower_bound > p.bound
     for x in points:
         value, _ = p.hinfnorm({n: float(v) for n, v in zip(names, x)})
         if value > p.bound:
