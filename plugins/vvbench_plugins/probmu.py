@@ -299,12 +299,17 @@ class _Run:
             return math.inf
         if not (iv.hi == math.inf and iv.lo < wH):
             return math.inf
-        lo = max(iv.lo, w_from)
+        lo = max(iv.lo, w_from, 1e-9) * 1.001
         at = Certificate(c.structure, c.D, c.G, iv.value, "gain", sweeper.n_out, sweeper.n_in)
-        for x in np.geomspace(max(lo, 1e-9) * 1.001, 1e6 * wH, 25):
-            if not check_certificate(frequency_response(ss, [x])[0], sweeper.structure, at)[0]:
+        for _ in range(20):  # near lo (a crossing) the LMI is singular: shrink towards wH
+            bad = [x for x in np.geomspace(lo, 1e6 * wH, 25)
+                   if not check_certificate(frequency_response(ss, [x])[0], sweeper.structure, at)[0]]
+            if not bad:
+                return max(lo, w_from + 1e-9)
+            if max(bad) >= wH:
                 return math.inf
-        return max(lo * 1.001, w_from + 1e-9)
+            lo = math.sqrt(max(bad) * wH)
+        return math.inf
 
     def _prove_bad(self, sub, w0) -> bool:
         if not (math.isfinite(w0) and self.problem.band[0] <= w0 <= self.problem.band[1]):
