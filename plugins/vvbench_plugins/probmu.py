@@ -56,6 +56,13 @@ the parameter's whole range; theta in angle), or along the parameter of
 largest sensitivity (:attr:`ProbMu.split`).  Stops at the target width
 :attr:`ProbMu.target_width` or at the budget (85 % of the time limit).
 
+Limits measured on Req2 (34 repetitions, theta 16): a D-G solve takes 3 to
+30 s, so a 5-min run decides few boxes of the 8-D box; the band cover of a
+box 3 % wide around the centre succeeds (2 solves), the certificate to
+infinity too, but the stability cover of ``[0, 11]`` rad/s fails at
+0.11 rad/s (no usable D-G bound there); a bad proof succeeds on a box 1 %
+wide around the worst point (``g = 0.623 < 1/1.5``), not 5 % wide.
+
 The leaf boxes and the history of the interval travel in
 ``Result.certificate``::
 
