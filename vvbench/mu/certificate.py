@@ -192,6 +192,8 @@ def certified_value(M, structure, D, G, kind: Kind = "mu", n_out: int = 0, n_in:
     v = np.sqrt(max(lam, 0.0))
     tiny = np.sqrt(_EPS * max(size, _EPS))
     for k in range(40):
+        if not np.isfinite(v) or v > 1e150:  # nothing is certified: stop before v**2 overflows
+            break
         if _passes(A, _dr(Dr0, v, kind, n_in), size):
             return float(v)
         v = v * (1 + 10.0 ** (k - 12)) + tiny * 10.0 ** (k / 2)
