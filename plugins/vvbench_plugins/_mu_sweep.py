@@ -98,6 +98,9 @@ class Sweeper:
         if dg is None or (dg.structure, dg.n_out, dg.n_in) != (self.structure, self.n_out, self.n_in):
             dg = DGProblem(self.structure, self.n_out, self.n_in)
         self.dg = dg
+        #: no D-G solve starts unless the longest one so far still fits before it
+        self.deadline = math.inf
+        self._longest_solve = 0.0
 
     def matrix(self, w: float) -> np.ndarray:
         return self.lfr.frequency_lft([w])[1][0]
@@ -146,6 +149,9 @@ class Sweeper:
         ``z`` times ``k``) give ``(k^2 D, k G)`` for the box itself, with the
         margin ``(k^2 - 1) D`` in those channels.
         """
+        if time.monotonic() + 1.2 * self._longest_solve > self.deadline:
+            raise _OutOfTime
+        t0 = time.monotonic()
         with np.errstate(all="ignore"):
             d = osborne_scaling(M, self.structure, self.n_out, self.n_in)[:-1]
         if not np.all(np.isfinite(d)) or np.any(d <= 0):
@@ -154,6 +160,7 @@ class Sweeper:
         Mk = Ms.copy()
         Mk[: self.structure.cols] *= inflation
         ub = self.dg.upper_bound(Mk)
+        self._longest_solve = max(self._longest_solve, time.monotonic() - t0)
         c = ub.certificate
         D = [inflation**2 * x for x in c.D]
         G = [None if g is None else inflation * g for g in c.G]
@@ -261,6 +268,21 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         return best
 
 
+    sweeper.deadline = deadline
+    try:
+        return _walk(out, step, wmin, wmax, width, state, deadline)
+    except _OutOfTime:
+        out.message = "deadline: no time left for another D-G solve"
+        return out
+    finally:
+        sweeper.deadline = math.inf  # the guard belongs to this cover only
+
+
+class _OutOfTime(Exception):
+    """A D-G solve (not interruptible) would end after the deadline."""
+
+
+def _walk(out, step, wmin, wmax, width, state, deadline):
     # The first point just above wmin, where the D-G kernel is better conditioned (at
     # w = 0 the Osborne scalings of M(0) can overflow); then walk up, and down if needed.
     iv = step(wmin + 1e-2 * width)
