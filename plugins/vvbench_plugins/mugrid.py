@@ -19,6 +19,8 @@ when every member is covered).  SPEC sections 7 and 8; the paper's tools
 
 from __future__ import annotations
 
+import time
+
 
 from vvbench import Analyzer, Result, hookimpl
 from vvbench.mu import DGProblem
@@ -47,6 +49,10 @@ class MuGrid(Analyzer):
         results, hints, covered = {}, [], 0
         dg = DGProblem(members[0].structure, *members[0].shape)  # one compiled SDP for every member
         for m in members:
+            if time.monotonic() > deadline:  # past it, keep the search's lower bounds of the rest
+                if lower.get(m.id) is not None and lower[m.id].lower_bound is not None:
+                    results[m.id] = lower[m.id]
+                continue
             res, cover = certify(m, lower.get(m.id, Result()), deadline, self.tol, dg, hints,
                                  seed=budget.seed)
             hints = [iv.certificate for iv in cover.intervals]
