@@ -95,11 +95,9 @@ def test_montecarlo_vs_naive(benchmark, req2):
 
 def test_hinf_kernel(benchmark, req2):
     p, d = req2
-    n = p.lft.nstates
 
     def kernel():
-        ABCD = p.lft.close_parameters(d)
-        return hinf_norm_batch(ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:], band=p.band)
+        return hinf_norm_batch(*p.lft.statespace_batch(d), band=p.band)
 
     benchmark.pedantic(kernel, rounds=3, iterations=1)
     _report(benchmark, samples_per_s=len(d) / benchmark.stats.stats.median)

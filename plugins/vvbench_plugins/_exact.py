@@ -164,14 +164,11 @@ class Evaluator:
     def __init__(self, problem):
         self.problem = problem
         self.lft = problem.lft
-        self.n = self.lft.nstates
         self.evaluations = 0
 
     def __call__(self, deltas):
         d = np.atleast_2d(np.asarray(deltas, dtype=float))
-        ABCD = self.lft.close_parameters(d)
-        n = self.n
-        A, B, C, D = ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:]
+        A, B, C, D = self.lft.statespace_batch(d)
         self.evaluations += len(d)
         if self.problem.norm == "hinf":
             return band_norms(A, B, C, D, self.problem.band)

@@ -32,7 +32,9 @@ from scipy.optimize import minimize
 
 from vvbench import Analyzer, Result, hookimpl
 from vvbench.lft import gain_gradient
-from vvbench.numerics import freqresp_batch, h2_norm, hinf_norm, is_stable
+from vvbench.numerics import freqresp_batch, h2_norm, is_stable
+
+from ._exact import Evaluator
 
 THETA_SCREEN = 36  # values of theta in the screening when it is free (every 10 deg)
 RANDOM_SCREEN = 256
@@ -48,25 +50,15 @@ class _Objective:
     def __init__(self, problem):
         self.p = problem
         self.L = problem.lft
-        self.n = self.L.nstates
+        self._exact = Evaluator(problem)
         self.evaluations = 0
         self.best = (-math.inf, None, None)  # value, deltas, frequency
 
-    def _abcd(self, d):
-        ABCD = self.L.close_parameters(np.atleast_2d(d))
-        n = self.n
-        return ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:]
-
     def exact(self, d):
         """(value, frequency) at one normalized point; ``inf`` if unstable."""
-        A, B, C, D = (x[0] for x in self._abcd(d))
+        vals, ws = self._exact(np.asarray(d, dtype=float)[None])
         self.evaluations += 1
-        if not is_stable(A):
-            val, w = math.inf, None
-        elif self.p.norm == "h2":
-            val, w = h2_norm(A, B, C, D), None
-        else:
-            val, w = hinf_norm(A, B, C, D, band=self.p.band)
+        val, w = float(vals[0]), (float(ws[0]) if np.isfinite(ws[0]) else None)
         if val > self.best[0] and math.isfinite(val):
             self.best = (float(val), np.array(d, dtype=float), w)
         return float(val), w
@@ -98,7 +90,7 @@ class _Objective:
         for s in range(0, len(D), 256):
             if time.monotonic() > deadline:
                 break
-            A, B, C, Dm = self._abcd(D[s : s + 256])
+            A, B, C, Dm = self.L.statespace_batch(D[s : s + 256])
             self.evaluations += len(A)
             stable = np.atleast_1d(is_stable(A))
             idx = np.flatnonzero(stable)

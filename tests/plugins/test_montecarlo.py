@@ -66,9 +66,7 @@ def test_sample_norms_equal_linfnorm_where_the_global_peak_is_in_band(req2_sampl
 
 def test_sample_norms_equal_the_numerics_kernel(req2_samples):
     p, d, vals, freqs = req2_samples
-    ABCD = p.lft.close_parameters(d)
-    n = p.lft.nstates
-    ref, _ = hinf_norm_batch(ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:], band=p.band)
+    ref, _ = hinf_norm_batch(*p.lft.statespace_batch(d), band=p.band)
     np.testing.assert_allclose(vals, ref, rtol=1e-8)
 
 

@@ -334,11 +334,7 @@ class Problem:
         return self.lft.statespace(self._strip_fixed(values))
 
     def _abcd(self, values):
-        L = self.lft
-        d = L._deltas_from(self._strip_fixed(values))
-        ABCD = L.close_parameters(d)
-        n = L.nstates
-        return ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:]
+        return self.lft.statespace_batch(self.lft._deltas_from(self._strip_fixed(values)))
 
     def spectral_abscissa(self, values=None) -> np.ndarray:
         """Largest real part of the closed-loop poles at each point (< 0: stable)."""
@@ -363,14 +359,14 @@ class Problem:
     def hinfnorm(self, values=None, band: tuple[float, float] | None = None):
         """Exact H-infinity norm on the problem's band at each point, with its frequency.
 
-        Bruinsma and Steinbuch's algorithm (:func:`vvbench.numerics.hinf_norm`);
+        Bruinsma and Steinbuch's algorithm (:func:`vvbench.numerics.hinf_norm_batch`);
         ``(inf, nan)`` where the closed loop is unstable.
 
         Returns
         -------
         peak, frequency : float or (N,) arrays
         """
-        from ..numerics import hinf_norm, is_stable
+        from ..numerics import hinf_norm_batch, is_stable
 
         if self.norm != "hinf":
             raise ValueError(f"problem {self.id!r} is an {self.norm} problem; use h2norm")
@@ -378,9 +374,9 @@ class Problem:
         A, B, C, D = self._abcd(values)
         peaks = np.full(len(A), np.inf)
         freqs = np.full(len(A), np.nan)
-        stable = np.atleast_1d(is_stable(A))
-        for k in np.flatnonzero(stable):
-            peaks[k], freqs[k] = hinf_norm(A[k], B[k], C[k], D[k], band=band)
+        ok = np.atleast_1d(is_stable(A))
+        if ok.any():  # one stacked call for the stable points
+            peaks[ok], freqs[ok] = hinf_norm_batch(A[ok], B[ok], C[ok], D[ok], band=band)
         if self._single(values):
             return float(peaks[0]), float(freqs[0])
         return peaks, freqs

@@ -534,6 +534,12 @@ class LFR:
         Z = np.linalg.solve(X, np.broadcast_to(M[np.ix_(ci, kj_c)], (len(deltas), len(ci), len(kj_c))))
         return M[np.ix_(kj_r, kj_c)][None] + (M[np.ix_(kj_r, ci)][None] * dfull[:, None, :]) @ Z
 
+    def statespace_batch(self, deltas) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B, C, D)`` stacks at normalized points ``(N, k)`` (:meth:`close_parameters`, split)."""
+        ABCD = self.close_parameters(np.atleast_2d(deltas))
+        n = self.nstates
+        return ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:]
+
     def _deltas_from(self, values) -> np.ndarray:
         """(N, k) normalized values from physical values: a dict (of scalars or arrays),
         a sequence of dicts, or a pandas DataFrame."""
@@ -573,9 +579,7 @@ class LFR:
         d = self._deltas_from(values or {})
         if d.shape[0] != 1:
             raise ValueError("statespace() takes one parameter point")
-        ABCD = self.close_parameters(d)[0]
-        n = self.nstates
-        return control.ss(ABCD[:n, :n], ABCD[:n, n:], ABCD[n:, :n], ABCD[n:, n:])
+        return control.ss(*(x[0] for x in self.statespace_batch(d)))
 
     def freqresp(self, values, w, *, method: str = "solve", max_cond: float | None = None) -> np.ndarray:
         """Frequency response at physical parameter values.
@@ -612,10 +616,8 @@ class LFR:
             single = True
         d = self._deltas_from(values or {})
         w = _check_freqs(w)
-        ABCD = self.close_parameters(d)
-        n = self.nstates
         kw = {} if max_cond is None else {"max_cond": max_cond}
-        H = freqresp_batch(ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:], w, method=method, **kw)
+        H = freqresp_batch(*self.statespace_batch(d), w, method=method, **kw)
         return H[0] if single else H
 
     def interconnection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -75,10 +75,8 @@ def gain_gradient(lfr: LFR, deltas, w: float) -> GainGradient:
     starts = np.concatenate([[0], np.cumsum(reps)])
     g_delta = np.add.reduceat(contrib, starts[:-1]) if R else np.zeros(0)
     # frequency derivative at fixed parameters, from the closed state space
-    ABCD = lfr.close_parameters(deltas[None])[0]
-    n = lfr.nstates
-    A, B, C = ABCD[:n, :n], ABCD[:n, n:], ABCD[n:, :n]
-    Z = 1j * w * np.eye(n) - A
+    A, B, C, _ = (x[0] for x in lfr.statespace_batch(deltas))
+    Z = 1j * w * np.eye(len(A)) - A
     Y = np.linalg.solve(Z, np.linalg.solve(Z, B))
     dF = -1j * (C @ Y)
     g_w = float(np.real(u.conj() @ dF @ v))
