@@ -5,6 +5,8 @@ import signal
 import subprocess
 import sys
 import time
+
+import pytest
 from pathlib import Path
 
 HERE = Path(__file__).parent
@@ -34,3 +36,42 @@ def test_sigint_then_resume(tmp_path):
     started = log.read_text().splitlines()
     # Every seed ran; only the run cut by Ctrl-C (if any) ran twice.
     assert len(set(started)) == 4 and len(started) <= 5
+
+
+_ctrl_c_in_fork = {"armed": False}
+
+
+def _send_ctrl_c_after_fork():
+    if _ctrl_c_in_fork["armed"]:
+        _ctrl_c_in_fork["armed"] = False
+        os.kill(os.getpid(), signal.SIGINT)
+
+
+os.register_at_fork(after_in_parent=_send_ctrl_c_after_fork)
+
+
+def test_ctrl_c_during_fork_is_not_swallowed(monkeypatch):
+    """A Ctrl-C that lands in os.fork's at-fork handlers still stops the harness.
+
+    Without SIGINT held across the fork, its KeyboardInterrupt is raised
+    inside an at-fork handler, printed as "Exception ignored" and lost: the
+    campaign then ran to its end and exited 0 (seen once in CI).
+    """
+    from vvbench.harness.isolation import start
+
+    pids = []
+    fork = os.fork
+
+    def recording_fork():
+        pid = fork()
+        pids.append(pid)
+        return pid
+
+    monkeypatch.setattr(os, "fork", recording_fork)
+    _ctrl_c_in_fork["armed"] = True
+    with pytest.raises(KeyboardInterrupt):
+        start(time.sleep, (30,), kill_after_s=60)
+    assert not _ctrl_c_in_fork["armed"]
+    # The child was killed and reaped, not left sleeping.
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pids[0], os.WNOHANG)

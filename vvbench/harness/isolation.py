@@ -57,6 +57,11 @@ class Child:
         # its own end, so a parent busy verifying another row does not
         # lengthen this run's wall time.
         self._t0 = time.monotonic()
+        # Ctrl-C is held back while forking: delivered inside os.fork's
+        # at-fork handlers (logging's lock release), its KeyboardInterrupt is
+        # printed and swallowed, and the campaign would run on.  Held, it
+        # arrives below, once this child is known and can be killed.
+        held = _hold_sigint()
         pid = os.fork()
         if pid == 0:  # pragma: no cover - runs in the child, reported through the pipe
             os.close(read_fd)
@@ -69,6 +74,11 @@ class Child:
         self._eof = False
         self._t_end = None  # the child's own end stamp, from its answer
         self.outcome: Outcome | None = None
+        try:
+            _release_sigint(held)
+        except BaseException:
+            self.close()
+            raise
 
     @property
     def deadline(self) -> float:
@@ -173,6 +183,18 @@ class Child:
         self._log.close()
 
 
+def _hold_sigint() -> bool:
+    """Block SIGINT in this thread; return whether it was unblocked before."""
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    return signal.SIGINT not in before
+
+
+def _release_sigint(held: bool):
+    """Unblock SIGINT if :func:`_hold_sigint` blocked it; a pending Ctrl-C raises here."""
+    if held:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def start(fn, args, kill_after_s: float) -> Child:
     """Fork a child running ``fn(*args)``, to be killed after ``kill_after_s`` seconds."""
     return Child(fn, args, kill_after_s)
@@ -218,6 +240,7 @@ def _child_setup(log_fd):  # pragma: no cover - child side
     _one_blas_thread()
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # blocked across the fork
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
