@@ -173,3 +173,30 @@ def test_bad_arguments_raise(ab13md_example):
         upper_bound(Z, [1, 1, 2, 1, 1])
     with pytest.raises(ValueError, match="n_out"):
         worst_case_gain_upper_bound(Z, s, 0, 1)
+
+
+def test_gain_rescaling_matches_a_dense_search_of_the_common_factor():
+    """make_certificate's common factor c of (c D, c G): the value it certifies is the
+    minimum over c, found here independently by certified_value on a dense log grid."""
+    from vvbench.mu.certificate import make_certificate
+
+    rng = np.random.default_rng(3)
+    s = blocks(("real", 2), ("real", 1), ("real", 3))
+    for _ in range(5):
+        M = 0.05 * (rng.standard_normal((8, 8)) + 1j * rng.standard_normal((8, 8)))
+        D = []
+        for r in (2, 1, 3):
+            X = rng.standard_normal((r, r)) + 1j * rng.standard_normal((r, r))
+            P = X @ X.conj().T + r * np.eye(r)
+            D.append((P + P.conj().T) / 2)
+        G = [0.02 * (lambda X: X + X.conj().T)(rng.standard_normal((r, r)) + 1j * rng.standard_normal((r, r)))
+             for r in (2, 1, 3)]
+        cert = make_certificate(M, s, D, G, "gain", 2, 2)
+        dense = min(certified_value(M, s, [c * d for d in D], [c * g for g in G], "gain", 2, 2)
+                    for c in 10.0 ** np.linspace(-8, 8, 4001))
+        assert np.isfinite(dense) and np.isfinite(cert.value)
+        # The golden search ends within 1e-9 in log c of the optimum and the dense
+        # grid steps by 4e-3 in log c: the two minima agree to a few 1e-6.
+        assert cert.value <= dense * (1 + 1e-6)
+        assert cert.value >= dense * (1 - 1e-4)
+        assert check_certificate(M, s, cert)[0]

@@ -258,29 +258,53 @@ def _rescale_for_gain(M, structure, D, G, n_out, n_in):
     performance block is normalized to one): the gamma certified by fixed
     scalings depends on a common factor, which is a one-dimensional search
     (golden section on log c).  It turns the Osborne scalings, and rough
-    solver output, into finite certified bounds."""
-    def f(logc):
+    solver output, into finite certified bounds.
+
+    The LMI is affine in c, ``c A1 + A0 - blkdiag(c Dw, gamma^2 I)``, so the
+    terms are formed once and each trial value of c costs one Cholesky
+    factorization of the uncertainty channels and one small eigenvalue
+    problem (the Schur complement of :func:`certified_value`); only the
+    chosen c is then certified with the rounding margin, by the caller.
+    """
+    M = check_matrix(M, structure, n_out, n_in, stack=False)
+    Dz, Dw, Gh = scaling_matrices(structure, D, G)
+    nz, nw = structure.cols, structure.rows
+    Mz, Mp = M[:nz], M[nz:]
+    A1 = Mz.conj().T @ Dz @ Mz
+    J = np.zeros_like(A1)
+    J[:nw] = Gh @ Mz  # G pairs the block outputs w (the first nw columns of M) with z
+    A1 = A1 + 1j * (J - J.conj().T)
+    A0 = Mp.conj().T @ Mp
+    A1, A0 = (A1 + A1.conj().T) / 2, (A0 + A0.conj().T) / 2
+
+    def raw(logc):
         c = 10.0**logc
-        v = certified_value(M, structure, [c * d for d in D],
-                            [None if g is None else c * g for g in G], "gain", n_out, n_in)
-        return v if np.isfinite(v) else 1e300 * (1 + abs(logc))
+        S = c * (Dw - A1[:nw, :nw]) - A0[:nw, :nw]
+        try:
+            C = np.linalg.cholesky((S + S.conj().T) / 2)
+        except np.linalg.LinAlgError:
+            return 1e300 * (1 + abs(logc))
+        X = np.linalg.solve(C, c * A1[:nw, nw:] + A0[:nw, nw:])
+        Q = c * A1[nw:, nw:] + A0[nw:, nw:] + X.conj().T @ X
+        lam = np.linalg.eigvalsh((Q + Q.conj().T) / 2)[-1]
+        return float(np.sqrt(max(lam, 0.0))) if np.isfinite(lam) else 1e300 * (1 + abs(logc))
 
     grid = np.linspace(-8, 8, 33)
-    vals = [f(x) for x in grid]
+    vals = [raw(x) for x in grid]
     k = int(np.argmin(vals))
     a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
     r = (np.sqrt(5) - 1) / 2
     x1, x2 = b - r * (b - a), a + r * (b - a)
-    f1, f2 = f(x1), f(x2)
+    f1, f2 = raw(x1), raw(x2)
     for _ in range(40):
         if f1 <= f2:
             b, x2, f2 = x2, x1, f1
             x1 = b - r * (b - a)
-            f1 = f(x1)
+            f1 = raw(x1)
         else:
             a, x1, f1 = x1, x2, f2
             x2 = a + r * (b - a)
-            f2 = f(x2)
-    best = min([(vals[k], grid[k]), (f1, x1), (f2, x2), (f(0.0), 0.0)])[1]
+            f2 = raw(x2)
+    best = min([(vals[k], grid[k]), (f1, x1), (f2, x2), (raw(0.0), 0.0)])[1]
     c = 10.0**best
     return tuple(c * d for d in D), tuple(None if g is None else c * g for g in G)
