@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certified_interval, check_certificate,
+from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certificate_holds, certified_interval,
                         frequency_response)
 from vvbench.mu.certificate import make_certificate
 from vvbench.mu.upper import osborne_scaling
@@ -49,6 +49,8 @@ MIN_REUSE_STEP = 0.02
 INFLATION_START, INFLATION_MIN, INFLATION_MAX = 1.1, 1.01, 1.2
 #: Points of each interval (fractions) where the LMI must pass an eigenvalue test with margin.
 SAMPLES = (0.02, 0.25, 0.5, 0.75, 0.98)
+#: Hints (scalings of a neighbouring problem) tried per frequency before a solve, the nearest first.
+MAX_HINTS = 3
 #: Maximum number of intervals of one cover (a guard against stalling at a crossing).
 MAX_INTERVALS = 2000
 
@@ -184,8 +186,9 @@ class Sweeper:
         lo, hi = max(iv.lo, band[0]), min(iv.hi, band[1])
         at = Certificate(cert.structure, cert.D, cert.G, iv.value, "gain", self.n_out, self.n_in)
         for _ in range(30):
-            bad = [x for x in [0.5 * (lo + hi)] + [lo + t * (hi - lo) for t in SAMPLES]
-                   if not check_certificate(frequency_response(ss, [x])[0], self.structure, at)[0]]
+            xs = [0.5 * (lo + hi)] + [lo + t * (hi - lo) for t in SAMPLES]
+            bad = [x for x, Mx in zip(xs, frequency_response(ss, xs))
+                   if not certificate_holds(Mx, self.structure, at)]
             if not bad:
                 return FrequencyInterval(lo, hi, iv.value, cert)
             if any(x > w for x in bad):
@@ -234,7 +237,7 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
             return f"pole of M(s) on the imaginary axis at {w:.9g} rad/s: unbounded gain"
         prev = state["prev"]
-        iv = _reuse(sweeper, M, w, ([prev] if prev is not None else []) + hints, state["target"], width, band)
+        iv = _reuse(sweeper, M, w, prev, hints, state["target"], width, band)
         if iv is not None:
             out.reused += 1
             return iv
@@ -339,9 +342,17 @@ def _inflations(start):
     return out + [1.0]
 
 
-def _reuse(sweeper: Sweeper, M, w, certs, target, width, band):
-    """An interval from known scalings that certify ``target`` at ``w`` and win a useful step."""
-    candidates = list(certs)
+def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band):
+    """An interval from known scalings that certify ``target`` at ``w`` and win a useful step.
+
+    ``prev`` is the previous interval's certificate (or None), ``hints``
+    those of a neighbouring member's or the parent box's cover: of these the
+    :data:`MAX_HINTS` computed nearest to ``w`` are tried, since scalings
+    follow the frequency and each try costs an eigenvalue test and a
+    Hamiltonian pencil, about half a D-G solve.
+    """
+    near = sorted(hints, key=lambda c: abs(c.info.get("w0", math.inf) - w))[:MAX_HINTS]
+    candidates = ([prev] if prev is not None else []) + near
     with np.errstate(all="ignore"):
         d = osborne_scaling(M, sweeper.structure, sweeper.n_out, sweeper.n_in)[:-1]
     if np.all(np.isfinite(d)) and np.all(d > 0):  # the balanced matrix with unit D, G = 0

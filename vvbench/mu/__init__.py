@@ -6,7 +6,7 @@ a solver); :func:`certified_interval` extends a certificate to a frequency
 interval.  Structures are :class:`vvbench.lft.BlockStructure`.
 """
 
-from .certificate import Certificate, certified_value, check_certificate, lmi_matrix
+from .certificate import Certificate, certificate_holds, certified_value, check_certificate, lmi_matrix
 from .interval import FrequencyInterval, certified_interval, frequency_response
 from .lower import (LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound,
                     worst_case_gain_lower_bound)
@@ -17,6 +17,6 @@ __all__ = [
     "FrequencyInterval", "certified_interval", "frequency_response",
     "LowerBound", "lower_bound", "mu_from_delta", "power_iteration", "real_lower_bound",
     "worst_case_gain_lower_bound",
-    "Certificate", "certified_value", "check_certificate", "lmi_matrix",
+    "Certificate", "certificate_holds", "certified_value", "check_certificate", "lmi_matrix",
     "DGProblem", "UpperBound", "osborne_scaling", "refine_certificate", "upper_bound", "worst_case_gain_upper_bound",
 ]

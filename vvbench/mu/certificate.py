@@ -228,16 +228,28 @@ def check_certificate(M, structure, cert: Certificate) -> tuple[bool, float]:
     Fan, Tits & Doyle (1991); Young (1993): a negative definite LMI matrix
     implies ``mu(M) < beta``, resp. the worst-case gain ``< gamma``.
     """
+    ok = certificate_holds(M, structure, cert)
+    if _check_scalings(cert.structure, cert.D, cert.G) is not None:
+        return False, float("inf")
+    value = certified_value(M, cert.structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
+    return ok, value
+
+
+def certificate_holds(M, structure, cert: Certificate) -> bool:
+    """The ``ok`` of :func:`check_certificate` alone: the eigenvalue test at ``cert.value``.
+
+    Cheaper than :func:`check_certificate` (which also recomputes the
+    smallest value the scalings prove), for callers that test the same
+    certificate at many frequencies.
+    """
     structure = check_structure(structure)
     if structure != cert.structure:
         raise ValueError(f"structure {structure!r} is not the certificate's {cert.structure!r}")
     M = check_matrix(M, structure, cert.n_out, cert.n_in, stack=False)
-    if _check_scalings(structure, cert.D, cert.G) is not None:
-        return False, float("inf")
+    if _check_scalings(structure, cert.D, cert.G) is not None or not np.isfinite(cert.value):
+        return False
     A, Dr0, size, _ = _lmi_terms(M, structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
-    ok = np.isfinite(cert.value) and _passes(A, _dr(Dr0, cert.value, cert.kind, cert.n_in), size)
-    value = certified_value(M, structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
-    return bool(ok), value
+    return _passes(A, _dr(Dr0, cert.value, cert.kind, cert.n_in), size)
 
 
 def make_certificate(M, structure, D, G, kind: Kind = "mu", n_out: int = 0, n_in: int = 0,
