@@ -22,8 +22,9 @@ Certificates travel as JSON (:func:`certificate_json`, kind
      "band": [wmin, wmax], "n_out": p, "n_in": m,
      "structure": [{"name": .., "kind": "real", "rows": r, "cols": r}, ...],
      "intervals": [{"lo": .., "hi": .., "w0": .., "value": ..,
-                    "scaling": [d_i per block] (the balanced coordinates T_l M T_r^-1,
-                                T = blkdiag(d_i I), in which D and G are given),
+                    "scaling": [per block: d_i, or the r channel scales t_i of a
+                                repeated scalar] (the balanced coordinates T_l M T_r^-1,
+                                T = blkdiag(d_i I or diag(t_i)), in which D and G are given),
                     "D": [{"re": [[..]], "im": [[..]]} per block],
                     "G": [{"re": .., "im": ..} or null per block]}, ...]}
 """
@@ -37,9 +38,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certificate_holds, certified_interval,
-                        frequency_response)
+                        channel_scaling, frequency_response, scaling_vectors)
 from vvbench.mu.certificate import make_certificate
-from vvbench.mu.upper import osborne_scaling
 
 #: Relative slack of the target value over the lower bound.
 DEFAULT_TOL = 1e-3
@@ -108,11 +108,8 @@ class Sweeper:
         return self.lfr.frequency_lft([w])[1][0]
 
     def channel_scales(self, d):
-        """Row and column scale vectors of ``T_l M T_r^-1`` for the block scalars ``d``."""
-        d = np.asarray(d, float)
-        rows = np.concatenate([np.full(b.cols, di) for b, di in zip(self.structure, d)] + [np.ones(self.n_out)])
-        cols = np.concatenate([np.full(b.rows, di) for b, di in zip(self.structure, d)] + [np.ones(self.n_in)])
-        return rows, cols
+        """Row and column scale vectors of ``T_l M T_r^-1`` for the per-block scalings ``d``."""
+        return scaling_vectors(self.structure, d, self.n_out, self.n_in)
 
     def scaled(self, M, d):
         """``T_l M T_r^-1`` with ``T = blkdiag(d_i I)``: an exact similarity commuting with Delta."""
@@ -139,7 +136,7 @@ class Sweeper:
         """D-G scalings at ``w`` solved for the box inflated by ``inflation``.
 
         The scalings are those of the balanced matrix ``T_l M T_r^-1``
-        (per-block Osborne scalars ``d`` in ``info["scaling"]``, kept with
+        (channel-wise Osborne scales ``d`` in ``info["scaling"]``, kept with
         the certificate): the entries of this problem's ``M`` span ten
         decades (Req1: ``M12 ~ 1e-8``, ``M21 ~ 1e3``), and scalings of ``M``
         itself would be too large for the eigenvalue test to certify them.
@@ -154,10 +151,9 @@ class Sweeper:
         if time.monotonic() + 1.2 * self._longest_solve > self.deadline:
             raise _OutOfTime
         t0 = time.monotonic()
-        with np.errstate(all="ignore"):
-            d = osborne_scaling(M, self.structure, self.n_out, self.n_in)[:-1]
-        if not np.all(np.isfinite(d)) or np.any(d <= 0):
-            d = np.ones(len(self.structure))
+        d = _balance(M, self)
+        if d is None:
+            d = [np.ones(1)] * len(self.structure)
         Ms = self.scaled(M, d)
         Mk = Ms.copy()
         Mk[: self.structure.cols] *= inflation
@@ -342,6 +338,15 @@ def _inflations(start):
     return out + [1.0]
 
 
+def _balance(M, sweeper):
+    """Channel-wise Osborne scalings of ``M`` (:func:`vvbench.mu.channel_scaling`), None if degenerate."""
+    with np.errstate(all="ignore"):
+        d = channel_scaling(M, sweeper.structure, sweeper.n_out, sweeper.n_in)
+    if all(np.all(np.isfinite(x)) and np.all(x > 0) for x in d):
+        return d
+    return None
+
+
 def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band):
     """An interval from known scalings that certify ``target`` at ``w`` and win a useful step.
 
@@ -353,9 +358,8 @@ def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band):
     """
     near = sorted(hints, key=lambda c: abs(c.info.get("w0", math.inf) - w))[:MAX_HINTS]
     candidates = ([prev] if prev is not None else []) + near
-    with np.errstate(all="ignore"):
-        d = osborne_scaling(M, sweeper.structure, sweeper.n_out, sweeper.n_in)[:-1]
-    if np.all(np.isfinite(d)) and np.all(d > 0):  # the balanced matrix with unit D, G = 0
+    d = _balance(M, sweeper)
+    if d is not None:  # the balanced matrix with unit D, G = 0
         candidates.append(Certificate(sweeper.structure, tuple(np.eye(b.rows, dtype=complex) for b in sweeper.structure),
                                       (None,) * len(sweeper.structure), math.inf, "gain", sweeper.n_out,
                                       sweeper.n_in, {"scaling": d}))
@@ -382,6 +386,11 @@ def _complex_json(X):
     return {"re": X.real.tolist(), "im": X.imag.tolist()}
 
 
+def _scaling_json(x):
+    x = np.atleast_1d(np.asarray(x, float))
+    return float(x[0]) if x.size == 1 else x.tolist()
+
+
 def certificate_json(cover: Cover, structure, n_out: int, n_in: int) -> dict:
     """The JSON certificate (module docstring) of a complete cover, intervals clipped to its band."""
     wmin, wmax = cover.band
@@ -390,7 +399,7 @@ def certificate_json(cover: Cover, structure, n_out: int, n_in: int) -> dict:
         c = iv.certificate
         intervals.append({
             "lo": max(iv.lo, wmin), "hi": min(iv.hi, wmax), "w0": float(c.info.get("w0", math.nan)),
-            "value": float(iv.value), "scaling": np.asarray(c.info["scaling"], float).tolist(),
+            "value": float(iv.value), "scaling": [_scaling_json(x) for x in c.info["scaling"]],
             "D": [_complex_json(d) for d in c.D],
             "G": [None if g is None else _complex_json(g) for g in c.G],
         })

@@ -8,7 +8,8 @@ checks that:
    band without gaps, and the result's upper bound is at least every
    interval's value;
 2. on each interval, the scalings ``(D, G)`` (in the balanced coordinates
-   ``T_l M T_r^-1`` named by ``scaling``: an exact similarity commuting
+   ``T_l M T_r^-1`` named by ``scaling``, one positive number per block or
+   per repetition of a repeated scalar: an exact similarity commuting
    with Delta) are admissible and make the LMI negative definite, by an
    eigenvalue test (:func:`vvbench.mu.check_certificate`), at the
    interval's centre and interior points;
@@ -29,7 +30,7 @@ import numpy as np
 
 from vvbench import hookimpl
 from vvbench.lft import Block, BlockStructure
-from vvbench.mu import Certificate, certified_interval, check_certificate, frequency_response
+from vvbench.mu import Certificate, certified_interval, check_certificate, frequency_response, scaling_vectors
 
 KIND = "dg-intervals"
 #: Interior points checked by the eigenvalue test, as fractions of each interval.
@@ -61,9 +62,7 @@ def _structure(cert, problem) -> BlockStructure:
 
 def _scaled(problem, d, structure):
     A, B, C, D = problem.lft.interconnection()
-    n_out, n_in = problem.lft.shape
-    rows = np.concatenate([np.full(b.cols, x) for b, x in zip(structure, d)] + [np.ones(n_out)])
-    cols = np.concatenate([np.full(b.rows, x) for b, x in zip(structure, d)] + [np.ones(n_in)])
+    rows, cols = scaling_vectors(structure, d, *problem.lft.shape)
     return A, B / cols[None, :], rows[:, None] * C, rows[:, None] * D / cols[None, :]
 
 
@@ -71,9 +70,12 @@ def _check_interval(problem, structure, iv, k):
     lo, hi, value = float(iv["lo"]), float(iv["hi"]), float(iv["value"])
     if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and math.isfinite(value)):
         raise Rejected(f"interval {k}: bad bounds [{lo}, {hi}] or value {value}")
-    d = np.asarray(iv["scaling"], float)
-    if d.shape != (len(structure),) or not np.all(np.isfinite(d)) or np.any(d <= 0):
-        raise Rejected(f"interval {k}: scaling must be {len(structure)} positive numbers")
+    try:
+        d = [np.asarray(x, float) for x in iv["scaling"]]
+        scaling_vectors(structure, d)
+    except (TypeError, ValueError) as exc:
+        raise Rejected(f"interval {k}: scaling must give each of the {len(structure)} blocks a positive "
+                       f"number (or, for a repeated scalar, one per repetition): {exc}") from None
     D = tuple(_complex(x, f"interval {k} D[{i}]") for i, x in enumerate(iv["D"]))
     G = tuple(None if x is None else _complex(x, f"interval {k} G[{i}]") for i, x in enumerate(iv["G"]))
     n_out, n_in = problem.lft.shape

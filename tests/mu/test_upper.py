@@ -200,3 +200,39 @@ def test_gain_rescaling_matches_a_dense_search_of_the_common_factor():
         assert cert.value <= dense * (1 + 1e-6)
         assert cert.value >= dense * (1 - 1e-4)
         assert check_certificate(M, s, cert)[0]
+
+
+def test_channel_scaling_balances_inside_a_repeated_scalar():
+    """delta I2 with M = [[0.5, 100], [1e-4, 0.5]]: real mu = the largest real eigenvalue
+    0.5 + sqrt(100 * 1e-4) = 0.6.  One scale per block leaves M as it is (||M|| ~ 100);
+    diag(t) commutes with delta I2 and balances the channels: t1 / t2 = sqrt(1e-4 / 100)
+    and the balanced matrix [[0.5, 0.1], [0.1, 0.5]] has norm 0.6, so the Osborne
+    certificate D = diag(t^2) is already exact."""
+    from vvbench.mu import channel_scaling, scaling_vectors
+
+    M = np.array([[0.5, 100.0], [1e-4, 0.5]])
+    s = blocks(("real", 2))
+    (t,) = channel_scaling(M, s)
+    assert t[0] / t[1] == pytest.approx(1e-3, rel=1e-6)
+    rows, cols = scaling_vectors(s, [t])
+    assert np.linalg.norm(rows[:, None] * M / cols[None, :], 2) == pytest.approx(0.6, rel=1e-6)
+    from vvbench.mu.certificate import make_certificate
+
+    N = rows[:, None] * M / cols[None, :]
+    assert make_certificate(N, s, [np.eye(2)], [None]).value == pytest.approx(0.6, rel=1e-6)
+    # In M's own coordinates D = diag(t^2) spans six decades and the checker's rounding
+    # margin (1e3 eps n ||M||^2 ||D||, against a gap scaled by 1e-6) costs ~0.5 %; one
+    # scale per block (D = I) proves only ||M|| ~ 100.
+    ub = upper_bound(M, s, method="osborne")
+    assert check_certificate(M, s, ub.certificate)[0]
+    assert 0.6 <= ub.value <= 0.61
+    assert make_certificate(M, s, [np.eye(2)], [None]).value > 99
+
+
+@pytest.mark.parametrize("scaling, msg", [([[1.0, 2.0, 3.0]], "1 number or 2"), ([[1.0, -2.0]], "positive"),
+                                          ([1.0, 1.0], "one scaling per block")])
+def test_scaling_vectors_rejects_bad_scalings(scaling, msg):
+    from vvbench.mu import scaling_vectors
+
+    with pytest.raises(ValueError, match=msg):
+        scaling_vectors(blocks(("real", 2)), scaling)

@@ -90,3 +90,26 @@ def test_rejects_a_wrong_structure(certified):
 
     ok, why = check(problem=p, result=tampered(r, edit))
     assert not ok and "structure" in why
+
+
+def test_rejects_a_changed_channel_scaling(certified):
+    """The channel scales name the coordinates of D and G: changing one of a repeated
+    block's scales (an admissible similarity, but not the one the scalings were
+    computed in) breaks the LMI; a scaling of the wrong length is malformed."""
+    p, r = certified
+    k = next(i for i, b in enumerate(p.lft.structure) if b.rows > 1)
+
+    def edit(cert):
+        for iv in cert["intervals"]:
+            t = np.atleast_1d(np.asarray(iv["scaling"][k], float)) * np.ones(p.lft.structure[k].rows)
+            t[0] *= 1e3
+            iv["scaling"][k] = t.tolist()
+
+    ok, why = check(problem=p, result=tampered(r, edit))
+    assert not ok and "interval" in why
+
+    def edit_len(cert):
+        cert["intervals"][0]["scaling"][k] = [1.0] * (p.lft.structure[k].rows + 1)
+
+    ok, why = check(problem=p, result=tampered(r, edit_len))
+    assert not ok and "one per repetition" in why

@@ -108,18 +108,72 @@ def osborne_scaling(M, structure, n_out: int = 0, n_in: int = 0, sweeps: int = 1
     return np.sqrt(x)
 
 
-def _scale_matrix(M, structure, d, n_out, n_in):
-    """``S M S^-1`` for the block scalars ``d`` (z-side rows, w-side columns)."""
-    sz = np.concatenate([np.full(b.cols, di) for b, di in zip(structure, d)]
-                        + ([np.full(n_out, d[-1])] if (n_out or n_in) else []))
-    sw = np.concatenate([np.full(b.rows, di) for b, di in zip(structure, d)]
-                        + ([np.full(n_in, d[-1])] if (n_out or n_in) else []))
-    return sz[:, None] * M / sw[None, :]
+def channel_scaling(M, structure, n_out: int = 0, n_in: int = 0, **kwargs) -> list[np.ndarray]:
+    """Osborne balancing of ``M`` channel by channel inside repeated scalar blocks.
+
+    For a repeated scalar block ``delta I_r`` any invertible ``T_i`` commutes
+    with the block, so the balancing may give each of its ``r`` channels a
+    scale of its own (``T_i = diag(t)``); a full block keeps one scalar.  This
+    is :func:`osborne_scaling` on the structure with every repetition split
+    into a ``1 x 1`` block.  It matters where channels of one block differ by
+    decades (the rotation block ``sigma4 I16`` of the full set: the balanced
+    matrix has norm 0.2 channel-wise against 35 block-wise at 0.12 rad/s,
+    where the D-G solve then fails).
+
+    Returns
+    -------
+    list of ndarray
+        Per block: the ``r`` channel scales of a repeated scalar block, the
+        one scalar of a full block; normalized so that the performance
+        block's scale is one.
+    """
+    structure = check_structure(structure)
+    parts = []
+    for b in structure:
+        if b.is_scalar:
+            parts.extend(Block(f"{b.name}#{k}", b.kind, 1, 1) for k in range(b.rows))
+        else:
+            parts.append(b)
+    d = osborne_scaling(M, BlockStructure(parts), n_out, n_in, **kwargs)
+    out, k = [], 0
+    for b in structure:
+        n = b.rows if b.is_scalar else 1
+        out.append(np.asarray(d[k:k + n], float))
+        k += n
+    return out
+
+
+def scaling_vectors(structure, scaling, n_out: int = 0, n_in: int = 0):
+    """Row and column scale vectors of ``T_l M T_r^-1`` for per-block ``scaling``.
+
+    ``scaling[i]`` is a positive number (``d_i I``) or, for a repeated scalar
+    block, ``r`` positive numbers (``diag(t)``, see :func:`channel_scaling`).
+    The performance channels get one.
+    """
+    rows, cols = [], []
+    if len(scaling) != len(structure):
+        raise ValueError(f"expected one scaling per block ({len(structure)}), got {len(scaling)}")
+    for b, x in zip(structure, scaling):
+        x = np.atleast_1d(np.asarray(x, float))
+        if x.size == 1:
+            rows.append(np.full(b.cols, x[0]))
+            cols.append(np.full(b.rows, x[0]))
+        elif b.is_scalar and x.size == b.rows:
+            rows.append(x)
+            cols.append(x)
+        else:
+            raise ValueError(f"scaling of block {b.name!r} must be 1 number"
+                             + (f" or {b.rows}" if b.is_scalar else "") + f", got {x.size}")
+        if not np.all(np.isfinite(x)) or np.any(x <= 0):
+            raise ValueError(f"scaling of block {b.name!r} must be positive and finite, got {x}")
+    return (np.concatenate(rows + [np.ones(n_out)]), np.concatenate(cols + [np.ones(n_in)]))
 
 
 def _osborne_certificate(M, structure, n_out, n_in, kind):
-    d = osborne_scaling(M, structure, n_out, n_in)
-    D = [np.eye(b.rows if b.is_scalar else 1) * di**2 for b, di in zip(structure, d)]
+    # diag(t^2) on a repeated scalar block is an admissible D: the channel-wise balancing.
+    t = channel_scaling(M, structure, n_out, n_in)
+    D = [np.diag(ti**2).astype(complex) if b.is_scalar else np.array([[ti[0] ** 2]], complex)
+         for b, ti in zip(structure, t)]
     G = [None] * len(structure)
     return make_certificate(M, structure, D, G, kind, n_out, n_in, method="osborne")
 
@@ -415,10 +469,15 @@ class DGProblem:
         D, G = B.scalings(x)
         return D, G, info["status"]
 
-    def _unscale(self, D, G, d, beta=1.0):
-        """Scalings of the pre-scaled (and 1/beta-scaled) matrix -> of M."""
-        D = [Di * di**2 for Di, di in zip(D, d)]
-        G = [None if Gi is None else Gi * di**2 * beta for Gi, di in zip(G, d)]
+    def _unscale(self, D, G, scaling, beta=1.0):
+        """Scalings of the pre-scaled (and 1/beta-scaled) matrix -> of M.
+
+        With ``N = T M T^-1``, ``T = diag(t)`` per block, the congruence by
+        ``T`` turns the LMI in N into the LMI in M with ``T D T`` and ``T G T``.
+        """
+        TT = [np.outer(t, t) if np.size(t) > 1 else np.asarray(t).reshape(()) ** 2 for t in scaling]
+        D = [Di * tt for Di, tt in zip(D, TT)]
+        G = [None if Gi is None else Gi * tt * beta for Gi, tt in zip(G, TT)]
         return D, G
 
     def upper_bound(self, M, lower: float = 0.0, rtol: float = 1e-4, max_iter: int = 30,
@@ -451,8 +510,11 @@ class DGProblem:
             c = refine_certificate(M, start)
             if best is None or c.value < best.value:
                 best = c
-        d = osborne_scaling(M, self.structure, self.n_out, self.n_in)
-        N0 = _scale_matrix(M, self.structure, d, self.n_out, self.n_in)
+        scaling = channel_scaling(M, self.structure, self.n_out, self.n_in)
+        sz, sw = scaling_vectors(self.structure, scaling, self.n_out, self.n_in)
+        N0 = sz[:, None] * M / sw[None, :]
+        # per-block size of the scales, for the IPM's preference of small D in M's coordinates
+        d = np.array([np.sqrt(np.mean(t**2)) for t in scaling] + [1.0])
         statuses = []
 
         def consider(D, G, beta=1.0):
@@ -465,7 +527,7 @@ class DGProblem:
                                          self.kind, self.n_out, self.n_in)
                 except (ValueError, np.linalg.LinAlgError):
                     pass
-            D, G = self._unscale(D, G, d, beta)
+            D, G = self._unscale(D, G, scaling, beta)
             method = "dg" if self.use_g else "d"
             try:
                 c = None
