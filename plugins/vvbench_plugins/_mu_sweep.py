@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certificate_holds, certified_interval,
-                        channel_scaling, frequency_response, scaling_vectors)
+                        channel_scaling, frequency_response, osborne_scaling, scaling_vectors)
 from vvbench.mu.certificate import make_certificate
 
 #: Relative slack of the target value over the lower bound.
@@ -49,6 +49,8 @@ MIN_REUSE_STEP = 0.02
 INFLATION_START, INFLATION_MIN, INFLATION_MAX = 1.1, 1.01, 1.2
 #: Points of each interval (fractions) where the LMI must pass an eigenvalue test with margin.
 SAMPLES = (0.02, 0.25, 0.5, 0.75, 0.98)
+#: Channel-wise balancing is used where it shrinks the balanced matrix's norm this many times.
+CHANNEL_GAIN = 2.0
 #: Hints (scalings of a neighbouring problem) tried per frequency before a solve, the nearest first.
 MAX_HINTS = 3
 #: Maximum number of intervals of one cover (a guard against stalling at a crossing).
@@ -195,7 +197,7 @@ class Sweeper:
 
 
 def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf,
-               hints=(), on_excess=None) -> Cover:
+               hints=(), on_excess=None, max_failures: int | None = None) -> Cover:
     """Cover ``band`` with certified intervals of value ``max(target, local bound)``.
 
     Parameters
@@ -213,6 +215,10 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         ``on_excess(w, M, value) -> new target or None``, called when the
         local bound at ``w`` exceeds the target: a chance to raise the lower
         bound there (a local worst-case search) and with it the target.
+    max_failures : int, optional
+        Give up (incomplete) after this many D-G solves that gave no usable
+        scalings: in a branch and bound, a box whose cover fails is split
+        anyway, and retries on a large box cost seconds each.
 
     Notes
     -----
@@ -225,7 +231,7 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
     out = Cover((wmin, wmax))
     hints = list(hints)
     width = max(wmax - wmin, 1e-12)
-    state = {"target": target, "prev": None, "inflation": INFLATION_START}
+    state = {"target": target, "prev": None, "inflation": INFLATION_START, "failures": 0}
 
     def step(w):
         """The interval at ``w``, or a message why there is none."""
@@ -239,14 +245,19 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
             return iv
         best, tried = None, []
         for k in _inflations(state["inflation"]):
+            if max_failures is not None and state["failures"] >= max_failures:
+                tried.append(f"gave up after {max_failures} failed D-G solves")
+                break
             try:
                 c = sweeper.solve(M, w, k)
             except (ValueError, np.linalg.LinAlgError) as exc:
                 tried.append(f"x{k:.4g}: {type(exc).__name__}: {exc}")
+                state["failures"] += 1
                 continue
             out.solves += 1
             if not math.isfinite(c.value):
                 tried.append(f"x{k:.4g}: no finite bound ({c.info.get('status')})")
+                state["failures"] += 1
                 continue
             if c.value > state["target"] and on_excess is not None:
                 new = on_excess(w, M, c.value)
@@ -339,12 +350,29 @@ def _inflations(start):
 
 
 def _balance(M, sweeper):
-    """Channel-wise Osborne scalings of ``M`` (:func:`vvbench.mu.channel_scaling`), None if degenerate."""
+    """Osborne scalings of ``M``, one per block or per channel, None if degenerate.
+
+    Channel-wise balancing (:func:`vvbench.mu.channel_scaling`) where it
+    makes the balanced matrix at least :data:`CHANNEL_GAIN` times smaller in
+    norm (the full set's rotation block: 35 -> 0.2 at 0.12 rad/s), else one
+    scale per block: on a grid member both are as well conditioned, and the
+    block-wise coordinates were measured to need fewer D-G solves per band
+    (req2/grid72: 271 against 370).
+    """
+    def ok(d):
+        return all(np.all(np.isfinite(x)) and np.all(x > 0) for x in d)
+
     with np.errstate(all="ignore"):
-        d = channel_scaling(M, sweeper.structure, sweeper.n_out, sweeper.n_in)
-    if all(np.all(np.isfinite(x)) and np.all(x > 0) for x in d):
-        return d
-    return None
+        blockwise = [np.atleast_1d(x) for x in osborne_scaling(M, sweeper.structure, sweeper.n_out,
+                                                               sweeper.n_in)[:-1]]
+        channelwise = channel_scaling(M, sweeper.structure, sweeper.n_out, sweeper.n_in)
+        cands = [d for d in (blockwise, channelwise) if ok(d)]
+        if not cands:
+            return None
+        norms = [np.linalg.norm(sweeper.scaled(M, d), 2) for d in cands]
+    if len(cands) == 2 and norms[1] * CHANNEL_GAIN < norms[0]:
+        return channelwise
+    return cands[0]
 
 
 def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band):
@@ -436,7 +464,7 @@ def local_witness(problem, lfr, w, M, seed=0):
     return value, {"parameters": {**params, **problem.fixed}, "frequency": float(w)}
 
 
-def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=None, seed=0):
+def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=None, seed=0, max_failures=None):
     """Certified upper bound on ``problem``'s band, raising ``lower`` on the way.
 
     Parameters
@@ -447,6 +475,8 @@ def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=No
         A verified lower bound with its witness (may be empty).
     lfr : LFR, optional
         The LFR to cover (default ``problem.lft``; a sub-box of it in a branch and bound).
+    max_failures : int, optional
+        Passed to :func:`cover_band`.
 
     Returns
     -------
@@ -474,7 +504,7 @@ def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=No
 
     target = best["value"] * (1 + tol) if best["value"] > 0 else 0.0
     sweeper = Sweeper(lfr, dg)
-    cover = cover_band(sweeper, problem.band, target, deadline, hints, on_excess)
+    cover = cover_band(sweeper, problem.band, target, deadline, hints, on_excess, max_failures)
     msgs = [f"{problem.id}: {cover.message}"] if cover.message else []
     ub = cert = None
     if cover.complete:

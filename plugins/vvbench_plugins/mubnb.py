@@ -5,8 +5,9 @@ gives the exact LFR over it (its normalized values span the sub-ranges), on
 which :func:`vvbench_plugins._mu_sweep.certify` covers the band with D-G
 certificates.  The box with the largest upper bound (the one that sets the
 global bound, hence the largest gap to the global lower bound) is split in
-two at the middle of its widest parameter (relative to the full range; the
-angle theta in theta itself), until ``upper / lower <= 1 + tol`` or the
+two at the middle of its widest parameter (relative to the full range, times
+its repetitions in the LFR: the D-G bound's conservatism grows with both, so
+the angle, ``sigma4 I16``, is cut first; the angle in theta itself), until ``upper / lower <= 1 + tol`` or the
 budget ends.  The global upper bound is the largest over the leaves, the
 lower bound the best verified point found in any box.  A smaller box gives
 a smaller D-G bound (Balas, Packard et al.; Ferreres, *A practical approach
@@ -28,13 +29,12 @@ from vvbench import Analyzer, Result, hookimpl
 from vvbench.mu import DGProblem
 
 from ._mu_sweep import DEFAULT_TOL, certify, search_first
+from ._boxes import halve, leaves, partition, tree
+from .mulmi import MuLMI
 
 SEARCH_SHARE = 0.2
-
-
-def _inside(witness, ranges) -> bool:
-    p = witness["parameters"]
-    return all(lo - 1e-12 <= p.get(k, lo) <= hi + 1e-12 for k, (lo, hi) in ranges.items())
+#: A box whose cover meets this many failed D-G solves is split rather than retried.
+MAX_FAILURES = 2
 
 
 class MuBnB(Analyzer):
@@ -44,6 +44,10 @@ class MuBnB(Analyzer):
     description = ("branch and bound on the parameter box (theta included): D-G band covers per box "
                    "(LFR.restrict), the box with the largest bound split until upper/lower <= 1 + tol")
     tol = DEFAULT_TOL
+    #: Equal sub-ranges of each angle parameter at the start (as :attr:`MuLMI.angle_boxes`).
+    angle_boxes = MuLMI.angle_boxes
+    #: Stop splitting before more boxes than this have been bounded (None: the budget decides).
+    max_boxes: int | None = None
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and not problem.is_family
@@ -52,14 +56,19 @@ class MuBnB(Analyzer):
         deadline, search = search_first(problem, budget, SEARCH_SHARE)
         full = {p.name: (p.low, p.high) for p in problem.parameters}
         dg = DGProblem(problem.structure, *problem.shape)
+        reps = {b.name: b.rows for b in problem.structure}
         best = search if search.lower_bound is not None else Result()
-        root = {"ranges": full}
+        # Start from mu-lmi's partition of the angles (the full circle is beyond the
+        # D-G solvers at low frequency), then refine where the bound is largest.
+        root = partition({"ranges": full}, [p.name for p in problem.parameters if p.map != "affine"],
+                          int(math.log2(self.angle_boxes)))
         heap, explored, evaluations = [], 0, search.evaluations
 
         def bound(node, lower, hints=()):
             nonlocal best, explored, evaluations
             lfr = problem.lft.restrict(node["ranges"]) if node["ranges"] != full else problem.lft
-            res, cover = certify(problem, lower, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed)
+            res, cover = certify(problem, lower, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed,
+                                 max_failures=MAX_FAILURES)
             explored += 1
             evaluations += res.evaluations
             if res.lower_bound is not None and (best.lower_bound is None or res.lower_bound > best.lower_bound):
@@ -69,48 +78,34 @@ class MuBnB(Analyzer):
             node["hints"] = [iv.certificate for iv in cover.intervals]
             heapq.heappush(heap, (-node["upper"], explored, node))
 
-        bound(root, best)
+        for leaf in list(leaves(root)):
+            if time.monotonic() > deadline:
+                break
+            bound(leaf, best)
         while heap and time.monotonic() < deadline:
             top = -heap[0][0]
             if best.lower_bound and top <= best.lower_bound * (1 + self.tol) * (1 + 1e-9):
                 break
+            if self.max_boxes is not None and explored + 2 > self.max_boxes:
+                break
             _, _, node = heapq.heappop(heap)
-            name = max(node["ranges"], key=lambda k: (node["ranges"][k][1] - node["ranges"][k][0])
+            name = max(node["ranges"], key=lambda k: reps.get(k, 1) * (node["ranges"][k][1] - node["ranges"][k][0])
                        / (full[k][1] - full[k][0]))
-            lo, hi = node["ranges"][name]
-            at = 0.5 * (lo + hi)
-            node["split"], node["at"], node["children"] = name, at, []
-            for part in ((lo, at), (at, hi)):
-                child = {"ranges": dict(node["ranges"], **{name: part})}
-                node["children"].append(child)
-                inherited = best if best.witness and _inside(best.witness, child["ranges"]) else Result()
-                bound(child, inherited, node["hints"])
+            for child in halve(node, name):
                 if time.monotonic() > deadline:
                     break
-            if len(node["children"]) < 2:
-                break
-        leaves = [n for _, _, n in heap]
-        upper = max((n["upper"] for n in leaves), default=math.inf)
-        done = bool(leaves) and math.isfinite(upper) and not any("children" in n and len(n["children"]) < 2
-                                                                  for n in _walk(root))
-        msgs = search.messages + [f"{explored} boxes explored, {len(leaves)} leaves"]
+                # The best point anywhere sets the level to certify (a bound of the box at
+                # max(level, local bound) is what the global upper bound needs).
+                bound(child, best, node["hints"])
+        boxes = list(leaves(root))
+        # Sound only if every leaf of the tree was bounded (a deadline may cut a split).
+        upper = max((n.get("upper", math.inf) for n in boxes), default=math.inf)
+        msgs = search.messages + [f"{explored} boxes explored, {len(boxes)} leaves"]
         out = Result(lower_bound=best.lower_bound, witness=best.witness, evaluations=evaluations, messages=msgs)
-        if done:
+        if math.isfinite(upper):
             out.upper_bound = upper
-            out.certificate = {"kind": "dg-boxes", "version": 1, "value": upper, "tree": _tree(root)}
+            out.certificate = {"kind": "dg-boxes", "version": 1, "value": upper, "tree": tree(root)}
         return out
-
-
-def _walk(node):
-    yield node
-    for c in node.get("children", ()):
-        yield from _walk(c)
-
-
-def _tree(node):
-    if "split" in node:
-        return {"split": node["split"], "at": node["at"], "children": [_tree(c) for c in node["children"]]}
-    return {"leaf": node["certificate"]}
 
 
 @hookimpl

@@ -8,36 +8,88 @@ full ``D`` and ``G`` blocks for the repeated real scalars
 :mod:`vvbench_plugins.wcsearch`, raised by the mu lower bound where the D-G
 bound exceeds it.  This is the problem on which the paper's tools gave
 1.2092 for Req1 (SMAC) and nothing for Req2.
+
+One LMI over the whole circle of angles is not solvable in practice: at low
+frequency the D-G problem of the full box is numerically infeasible for the
+solvers (``sigma4`` spans [-1, 1], a 360 deg rotation).  So the range of each
+angle parameter (map ``tan4``) is cut into :attr:`MuLMI.angle_boxes` equal
+sub-ranges, each an exact LFR (:meth:`vvbench.LFR.restrict`) covered on its
+own; the union of the boxes is the full set, so the largest of their bounds
+bounds the worst case on it, without a gap in the angle either.  That is a
+fixed partition, not a branch and bound (:mod:`.mubnb` refines adaptively).
+
+Certificate: kind ``"dg-boxes"`` (the split tree of :mod:`.mubnb`, checked by
+:mod:`.dgcheck`) when the angle is partitioned, ``"dg-intervals"`` otherwise.
 """
 
 from __future__ import annotations
 
+import math
+import time
 
 from vvbench import Analyzer, Result, hookimpl
+from vvbench.mu import DGProblem
 
-from ._mu_sweep import DEFAULT_TOL, certify, search_first
+from ._mu_sweep import certify, search_first
+from ._boxes import leaves, partition, tree
 
 #: Share of the time budget given to the worst-case search before the certificates.
-SEARCH_SHARE = 0.3
+SEARCH_SHARE = 0.15
 
 
 class MuLMI(Analyzer):
     """D-G (LMI) upper bound on the full set, with a verified lower bound."""
 
     name = "mu-lmi"
-    description = ("D-G scalings (full D, G on repeated reals, theta included) covering the band "
-                   "without gaps: certified upper bound on the full set, worst-case search lower bound")
-    tol = DEFAULT_TOL
+    description = ("D-G scalings (full D, G on repeated reals) covering the band without gaps on the full set, "
+                   "the angle cut in equal sub-ranges: certified upper bound, worst-case search lower bound")
+    #: Relative slack of the certified level over the lower bound: wider means fewer D-G solves.
+    #: 2 % is the issue's target for Req2 on the full set (measured: 8 boxes, ~20 min on one core).
+    tol = 0.02
+    #: Number of equal sub-ranges of each angle parameter (a power of two: binary split tree).
+    angle_boxes = 8
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and not problem.is_family
 
     def run(self, problem, budget) -> Result:
+        if self.angle_boxes < 1 or self.angle_boxes & (self.angle_boxes - 1):
+            raise ValueError(f"angle_boxes must be a power of two >= 1, got {self.angle_boxes}")
         deadline, search = search_first(problem, budget, SEARCH_SHARE)
-        res, cover = certify(problem, search, deadline, self.tol, seed=budget.seed)
-        res.messages = search.messages + res.messages + [
-            f"{len(cover.intervals)} intervals, {cover.solves} D-G solves, {cover.reused} reused scalings"]
-        return res
+        full = {p.name: (p.low, p.high) for p in problem.parameters}
+        angles = [p.name for p in problem.parameters if p.map != "affine"]
+        root = partition({"ranges": full}, angles, int(math.log2(self.angle_boxes)))
+        boxes = list(leaves(root))
+        dg = DGProblem(problem.structure, *problem.shape)
+        best, hints, evaluations, solves, done = search, [], search.evaluations, 0, 0
+        for k, leaf in enumerate(boxes):
+            if time.monotonic() > deadline:
+                break
+            lfr = problem.lft.restrict(leaf["ranges"]) if leaf["ranges"] != full else problem.lft
+            # The best point anywhere sets the level to certify: a bound of every box at
+            # max(level, local bound) bounds the whole set, whichever box holds the point.
+            res, cover = certify(problem, best, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed)
+            hints = [iv.certificate for iv in cover.intervals]
+            evaluations += cover.solves + cover.reused
+            solves += cover.solves
+            if res.lower_bound is not None and (best.lower_bound is None or res.lower_bound > best.lower_bound):
+                best = Result(lower_bound=res.lower_bound, witness=res.witness)
+            leaf["upper"], leaf["certificate"] = res.upper_bound, res.certificate
+            done += res.upper_bound is not None
+            if res.upper_bound is None:
+                search.messages.append(f"box {k + 1}: {cover.message}")
+                break
+        msgs = search.messages + [f"{done} of {len(boxes)} boxes certified ({len(angles)} angle(s) cut in "
+                                  f"{self.angle_boxes}), {solves} D-G solves"]
+        out = Result(lower_bound=best.lower_bound, witness=best.witness, evaluations=evaluations, messages=msgs)
+        if done == len(boxes):
+            out.upper_bound = max(n["upper"] for n in boxes)
+            if len(boxes) == 1:
+                out.certificate = boxes[0]["certificate"]
+            else:
+                out.certificate = {"kind": "dg-boxes", "version": 1, "value": out.upper_bound,
+                                   "tree": tree(root)}
+        return out
 
 
 @hookimpl

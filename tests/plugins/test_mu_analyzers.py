@@ -52,7 +52,8 @@ def test_req1_theta90_bounds_bracket_the_verified_violation(cls):
     r = bounds(cls, "req1/theta=90deg")
     assert r.lower_bound <= r.upper_bound
     assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound
-    assert REQ1_90_WORST <= r.upper_bound <= 1.01 * r.lower_bound
+    # each analyzer certifies max(lower bound x (1 + its tol), local D-G bound)
+    assert REQ1_90_WORST <= r.upper_bound <= (1 + cls.tol) * r.lower_bound * (1 + 1e-9)
     assert 0.1 < r.witness["frequency"] < 0.4
 
 
@@ -62,3 +63,47 @@ def test_grid_member_reproduces_the_paper_worst_case():
     assert r.lower_bound >= 1.5003  # SPEC section 8: 1.5003 at 11.7146 rad/s (wcgain), 1.5004 (SMAC)
     assert abs(r.witness["frequency"] - 11.72) < 0.05
     assert r.upper_bound <= 1.01 * r.lower_bound
+
+
+def test_partition_tiles_the_box():
+    from vvbench_plugins._boxes import leaves, partition, tree
+
+    full = {"theta": (-3.0, 5.0), "mB": (1.0, 2.0)}
+    root = partition({"ranges": full}, ["theta"], 3)
+    boxes = list(leaves(root))
+    assert len(boxes) == 8
+    edges = [b["ranges"]["theta"] for b in boxes]
+    assert edges[0][0] == -3.0 and edges[-1][1] == 5.0
+    assert all(a[1] == b[0] and a[1] - a[0] == pytest.approx(1.0) for a, b in zip(edges, edges[1:]))
+    assert all(b["ranges"]["mB"] == (1.0, 2.0) for b in boxes)
+    for b in boxes:
+        b["certificate"] = {"kind": "x"}
+    t = tree(root)
+    assert t["split"] == "theta" and t["at"] == 1.0 and len(t["children"]) == 2
+
+
+def test_bnb_splits_and_its_tree_certificate_checks():
+    """A tolerance no box reaches (0; on req2 at theta = 165 deg the D-G bound stays 1e-3
+    above the worst case near 11.72 rad/s): mu-bnb splits until its box limit (root +
+    2 splits = 5 boxes), and the split tree, rebuilt by dgcheck from the box and the
+    split points alone, must hold."""
+    p = vvbench.problem("req2/theta=165deg")
+    a = MuBnB()
+    a.tol, a.max_boxes = 0.0, 5
+    r = a.run(p, Budget(time_limit_s=120.0, seed=2))
+    assert any(m.startswith("5 boxes explored, 3 leaves") for m in r.messages), r.messages
+    v = verify(p, r)
+    assert v.lower_bound_verified and not v.refuted
+    assert r.certificate["kind"] == "dg-boxes" and "split" in r.certificate["tree"]
+    ok, why = vvbench_check_certificate(problem=p, result=r)
+    assert ok, why
+    assert 1.5003 <= r.lower_bound <= r.upper_bound <= 1.002 * r.lower_bound
+
+
+@pytest.mark.slow
+def test_lmi_full_set_req1_below_smac():
+    """Req1 on the full set (theta included): the issue's target is an upper bound <= 1.05
+    (SMAC: 1.2092, SPEC section 8), certified on every box of the angle partition."""
+    r = bounds(MuLMI, "req1", time_limit_s=400.0)
+    assert r.certificate["kind"] == "dg-boxes"
+    assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound <= r.upper_bound <= 1.05

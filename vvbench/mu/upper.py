@@ -90,7 +90,15 @@ def osborne_scaling(M, structure, n_out: int = 0, n_in: int = 0, sweeps: int = 1
         zs[-1] = slice(structure.cols, structure.cols + n_out)
         ws[-1] = slice(structure.rows, structure.rows + n_in)
     k = len(aug)
-    B = np.array([[np.sum(np.abs(M[zi, wj]) ** 2) for wj in ws] for zi in zs])
+    # block sums of |M|^2: the slices are contiguous and in order, so two reduceat calls
+    A2 = np.abs(M) ** 2
+    zstart = [sl.start for sl in zs]
+    wstart = [sl.start for sl in ws]
+    if zs[-1].stop != M.shape[0] or ws[-1].stop != M.shape[1] or any(
+            a.stop != b.start for a, b in zip(zs, zs[1:])) or any(a.stop != b.start for a, b in zip(ws, ws[1:])):
+        B = np.array([[np.sum(A2[zi, wj]) for wj in ws] for zi in zs])
+    else:
+        B = np.add.reduceat(np.add.reduceat(A2, zstart, axis=0), wstart, axis=1)
     np.fill_diagonal(B, 0.0)
     floor = 1e-300 + 1e-30 * B.max()
     x = np.ones(k)  # x_i = d_i^2
@@ -134,6 +142,9 @@ def channel_scaling(M, structure, n_out: int = 0, n_in: int = 0, **kwargs) -> li
             parts.extend(Block(f"{b.name}#{k}", b.kind, 1, 1) for k in range(b.rows))
         else:
             parts.append(b)
+    # Any positive scales give an exact similarity: balance matters for conditioning
+    # only, and 0.1 % in log is plenty (Gauss-Seidel needs ~50 sweeps for it here).
+    kwargs.setdefault("tol", 1e-3)
     d = osborne_scaling(M, BlockStructure(parts), n_out, n_in, **kwargs)
     out, k = [], 0
     for b in structure:
