@@ -4,6 +4,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -53,7 +54,7 @@ os.register_at_fork(after_in_parent=_send_ctrl_c_after_fork)
 def test_ctrl_c_during_fork_is_not_swallowed(monkeypatch):
     """A Ctrl-C that lands in os.fork's at-fork handlers still stops the harness.
 
-    Without SIGINT held across the fork, its KeyboardInterrupt is raised
+    Without the handler deferring SIGINT across the fork, its KeyboardInterrupt is raised
     inside an at-fork handler, printed as "Exception ignored" and lost: the
     campaign then ran to its end and exited 0 (seen once in CI).
     """
@@ -68,6 +69,8 @@ def test_ctrl_c_during_fork_is_not_swallowed(monkeypatch):
         return pid
 
     monkeypatch.setattr(os, "fork", recording_fork)
+    # Another thread may be the one the signal reaches (Dask and tqdm start threads).
+    threading.Thread(target=time.sleep, args=(3,), daemon=True).start()
     _ctrl_c_in_fork["armed"] = True
     with pytest.raises(KeyboardInterrupt):
         start(time.sleep, (30,), kill_after_s=60)

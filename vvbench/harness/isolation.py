@@ -22,6 +22,7 @@ import select
 import signal
 import sys
 import tempfile
+import threading
 import time
 import traceback
 from dataclasses import dataclass
@@ -57,11 +58,11 @@ class Child:
         # its own end, so a parent busy verifying another row does not
         # lengthen this run's wall time.
         self._t0 = time.monotonic()
-        # Ctrl-C is held back while forking: delivered inside os.fork's
-        # at-fork handlers (logging's lock release), its KeyboardInterrupt is
-        # printed and swallowed, and the campaign would run on.  Held, it
-        # arrives below, once this child is known and can be killed.
-        held = _hold_sigint()
+        # Ctrl-C is deferred while forking: raised inside os.fork's at-fork
+        # handlers (logging's lock release), its KeyboardInterrupt is printed
+        # and swallowed, and the campaign would run on.  Deferred, it is
+        # raised below, once this child is known and can be killed.
+        deferred = _DeferSigint()
         pid = os.fork()
         if pid == 0:  # pragma: no cover - runs in the child, reported through the pipe
             os.close(read_fd)
@@ -75,7 +76,7 @@ class Child:
         self._t_end = None  # the child's own end stamp, from its answer
         self.outcome: Outcome | None = None
         try:
-            _release_sigint(held)
+            deferred.release()
         except BaseException:
             self.close()
             raise
@@ -183,16 +184,36 @@ class Child:
         self._log.close()
 
 
-def _hold_sigint() -> bool:
-    """Block SIGINT in this thread; return whether it was unblocked before."""
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    return signal.SIGINT not in before
+class _DeferSigint:
+    """Record SIGINT instead of raising it, until :meth:`release` (main thread only).
 
+    A signal mask is not enough: Python runs its handlers in the main thread
+    whichever thread the signal reaches (a Dask or tqdm thread, say), so only
+    the handler itself can hold the KeyboardInterrupt back.  Off the main
+    thread, no Python signal handler runs here and nothing is deferred.
+    """
 
-def _release_sigint(held: bool):
-    """Unblock SIGINT if :func:`_hold_sigint` blocked it; a pending Ctrl-C raises here."""
-    if held:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    def __init__(self):
+        self.caught = None
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGINT, self._record)
+
+    def _record(self, signum, frame):
+        self.caught = (signum, frame)
+
+    def release(self):
+        """Restore the handler; if Ctrl-C came meanwhile, act on it now as it would have."""
+        if self.previous is None:
+            return
+        previous, self.previous = self.previous, None
+        signal.signal(signal.SIGINT, previous)
+        if self.caught is None:
+            return
+        if callable(previous):
+            previous(*self.caught)  # the default handler raises KeyboardInterrupt
+        elif previous == signal.SIG_DFL:
+            raise KeyboardInterrupt
 
 
 def start(fn, args, kill_after_s: float) -> Child:
@@ -240,7 +261,6 @@ def _child_setup(log_fd):  # pragma: no cover - child side
     _one_blas_thread()
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # blocked across the fork
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
