@@ -106,8 +106,9 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="with D-G solves of 3-30 s on the 34 repetitions no box of "
-                   "the 8-D box is decided in 90 s: the interval stays [0, 1] (see the report)")
+@pytest.mark.xfail(strict=True, reason="no box of the 8-D box is decided: in 255 s, 3362 leaf boxes, "
+                   "57154 exact points but 11 D-G solves (2490 good proofs ruled out by a violating "
+                   "point or skipped): the interval stays [0, 1] (see the report)")
 def test_req2_loop2_inside_the_paper_interval(loop2_run):
     _, r = loop2_run
     assert 0.005 <= r.probability.lower and r.probability.upper <= 0.037
