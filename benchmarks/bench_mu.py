@@ -53,3 +53,24 @@ def test_fast_as_tight_as_cvxpy(key):
     b = DGProblem(s, 3, 3, solver="cvxpy-clarabel").upper_bound(M)
     assert check_certificate(M, s, a.certificate)[0]
     assert a.value <= b.value * (1 + 1e-4)
+
+
+@pytest.mark.parametrize("pid", ["req2/theta=165deg", "req1/theta=90deg"])
+def test_band_cover_of_a_grid_member(benchmark, pid):
+    """One member of mu-grid: the D-G cover of the whole band at the level of its
+    verified worst case (from the search) times 1.001: what mu-grid pays per member."""
+    import math
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "plugins"))
+    from vvbench import Budget
+    from vvbench_plugins._mu_sweep import certify
+    from vvbench_plugins.wcsearch import WorstCaseSearch
+
+    p = vvbench.problem(pid)
+    lower = WorstCaseSearch().run(p, Budget(time_limit_s=10, seed=0))
+    res, cover = benchmark.pedantic(lambda: certify(p, lower, math.inf), rounds=3, iterations=1)
+    benchmark.extra_info.update(upper=res.upper_bound, lower=res.lower_bound, solves=cover.solves,
+                                reused=cover.reused, intervals=len(cover.intervals))
+    assert cover.complete and res.upper_bound <= 1.001 * res.lower_bound * (1 + 1e-9)
