@@ -12,6 +12,10 @@ uncertain:
   (:mod:`vvbench_plugins._mu_sweep`), certified on each interval, the
   scalings of the previous member tried first.
 
+With ``budget.workers > 1`` the members are cut into that many contiguous
+runs, each covered in a forked worker process (the harness's isolation:
+a worker that fails costs its members' upper bounds, never the run).
+
 The family's bounds are the largest over the members (its upper bound only
 when every member is covered).  SPEC sections 7 and 8; the paper's tools
 (wcgain, SMAC) do the same on a frequency grid.
@@ -21,8 +25,8 @@ from __future__ import annotations
 
 import time
 
-
 from vvbench import Analyzer, Result, hookimpl
+from vvbench.harness.isolation import start
 from vvbench.mu import DGProblem
 
 from ._mu_sweep import DEFAULT_TOL, certify, search_first
@@ -46,20 +50,26 @@ class MuGrid(Analyzer):
         deadline, search = search_first(problem, budget, SEARCH_SHARE)
         members = problem.members or (problem,)
         lower = search.members if problem.is_family else {problem.id: search}
-        results, hints, covered = {}, [], 0
-        dg = DGProblem(members[0].structure, *members[0].shape)  # one compiled SDP for every member
-        for m in members:
-            if time.monotonic() > deadline:  # past it, keep the search's lower bounds of the rest
-                if lower.get(m.id) is not None and lower[m.id].lower_bound is not None:
-                    results[m.id] = lower[m.id]
+        # Contiguous runs of members, one per worker: the scalings of a member are the
+        # hints of the next, so a run keeps its neighbours together.
+        k = max(1, min(budget.workers, len(members)))
+        chunks = [members[i * len(members) // k:(i + 1) * len(members) // k] for i in range(k)]
+        children = [start(_cover_json, (self, chunk, lower, deadline, budget.seed), deadline - time.monotonic() + 30)
+                    for chunk in chunks[1:]]
+        results, covered, msgs = self._cover(chunks[0], lower, deadline, budget.seed)
+        for chunk, child in zip(chunks[1:], children):
+            outcome = child.wait()
+            if outcome.kind != "ok":  # that worker's members keep the search's lower bounds
+                msgs.append(f"worker for {chunk[0].id} .. {chunk[-1].id}: {outcome.kind} {outcome.message[:300]}")
+                for m in chunk:
+                    if lower.get(m.id) is not None and lower[m.id].lower_bound is not None:
+                        results[m.id] = lower[m.id]
                 continue
-            res, cover = certify(m, lower.get(m.id, Result()), deadline, self.tol, dg, hints,
-                                 seed=budget.seed)
-            hints = [iv.certificate for iv in cover.intervals]
-            covered += cover.complete
-            if res.lower_bound is not None or res.upper_bound is not None:
-                results[m.id] = res
-        msgs = search.messages + [f"upper bounds certified on {covered} of {len(members)} members"]
+            results.update({key: Result.from_dict(d) for key, d in outcome.value["results"].items()})
+            covered += outcome.value["covered"]
+            msgs += outcome.value["messages"]
+        msgs = search.messages + [f"upper bounds certified on {covered} of {len(members)} members"
+                                  + (f" ({k} workers)" if k > 1 else "")] + msgs
         if not problem.is_family:
             r = results.get(problem.id, Result())
             return Result(lower_bound=r.lower_bound, witness=r.witness, upper_bound=r.upper_bound,
@@ -74,6 +84,28 @@ class MuGrid(Analyzer):
         if covered == len(members):
             out.upper_bound = max(r.upper_bound for r in results.values())
         return out
+
+    def _cover(self, members, lower, deadline, seed):
+        """Bounds of ``members`` in order, each cover starting from the previous one's scalings."""
+        results, hints, covered = {}, [], 0
+        dg = DGProblem(members[0].structure, *members[0].shape)  # one compiled SDP for every member
+        for m in members:
+            if time.monotonic() > deadline:  # past it, keep the search's lower bounds of the rest
+                if lower.get(m.id) is not None and lower[m.id].lower_bound is not None:
+                    results[m.id] = lower[m.id]
+                continue
+            res, cover = certify(m, lower.get(m.id, Result()), deadline, self.tol, dg, hints, seed=seed)
+            hints = [iv.certificate for iv in cover.intervals]
+            covered += cover.complete
+            if res.lower_bound is not None or res.upper_bound is not None:
+                results[m.id] = res
+        return results, covered, []
+
+
+def _cover_json(analyzer, members, lower, deadline, seed):
+    """:meth:`MuGrid._cover` in a worker process (forked: it inherits the members built), as JSON."""
+    results, covered, msgs = analyzer._cover(members, lower, deadline, seed)
+    return {"results": {k: r.to_dict() for k, r in results.items()}, "covered": covered, "messages": msgs}
 
 
 @hookimpl

@@ -38,3 +38,12 @@ def test_malformed_results_say_what_is_wrong(bad, why):
 def test_to_dict_validates():
     with pytest.raises(MalformedResult):
         Result(lower_bound=1.0).to_dict()
+
+
+@pytest.mark.parametrize("kwargs, msg", [({"time_limit_s": 0}, "time limit"), ({"max_evaluations": 0}, "evaluations"),
+                                         ({"workers": 0}, "workers"), ({"workers": 1.5}, "workers")])
+def test_bad_budgets_say_what_is_wrong(kwargs, msg):
+    from vvbench import Budget
+
+    with pytest.raises(ValueError, match=msg):
+        Budget(**kwargs)

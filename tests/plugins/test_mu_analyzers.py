@@ -107,3 +107,20 @@ def test_lmi_full_set_req1_below_smac():
     r = bounds(MuLMI, "req1", time_limit_s=400.0)
     assert r.certificate["kind"] == "dg-boxes"
     assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound <= r.upper_bound <= 1.05
+
+
+@pytest.mark.slow
+def test_grid_with_two_workers_certifies_every_member():
+    """budget.workers = 2: the second half of the members is covered in a forked worker;
+    the family's bounds are those of one process (req1/grid72: 1.000197, 1.001197)."""
+    p = vvbench.problem("req1/grid72")
+    r = MuGrid().run(p, Budget(time_limit_s=120.0, seed=5, workers=2))
+    assert "upper bounds certified on 72 of 72 members (2 workers)" in r.messages
+    v = verify(p, r)
+    assert v.lower_bound_verified and not v.refuted
+    assert len(r.members) == 72 and all(m.upper_bound is not None for m in r.members.values())
+    assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound <= r.upper_bound <= 1.001 * r.lower_bound * (1 + 1e-9)
+    for key in (p.members[0].id, p.members[-1].id):  # one member of each process, checked alone
+        m = r.members[key]
+        ok, why = vvbench_check_certificate(problem=vvbench.problem(key), result=m)
+        assert ok, why

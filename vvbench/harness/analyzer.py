@@ -30,17 +30,25 @@ class Budget:
         analyzer and the repetition (:func:`vvbench.harness.seeds.derive_seed`),
         so that one run is reproducible alone.  The harness also seeds
         :mod:`random` and NumPy's legacy global generator with it.
+    workers : int
+        Processes the run may keep busy at once (itself included).  A local
+        campaign gives each run the cores that its parallel runs leave
+        (``cpu_count // min(jobs, runs)``), so ``-j 1`` lends a lone run
+        the whole machine; an analyzer may ignore it.
     """
 
     time_limit_s: float = 60.0
     max_evaluations: int | None = None
     seed: int = 0
+    workers: int = 1
 
     def __post_init__(self):
         if not self.time_limit_s > 0:
             raise ValueError(f"time limit must be > 0 s, got {self.time_limit_s}")
         if self.max_evaluations is not None and self.max_evaluations < 1:
             raise ValueError(f"max evaluations must be >= 1, got {self.max_evaluations}")
+        if not (isinstance(self.workers, int) and self.workers >= 1):
+            raise ValueError(f"workers must be an integer >= 1, got {self.workers!r}")
 
     @property
     def kill_after_s(self) -> float:

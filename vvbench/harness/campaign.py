@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 
 import pandas as pd
 
@@ -122,7 +123,10 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
         if scheduler is not None:
             execute_dask(runs, scheduler, record)
         else:
-            execute_local(runs, jobs or os.cpu_count() or 1, record)
+            jobs = jobs or os.cpu_count() or 1
+            workers = max(1, (os.cpu_count() or 1) // max(1, min(jobs, len(runs))))
+            runs = [replace(r, budget=replace(r.budget, workers=workers)) for r in runs]
+            execute_local(runs, jobs, record)
     finally:
         bar.close()
         df = _store.frame(store.rows() if store is not None else rows)
