@@ -134,8 +134,11 @@ class Sweeper:
             return None
         return c if math.isfinite(c.value) else None
 
-    def solve(self, M, w, inflation: float = 1.0):
+    def solve(self, M, w, inflation: float = 1.0, balance=None):
         """D-G scalings at ``w`` solved for the box inflated by ``inflation``.
+
+        ``balance``: the scalings of :func:`_balance` at ``M`` when the
+        caller has them already (None: computed here).
 
         The scalings are those of the balanced matrix ``T_l M T_r^-1``
         (channel-wise Osborne scales ``d`` in ``info["scaling"]``, kept with
@@ -153,7 +156,7 @@ class Sweeper:
         if time.monotonic() + 1.2 * self._longest_solve > self.deadline:
             raise _OutOfTime
         t0 = time.monotonic()
-        d = _balance(M, self)
+        d = _balance(M, self) if balance is None else balance
         if d is None:
             d = [np.ones(1)] * len(self.structure)
         Ms = self.scaled(M, d)
@@ -239,7 +242,8 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
             return f"pole of M(s) on the imaginary axis at {w:.9g} rad/s: unbounded gain"
         prev = state["prev"]
-        iv = _reuse(sweeper, M, w, prev, hints, state["target"], width, band)
+        balance = _balance(M, sweeper)  # once per frequency: for the reuse and for every solve
+        iv = _reuse(sweeper, M, w, prev, hints, state["target"], width, band, balance)
         if iv is not None:
             out.reused += 1
             return iv
@@ -249,7 +253,7 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
                 tried.append(f"gave up after {max_failures} failed D-G solves")
                 break
             try:
-                c = sweeper.solve(M, w, k)
+                c = sweeper.solve(M, w, k, balance)
             except (ValueError, np.linalg.LinAlgError) as exc:
                 tried.append(f"x{k:.4g}: {type(exc).__name__}: {exc}")
                 state["failures"] += 1
@@ -375,18 +379,18 @@ def _balance(M, sweeper):
     return cands[0]
 
 
-def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band):
+def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band, d):
     """An interval from known scalings that certify ``target`` at ``w`` and win a useful step.
 
     ``prev`` is the previous interval's certificate (or None), ``hints``
     those of a neighbouring member's or the parent box's cover: of these the
     :data:`MAX_HINTS` computed nearest to ``w`` are tried, since scalings
     follow the frequency and each try costs an eigenvalue test and a
-    Hamiltonian pencil, about half a D-G solve.
+    Hamiltonian pencil, about half a D-G solve.  ``d``: :func:`_balance` at
+    ``M`` (or None).
     """
     near = sorted(hints, key=lambda c: abs(c.info.get("w0", math.inf) - w))[:MAX_HINTS]
     candidates = ([prev] if prev is not None else []) + near
-    d = _balance(M, sweeper)
     if d is not None:  # the balanced matrix with unit D, G = 0
         candidates.append(Certificate(sweeper.structure, tuple(np.eye(b.rows, dtype=complex) for b in sweeper.structure),
                                       (None,) * len(sweeper.structure), math.inf, "gain", sweeper.n_out,

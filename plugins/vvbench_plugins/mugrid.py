@@ -56,7 +56,8 @@ class MuGrid(Analyzer):
         chunks = [members[i * len(members) // k:(i + 1) * len(members) // k] for i in range(k)]
         children = [start(_cover_json, (self, chunk, lower, deadline, budget.seed), deadline - time.monotonic() + 30)
                     for chunk in chunks[1:]]
-        results, covered, msgs = self._cover(chunks[0], lower, deadline, budget.seed)
+        results, covered = self._cover(chunks[0], lower, deadline, budget.seed)
+        msgs = []
         for chunk, child in zip(chunks[1:], children):
             outcome = child.wait()
             if outcome.kind != "ok":  # that worker's members keep the search's lower bounds
@@ -67,7 +68,6 @@ class MuGrid(Analyzer):
                 continue
             results.update({key: Result.from_dict(d) for key, d in outcome.value["results"].items()})
             covered += outcome.value["covered"]
-            msgs += outcome.value["messages"]
         msgs = search.messages + [f"upper bounds certified on {covered} of {len(members)} members"
                                   + (f" ({k} workers)" if k > 1 else "")] + msgs
         if not problem.is_family:
@@ -99,13 +99,13 @@ class MuGrid(Analyzer):
             covered += cover.complete
             if res.lower_bound is not None or res.upper_bound is not None:
                 results[m.id] = res
-        return results, covered, []
+        return results, covered
 
 
 def _cover_json(analyzer, members, lower, deadline, seed):
     """:meth:`MuGrid._cover` in a worker process (forked: it inherits the members built), as JSON."""
-    results, covered, msgs = analyzer._cover(members, lower, deadline, seed)
-    return {"results": {k: r.to_dict() for k, r in results.items()}, "covered": covered, "messages": msgs}
+    results, covered = analyzer._cover(members, lower, deadline, seed)
+    return {"results": {k: r.to_dict() for k, r in results.items()}, "covered": covered}
 
 
 @hookimpl

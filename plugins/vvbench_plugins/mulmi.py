@@ -18,7 +18,7 @@ own; the union of the boxes is the full set, so the largest of their bounds
 bounds the worst case on it, without a gap in the angle either.  That is a
 fixed partition, not a branch and bound (:mod:`.mubnb` refines adaptively).
 
-Certificate: kind ``"dg-boxes"`` (the split tree of :mod:`.mubnb`, checked by
+Certificate: kind ``"dg-boxes"`` (the split tree of :mod:`._boxes`, checked by
 :mod:`.dgcheck`) when the angle is partitioned, ``"dg-intervals"`` otherwise.
 """
 

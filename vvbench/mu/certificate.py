@@ -228,9 +228,10 @@ def check_certificate(M, structure, cert: Certificate) -> tuple[bool, float]:
     Fan, Tits & Doyle (1991); Young (1993): a negative definite LMI matrix
     implies ``mu(M) < beta``, resp. the worst-case gain ``< gamma``.
     """
-    ok = certificate_holds(M, structure, cert)
+    M = _checked(M, structure, cert)
     if _check_scalings(cert.structure, cert.D, cert.G) is not None:
         return False, float("inf")
+    ok = _holds(M, cert)
     value = certified_value(M, cert.structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
     return ok, value
 
@@ -242,13 +243,22 @@ def certificate_holds(M, structure, cert: Certificate) -> bool:
     smallest value the scalings prove), for callers that test the same
     certificate at many frequencies.
     """
+    M = _checked(M, structure, cert)
+    return _check_scalings(cert.structure, cert.D, cert.G) is None and _holds(M, cert)
+
+
+def _checked(M, structure, cert: Certificate) -> np.ndarray:
     structure = check_structure(structure)
     if structure != cert.structure:
         raise ValueError(f"structure {structure!r} is not the certificate's {cert.structure!r}")
-    M = check_matrix(M, structure, cert.n_out, cert.n_in, stack=False)
-    if _check_scalings(structure, cert.D, cert.G) is not None or not np.isfinite(cert.value):
+    return check_matrix(M, structure, cert.n_out, cert.n_in, stack=False)
+
+
+def _holds(M, cert: Certificate) -> bool:
+    """The eigenvalue test at ``cert.value``, on a checked matrix and admissible scalings."""
+    if not np.isfinite(cert.value):
         return False
-    A, Dr0, size, _ = _lmi_terms(M, structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
+    A, Dr0, size, _ = _lmi_terms(M, cert.structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
     return _passes(A, _dr(Dr0, cert.value, cert.kind, cert.n_in), size)
 
 
@@ -279,15 +289,13 @@ def _rescale_for_gain(M, structure, D, G, n_out, n_in):
     chosen c is then certified with the rounding margin, by the caller.
     """
     M = check_matrix(M, structure, n_out, n_in, stack=False)
-    Dz, Dw, Gh = scaling_matrices(structure, D, G)
-    nz, nw = structure.cols, structure.rows
-    Mz, Mp = M[:nz], M[nz:]
-    A1 = Mz.conj().T @ Dz @ Mz
-    J = np.zeros_like(A1)
-    J[:nw] = Gh @ Mz  # G pairs the block outputs w (the first nw columns of M) with z
-    A1 = A1 + 1j * (J - J.conj().T)
+    # the terms at c = 1, split into what scales with c (A1) and the performance rows (A0)
+    A, _, _, Dw = _lmi_terms(M, structure, D, G, "gain", n_out, n_in)
+    nw = structure.rows
+    Mp = M[structure.cols:]
     A0 = Mp.conj().T @ Mp
-    A1, A0 = (A1 + A1.conj().T) / 2, (A0 + A0.conj().T) / 2
+    A0 = (A0 + A0.conj().T) / 2
+    A1 = A - A0
 
     def raw(logc):
         c = 10.0**logc

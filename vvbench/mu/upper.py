@@ -90,15 +90,13 @@ def osborne_scaling(M, structure, n_out: int = 0, n_in: int = 0, sweeps: int = 1
         zs[-1] = slice(structure.cols, structure.cols + n_out)
         ws[-1] = slice(structure.rows, structure.rows + n_in)
     k = len(aug)
-    # block sums of |M|^2: the slices are contiguous and in order, so two reduceat calls
-    A2 = np.abs(M) ** 2
-    zstart = [sl.start for sl in zs]
-    wstart = [sl.start for sl in ws]
-    if zs[-1].stop != M.shape[0] or ws[-1].stop != M.shape[1] or any(
-            a.stop != b.start for a, b in zip(zs, zs[1:])) or any(a.stop != b.start for a, b in zip(ws, ws[1:])):
-        B = np.array([[np.sum(A2[zi, wj]) for wj in ws] for zi in zs])
-    else:
-        B = np.add.reduceat(np.add.reduceat(A2, zstart, axis=0), wstart, axis=1)
+    # block sums of |M|^2 as one product with the blocks' indicator matrices
+    Pz = np.zeros((k, M.shape[0]))
+    Pw = np.zeros((k, M.shape[1]))
+    for i, (zi, wi) in enumerate(zip(zs, ws)):
+        Pz[i, zi] = 1.0
+        Pw[i, wi] = 1.0
+    B = Pz @ (np.abs(M) ** 2) @ Pw.T
     np.fill_diagonal(B, 0.0)
     floor = 1e-300 + 1e-30 * B.max()
     x = np.ones(k)  # x_i = d_i^2
