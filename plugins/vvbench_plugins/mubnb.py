@@ -70,7 +70,9 @@ class MuBnB(Analyzer):
             res, cover = certify(problem, lower, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed,
                                  max_failures=MAX_FAILURES)
             explored += 1
-            evaluations += res.evaluations
+            # res.evaluations also counts the evaluations of `lower` (the search's, for the
+            # first boxes): only this box's own go in
+            evaluations += cover.solves + cover.reused
             if res.lower_bound is not None and (best.lower_bound is None or res.lower_bound > best.lower_bound):
                 best = Result(lower_bound=res.lower_bound, witness=res.witness)
             node["upper"] = res.upper_bound if res.upper_bound is not None else math.inf
