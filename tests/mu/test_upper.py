@@ -236,3 +236,27 @@ def test_scaling_vectors_rejects_bad_scalings(scaling, msg):
 
     with pytest.raises(ValueError, match=msg):
         scaling_vectors(blocks(("real", 2)), scaling)
+
+
+def test_at_level_keeps_a_margin_above_mu_and_never_goes_below_it():
+    """One feasibility solve at a level (what a stability cover asks for).
+
+    The textbook ``delta I2`` case above: real mu = 0.6 exactly.  Feasible
+    levels give scalings certifying a value between mu and the level (the
+    margin a frequency interval needs); below mu no scalings can certify the
+    level, and the value certified is still an upper bound (>= 0.6).
+    """
+    M = np.array([[0.5, 100.0], [1e-4, 0.5]])
+    s = blocks(("real", 2))
+    dg = DGProblem(s)
+    for level in (0.7, 0.9):
+        ub = dg.at_level(M, level)
+        assert 0.6 * (1 - 1e-9) <= ub.value <= level * (1 + 1e-6)
+        assert check_certificate(M, s, ub.certificate)[0]
+        assert ub.certificate.kind == "mu" and ub.certificate.info["level"] == level
+    low = dg.at_level(M, 0.4)
+    assert low.value > 0.6 * (1 - 1e-9)  # an upper bound: never below the true mu
+    with pytest.raises(ValueError, match="level must be a finite positive"):
+        dg.at_level(M, -1.0)
+    with pytest.raises(ValueError, match="for mu problems"):
+        DGProblem(s, 1, 1).at_level(np.zeros((3, 3)), 0.5)

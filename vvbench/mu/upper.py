@@ -21,6 +21,7 @@ re-solved for every frequency.
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -306,6 +307,12 @@ class DGProblem:
         ``"ipm"``: ``tol`` (relative duality gap, default 1e-7) and
         ``max_iter``; ``"clarabel-direct"``: Clarabel settings; cvxpy: passed
         to ``Problem.solve``.
+    fallback : bool
+        Where the IPM breaks down on a gain problem, solve the same SDP with
+        Clarabel (default).  Ten times slower on the benchmark's full set
+        (15 to 18 s a solve against 1.5 s): a branch and bound that would
+        rather split the box than wait turns it off, and gets the Osborne
+        bound instead.
 
     Notes
     -----
@@ -326,7 +333,8 @@ class DGProblem:
     _FAST = ("ipm", "clarabel-direct")
 
     def __init__(self, structure, n_out: int = 0, n_in: int = 0, use_g: bool = True,
-                 solver: str = "ipm", solver_opts: dict | None = None):
+                 solver: str = "ipm", solver_opts: dict | None = None, fallback: bool = True):
+        self.fallback = bool(fallback)
         self.structure = check_structure(structure)
         self.n_out, self.n_in = int(n_out), int(n_in)
         self.kind = "gain" if (n_out or n_in) else "mu"
@@ -489,6 +497,45 @@ class DGProblem:
         G = [None if Gi is None else Gi * tt * beta for Gi, tt in zip(G, TT)]
         return D, G
 
+    def at_level(self, M, level: float) -> UpperBound:
+        """Scalings from one SDP solve at the level ``level`` (mu only).
+
+        One step of the bisection of :meth:`upper_bound`: the LMI of
+        ``M / level`` (Fan, Tits & Doyle 1991), without the search for the
+        smallest level.  Scalings feasible at ``level`` keep a margin at any
+        larger value, which is what a frequency-interval certificate needs
+        (:func:`~vvbench.mu.certified_interval`): a robust stability proof
+        asks for ``mu < 1``, not for the smallest bound.
+
+        Returns
+        -------
+        UpperBound
+            The value the scalings certify (``inf`` when the solve found
+            none); it may exceed ``level`` when the LMI is infeasible there.
+        """
+        if self.kind != "mu":
+            raise ValueError("at_level is for mu problems (n_out = n_in = 0); the gain problem "
+                             "minimizes its level in one solve (upper_bound)")
+        level = float(level)
+        if not (math.isfinite(level) and level > 0):
+            raise ValueError(f"level must be a finite positive number, got {level!r}")
+        M = check_matrix(M, self.structure, 0, 0, stack=False)
+        scaling = channel_scaling(M, self.structure, 0, 0)
+        sz, sw = scaling_vectors(self.structure, scaling, 0, 0)
+        D, G, status = self._solve(sz[:, None] * M / sw[None, :] / level)
+        method = "dg" if self.use_g else "d"
+        if D is not None:
+            D, G = self._unscale(D, G, scaling, level)
+            try:
+                c = make_certificate(M, self.structure, D, G, "mu", method=method, level=level)
+                return UpperBound(c.value, c, str(status), method)
+            except (ValueError, np.linalg.LinAlgError):
+                pass
+        c = Certificate(self.structure, tuple(np.eye(b.rows if b.is_scalar else 1, dtype=complex)
+                                              for b in self.structure),
+                        (None,) * len(self.structure), math.inf, "mu", 0, 0, {"method": method})
+        return UpperBound(math.inf, c, str(status), method)
+
     def upper_bound(self, M, lower: float = 0.0, rtol: float = 1e-4, max_iter: int = 30,
                     start: Certificate | None = None) -> UpperBound:
         """Certified D-G upper bound at one frequency.
@@ -567,7 +614,7 @@ class DGProblem:
             statuses.append(status)
             if D is not None:
                 consider(D, G)
-            if direct and (best is None or not np.isfinite(best.value)):
+            if direct and self.fallback and (best is None or not np.isfinite(best.value)):
                 # the IPM broke down (seen on req1): the same SDP through Clarabel
                 if not hasattr(self, "_clarabel"):
                     self._clarabel = ClarabelSDP(self._basis, self._floor)
