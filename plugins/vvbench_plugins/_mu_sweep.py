@@ -47,6 +47,8 @@ DEFAULT_TOL = 1e-3
 MIN_REUSE_STEP = 0.02
 #: Inflation of the box for the scalings (first try, bounds, see :meth:`Sweeper.solve`).
 INFLATION_START, INFLATION_MIN, INFLATION_MAX = 1.1, 1.01, 1.2
+#: Inflations of the box tried by a stability cover (mu of ``M11`` at the level ``1/k``), largest first.
+STABILITY_INFLATIONS = (2.0, 1.25, 1.05)
 #: Points of each interval (fractions) where the LMI must pass an eigenvalue test with margin.
 SAMPLES = (0.02, 0.25, 0.5, 0.75, 0.98)
 #: Channel-wise balancing is used where it shrinks the balanced matrix's norm this many times.
@@ -92,13 +94,28 @@ class Sweeper:
     dg : DGProblem, optional
         A compiled D-G problem of the same structure to share (e.g. between
         the members of a grid).
+    stability : bool
+        Certify robust stability instead of a gain: mu of the uncertainty
+        loop ``M11(jw)`` alone (certificates of kind ``"mu"``, the
+        performance channels dropped).  ``mu(M11(jw)) < 1`` on the whole
+        box and at every ``w`` in ``[0, inf]`` means that no closed-loop
+        pole crosses the imaginary axis (nor escapes through infinity) over
+        the box (the zero-exclusion argument of Packard & Doyle, Automatica
+        29(1), 1993, sec. 9; Zhou, Doyle & Glover, *Robust and Optimal
+        Control*, 1996, thm. 11.8).  A solve with the box inflated by ``k``
+        is the LMI at the level ``1/k``
+        (:meth:`vvbench.mu.DGProblem.at_level`).
     """
 
-    def __init__(self, lfr, dg: DGProblem | None = None):
+    def __init__(self, lfr, dg: DGProblem | None = None, stability: bool = False):
         self.lfr = lfr
         self.structure = lfr.structure
-        self.n_out, self.n_in = lfr.shape
+        self.kind = "mu" if stability else "gain"
+        self.n_out, self.n_in = (0, 0) if stability else lfr.shape
         self.ss = lfr.interconnection()
+        if stability:
+            R, A, (B, C, D) = self.structure.cols, self.ss[0], self.ss[1:]
+            self.ss = (A, B[:, :R], C[:R], D[:R, :R])
         if dg is None or (dg.structure, dg.n_out, dg.n_in) != (self.structure, self.n_out, self.n_in):
             dg = DGProblem(self.structure, self.n_out, self.n_in)
         self.dg = dg
@@ -107,7 +124,8 @@ class Sweeper:
         self._longest_solve = 0.0
 
     def matrix(self, w: float) -> np.ndarray:
-        return self.lfr.frequency_lft([w])[1][0]
+        M = self.lfr.frequency_lft([w])[1][0]
+        return M[: self.structure.cols, : self.structure.rows] if self.kind == "mu" else M
 
     def channel_scales(self, d):
         """Row and column scale vectors of ``T_l M T_r^-1`` for the per-block scalings ``d``."""
@@ -128,7 +146,7 @@ class Sweeper:
         d = cert.info["scaling"]
         try:
             with np.errstate(all="ignore"):
-                c = make_certificate(self.scaled(M, d), self.structure, cert.D, cert.G, "gain", self.n_out,
+                c = make_certificate(self.scaled(M, d), self.structure, cert.D, cert.G, self.kind, self.n_out,
                                      self.n_in, method="reused", w0=w, scaling=d)
         except (ValueError, np.linalg.LinAlgError):
             return None
@@ -160,6 +178,11 @@ class Sweeper:
         if d is None:
             d = [np.ones(1)] * len(self.structure)
         Ms = self.scaled(M, d)
+        if self.kind == "mu":  # mu <= 1/k for the box is mu <= 1 for the box inflated by k
+            c = self.dg.at_level(Ms, 1.0 / inflation).certificate
+            self._longest_solve = max(self._longest_solve, time.monotonic() - t0)
+            return Certificate(c.structure, c.D, c.G, c.value, "mu", 0, 0,
+                               {**c.info, "w0": w, "inflation": inflation, "scaling": d})
         Mk = Ms.copy()
         Mk[: self.structure.cols] *= inflation
         ub = self.dg.upper_bound(Mk)
@@ -185,15 +208,25 @@ class Sweeper:
         ss = self.scaled_ss(cert.info["scaling"])
         iv = certified_interval(ss, w, cert, max(target, cert.value))
         lo, hi = max(iv.lo, band[0]), min(iv.hi, band[1])
-        at = Certificate(cert.structure, cert.D, cert.G, iv.value, "gain", self.n_out, self.n_in)
+        at = Certificate(cert.structure, cert.D, cert.G, iv.value, self.kind, self.n_out, self.n_in)
         for _ in range(30):
-            xs = [0.5 * (lo + hi)] + [lo + t * (hi - lo) for t in SAMPLES]
-            bad = [x for x, Mx in zip(xs, frequency_response(ss, xs))
-                   if not certificate_holds(Mx, self.structure, at)]
+            # An interval is open: a crossing at an end of the band (w = 0 for a real parameter
+            # whose G term vanishes there) leaves that end uncovered, so the ends are checked too.
+            ends = [x for x in (lo, hi) if x in (band[0], band[1]) and math.isfinite(x)]
+            if math.isinf(hi):  # up to infinity: decades above w, and M(j inf) = D itself
+                xs = [lo + t * (w - lo) for t in SAMPLES] + ends + list(
+                    np.geomspace(max(w, 1e-3), 1e8 * max(w, 1.0), 17))
+                Ms = list(frequency_response(ss, xs)) + [np.asarray(ss[3], complex)]
+                xs = xs + [math.inf]
+            else:
+                xs = [0.5 * (lo + hi)] + [lo + t * (hi - lo) for t in SAMPLES] + ends
+                Ms = frequency_response(ss, xs)
+            bad = [x for x, Mx in zip(xs, Ms) if not certificate_holds(Mx, self.structure, at)]
             if not bad:
                 return FrequencyInterval(lo, hi, iv.value, cert)
-            if any(x > w for x in bad):
-                hi = w + 0.5 * (hi - w)
+            above = [x for x in bad if x > w]
+            if above:
+                hi = w + 0.5 * ((hi if math.isfinite(hi) else min(above)) - w)
             if any(x <= w for x in bad):
                 lo = w - 0.5 * (w - lo)
         raise ValueError(f"the LMI has no margin near {w:.9g} rad/s")
@@ -207,8 +240,11 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
     ----------
     sweeper : Sweeper
     band : (wmin, wmax)
+        ``wmax`` may be ``inf`` (a stability cover reaches it with an
+        interval whose Hamiltonian test finds no crossing above its start).
     target : float
-        The value to certify everywhere (a lower bound times ``1 + tol``).
+        The value to certify everywhere (a lower bound times ``1 + tol``;
+        for a stability sweeper, a mu level below 1).
     deadline : float
         ``time.monotonic()`` after which the cover stops, incomplete.
     hints : iterable of Certificate
@@ -233,8 +269,10 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
     wmin, wmax = float(band[0]), float(band[1])
     out = Cover((wmin, wmax))
     hints = list(hints)
-    width = max(wmax - wmin, 1e-12)
-    state = {"target": target, "prev": None, "inflation": INFLATION_START, "failures": 0}
+    # the scale of the steps; on [wmin, inf) (a stability cover) that of the frequencies near wmin
+    width = max(wmax - wmin, 1e-12) if math.isfinite(wmax) else max(1.0, wmin)
+    start = STABILITY_INFLATIONS[0] if sweeper.kind == "mu" else INFLATION_START
+    state = {"target": target, "prev": None, "inflation": start, "failures": 0}
 
     def step(w):
         """The interval at ``w``, or a message why there is none."""
@@ -248,7 +286,9 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
             out.reused += 1
             return iv
         best, tried = None, []
-        for k in _inflations(state["inflation"]):
+        ladder = (_inflations(state["inflation"]) if sweeper.kind == "gain"
+                  else [x for x in STABILITY_INFLATIONS if x <= state["inflation"]])
+        for k in ladder:
             if max_failures is not None and state["failures"] >= max_failures:
                 tried.append(f"gave up after {max_failures} failed D-G solves")
                 break
@@ -275,7 +315,10 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
             if best is None or iv.value < best.value:
                 best = iv
             if c.value <= state["target"]:
-                state["inflation"] = min(INFLATION_MAX, 1 + 2 * (k - 1)) if k > 1 else INFLATION_MIN
+                if sweeper.kind == "mu":  # next time one rung higher: the widest intervals
+                    state["inflation"] = max([x for x in STABILITY_INFLATIONS if x <= 1.3 * k] or [k])
+                else:
+                    state["inflation"] = min(INFLATION_MAX, 1 + 2 * (k - 1)) if k > 1 else INFLATION_MIN
                 break
         if best is None:
             return f"D-G kernel found no usable bound at {w:.9g} rad/s ({'; '.join(tried)})"
@@ -368,7 +411,7 @@ def _balance(M, sweeper):
 
     with np.errstate(all="ignore"):
         blockwise = [np.atleast_1d(x) for x in osborne_scaling(M, sweeper.structure, sweeper.n_out,
-                                                               sweeper.n_in)[:-1]]
+                                                               sweeper.n_in)][:len(sweeper.structure)]
         channelwise = channel_scaling(M, sweeper.structure, sweeper.n_out, sweeper.n_in)
         cands = [d for d in (blockwise, channelwise) if ok(d)]
         if not cands:
@@ -393,7 +436,7 @@ def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band, d):
     candidates = ([prev] if prev is not None else []) + near
     if d is not None:  # the balanced matrix with unit D, G = 0
         candidates.append(Certificate(sweeper.structure, tuple(np.eye(b.rows, dtype=complex) for b in sweeper.structure),
-                                      (None,) * len(sweeper.structure), math.inf, "gain", sweeper.n_out,
+                                      (None,) * len(sweeper.structure), math.inf, sweeper.kind, sweeper.n_out,
                                       sweeper.n_in, {"scaling": d}))
     best = None
     for cert in candidates:
