@@ -19,27 +19,32 @@ Each box is first evaluated exactly at its centre and a few random points
 "good", a satisfying one rules out "bad", and the impossible proof is
 skipped.
 
-Good proof (both needed)
-    1. *performance*: :func:`vvbench_plugins._mu_sweep.cover_band` of
-       ``lfr.restrict(box)`` on the band, complete, with value ``<= bound``:
-       certified D-G intervals without gaps, so ``||F(box)||_band <= bound``
-       for every stable point of the box;
-    2. *stability*: the centre is stable (it was evaluated) and no closed-loop
-       pole crosses the imaginary axis over the box (a homotopy from the
-       centre).  A crossing at ``jw`` makes the gain unbounded at ``w``, so a
-       complete cover of ``[0, W]`` at any finite target excludes crossings
-       there (the band is already covered; the rest of ``[0, W]`` is covered
-       at the loose target :attr:`ProbMu.stability_target`).  Above ``W`` no
-       pole can lie: with ``A(Delta) = A + B1 Delta (I - D11 Delta)^-1 C1``
-       (the interconnection :meth:`LFR.interconnection`, ``|Delta| <= 1``),
-       ``|lambda| <= ||A|| + ||B1|| ||C1|| / (1 - ||D11||)`` when
-       ``||D11|| < 1``, in coordinates balanced by a diagonal state
-       similarity and the per-block Osborne scalars (both leave the poles
-       and the structure unchanged): :func:`pole_radius`.  When that bound
-       is infinite (Req2: ``||D11|| > 1`` even scaled), one D-G certificate
-       at a high frequency ``wH`` whose Hamiltonian-pencil interval
-       (:func:`vvbench.mu.certified_interval`) reaches ``inf`` covers
-       ``[W, inf)``, ``W`` its lower end (:meth:`_Run._tail`).
+Start
+    Each angle parameter (theta) is cut into :attr:`ProbMu.angle_boxes`
+    equal pieces (the restricted LFRs of the whole circle give no usable
+    D-G bound at low frequency, as in ``mu-lmi``); with ``budget.workers >
+    1`` the pieces are dealt round-robin to forked workers, each running its
+    own branch and bound, and the decided probabilities are summed.
+
+Robust stability (once per piece, inherited by every part of it)
+    :func:`vvbench_plugins._mu_sweep.cover_band` of a *stability* sweeper
+    (mu of the uncertainty loop ``M11(jw)`` alone, certificates of kind
+    ``"mu"``) on ``[0, inf]`` at the level :attr:`ProbMu.stability_level`
+    ``< 1``: with one stable point, no closed-loop pole crosses the
+    imaginary axis over the piece, so the whole piece is stable (the
+    zero-exclusion argument; Zhou, Doyle & Glover, *Robust and Optimal
+    Control*, 1996, thm. 11.8).  The last interval reaches infinity by the
+    Hamiltonian test (no crossing above its start) and is checked at
+    ``M(j inf) = D11``.  A violating point is not an unstable one: the proof
+    is attempted on every piece, whatever its points.
+
+Good proof
+    The box's points all satisfy the requirement, its piece (or the box) is
+    robustly stable, and :func:`~vvbench_plugins._mu_sweep.cover_band` of
+    ``lfr.restrict(box)`` on the band at the bound is complete: certified
+    D-G intervals without gaps, ``||F(box)||_band <= bound`` at every
+    stable point of the box.  A band bound is inherited too: a box whose
+    stability failed keeps it when split.
 
 Bad proof (sufficient)
     At the centre's peak frequency ``w0`` in the band, a certified
@@ -51,17 +56,12 @@ Bad proof (sufficient)
     D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).
 
 Branching: the undecided box carrying the most probability first, split at
-its midpoint along its widest side in normalized units (the fraction of
-the parameter's whole range; theta in angle), or along the parameter of
-largest sensitivity (:attr:`ProbMu.split`).  Stops at the target width
-:attr:`ProbMu.target_width` or at the budget (85 % of the time limit).
-
-Limits measured on Req2 (34 repetitions, theta 16): a D-G solve takes 3 to
-30 s, so a 5-min run decides few boxes of the 8-D box; the band cover of a
-box 3 % wide around the centre succeeds (2 solves), the certificate to
-infinity too, but the stability cover of ``[0, 11]`` rad/s fails at
-0.11 rad/s (no usable D-G bound there); a bad proof succeeds on a box 1 %
-wide around the worst point (``g = 0.623 < 1/1.5``), not 5 % wide.
+its midpoint along the axis along which the exact values of its points
+(its own and those its parent had inside it) vary most, by least squares
+in the box's normalized coordinates (:attr:`ProbMu.split`; on Req2 loop 2
+that finds w1 and theta, the two parameters the violation depends on).
+Stops at the target width :attr:`ProbMu.target_width` or at the budget
+(85 % of the time limit).
 
 The leaf boxes and the history of the interval travel in
 ``Result.certificate``::
@@ -84,9 +84,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
+from vvbench.harness.isolation import start
 from vvbench.lft.distributions import Distribution
-from vvbench.mu import Certificate, DGProblem, certified_interval, check_certificate, frequency_response
-from vvbench.mu.upper import osborne_scaling
+from vvbench.mu import DGProblem
 
 from ._exact import Best, Clock, Evaluator
 from ._mu_sweep import Sweeper, cover_band
@@ -96,44 +96,36 @@ GOOD, BAD, UNDECIDED = "good", "bad", "undecided"
 
 @dataclass
 class Box:
-    """A sub-box in physical units (theta in angle) and what is known of it."""
+    """A sub-box in physical units (theta in angle) and what is known of it.
+
+    ``perf`` and ``stable`` are inherited by the children: a band bound or a
+    robust stability proof of a box holds on each of its parts.
+    """
 
     lo: np.ndarray
     hi: np.ndarray
     prob: float
     status: str = UNDECIDED
-    hints: list = field(default_factory=list)  # certificates of the parent's cover
-    skip: int = 0  # generations left without a good proof attempt (the parent's failed by far)
+    perf: bool = False  # the band bound is proved on this box (D-G band cover), stability aside
+    stable: bool = False  # no closed-loop pole crosses the imaginary axis over the box
+    hints: list = field(default_factory=list)  # gain certificates of the parent's band cover
+    stab_hints: list = field(default_factory=list)  # mu certificates of the parent's stability cover
+    # How far the last single-frequency D-G bound of an ancestor was above its points' worst value
+    # (good) or the inverse's bound above its points' (bad), shrunk by each split since: a proof
+    # is attempted when the box's own points plus that excess would pass (see _predicted).
+    excess_good: float = 0.0
+    excess_bad: float = 0.0
+    root: bool = False  # one of the pieces the branch and bound starts from
+    active: int = 0  # axes along which the values vary (regression): how fast an excess shrinks
+    w_bad: float = math.nan  # frequency of the last bad attempt, and sigma_min there at the points
+    gains: np.ndarray | None = None
     axis: int | None = None  # the axis to split along (set when the box is evaluated)
+    X: np.ndarray | None = None  # points known in the box (physical), their values and peak frequencies
+    vals: np.ndarray | None = None
+    freqs: np.ndarray | None = None
 
     def ranges(self, names) -> dict:
         return {n: (float(a), float(b)) for n, a, b in zip(names, self.lo, self.hi)}
-
-
-def pole_radius(lfr) -> float:
-    """A certified bound on the modulus of the closed-loop poles over ``lfr``'s box (module docstring).
-
-    ``inf`` when the bound does not apply (``||D11|| >= 1`` after scaling).
-    """
-    from scipy.linalg import matrix_balance
-
-    A, B, C, D = lfr.interconnection()
-    R = lfr.structure.cols
-    if R == 0:
-        return float(np.max(np.abs(np.linalg.eigvals(A)), initial=0.0))
-    Ab, (s, _) = matrix_balance(A, permute=False, separate=True)
-    B1, C1, D11 = B[:, :R] / s[:, None], C[:R] * s[None, :], D[:R, :R]
-    with np.errstate(all="ignore"):
-        d = osborne_scaling(D11, lfr.structure, 0, 0)
-    d = np.asarray(d, float)[: len(lfr.structure)]
-    if not (np.all(np.isfinite(d)) and np.all(d > 0)):
-        d = np.ones(len(lfr.structure))
-    t = np.concatenate([np.full(b.rows, x) for b, x in zip(lfr.structure, d)])
-    B1, C1, D11 = B1 / t[None, :], t[:, None] * C1, t[:, None] * D11 / t[None, :]
-    c = np.linalg.norm(D11, 2)
-    if not c < 1:
-        return math.inf
-    return float(np.linalg.norm(Ab, 2) + np.linalg.norm(B1, 2) * np.linalg.norm(C1, 2) / (1 - c))
 
 
 class ProbMu(Analyzer):
@@ -141,20 +133,24 @@ class ProbMu(Analyzer):
 
     name = "prob-mu"
     description = ("probabilistic mu (STOWAT): branch and bound on the box, boxes proved good by "
-                   "D-G band covers + robust stability, bad by a D-G bound of the inverse; "
-                   "guaranteed P(violation) interval")
+                   "D-G band covers + a robust stability cover of [0, inf], bad by a D-G bound of "
+                   "the inverse; guaranteed P(violation) interval")
     #: stop once ``upper - lower`` is at most this
     target_width = 0.005
     #: marginals of the parameters (see :class:`vvbench.lft.Distribution`); ``{}`` is uniform
     marginals: dict = {}
-    #: random points evaluated exactly per box, besides its centre
-    points_per_box = 16
-    #: target of the stability covers outside the band (any finite value proves no crossing)
-    stability_target = 1e3
-    #: splitting rule: "widest" (normalized units) or "sensitivity" (largest first-order change of
-    #: the gain across the box at the centre's peak, :func:`vvbench.lft.gain_gradient`; on Req2 it
-    #: slices theta alone into ~1000 strips in 5 min: not the default)
-    split = "widest"
+    #: random points evaluated exactly per box, besides its centre (the parent's points in it are kept)
+    points_per_box = 12
+    #: equal pieces each angle parameter is cut into before the branch and bound (as mu-lmi: the
+    #: restricted LFRs of a whole circle give no usable D-G bound at low frequency)
+    angle_boxes = 8
+    #: the mu level a stability cover certifies (any level below 1 proves it)
+    stability_level = 0.999
+    #: splitting rule: "regression" (the axis along which the exact values of the box's points vary
+    #: most, by least squares in the box's normalized coordinates, a widest-side term breaking ties),
+    #: "widest" (normalized units) or "sensitivity" (first-order change of the gain at the centre's
+    #: peak, :func:`vvbench.lft.gain_gradient`)
+    split = "regression"
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and problem.bound is not None and not problem.is_family
@@ -162,9 +158,27 @@ class ProbMu(Analyzer):
     # ----------------------------------------------------------------- run
     def run(self, problem, budget) -> Result:
         clock = Clock(budget)
-        run = _Run(self, problem, clock, np.random.default_rng(budget.seed), budget.max_evaluations)
-        run.go()
-        return run.result()
+        k = max(1, budget.workers)
+        cap = None if budget.max_evaluations is None else max(1, budget.max_evaluations // k)
+        run = _Run(self, problem, clock, np.random.default_rng(budget.seed), cap)
+        roots = run.roots()
+        k = min(k, len(roots))
+        # Round-robin: each worker gets pieces from all around the circle (a similar mix of easy
+        # and hard ones); the children fork with the problem built and run on their own seeds.
+        chunks = [roots[i::k] for i in range(k)]
+        children = [start(_go_json, (self, problem, clock, budget.seed + 7919 * i, cap, chunk),
+                          clock.deadline - time.monotonic() + 30)
+                    for i, chunk in enumerate(chunks[1:], start=1)]
+        run.go(chunks[0])
+        parts, msgs = [run.state()], []
+        for i, child in enumerate(children, start=1):
+            outcome = child.wait()
+            if outcome.kind == "ok":
+                parts.append(outcome.value)
+            else:  # its pieces stay undecided: the interval stays guaranteed, only wider
+                msgs.append(f"worker {i}: {outcome.kind} {outcome.message[:300]}")
+                parts.append(_Run.undecided_state(chunks[i], clock))
+        return _result(self, problem, clock, parts, msgs + ([f"{k} workers"] if k > 1 else []))
 
 
 class _Run:
@@ -179,14 +193,17 @@ class _Run:
         self.dist = Distribution(self.params, dict(cfg.marginals))
         self.evaluate = Evaluator(problem)
         self.best = Best()
-        self.dg = None
+        self.dg = {}
         self.solves = 0
-        self.solve_time = None  # seconds per D-G solve, the largest measured
+        self.solve_times = []  # seconds per D-G solve, as measured
         self.good = self.bad = 0.0
         self.leaves: list[Box] = []
         self.queue: list = []
+        self.pushed = 0
+        self.last_stability = []  # the certificates of the last stability cover that succeeded
         self.history = []
-        self.counts = {"good proofs": 0, "bad proofs": 0, "failed good": 0, "failed bad": 0, "no high-frequency proof": 0}
+        self.counts = {"good proofs": 0, "bad proofs": 0, "band bounds": 0, "stability proofs": 0,
+                       "failed band bounds": 0, "failed stability": 0, "failed bad": 0}
         self.full = np.array([[p.low, p.high] for p in self.params], float).reshape(-1, 2)
 
     # ------------------------------------------------------------ points
@@ -196,10 +213,11 @@ class _Run:
             if self.params else np.zeros((len(X), 0))
 
     def _points(self, box: Box):
-        """Exact values at the centre and random points of ``box``: ``(values, frequencies)``."""
+        """Exact values at the centre and random points of ``box``, added to those it inherited."""
         c = 0.5 * (box.lo + box.hi)
-        X = [c] + [box.lo + self.rng.random(len(c)) * (box.hi - box.lo) for _ in range(self.cfg.points_per_box)]
-        d = self._normalized(np.array(X, float).reshape(len(X), -1))
+        X = np.array([c] + [box.lo + self.rng.random(len(c)) * (box.hi - box.lo)
+                            for _ in range(self.cfg.points_per_box)], float).reshape(-1, len(c))
+        d = self._normalized(X)
         vals, freqs = self.evaluate(d)
         # the worst point, ties at rounding level broken by order (Req1's value at w = 0 is the same
         # at every point: its last bits must not pick the witness)
@@ -207,124 +225,149 @@ class _Run:
         k = int(np.argmax(q))
         if q[k] > (round(self.best.value, 10) if math.isfinite(self.best.value) else -math.inf):
             self.best.update(d[k:k + 1], vals[k:k + 1], freqs[k:k + 1])
-        return vals, freqs
+        if box.X is not None and len(box.X):
+            X, vals, freqs = (np.concatenate([a, b]) for a, b in
+                              ((X, box.X), (vals, box.vals), (freqs, box.freqs)))
+        box.X, box.vals, box.freqs = X, vals, freqs
 
     # ------------------------------------------------------------ proofs
-    def _dg(self, lfr):
-        if self.dg is None:
-            self.dg = DGProblem(lfr.structure, *lfr.shape)
-        return self.dg
+    def _dg(self, structure, n_out, n_in):
+        key = (structure, n_out, n_in)
+        if key not in self.dg:
+            # no Clarabel fallback where the IPM breaks down: ten times slower, and a box whose
+            # solve fails is split anyway
+            self.dg[key] = DGProblem(structure, n_out, n_in, fallback=False)
+        return self.dg[key]
 
     def _affordable(self, solves: float) -> bool:
-        """Whether ``solves`` D-G solves fit in the time left (a solve cannot be interrupted)."""
+        """Whether ``solves`` D-G solves of the usual length fit in the time left.
+
+        The usual length is the median measured (a few solves fall back to a
+        slower solver: the longest would stop every proof long before the
+        deadline); a cover guards each solve against the deadline itself.
+        """
         if self.max_evaluations is not None and (self.evaluate.evaluations + self.solves + solves
                                                  > self.max_evaluations):
             return False
-        if self.solve_time is None:  # a guess from the size of the LMI, until one is measured
+        if self.solve_times:
+            typical = float(np.median(self.solve_times[-50:]))
+        else:  # a guess from the size of the LMI, until one is measured
             n = self.lfr.structure.cols + max(self.lfr.shape)
-            self.solve_time = 3e-4 * n**3
-        return time.monotonic() + solves * self.solve_time < self.clock.deadline
+            typical = 5e-5 * n**3  # 2 s for Req2's 34 repetitions (measured 1 to 2 s)
+        return time.monotonic() + solves * typical < self.clock.deadline
 
     def _timed(self, t0, solves):
         if solves:
-            self.solve_time = max(self.solve_time or 0.0, (time.monotonic() - t0) / solves)
+            self.solve_times.append((time.monotonic() - t0) / solves)
 
-    def _generations(self, value, centre) -> int:
-        """Splits before the next attempt, if the bound falls linearly with the box's radius.
+    @staticmethod
+    def _shrunk(excess: float, box: Box) -> float:
+        """An ancestor's excess for a child: the D-G bound's excess over the points' values is taken
+        to fall linearly with the box's radius, which halving the box along one of its ``n`` active
+        axes shrinks by ``2^(-1/n)``."""
+        return excess * 2.0 ** (-1.0 / max(1, box.active or 1))
 
-        Halving every side once halves the radius: ``len(params) * log2((value - c) / (bound - c))``
-        splits for the single-frequency bound ``value`` to reach the bound, ``c`` the centre's value.
-        """
-        n, b = max(1, len(self.params)), self.problem.bound
-        if not (math.isfinite(value) and centre < b):
-            return n
-        return int(min(3 * n, max(0, math.ceil(n * math.log2((value - centre) / (b - centre))) - 1)))
+    def _prove_good(self, box: Box, sub) -> bool:
+        """The band bound (unless inherited), then robust stability (unless inherited)."""
+        if not box.perf:
+            if box.vals.max() + box.excess_good > self.problem.bound or not self._affordable(4):
+                return False
+            box.perf = self._band_bound(box, sub)
+            self.counts["band bounds" if box.perf else "failed band bounds"] += 1
+        if box.perf and not box.stable:
+            if not self._affordable(8):
+                return False
+            box.stable = self._robustly_stable(box, sub)
+            self.counts["stability proofs" if box.stable else "failed stability"] += 1
+        return box.perf and box.stable
 
-    def _prove_good(self, box: Box, sub, w0, centre) -> bool:
+    def _band_bound(self, box: Box, sub) -> bool:
+        """:func:`cover_band` of the band at the bound: ``||F||_band <= bound`` wherever the box is stable."""
         p = self.problem
-        if box.skip > 0:
-            return False
-        if not self._affordable(4):
-            return False
+        k = int(np.argmax(box.vals))
+        w0, top = float(box.freqs[k]), float(box.vals[k])
         t0 = time.monotonic()
-        sweeper = Sweeper(sub, self._dg(sub))
-        if math.isfinite(w0):  # one solve at the centre's peak first: a cover cannot beat it
+        sweeper = Sweeper(sub, self._dg(sub.structure, *sub.shape))
+        if math.isfinite(w0):  # one solve at the worst point's peak first: a cover cannot beat it
             try:
                 pre = sweeper.solve(sweeper.matrix(w0), w0)
                 self.solves += 1
                 self._timed(t0, 1)
                 if not pre.value <= p.bound:
-                    box.skip = self._generations(pre.value, centre)
+                    box.excess_good = pre.value - top
                     return False
                 box.hints = [pre] + box.hints
             except (ValueError, np.linalg.LinAlgError):
                 pass
         t0 = time.monotonic()
-        cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints)
+        cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints, max_failures=2)
         self.solves += cover.solves
         self._timed(t0, cover.solves)
         box.hints = [iv.certificate for iv in cover.intervals][-8:]
-        if not (cover.complete and cover.value <= p.bound):
-            return False
-        W = pole_radius(sub)  # no pole above W; else a certificate valid up to infinity
-        W = 1.01 * W if math.isfinite(W) else self._tail(sweeper, p.band[1])
-        if not math.isfinite(W):
-            self.counts["no high-frequency proof"] += 1
-            return False
-        for band in ((0.0, p.band[0]), (p.band[1], W)):
-            if band[1] - band[0] <= 1e-12 * max(1.0, W):
-                continue
-            rest = cover_band(sweeper, band, self.cfg.stability_target, self.clock.deadline)
-            self.solves += rest.solves
-            if not (rest.complete and math.isfinite(rest.value)):
-                return False
-        return True
+        return cover.complete and cover.value <= p.bound
 
-    def _tail(self, sweeper, w_from) -> float:
-        """``lo >= w_from`` with a finite gain certificate on ``[lo, inf)``, or ``inf``.
+    def _robustly_stable(self, box: Box, sub) -> bool:
+        """``mu(M11(jw)) < 1`` over the box for every ``w`` in ``[0, inf]`` (a stability cover).
 
-        One solve at a high frequency ``wH``; :func:`vvbench.mu.certified_interval`
-        (a Hamiltonian-pencil test) returns ``hi = inf`` when no crossing lies
-        above ``wH``; the LMI is also checked with its rounding margin at
-        frequencies from ``lo`` to ``1e6 wH``, as :meth:`Sweeper.interval` does.
+        With one stable point of the box (its points were evaluated and all
+        satisfy the requirement, so they are stable) and no pole crossing the
+        imaginary axis, every point of the (connected) box is stable.
         """
-        A = sweeper.ss[0]
-        rho = float(np.max(np.abs(np.linalg.eigvals(A)), initial=1.0)) if A.size else 1.0
-        wH = max(10.0 * w_from, 10.0 * rho)
-        if not self._affordable(1):
-            return math.inf
+        sweeper = Sweeper(sub, self._dg(sub.structure, 0, 0), stability=True)
         t0 = time.monotonic()
-        try:
-            c = sweeper.solve(sweeper.matrix(wH), wH)
-            self.solves += 1
-            self._timed(t0, 1)
-            if not math.isfinite(c.value):
-                return math.inf
-            ss = sweeper.scaled_ss(c.info["scaling"])
-            iv = certified_interval(ss, wH, c, max(self.cfg.stability_target, c.value))
-        except (ValueError, np.linalg.LinAlgError):
-            return math.inf
-        if not (iv.hi == math.inf and iv.lo < wH):
-            return math.inf
-        lo = max(iv.lo, w_from, 1e-9) * 1.001
-        at = Certificate(c.structure, c.D, c.G, iv.value, "gain", sweeper.n_out, sweeper.n_in)
-        for _ in range(20):  # near lo (a crossing) the LMI is singular: shrink towards wH
-            bad = [x for x in np.geomspace(lo, 1e6 * wH, 25)
-                   if not check_certificate(frequency_response(ss, [x])[0], sweeper.structure, at)[0]]
-            if not bad:
-                return max(lo, w_from + 1e-9)
-            if max(bad) >= wH:
-                return math.inf
-            lo = math.sqrt(max(bad) * wH)
-        return math.inf
+        cover = cover_band(sweeper, (0.0, math.inf), self.cfg.stability_level, self.clock.deadline,
+                           hints=box.stab_hints, max_failures=4)
+        self.solves += cover.solves
+        self._timed(t0, cover.solves)
+        box.stab_hints = [iv.certificate for iv in cover.intervals]
+        return cover.complete and cover.value < 1.0
 
-    def _prove_bad(self, sub, w0) -> bool:
-        if not (math.isfinite(w0) and self.problem.band[0] <= w0 <= self.problem.band[1]):
-            return False
+    def _smallest_gains(self, X, w):
+        """``sigma_min(F(jw))`` at the physical points ``X`` (rows), exactly."""
+        A, B, C, D = self.lfr.statespace_batch(self._normalized(X))
+        n = A.shape[1]
+        F = C @ np.linalg.solve(1j * w * np.eye(n)[None] - A, B.astype(complex)) + D
+        return np.linalg.svd(F, compute_uv=False).min(axis=1)
+
+    def _bad_frequency(self, box: Box):
+        """The band frequency at which the box's points are the most uniformly violated.
+
+        Returns ``(w0, gains)``: among the points' own peak frequencies, the
+        one maximizing ``min_k sigma_min(F_k(jw))`` over the points, and those
+        gains there.  A single-frequency bad proof needs every point of the box
+        above the bound at one ``w0``; the peak frequency moves across a box
+        (on Req2 loop 2, JByy moves it by 0.2 rad/s), so the centre's peak is
+        often not the right one.
+        """
+        lo, hi = self.problem.band
+        cands = np.unique(np.round(np.clip(box.freqs[np.isfinite(box.freqs)], lo, hi), 6))
+        if not cands.size:
+            return math.nan, None
+        if cands.size > 8:
+            cands = np.unique(np.quantile(cands, np.linspace(0, 1, 8)))
+        gains = [self._smallest_gains(box.X, w) for w in cands]
+        k = int(np.argmax([g.min() for g in gains]))
+        return float(cands[k]), gains[k]
+
+    def _prove_bad(self, box: Box, sub) -> bool:
+        """``sigma_min(F(jw0)) > bound`` over the box, by a D-G bound of the inverse at one frequency.
+
+        ``w0`` from :meth:`_bad_frequency`; where one of the box's points is
+        not above the bound at ``w0`` the proof cannot succeed and no solve is
+        made.  The inverse ``sub.inv()`` exists for a biproper requirement
+        (Req2's input sensitivity, ``S(inf) = I``); unstable points violate the
+        requirement too, so no stability proof is needed.
+        """
         try:
             inv = sub.inv()
         except ValueError:  # not biproper: no inverse, no proof of this kind
             return False
+        w0, gains = self._bad_frequency(box)
+        box.w_bad, box.gains = w0, gains
+        if gains is None or not gains.min() > self.problem.bound:
+            return False
+        if 1.0 / gains.min() + box.excess_bad >= 1.0 / self.problem.bound:
+            return False  # an ancestor's bound, shrunk for this box, would still fail
         st, M = inv.frequency_lft([w0])
         if not np.all(np.isfinite(M[0])):
             return False
@@ -332,23 +375,24 @@ class _Run:
             return False
         t0 = time.monotonic()
         try:
-            ub = self._dg(inv).upper_bound(M[0])
+            ub = self._dg(inv.structure, *inv.shape).upper_bound(M[0])
         except (ValueError, np.linalg.LinAlgError):
             return False
         self.solves += 1
         self._timed(t0, 1)
-        return ub.value * self.problem.bound < 1.0
+        if ub.value * self.problem.bound < 1.0:
+            return True
+        box.excess_bad = ub.value - 1.0 / gains.min()
+        return False
 
     # ------------------------------------------------------------ loop
     def _push(self, box: Box):
-        heapq.heappush(self.queue, (-box.prob, id(box), box))
-
-    def _undecided(self) -> float:
-        return max(0.0, 1.0 - self.good - self.bad)
+        self.pushed += 1  # ties in probability by order of creation (not id(): runs must repeat)
+        heapq.heappush(self.queue, (-box.prob, self.pushed, box))
 
     def _record(self):
-        self.history.append([round(self.clock.elapsed(), 4), self.bad, min(1.0, 1.0 - self.good),
-                             len(self.leaves) + len(self.queue)])
+        # absolute times: the histories of the workers are merged on one clock (fork keeps it)
+        self.history.append([time.monotonic(), self.bad, self.good, len(self.leaves) + len(self.queue)])
 
     def _out_of_budget(self) -> bool:
         if time.monotonic() > self.clock.deadline:
@@ -356,23 +400,54 @@ class _Run:
         spent = self.evaluate.evaluations + self.solves
         return self.max_evaluations is not None and spent >= self.max_evaluations
 
-    def go(self):
-        root = Box(self.full[:, 0].copy(), self.full[:, 1].copy(), 1.0)
-        self._push(root)
+    def roots(self) -> list[Box]:
+        """The box cut into :attr:`ProbMu.angle_boxes` equal pieces along each angle parameter."""
+        boxes = [Box(self.full[:, 0].copy(), self.full[:, 1].copy(), 1.0)]
+        for j, p in enumerate(self.params):
+            n = self.cfg.angle_boxes if p.map != "affine" else 1
+            if n <= 1:
+                continue
+            cuts = np.linspace(p.low, p.high, n + 1)
+            out = []
+            for b in boxes:
+                for a, c in zip(cuts[:-1], cuts[1:]):
+                    lo, hi = b.lo.copy(), b.hi.copy()
+                    lo[j], hi[j] = a, c
+                    out.append(Box(lo, hi, 0.0))
+            boxes = out
+        for b in boxes:
+            b.prob = self.dist.box_probability(b.ranges(self.names)) if self.params else 1.0
+        return boxes
+
+    def go(self, roots):
+        """Branch and bound on ``roots`` (pieces of the box) until decided, the target width or the budget.
+
+        Each root is first proved robustly stable, whatever its points
+        (violating the requirement is not instability): its parts inherit
+        the proof, so a good proof below it is a band cover alone.
+        """
+        for root in roots:
+            root.root = True
+            self._push(root)
+        self.share = sum(b.prob for b in roots)  # the probability of this run's pieces
         self._record()
         bound = self.problem.bound
         while self.queue and not self._out_of_budget():
-            if 1.0 - self.good - self.bad <= self.cfg.target_width:
+            if self.share - self.good - self.bad <= self.cfg.target_width * self.share:
                 break
             _, _, box = heapq.heappop(self.queue)
-            vals, freqs = self._points(box)
+            self._points(box)
             sub = self.lfr.restrict(box.ranges(self.names)) if self.params else self.lfr
-            box.axis = self._axis(box, sub, float(freqs[0]))
-            if np.all(vals <= bound):
-                box.status = GOOD if self._prove_good(box, sub, float(freqs[0]), float(vals[0])) else UNDECIDED
-                self.counts["failed good"] += box.status != GOOD
-            elif np.all(vals > bound):
-                box.status = BAD if self._prove_bad(sub, float(freqs[0])) else UNDECIDED
+            if box.root and not box.stable and np.any(np.isfinite(box.vals)) and self._affordable(1):
+                box.stab_hints = box.stab_hints or self.last_stability  # a neighbouring piece's scalings
+                box.stable = self._robustly_stable(box, sub)
+                if box.stable:
+                    self.last_stability = box.stab_hints
+                self.counts["stability proofs" if box.stable else "failed stability"] += 1
+            if np.all(box.vals <= bound):
+                box.status = GOOD if self._prove_good(box, sub) else UNDECIDED
+            elif np.all(box.vals > bound):
+                box.status = BAD if self._prove_bad(box, sub) else UNDECIDED
                 self.counts["failed bad"] += box.status != BAD
             key = {GOOD: "good proofs", BAD: "bad proofs"}.get(box.status)
             if key:
@@ -383,18 +458,50 @@ class _Run:
             elif self._out_of_budget():
                 self.leaves.append(box)
             else:
+                box.axis = self._axis(box, sub)
                 for child in self._children(box):
                     self._push(child)
             self._record()
         self.leaves.extend(b for _, _, b in self.queue)
         self.queue = []
 
-    def _axis(self, box: Box, sub, w0) -> int:
-        span = (box.hi - box.lo) / (self.full[:, 1] - self.full[:, 0])
-        if self.cfg.split == "sensitivity" and math.isfinite(w0) and self.params:
+    def _span(self, box: Box) -> np.ndarray:
+        return (box.hi - box.lo) / (self.full[:, 1] - self.full[:, 0])
+
+    def _axis(self, box: Box, sub) -> int:
+        span = self._span(box)
+        if not self.params:
+            return 0
+        if self.cfg.split == "regression" and len(box.X) > len(self.params) + 1:
+            # After a bad attempt, what must rise above the bound is sigma_min at its one frequency
+            # (the peak moves across the box); else the band values.  Clipped at twice the bound:
+            # an unstable point (inf) must not swamp the fit.
+            v = box.gains if box.gains is not None and len(box.gains) == len(box.X) else box.vals
+            v = np.minimum(np.where(np.isfinite(v), v, np.inf), 2.0 * self.problem.bound)
+            U = 2.0 * (box.X - box.lo) / np.where(box.hi > box.lo, box.hi - box.lo, 1.0) - 1.0
+            coef, *_ = np.linalg.lstsq(np.column_stack([np.ones(len(U)), U]), v, rcond=None)
+            slope = np.abs(coef[1:])
+            if np.all(np.isfinite(slope)) and slope.max() > 0:
+                box.active = int(np.sum(slope > 0.2 * slope.max()))
+                score = slope + 1e-2 * span / span.max() * slope.max()
+                viol = box.vals > self.problem.bound
+                if viol.any() and not viol.all():
+                    # A mixed box: among the axes the values depend on, one whose split leaves a
+                    # half without a violating point (that half may be proved good).  With a dozen
+                    # points an axis of no influence has such a half by chance: hence the slope.
+                    mid = 0.5 * (box.lo + box.hi)
+                    clean = [j for j in range(len(self.params)) if slope[j] >= 0.25 * slope.max() and any(
+                        h.any() and not viol[h].any() for h in (box.X[:, j] <= mid[j], box.X[:, j] > mid[j]))]
+                    if clean:
+                        return max(clean, key=lambda j: score[j])
+                return int(np.argmax(score))
+        if self.cfg.split == "sensitivity":
             from vvbench.lft import gain_gradient
 
+            w0 = float(box.freqs[0])
             try:
+                if not math.isfinite(w0):
+                    raise ValueError("no peak frequency")
                 g = gain_gradient(sub, np.zeros(len(sub.parameter_blocks)), w0).d_delta
                 by = dict(zip((n for n, _ in sub.parameter_blocks), np.abs(g)))
                 score = np.array([by.get(n, 0.0) for n in self.names]) + 1e-3 * span * np.max(np.abs(g))
@@ -405,40 +512,99 @@ class _Run:
         return int(np.argmax(span))
 
     def _children(self, box: Box):
-        j = box.axis if box.axis is not None else int(np.argmax((box.hi - box.lo) / (self.full[:, 1] - self.full[:, 0])))
+        j = box.axis if box.axis is not None else int(np.argmax(self._span(box)))
         mid = 0.5 * (box.lo[j] + box.hi[j])
         out = []
         for a, b in ((box.lo[j], mid), (mid, box.hi[j])):
             lo, hi = box.lo.copy(), box.hi.copy()
             lo[j], hi[j] = a, b
             prob = self.dist.box_probability({n: (x, y) for n, x, y in zip(self.names, lo, hi)})
-            out.append(Box(lo, hi, prob, hints=list(box.hints), skip=max(0, box.skip - 1)))
+            inside = np.all((box.X >= lo) & (box.X <= hi), axis=1)
+            out.append(Box(lo, hi, prob, perf=box.perf, stable=box.stable, hints=list(box.hints), active=box.active,
+                           stab_hints=list(box.stab_hints),
+                           excess_good=self._shrunk(box.excess_good, box), excess_bad=self._shrunk(box.excess_bad, box),
+                           X=box.X[inside], vals=box.vals[inside], freqs=box.freqs[inside]))
         return out
 
     # ------------------------------------------------------------ result
-    def result(self) -> Result:
+    def state(self) -> dict:
+        """What the run decided, as JSON (what a worker sends back)."""
         self._record()
-        lower, upper = self.bad, min(1.0, max(self.bad, 1.0 - self.good))
-        label = "uniform" if not self.cfg.marginals else f"independent marginals {sorted(self.cfg.marginals)}"
-        n = len(self.leaves)
-        msgs = [f"{n} leaf boxes: {sum(b.status == GOOD for b in self.leaves)} good, "
-                f"{sum(b.status == BAD for b in self.leaves)} bad, "
-                f"{sum(b.status == UNDECIDED for b in self.leaves)} undecided",
-                f"P(violation) in [{lower:.4%}, {upper:.4%}] (guaranteed); probability left undecided "
-                f"{upper - lower:.4%}",
-                f"{self.evaluate.evaluations} exact points, {self.solves} D-G solves; "
-                + ", ".join(f"{k} {v}" for k, v in self.counts.items()),
-                self.clock.rate(self.evaluate.evaluations, "points")]
-        if self.counts["no high-frequency proof"]:
-            msgs.append(f"{self.counts['no high-frequency proof']} boxes could not be proved good: no "
-                        "stability proof above the band (no pole-radius bound, no certificate to infinity)")
-        cert = {"kind": "prob-boxes", "version": 1, "parameters": list(self.names),
-                "ranges": self.full.tolist(),
-                "boxes": [[b.lo.tolist(), b.hi.tolist(), b.status] for b in self.leaves],
-                "history": self.history}
-        return self.best.result(self.problem, probability=ProbabilityBounds(lower, upper, None, label),
-                                certificate=cert, evaluations=self.evaluate.evaluations + self.solves,
-                                messages=msgs)
+        self.leaves.extend(b for _, _, b in self.queue)
+        self.queue = []
+        best = None
+        if self.best.delta is not None:
+            best = [self.best.value, self.best.delta.tolist(), self.best.frequency]
+        return {"boxes": [[b.lo.tolist(), b.hi.tolist(), b.status, b.prob] for b in self.leaves],
+                "history": self.history, "counts": self.counts, "points": self.evaluate.evaluations,
+                "solves": self.solves, "best": best}
+
+    @staticmethod
+    def undecided_state(roots, clock) -> dict:
+        """The state of a worker that returned nothing: its pieces undecided."""
+        return {"boxes": [[b.lo.tolist(), b.hi.tolist(), UNDECIDED, b.prob] for b in roots],
+                "history": [[clock.t0, 0.0, 0.0, len(roots)]], "counts": {}, "points": 0, "solves": 0,
+                "best": None}
+
+
+def _go_json(cfg, problem, clock, seed, cap, roots):
+    """One worker's branch and bound (forked: the problem and the pieces are inherited), as JSON."""
+    run = _Run(cfg, problem, clock, np.random.default_rng(seed), cap)
+    run.go(roots)
+    return run.state()
+
+
+def _history(parts, t0) -> list:
+    """``[seconds, lower, upper, boxes]`` rows: the workers' decided probabilities summed at each event."""
+    events = sorted({row[0] for part in parts for row in part["history"]})
+    out, idx = [], [0] * len(parts)
+    for t in events:
+        bad = good = 0.0
+        boxes = 0
+        for k, part in enumerate(parts):
+            h = part["history"]
+            while idx[k] + 1 < len(h) and h[idx[k] + 1][0] <= t:
+                idx[k] += 1
+            if h[idx[k]][0] <= t:
+                bad, good, boxes = bad + h[idx[k]][1], good + h[idx[k]][2], boxes + h[idx[k]][3]
+            else:
+                boxes += 1
+        out.append([round(t - t0, 4), bad, min(1.0, max(bad, 1.0 - good)), boxes])
+    if len(out) > 2000:  # the picture needs the shape, not every box
+        keep = np.unique(np.linspace(0, len(out) - 1, 2000).round().astype(int))
+        out = [out[i] for i in keep]
+    return out
+
+
+def _result(cfg, problem, clock, parts, msgs) -> Result:
+    """The run's :class:`Result` from the states of its workers."""
+    boxes = [b for part in parts for b in part["boxes"]]
+    good = math.fsum(b[3] for b in boxes if b[2] == GOOD)
+    bad = math.fsum(b[3] for b in boxes if b[2] == BAD)
+    lower, upper = bad, min(1.0, max(bad, 1.0 - good))
+    counts = {}
+    for part in parts:
+        for key, v in part["counts"].items():
+            counts[key] = counts.get(key, 0) + v
+    points, solves = sum(p["points"] for p in parts), sum(p["solves"] for p in parts)
+    label = "uniform" if not cfg.marginals else f"independent marginals {sorted(cfg.marginals)}"
+    msgs = [f"{len(boxes)} leaf boxes: {sum(b[2] == GOOD for b in boxes)} good, "
+            f"{sum(b[2] == BAD for b in boxes)} bad, {sum(b[2] == UNDECIDED for b in boxes)} undecided",
+            f"P(violation) in [{lower:.4%}, {upper:.4%}] (guaranteed); probability left undecided "
+            f"{upper - lower:.4%}",
+            f"{points} exact points, {solves} D-G solves; " + ", ".join(f"{k} {v}" for k, v in counts.items()),
+            clock.rate(points, "points")] + msgs
+    names = [p.name for p in problem.parameters]
+    cert = {"kind": "prob-boxes", "version": 1, "parameters": names,
+            "ranges": [[p.low, p.high] for p in problem.parameters],
+            "boxes": [b[:3] for b in boxes], "history": _history(parts, clock.t0)}
+    best = Best()
+    for part in parts:
+        if part["best"] is not None:
+            v, d, f = part["best"]
+            best.update(np.array([d], float), np.array([v]), np.array([np.nan if f is None else f]))
+    return best.result(problem, probability=ProbabilityBounds(lower, upper, None, label),
+                       certificate=cert, evaluations=points + solves, messages=msgs)
 
 
 def plot(result_or_certificate, path, params=None):

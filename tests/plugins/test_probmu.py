@@ -8,7 +8,8 @@ import pytest
 import vvbench
 from vvbench import LFR, Budget, Parameter, check_analyzer
 from vvbench_plugins.montecarlo import MonteCarlo
-from vvbench_plugins.probmu import ProbMu, pole_radius, plot
+from vvbench_plugins._mu_sweep import Sweeper, cover_band
+from vvbench_plugins.probmu import ProbMu, plot
 
 
 def test_conformance():
@@ -57,9 +58,65 @@ def test_toy_interval_contains_the_exact_probability_and_shrinks():
     assert any("undecided" in m for m in r.messages)
 
 
-def test_pole_radius_bounds_the_poles():
-    toy = BiproperToy(2.0)
-    assert pole_radius(toy.lft) >= 1.0
+class FeedbackToy:
+    """``k / (s + 1 - k)`` (``1 / (s + 1)`` in positive feedback with the gain ``k``), ``k`` uniform.
+
+    The pole ``k - 1`` crosses into the right half-plane at ``k = 1``; the band
+    norm of a stable point is its DC gain ``k / (1 - k)`` (``k >= 0``), so with
+    the bound ``b`` the requirement fails for ``k > b / (1 + b)`` (unstable
+    points included): ``P = (high - b / (1 + b)) / (high - low)``.
+    """
+
+    norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "feedback-toy"
+
+    def __init__(self, bound, low=-0.5, high=1.5):
+        self.bound = bound
+        plant = LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.param = Parameter("k", 0.0, low, high)
+        self.lft = (LFR.parameter(self.param) @ plant).feedback(sign=1.0)
+        self.parameters = (self.param,)
+        self.parameter_names = ("k",)
+
+    def denormalize(self, d):
+        return [{"k": float(self.param.denormalize(x[0]))} for x in np.atleast_2d(d)]
+
+    def truth(self):
+        t = self.bound / (1 + self.bound)
+        return (self.param.high - t) / (self.param.high - self.param.low)
+
+
+@pytest.mark.parametrize("high, stable", [(0.8, True), (1.2, False)])
+def test_stability_cover_proves_exactly_the_robustly_stable_boxes(high, stable):
+    """The pole ``k - 1`` of the feedback toy: robustly stable on ``[-0.5, high]`` iff ``high < 1``.
+
+    At ``w = 0`` the real mu of the (real) ``M11`` is ``|M11(0)|``, 1 exactly at
+    ``high = 1``; at ``w > 0`` it is 0 (a complex scalar), so everything
+    rests on the cover's treatment of the band's end ``w = 0``.
+    """
+    lfr = FeedbackToy(1.0, low=-0.5, high=high).lft
+    sweeper = Sweeper(lfr, stability=True)
+    cover = cover_band(sweeper, (0.0, np.inf), 0.999)
+    # a proof is a complete cover below 1 (at w = 0, where mu = 1.2 / 1.35... > 1, none exists for high > 1)
+    assert (cover.complete and cover.value < 1.0) is stable
+    if stable:
+        assert cover.intervals[-1].hi == np.inf and min(iv.lo for iv in cover.intervals) == 0.0
+        assert cover.value < 1.0 and all(iv.certificate.kind == "mu" for iv in cover.intervals)
+        # the certificates re-check at frequencies of every interval, from their own scalings
+        from vvbench.mu import certificate_holds, frequency_response
+        for iv in cover.intervals:
+            w = iv.lo + 0.5 * (min(iv.hi, iv.lo + 100.0) - iv.lo)
+            ss = sweeper.scaled_ss(iv.certificate.info["scaling"])
+            assert certificate_holds(frequency_response(ss, [w])[0], sweeper.structure, iv.certificate)
+
+
+def test_unstable_points_count_as_violations_and_stable_boxes_are_proved_good():
+    toy = FeedbackToy(1.0)  # P = (1.5 - 0.5) / 2 = 0.5: k in (0.5, 1) too large a gain, k > 1 unstable
+    r = Fine().run(toy, Budget(time_limit_s=60, max_evaluations=3000, seed=2))
+    pr = r.probability
+    assert pr.lower <= toy.truth() <= pr.upper
+    # not biproper: no bad proofs, but the good side reaches k = 0.5 (stability covers included)
+    assert pr.lower == 0.0 and pr.upper < toy.truth() + 0.01  # 0.5039 measured: boxes halve towards 0.5
+    assert any("stability proofs" in m for m in r.messages)
 
 
 def test_supports():
@@ -81,7 +138,7 @@ LOOP2 = "req2:loop2:band=11-12@initial"
 @pytest.fixture(scope="module")
 def loop2_run():
     p = vvbench.problem(LOOP2)
-    return p, ProbMu().run(p, Budget(time_limit_s=90, seed=0))
+    return p, ProbMu().run(p, Budget(time_limit_s=90, seed=0, workers=2))
 
 
 @pytest.mark.slow
@@ -106,20 +163,23 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="no box of the 8-D box is decided: in 255 s, 3362 leaf boxes, "
-                   "57154 exact points but 11 D-G solves (2490 good proofs ruled out by a violating "
-                   "point or skipped): the interval stays [0, 1] (see the report)")
+@pytest.mark.xfail(strict=True, reason="not reached: in 300 s on 2 workers the interval is [0, 16.43 %] "
+                   "(39 good boxes; 170 s go to the robust stability covers of the 8 angle pieces); "
+                   "no box is proved bad: the single-frequency inverse bound needs boxes of < 1e-4 "
+                   "probability, since the peak frequency moves with JByy, w1 and theta (see the report)")
 def test_req2_loop2_inside_the_paper_interval(loop2_run):
     _, r = loop2_run
     assert 0.005 <= r.probability.lower and r.probability.upper <= 0.037
 
-def test_high_frequency_tail_certificate_on_the_toy():
-    from vvbench_plugins._mu_sweep import Sweeper
-    from vvbench_plugins.probmu import _Run
-    from vvbench_plugins._exact import Clock
 
-    toy = BiproperToy(2.0)
-    run = _Run(ProbMu(), toy, Clock(Budget(time_limit_s=30)), np.random.default_rng(0), None)
-    sub = toy.lft.restrict({"k": (0.5, 1.5)})
-    lo = run._tail(Sweeper(sub), 12.0)
-    assert 12.0 <= lo < 1e3
+@pytest.mark.slow
+def test_req2_loop2_proves_good_boxes_in_90_s(loop2_run):
+    """A piece of the circle proved good (stability cover of [0, inf] and band cover) within 90 s.
+
+    Measured on 2 workers: upper 0.875 (one 45-degree piece; a stability cover of a
+    piece takes about 40 s); with 300 s, 0.164.
+    """
+    _, r = loop2_run
+    assert r.probability.upper < 1.0
+    good = [(lo, hi) for lo, hi, s in r.certificate["boxes"] if s == "good"]
+    assert good and r.probability.lower == 0.0
