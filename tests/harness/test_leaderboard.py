@@ -28,3 +28,31 @@ def test_upper_bound_below_best_known_is_unsound(problems, registry, tmp_path):
     assert "below the best verified lower bound" in scored["message"].iloc[0]
     assert flag_unsound(df, {"fake@optimal": {"value": ub * 0.99}})["upper_bound_status"].iloc[0] == "certified"
     json.loads(df["certificate"].iloc[0])
+
+
+def _prob_rows(*claims):
+    """Result rows with only what :func:`probability_table` reads: (analyzer, lower, upper, confidence)."""
+    from vvbench.harness.store import frame
+
+    rows = [{"problem": "req2:loop2:band=11-12@initial", "analyzer": a, "repetition": 0, "seed": 0, "status": "ok",
+             "probability_lower": lo, "probability_upper": hi, "probability_confidence": c, "wall_s": 1.0,
+             "evaluations": 1, "upper_bound_status": "none", "lower_bound_verified": False}
+            for a, lo, hi, c in claims]
+    return frame(rows)
+
+
+def test_a_guaranteed_interval_that_misses_the_monte_carlo_interval_is_flagged(tmp_path):
+    from vvbench.harness.scoring import probability_table
+
+    # the paper's loop-2 interval against a Clopper-Pearson interval inside it, then one outside it
+    t = probability_table(_prob_rows(("prob-mu", 0.005, 0.037, None), ("montecarlo", 0.0212, 0.0261, 0.95)))
+    assert list(t["agreement"]) == ["agrees", "agrees"] and list(t["kind"]) == ["95% CI", "guaranteed"]
+    t = probability_table(_prob_rows(("prob-mu", 0.005, 0.02, None), ("montecarlo", 0.0212, 0.0261, 0.95)))
+    flagged = t.set_index("analyzer")["agreement"]
+    assert flagged["prob-mu"].startswith("DISAGREES with montecarlo") and flagged["montecarlo"].startswith("DISAGREES")
+    # two confidence intervals alone are not compared (they may miss by chance)
+    t = probability_table(_prob_rows(("montecarlo", 0.0, 0.01, 0.95), ("mc2", 0.02, 0.03, 0.95)))
+    assert list(t["agreement"]) == ["", ""]
+    md = write_leaderboard(_prob_rows(("prob-mu", 0.005, 0.02, None), ("montecarlo", 0.0212, 0.0261, 0.95)),
+                           tmp_path)["markdown"].read_text()
+    assert "Probability of violation" in md and "DISAGREES with montecarlo" in md

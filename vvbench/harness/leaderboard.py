@@ -17,7 +17,7 @@ import pandas as pd
 
 from vvbench.harness import plots
 from vvbench.harness.baselines import load_best_known, load_paper
-from vvbench.harness.scoring import best_lower_bounds, flag_unsound, ranking
+from vvbench.harness.scoring import best_lower_bounds, flag_unsound, probability_table, ranking
 
 MARKDOWN = "leaderboard.md"
 HTML = "leaderboard.html"
@@ -59,6 +59,17 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
         fig = plots.bounds_vs_theta(df, pid, figures_dir / name, _requirement_bound(pid))
         if fig is not None:
             blocks.append(("figure", (fig, f"Bounds against theta on {pid}")))
+    probs = probability_table(df)
+    if len(probs):
+        blocks.append(("h2", "Probability of violation"))
+        blocks.append(("p", "Guaranteed intervals (branch and bound: P(bad boxes) <= P <= 1 - P(good boxes)) "
+                            "and Monte Carlo confidence intervals, narrowest first. A guaranteed interval "
+                            "that misses another run's interval on the same problem is flagged DISAGREES: "
+                            "one of the two is wrong (or the sample is one of the few that miss)."))
+        shown = probs.rename(columns={"lower": "P lower", "upper": "P upper", "wall_s": "wall s"})
+        for c in ("P lower", "P upper", "width"):
+            shown[c] = shown[c].map(lambda v: f"{v:.4%}")
+        blocks.append(("table", shown))
     fig = plots.time_vs_tightness(table, figures_dir / "time_vs_tightness.png")
     if fig is not None:
         blocks += [("h2", "Time against tightness"), ("figure", (fig, "Time against tightness"))]

@@ -131,3 +131,43 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None) -> pd.DataFrame:
     table = table.sort_values(["problem", "gap", "tightness", "wall_s"], na_position="last")
     table["rank"] = table.groupby("problem").cumcount() + 1
     return table.reset_index(drop=True)
+
+
+def probability_table(df: pd.DataFrame) -> pd.DataFrame:
+    """The probability-of-violation claims of ``ok`` runs, each checked against the others.
+
+    A guaranteed interval (``probability_confidence`` missing: a branch and
+    bound such as ``prob-mu``) must intersect every confidence interval of
+    a sampling run on the same problem (``montecarlo``'s Clopper-Pearson
+    interval), and two guaranteed intervals must intersect each other:
+    otherwise at least one of the two is wrong, or the sample is one of the
+    ``1 - confidence`` that miss.  Such a row is flagged in ``agreement``
+    (two confidence intervals may miss each other by chance: not flagged).
+
+    Columns: ``problem``, ``analyzer``, ``repetition``, ``lower``, ``upper``,
+    ``width``, ``kind`` ("guaranteed" or "95 % CI"), ``wall_s``,
+    ``agreement`` ("" when there is nothing to compare with, "agrees", or
+    what it disagrees with).
+    """
+    cols = ["problem", "analyzer", "repetition", "lower", "upper", "width", "kind", "wall_s", "agreement"]
+    ok = df[(df["status"] == "ok") & df["probability_lower"].notna() & df["probability_upper"].notna()]
+    rows = []
+    for _, r in ok.iterrows():
+        conf = r["probability_confidence"]
+        rows.append({"problem": r["problem"], "analyzer": r["analyzer"], "repetition": int(r["repetition"]),
+                     "lower": float(r["probability_lower"]), "upper": float(r["probability_upper"]),
+                     "width": float(r["probability_upper"] - r["probability_lower"]),
+                     "kind": "guaranteed" if pd.isna(conf) else f"{float(conf):.0%} CI",
+                     "wall_s": r["wall_s"], "_guaranteed": pd.isna(conf)})
+    for a in rows:
+        others = [b for b in rows if b is not a and b["problem"] == a["problem"]
+                  and (a["_guaranteed"] or b["_guaranteed"])]
+        if not others:
+            a["agreement"] = ""
+            continue
+        # a tolerance of rounding only: the intervals are probabilities in [0, 1]
+        miss = [b for b in others if a["lower"] > b["upper"] + 1e-12 or b["lower"] > a["upper"] + 1e-12]
+        a["agreement"] = "agrees" if not miss else "DISAGREES with " + ", ".join(
+            f"{b['analyzer']} #{b['repetition']} [{b['lower']:.4%}, {b['upper']:.4%}]" for b in miss)
+    out = pd.DataFrame(rows, columns=cols + ["_guaranteed"]).drop(columns="_guaranteed")
+    return out.sort_values(["problem", "width", "analyzer", "repetition"]).reset_index(drop=True)
