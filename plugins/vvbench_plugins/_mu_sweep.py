@@ -114,8 +114,9 @@ class Sweeper:
         self.n_out, self.n_in = (0, 0) if stability else lfr.shape
         self.ss = lfr.interconnection()
         if stability:
-            R, A, (B, C, D) = self.structure.cols, self.ss[0], self.ss[1:]
-            self.ss = (A, B[:, :R], C[:R], D[:R, :R])
+            # M11 is (structure.cols x structure.rows), as check_matrix expects
+            r, c, (A, B, C, D) = self.structure.rows, self.structure.cols, self.ss
+            self.ss = (A, B[:, :r], C[:c], D[:c, :r])
         if dg is None or (dg.structure, dg.n_out, dg.n_in) != (self.structure, self.n_out, self.n_in):
             dg = DGProblem(self.structure, self.n_out, self.n_in)
         self.dg = dg

@@ -92,6 +92,8 @@ from ._exact import Best, Clock, Evaluator
 from ._mu_sweep import Sweeper, cover_band
 
 GOOD, BAD, UNDECIDED = "good", "bad", "undecided"
+#: Boxes at least this probable get the slow Clarabel fallback of the D-G solves (see ``_Run._dg``).
+FALLBACK_PROB = 1.0 / 256
 
 
 @dataclass
@@ -231,12 +233,18 @@ class _Run:
         box.X, box.vals, box.freqs = X, vals, freqs
 
     # ------------------------------------------------------------ proofs
-    def _dg(self, structure, n_out, n_in):
-        key = (structure, n_out, n_in)
+    def _dg(self, structure, n_out, n_in, box: Box | None = None):
+        """The compiled D-G problem; with the Clarabel fallback for a box of probability >= FALLBACK_PROB.
+
+        Where the IPM breaks down, Clarabel solves the same SDP ten times
+        slower (15 to 18 s on Req2): worth it for a large box (measured: the
+        theta piece [-45, 0] deg of Req2 loop 2 is proved good only with it),
+        not for a small one, which is split instead.
+        """
+        fallback = box is not None and box.prob >= FALLBACK_PROB
+        key = (structure, n_out, n_in, fallback)
         if key not in self.dg:
-            # no Clarabel fallback where the IPM breaks down: ten times slower, and a box whose
-            # solve fails is split anyway
-            self.dg[key] = DGProblem(structure, n_out, n_in, fallback=False)
+            self.dg[key] = DGProblem(structure, n_out, n_in, fallback=fallback)
         return self.dg[key]
 
     def _affordable(self, solves: float) -> bool:
@@ -287,7 +295,7 @@ class _Run:
         k = int(np.argmax(box.vals))
         w0, top = float(box.freqs[k]), float(box.vals[k])
         t0 = time.monotonic()
-        sweeper = Sweeper(sub, self._dg(sub.structure, *sub.shape))
+        sweeper = Sweeper(sub, self._dg(sub.structure, *sub.shape, box))
         if math.isfinite(w0):  # one solve at the worst point's peak first: a cover cannot beat it
             try:
                 pre = sweeper.solve(sweeper.matrix(w0), w0)

@@ -53,6 +53,14 @@ def test_a_guaranteed_interval_that_misses_the_monte_carlo_interval_is_flagged(t
     # two confidence intervals alone are not compared (they may miss by chance)
     t = probability_table(_prob_rows(("montecarlo", 0.0, 0.01, 0.95), ("mc2", 0.02, 0.03, 0.95)))
     assert list(t["agreement"]) == ["", ""]
-    md = write_leaderboard(_prob_rows(("prob-mu", 0.005, 0.02, None), ("montecarlo", 0.0212, 0.0261, 0.95)),
-                           tmp_path)["markdown"].read_text()
+    df = _prob_rows(("prob-mu", 0.005, 0.02, None), ("montecarlo", 0.0212, 0.0261, 0.95))
+    cert = {"kind": "prob-boxes", "version": 1, "parameters": ["a", "b", "c"], "ranges": [[0, 1]] * 3,
+            "boxes": [[[0, 0, 0], [1, 0.5, 1], "good"], [[0, 0.5, 0], [0.5, 1, 1], "bad"],
+                      [[0.5, 0.5, 0], [1, 1, 0.5], "undecided"], [[0.5, 0.5, 0.5], [1, 1, 1], "good"]],
+            "history": [[0.0, 0.0, 1.0, 1], [1.0, 0.25, 0.375, 4]]}
+    df.loc[df["analyzer"] == "prob-mu", "certificate"] = json.dumps(cert)
+    md = write_leaderboard(df, tmp_path)["markdown"].read_text()
     assert "Probability of violation" in md and "DISAGREES with montecarlo" in md
+    # the picture of the boxes, projected on the two parameters split the most (b, then a)
+    png = tmp_path / "figures" / "req2_loop2_band=11-12_initial_prob-mu_boxes.png"
+    assert png.stat().st_size > 1000 and png.name in md

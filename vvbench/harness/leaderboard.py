@@ -70,6 +70,14 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
         for c in ("P lower", "P upper", "width"):
             shown[c] = shown[c].map(lambda v: f"{v:.4%}")
         blocks.append(("table", shown))
+        for (pid, name), g in df[df["status"] == "ok"].groupby(["problem", "analyzer"], sort=True):
+            cert = next((json.loads(c) for c in g.sort_values("repetition")["certificate"].dropna()
+                         if '"prob-boxes"' in c), None)
+            if cert is None:
+                continue
+            file = f"{pid}_{name}_boxes.png".replace("/", "_").replace("@", "_").replace(":", "_")
+            fig = plots.probability_boxes(cert, figures_dir / file)
+            blocks.append(("figure", (fig, f"{name} on {pid}: decided boxes and the interval against time")))
     fig = plots.time_vs_tightness(table, figures_dir / "time_vs_tightness.png")
     if fig is not None:
         blocks += [("h2", "Time against tightness"), ("figure", (fig, "Time against tightness"))]

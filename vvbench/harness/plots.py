@@ -84,3 +84,70 @@ def time_vs_tightness(ranking: pd.DataFrame, path: Path) -> Path | None:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _prob_certificate(obj) -> dict:
+    cert = getattr(obj, "certificate", obj)
+    if isinstance(cert, dict) and "certificate" in cert and "kind" not in cert:
+        cert = cert["certificate"]
+    if not isinstance(cert, dict) or cert.get("kind") != "prob-boxes":
+        raise ValueError("need a prob-mu Result or its 'prob-boxes' certificate")
+    return cert
+
+
+def probability_boxes(result_or_certificate, path, params=None):
+    """The picture of a ``prob-mu`` run from its ``"prob-boxes"`` certificate alone.
+
+    Left: the leaf boxes projected on two parameters (good green, bad red,
+    undecided grey; the projections overlap, so the colours are translucent).
+    Right: the guaranteed interval ``[P(bad), 1 - P(good)]`` against time.
+    Writes the PNG at ``path``; ``params`` are the two parameters of the projection.
+
+    Returns ``path``.  Default projection: the two parameters the boxes were
+    split along the most (theta in degrees).
+    """
+    from matplotlib.patches import Rectangle
+
+    cert = _prob_certificate(result_or_certificate)
+    names = cert["parameters"]
+    if not params:
+        full = [hi - lo for lo, hi in cert["ranges"]]
+        # splits along a parameter halve it: log2 of the full width over the box's, summed
+        splits = [sum(math.log2(full[j] / max(b[1][j] - b[0][j], 1e-300)) for b in cert["boxes"])
+                  for j in range(len(names))]
+        params = [names[j] for j in sorted(range(len(names)), key=lambda j: -splits[j])[:2]]
+    params = tuple(params)
+    idx = [names.index(p) for p in params]
+    colours = {"good": "tab:green", "bad": "tab:red", "undecided": "0.6"}
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5))
+    scale = [180 / math.pi if p == "theta" else 1.0 for p in params]
+    for lo, hi, status in sorted(cert["boxes"], key=lambda b: b[2] == "undecided"):
+        if len(idx) == 1:
+            x0, x1 = lo[idx[0]] * scale[0], hi[idx[0]] * scale[0]
+            y0, y1 = 0.0, 1.0
+        else:
+            x0, x1 = lo[idx[0]] * scale[0], hi[idx[0]] * scale[0]
+            y0, y1 = lo[idx[1]] * scale[1], hi[idx[1]] * scale[1]
+        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=colours[status], alpha=0.35,
+                               edgecolor="k", linewidth=0.2))
+    rng = cert["ranges"]
+    ax.set_xlim(rng[idx[0]][0] * scale[0], rng[idx[0]][1] * scale[0])
+    ax.set_xlabel(params[0] + (" (deg)" if params[0] == "theta" else ""))
+    if len(idx) > 1:
+        ax.set_ylim(rng[idx[1]][0] * scale[1], rng[idx[1]][1] * scale[1])
+        ax.set_ylabel(params[1] + (" (deg)" if params[1] == "theta" else ""))
+    ax.set_title(f"{len(cert['boxes'])} leaf boxes: good green, bad red, undecided grey")
+    h = cert["history"]
+    t = [x[0] for x in h]
+    bx.fill_between(t, [100 * x[1] for x in h], [100 * x[2] for x in h], step="post", alpha=0.3)
+    bx.step(t, [100 * x[1] for x in h], where="post", label="lower: P(bad boxes)")
+    bx.step(t, [100 * x[2] for x in h], where="post", label="upper: 1 - P(good boxes)")
+    bx.set_yscale("symlog", linthresh=1.0)
+    bx.set_xlabel("time (s)")
+    bx.set_ylabel("P(violation) (%)")
+    bx.legend()
+    bx.set_title(f"guaranteed interval [{100 * h[-1][1]:.3g} %, {100 * h[-1][2]:.3g} %]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
