@@ -163,10 +163,11 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="not reached: in 300 s on 2 workers the interval is [0, 16.43 %] "
-                   "(39 good boxes; 170 s go to the robust stability covers of the 8 angle pieces); "
-                   "no box is proved bad: the single-frequency inverse bound needs boxes of < 1e-4 "
-                   "probability, since the peak frequency moves with JByy, w1 and theta (see the report)")
+@pytest.mark.xfail(strict=True, reason="not reached: in 300 s on 2 workers the interval is [0.073 %, "
+                   "3.64 %] (results/probmu; 90 s here: one piece decided); 170 s go to the robust "
+                   "stability covers of the 8 angle pieces, and a bad box carries ~1e-4 of probability: "
+                   "the single-frequency inverse bound needs boxes narrow in JByy, w1 and theta, which "
+                   "move the peak frequency (see the report)")
 def test_req2_loop2_inside_the_paper_interval(loop2_run):
     _, r = loop2_run
     assert 0.005 <= r.probability.lower and r.probability.upper <= 0.037
