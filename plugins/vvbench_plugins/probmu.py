@@ -59,7 +59,13 @@ Branching: the undecided box carrying the most probability first, split at
 its midpoint along the axis along which the exact values of its points
 (its own and those its parent had inside it) vary most, by least squares
 in the box's normalized coordinates (:attr:`ProbMu.split`; on Req2 loop 2
-that finds w1 and theta, the two parameters the violation depends on).
+that finds w1, theta and JByy: mB, JBxx, JBzz and w2 have no effect on
+``S22`` there).  After a failed bad attempt the fit is on ``sigma_min`` at
+that attempt's frequency; a mixed box is split along a relevant axis whose
+half holds no violating point.  A failed single-frequency D-G bound leaves
+its excess over the points' values to the children, shrunk by ``2^(-1/n)``
+per split (``n`` axes the values depend on): a child tries again once its
+own points plus that excess would pass.
 Stops at the target width :attr:`ProbMu.target_width` or at the budget
 (85 % of the time limit).
 
@@ -71,7 +77,8 @@ The leaf boxes and the history of the interval travel in
      "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided"], ...],
      "history": [[seconds, lower, upper, boxes], ...]}
 
-from which :func:`vvbench_plugins._probmu_plot.plot` draws the picture.
+from which :func:`vvbench.harness.plots.probability_boxes` draws the picture (the
+leaderboard does, for every prob-mu row).
 """
 
 from __future__ import annotations
