@@ -522,19 +522,26 @@ class DGProblem:
         M = check_matrix(M, self.structure, 0, 0, stack=False)
         scaling = channel_scaling(M, self.structure, 0, 0)
         sz, sw = scaling_vectors(self.structure, scaling, 0, 0)
-        D, G, status = self._solve(sz[:, None] * M / sw[None, :] / level)
+        c, status = self._at_level(M, sz[:, None] * M / sw[None, :], scaling, level)
         method = "dg" if self.use_g else "d"
-        if D is not None:
-            D, G = self._unscale(D, G, scaling, level)
-            try:
-                c = make_certificate(M, self.structure, D, G, "mu", method=method, level=level)
-                return UpperBound(c.value, c, str(status), method)
-            except (ValueError, np.linalg.LinAlgError):
-                pass
+        if c is not None:
+            return UpperBound(c.value, c, str(status), method)
         c = Certificate(self.structure, tuple(np.eye(b.rows if b.is_scalar else 1, dtype=complex)
                                               for b in self.structure),
                         (None,) * len(self.structure), math.inf, "mu", 0, 0, {"method": method})
         return UpperBound(math.inf, c, str(status), method)
+
+    def _at_level(self, M, N0, scaling, level):
+        """One mu SDP at ``level`` on the pre-scaled ``N0``: ``(certificate of M or None, status)``."""
+        D, G, status = self._solve(N0 / level)
+        if D is None:
+            return None, status
+        D, G = self._unscale(D, G, scaling, level)
+        try:
+            return make_certificate(M, self.structure, D, G, "mu", method="dg" if self.use_g else "d",
+                                    level=level), status
+        except (ValueError, np.linalg.LinAlgError):
+            return None, status
 
     def upper_bound(self, M, lower: float = 0.0, rtol: float = 1e-4, max_iter: int = 30,
                     start: Certificate | None = None) -> UpperBound:
@@ -573,7 +580,7 @@ class DGProblem:
         d = np.array([np.sqrt(np.mean(t**2)) for t in scaling] + [1.0])
         statuses = []
 
-        def consider(D, G, beta=1.0):
+        def consider(D, G):  # the gain problem's scalings (mu: _at_level)
             nonlocal best
             vN = np.inf
             if direct:  # the value in the well-scaled coordinates: what rounding may cost in M's
@@ -583,7 +590,7 @@ class DGProblem:
                                          self.kind, self.n_out, self.n_in)
                 except (ValueError, np.linalg.LinAlgError):
                     pass
-            D, G = self._unscale(D, G, scaling, beta)
+            D, G = self._unscale(D, G, scaling)
             method = "dg" if self.use_g else "d"
             try:
                 c = None
@@ -634,9 +641,11 @@ class DGProblem:
                 if hi - lo <= rtol * hi:
                     break
                 beta = (lo + hi) / 2 if lo > 0 else hi / 2
-                D, G, status = self._solve(N0 / beta)
+                c, status = self._at_level(M, N0, scaling, beta)
                 statuses.append(status)
-                v = consider(D, G, beta) if D is not None else float("inf")
+                v = float("inf") if c is None else c.value
+                if c is not None and c.value < best.value:
+                    best = c
                 if v <= beta * (1 + rtol):
                     hi = min(hi, best.value)
                 else:
