@@ -121,13 +121,12 @@ class Box:
     stab_hints: list = field(default_factory=list)  # mu certificates of the parent's stability cover
     # How far the last single-frequency D-G bound of an ancestor was above its points' worst value
     # (good) or the inverse's bound above its points' (bad), shrunk by each split since: a proof
-    # is attempted when the box's own points plus that excess would pass (see _predicted).
+    # is attempted when the box's own points plus that excess would pass (_prove_good, _prove_bad).
     excess_good: float = 0.0
     excess_bad: float = 0.0
     root: bool = False  # one of the pieces the branch and bound starts from
     active: int = 0  # axes along which the values vary (regression): how fast an excess shrinks
-    w_bad: float = math.nan  # frequency of the last bad attempt, and sigma_min there at the points
-    gains: np.ndarray | None = None
+    gains: np.ndarray | None = None  # sigma_min at the last bad attempt's frequency, at the points
     axis: int | None = None  # the axis to split along (set when the box is evaluated)
     X: np.ndarray | None = None  # points known in the box (physical), their values and peak frequencies
     vals: np.ndarray | None = None
@@ -289,11 +288,8 @@ class _Run:
                 return False
             box.perf = self._band_bound(box, sub)
             self.counts["band bounds" if box.perf else "failed band bounds"] += 1
-        if box.perf and not box.stable:
-            if not self._affordable(8):
-                return False
-            box.stable = self._robustly_stable(box, sub)
-            self.counts["stability proofs" if box.stable else "failed stability"] += 1
+        if box.perf and not box.stable and self._affordable(8):
+            self._robustly_stable(box, sub)
         return box.perf and box.stable
 
     def _band_bound(self, box: Box, sub) -> bool:
@@ -324,25 +320,32 @@ class _Run:
     def _robustly_stable(self, box: Box, sub) -> bool:
         """``mu(M11(jw)) < 1`` over the box for every ``w`` in ``[0, inf]`` (a stability cover).
 
-        With one stable point of the box (its points were evaluated and all
-        satisfy the requirement, so they are stable) and no pole crossing the
-        imaginary axis, every point of the (connected) box is stable.
+        With one stable point of the box (a finite value among its points)
+        and no pole crossing the imaginary axis, every point of the
+        (connected) box is stable.  Sets ``box.stable``; a box without
+        scalings of its own starts from those of the last piece proved.
         """
+        if not np.any(np.isfinite(box.vals)):
+            return False
         sweeper = Sweeper(sub, self._dg(sub.structure, 0, 0), stability=True)
         t0 = time.monotonic()
         cover = cover_band(sweeper, (0.0, math.inf), self.cfg.stability_level, self.clock.deadline,
-                           hints=box.stab_hints, max_failures=4)
+                           hints=box.stab_hints or self.last_stability, max_failures=4)
         self.solves += cover.solves
         self._timed(t0, cover.solves)
         box.stab_hints = [iv.certificate for iv in cover.intervals]
-        return cover.complete and cover.value < 1.0
+        box.stable = cover.complete and cover.value < 1.0
+        if box.stable:
+            self.last_stability = box.stab_hints
+        self.counts["stability proofs" if box.stable else "failed stability"] += 1
+        return box.stable
 
-    def _smallest_gains(self, X, w):
-        """``sigma_min(F(jw))`` at the physical points ``X`` (rows), exactly."""
-        A, B, C, D = self.lfr.statespace_batch(self._normalized(X))
-        n = A.shape[1]
-        F = C @ np.linalg.solve(1j * w * np.eye(n)[None] - A, B.astype(complex)) + D
-        return np.linalg.svd(F, compute_uv=False).min(axis=1)
+    def _smallest_gains(self, X, ws):
+        """``sigma_min(F(jw))`` at the physical points ``X`` (rows), exactly: shape ``(len(ws), len(X))``."""
+        from vvbench.numerics import freqresp_batch
+
+        F = freqresp_batch(*self.lfr.statespace_batch(self._normalized(X)), ws)
+        return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
 
     def _bad_frequency(self, box: Box):
         """The band frequency at which the box's points are the most uniformly violated.
@@ -360,8 +363,8 @@ class _Run:
             return math.nan, None
         if cands.size > 8:
             cands = np.unique(np.quantile(cands, np.linspace(0, 1, 8)))
-        gains = [self._smallest_gains(box.X, w) for w in cands]
-        k = int(np.argmax([g.min() for g in gains]))
+        gains = self._smallest_gains(box.X, cands)
+        k = int(np.argmax(gains.min(axis=1)))
         return float(cands[k]), gains[k]
 
     def _prove_bad(self, box: Box, sub) -> bool:
@@ -378,7 +381,7 @@ class _Run:
         except ValueError:  # not biproper: no inverse, no proof of this kind
             return False
         w0, gains = self._bad_frequency(box)
-        box.w_bad, box.gains = w0, gains
+        box.gains = gains
         if gains is None or not gains.min() > self.problem.bound:
             return False
         if 1.0 / gains.min() + box.excess_bad >= 1.0 / self.problem.bound:
@@ -453,12 +456,8 @@ class _Run:
             _, _, box = heapq.heappop(self.queue)
             self._points(box)
             sub = self.lfr.restrict(box.ranges(self.names)) if self.params else self.lfr
-            if box.root and not box.stable and np.any(np.isfinite(box.vals)) and self._affordable(1):
-                box.stab_hints = box.stab_hints or self.last_stability  # a neighbouring piece's scalings
-                box.stable = self._robustly_stable(box, sub)
-                if box.stable:
-                    self.last_stability = box.stab_hints
-                self.counts["stability proofs" if box.stable else "failed stability"] += 1
+            if box.root and not box.stable and self._affordable(1):
+                self._robustly_stable(box, sub)
             if np.all(box.vals <= bound):
                 box.status = GOOD if self._prove_good(box, sub) else UNDECIDED
             elif np.all(box.vals > bound):
@@ -624,9 +623,9 @@ def _result(cfg, problem, clock, parts, msgs) -> Result:
 
 def plot(result_or_certificate, path, params=None):
     """Write the picture of a run (box partition on two parameters, interval against time) as a PNG."""
-    from ._probmu_plot import plot as _plot
+    from vvbench.harness.plots import probability_boxes
 
-    return _plot(result_or_certificate, path, params)
+    return probability_boxes(result_or_certificate, path, params)
 
 
 @hookimpl
