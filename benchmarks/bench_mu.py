@@ -74,3 +74,15 @@ def test_band_cover_of_a_grid_member(benchmark, pid):
     benchmark.extra_info.update(upper=res.upper_bound, lower=res.lower_bound, solves=cover.solves,
                                 reused=cover.reused, intervals=len(cover.intervals))
     assert cover.complete and res.upper_bound <= 1.001 * res.lower_bound * (1 + 1e-9)
+
+
+def test_dg_fast_ipm_mu_at_level(benchmark):
+    """One robust stability SDP (mu of ``M11`` alone at the level 1/2, as a stability cover
+    solves it) on the full ``req2`` set (34 repetitions) restricted to theta in [0, 45] deg."""
+    lfr = vvbench.problem("req2").lft.restrict({"theta": (0.0, np.pi / 4)})
+    st = lfr.structure
+    M = lfr.frequency_lft([9.0])[1][0][: st.cols, : st.rows]
+    prob = DGProblem(st)
+    res = benchmark.pedantic(lambda: prob.at_level(M, 0.5), rounds=5, iterations=1)
+    benchmark.extra_info.update(value=res.value, status=res.status)
+    assert res.value < 0.5

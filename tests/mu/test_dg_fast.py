@@ -98,3 +98,30 @@ def test_warm_start_from_previous_frequency():
     assert again.value <= cheap.value
     # neighbouring frequency: the old scalings are already within 1 %
     assert cheap.value <= again.value * 1.01
+
+
+@pytest.mark.parametrize("n_out, n_in", [(0, 0), (1, 1)])
+def test_schur_complements_are_the_trace_formula(n_out, n_in):
+    """Both Schur complements of the interior point method (the LMI's, from one real rank-k
+    update; the D >= floor block's, gathered from its elementary matrices) equal the definition
+    ``H_kj = Re tr(F_k Z F_j S^-1)`` on random positive definite Z and S, to rounding (1e-12
+    relative; the entries are sums of ~10^3 products of O(1) numbers)."""
+    from vvbench.mu.dg_fast import LMIBasis, _ElementaryBlock, ipm_blocks
+
+    # repeated real scalars (D and G), a scalar, a repeated complex scalar and a full block
+    st = blocks(("real", 3), ("real", 1), ("complex", 2), ("full", 2))
+    rng = np.random.default_rng(3)
+    B = LMIBasis(st, n_out, n_in)
+    N = rng.standard_normal((B.nz, B.nw)) + 1j * rng.standard_normal((B.nz, B.nw))
+    sdp = ipm_blocks(B, *B.matrices(N), 1e-6)
+    assert isinstance(sdp[1], _ElementaryBlock)
+    for blk in sdp:
+        m = len(blk.F0)
+        Z, S = (X @ X.conj().T + np.eye(m) for X in
+                (rng.standard_normal((m, m)) + 1j * rng.standard_normal((m, m)) for _ in range(2)))
+        V = np.linalg.inv(S)
+        k = rng.choice(len(blk.F), size=min(40, len(blk.F)), replace=False)
+        want = np.real(np.einsum("kab,bc,jcd,da->kj", blk.F[k], Z, blk.F[k], V))
+        Lz, Ls = np.linalg.cholesky(Z), np.linalg.cholesky(S)
+        got = blk.schur(Z, V, Lz, np.linalg.inv(Ls))[np.ix_(k, k)]
+        assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()

@@ -24,6 +24,7 @@ import ctypes
 import re
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse as sp
 
 from ._core import block_slices
@@ -349,6 +350,53 @@ class _Block:
         np.add.at(out, self.idx, np.real(self.Ff @ Y.T.ravel()))
         return out
 
+    def schur(self, Z, Sinv, Lz, Li):
+        """``H_kj = Re tr(F_k Z F_j S^-1)`` (HKM) as ``Re(U^H U)``, ``U_k = Lz^H F_k Li^H``.
+
+        Symmetric positive semidefinite by construction.  ``U`` comes from two
+        matrix products over all ``k`` at once, and ``Re(U^H U)`` from the real
+        view of ``U`` (``[Re U, Im U]``, a symmetric rank-k update): half the
+        flops of the complex product, whose imaginary part is not needed.
+        """
+        n, m = len(self.F), len(self.F0)
+        W = (Lz.conj().T @ self.F.transpose(1, 0, 2).reshape(m, n * m)).reshape(m, n, m)
+        U = np.ascontiguousarray(W.transpose(1, 0, 2).reshape(n * m, m) @ Li.conj().T).reshape(n, m * m)
+        Uv = U.view(np.float64)
+        return Uv @ Uv.T
+
+
+class _ElementaryBlock(_Block):
+    """A block whose basis matrices have few nonzero entries (``D_i >= floor I``).
+
+    With ``F_k = sum_p B[p, k] e_{a_p} e_{b_p}^T`` over the index pairs ``p``
+    where some ``F_k`` is nonzero, ``tr(F_k Z F_j V) = sum_{p,q} B[p,k] B[q,j]
+    Z[b_p, a_q] V[b_q, a_p]``: the Schur complement is gathered from ``Z``
+    and ``V = S^-1`` in ``O(P^2)`` instead of formed from ``n`` products of
+    ``m x m`` matrices (the Kronecker form of the Schur complement of
+    structured SDPs; Vandenberghe, Balakrishnan, Wallin, Hansson & Roh,
+    "Interior-point algorithms for semidefinite programming problems derived
+    from the KYP lemma", LNCIS 312, 2005).  The same numbers as
+    :meth:`_Block.schur` (tested).
+    """
+
+    __slots__ = ("a", "b", "B")
+
+    def __init__(self, idx, F0, F):
+        super().__init__(idx, F0, F)
+        self.a, self.b, self.B = _pairs(self.F)
+
+    def schur(self, Z, Sinv, Lz, Li):
+        T = Z[np.ix_(self.b, self.a)] * Sinv[np.ix_(self.b, self.a)].T
+        return np.real(self.B.T @ (self.B.T @ T.T).T)
+
+
+def _pairs(E):
+    """``(a, b, B)``: the index pairs where any of the matrices ``E[k]`` is nonzero, and the
+    sparse ``(pairs, k)`` matrix of their entries."""
+    nz = np.any(E != 0, axis=0)
+    a, b = np.nonzero(nz)
+    return a, b, sp.csr_matrix(E[:, a, b].T)
+
 
 def _herm(X):
     return (X + X.conj().T) / 2
@@ -405,15 +453,14 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
             status = "solved"
             break
         Sinv, H = [], np.zeros((n, n))
-        for b, ls, lz in zip(blocks, Ls, Lz):
+        for b, ls, lz, z in zip(blocks, Ls, Lz, Z):
             Li = np.linalg.inv(ls)
             Sinv.append(Li.conj().T @ Li)
-            U = (lz.conj().T @ b.F @ Li.conj().T).reshape(len(b.F), -1)
-            H[np.ix_(b.idx, b.idx)] += np.real(U.conj() @ U.T)
+            H[np.ix_(b.idx, b.idx)] += b.schur(z, Sinv[-1], lz, Li)
         H = (H + H.T) / 2
         H[np.diag_indices(n)] += 1e-14 * np.max(np.abs(np.diag(H)))
         try:
-            cf = np.linalg.cholesky(H)
+            cf = scipy.linalg.cho_factor(H, lower=True, check_finite=False)
         except np.linalg.LinAlgError:
             status = "numerical"
             break
@@ -422,7 +469,7 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
             r = -c.copy()
             for b, z, si, rpb, rcb in zip(blocks, Z, Sinv, Rp, Rc):
                 r += b.adjoint((rcb - z @ rpb) @ si, n)
-            dx = np.linalg.solve(cf.T, np.linalg.solve(cf, r))
+            dx = scipy.linalg.cho_solve(cf, r, check_finite=False)
             dS = [b.apply(dx) + rpb for b, rpb in zip(blocks, Rp)]
             dZ = [_herm((rcb - z @ ds) @ si) - z for z, ds, si, rcb in zip(Z, dS, Sinv, Rc)]
             return dx, dS, dZ
@@ -461,7 +508,10 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
 def ipm_blocks(basis: LMIBasis, C, A, floor: float):
     """The blocks of the D-G SDP: ``-L(x) >= 0``, and ``D_i >= floor I`` of all
     uncertainty blocks as one block-diagonal matrix (fewer, larger matrix
-    operations: the interior point method's time is mostly Python overhead)."""
+    operations: the interior point method's time is mostly Python overhead).
+    The second block's matrices are elementary (the entries of the D
+    blocks): its Schur complement is gathered (:class:`_ElementaryBlock`).
+    """
     blocks = [_Block(np.arange(basis.n), -C, -A)]
     sizes = [r for _, r in basis.blocks]
     nd, k1 = sum(sizes), basis.blocks[-1][0].stop
@@ -470,5 +520,5 @@ def ipm_blocks(basis: LMIBasis, C, A, floor: float):
     for Bk, (sl, r) in zip(basis.block_matrices(), basis.blocks):
         F[sl, o:o + r, o:o + r] = 1.0 if Bk is None else Bk
         o += r
-    blocks.append(_Block(np.arange(k1), -floor * np.eye(nd), F))
+    blocks.append(_ElementaryBlock(np.arange(k1), -floor * np.eye(nd), F))
     return blocks
