@@ -234,7 +234,8 @@ class Sweeper:
 
 
 def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf,
-               hints=(), on_excess=None, max_failures: int | None = None) -> Cover:
+               hints=(), on_excess=None, max_failures: int | None = None,
+               max_solves: int | None = None) -> Cover:
     """Cover ``band`` with certified intervals of value ``max(target, local bound)``.
 
     Parameters
@@ -259,6 +260,11 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         Give up (incomplete) after this many D-G solves that gave no usable
         scalings: in a branch and bound, a box whose cover fails is split
         anyway, and retries on a large box cost seconds each.
+    max_solves : int, optional
+        Give up (incomplete) before the D-G solve that would exceed this
+        many: where the worst case of a box lies just below the target the
+        intervals shrink without end (measured on Req2 loop 2: one box's cover
+        took 139 solves, 113 s, and failed); its parts are easier.
 
     Notes
     -----
@@ -292,6 +298,9 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         for k in ladder:
             if max_failures is not None and state["failures"] >= max_failures:
                 tried.append(f"gave up after {max_failures} failed D-G solves")
+                break
+            if max_solves is not None and out.solves >= max_solves:
+                tried.append(f"gave up after {max_solves} D-G solves")
                 break
             try:
                 c = sweeper.solve(M, w, k, balance)

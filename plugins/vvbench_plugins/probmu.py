@@ -101,6 +101,8 @@ from ._mu_sweep import Sweeper, cover_band
 GOOD, BAD, UNDECIDED = "good", "bad", "undecided"
 #: Boxes at least this probable get the slow Clarabel fallback of the D-G solves (see ``_Run._dg``).
 FALLBACK_PROB = 1.0 / 256
+#: Vertices of a box checked before a bad proof is attempted (all of them up to this many).
+MAX_CORNERS = 256
 
 
 @dataclass
@@ -152,6 +154,9 @@ class ProbMu(Analyzer):
     #: equal pieces each angle parameter is cut into before the branch and bound (as mu-lmi: the
     #: restricted LFRs of a whole circle give no usable D-G bound at low frequency)
     angle_boxes = 8
+    #: D-G solves a band cover of a box may take before the box is split instead (successful covers
+    #: took 1 to 4 on Req2 loop 2; one that failed took 139)
+    band_solves = 8
     #: the mu level a stability cover certifies (any level below 1 proves it)
     stability_level = 0.999
     #: splitting rule: "regression" (the axis along which the exact values of the box's points vary
@@ -311,7 +316,8 @@ class _Run:
             except (ValueError, np.linalg.LinAlgError):
                 pass
         t0 = time.monotonic()
-        cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints, max_failures=2)
+        cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints, max_failures=2,
+                           max_solves=self.cfg.band_solves)
         self.solves += cover.solves
         self._timed(t0, cover.solves)
         box.hints = [iv.certificate for iv in cover.intervals][-8:]
@@ -347,15 +353,15 @@ class _Run:
         F = freqresp_batch(*self.lfr.statespace_batch(self._normalized(X)), ws)
         return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
 
-    def _bad_frequency(self, box: Box):
+    def _bad_frequency(self, box: Box, X=None):
         """The band frequency at which the box's points are the most uniformly violated.
 
         Returns ``(w0, gains)``: among the points' own peak frequencies, the
-        one maximizing ``min_k sigma_min(F_k(jw))`` over the points, and those
-        gains there.  A single-frequency bad proof needs every point of the box
-        above the bound at one ``w0``; the peak frequency moves across a box
-        (on Req2 loop 2, JByy moves it by 0.2 rad/s), so the centre's peak is
-        often not the right one.
+        one maximizing ``min_k sigma_min(F_k(jw))`` over the points ``X``
+        (default: the box's), and those gains there.  A single-frequency bad
+        proof needs every point of the box above the bound at one ``w0``; the
+        peak frequency moves across a box (on Req2 loop 2, JByy moves it by
+        0.2 rad/s), so the centre's peak is often not the right one.
         """
         lo, hi = self.problem.band
         cands = np.unique(np.round(np.clip(box.freqs[np.isfinite(box.freqs)], lo, hi), 6))
@@ -363,16 +369,28 @@ class _Run:
             return math.nan, None
         if cands.size > 8:
             cands = np.unique(np.quantile(cands, np.linspace(0, 1, 8)))
-        gains = self._smallest_gains(box.X, cands)
+        gains = self._smallest_gains(box.X if X is None else X, cands)
         k = int(np.argmax(gains.min(axis=1)))
         return float(cands[k]), gains[k]
+
+    def _corners(self, box: Box) -> np.ndarray:
+        """The vertices of the box (physical, rows): all of them up to :data:`MAX_CORNERS`, else that
+        many drawn at random."""
+        n = len(box.lo)
+        if 2**n <= MAX_CORNERS:
+            U = ((np.arange(2**n)[:, None] >> np.arange(n)) & 1).astype(float)
+        else:
+            U = self.rng.integers(0, 2, size=(MAX_CORNERS, n)).astype(float)
+        return box.lo + U * (box.hi - box.lo)
 
     def _prove_bad(self, box: Box, sub) -> bool:
         """``sigma_min(F(jw0)) > bound`` over the box, by a D-G bound of the inverse at one frequency.
 
-        ``w0`` from :meth:`_bad_frequency`; where one of the box's points is
-        not above the bound at ``w0`` the proof cannot succeed and no solve is
-        made.  The inverse ``sub.inv()`` exists for a biproper requirement
+        ``w0`` from :meth:`_bad_frequency`; where one of the box's points, or
+        then one of its vertices (where the inverse's worst case lies: on Req2
+        loop 2 its D-G bound on a box equals the smallest vertex value to 1e-4),
+        is not above the bound at ``w0`` the proof cannot succeed and no solve
+        is made.  The inverse ``sub.inv()`` exists for a biproper requirement
         (Req2's input sensitivity, ``S(inf) = I``); unstable points violate the
         requirement too, so no stability proof is needed.
         """
@@ -382,10 +400,18 @@ class _Run:
             return False
         w0, gains = self._bad_frequency(box)
         box.gains = gains
-        if gains is None or not gains.min() > self.problem.bound:
+        bound = self.problem.bound
+        if gains is None or not gains.min() > bound:
             return False
-        if 1.0 / gains.min() + box.excess_bad >= 1.0 / self.problem.bound:
+        if 1.0 / gains.min() + box.excess_bad >= 1.0 / bound:
             return False  # an ancestor's bound, shrunk for this box, would still fail
+        # the vertices too (the frequency chosen again with them): a vertex below the bound at every
+        # candidate frequency rules the solve out, and what it shows is left to the children
+        XC = np.concatenate([box.X, self._corners(box)])
+        w0, allg = self._bad_frequency(box, XC)
+        if not allg.min() > bound:
+            box.excess_bad = max(box.excess_bad, 1.0 / max(allg.min(), 1e-300) - 1.0 / gains.min())
+            return False
         st, M = inv.frequency_lft([w0])
         if not np.all(np.isfinite(M[0])):
             return False
@@ -398,9 +424,9 @@ class _Run:
             return False
         self.solves += 1
         self._timed(t0, 1)
-        if ub.value * self.problem.bound < 1.0:
+        if ub.value * bound < 1.0:
             return True
-        box.excess_bad = ub.value - 1.0 / gains.min()
+        box.excess_bad = ub.value - 1.0 / allg.min()
         return False
 
     # ------------------------------------------------------------ loop

@@ -184,3 +184,12 @@ def test_req2_loop2_proves_good_boxes_in_90_s(loop2_run):
     assert r.probability.upper < 1.0
     good = [(lo, hi) for lo, hi, s in r.certificate["boxes"] if s == "good"]
     assert good and r.probability.lower == 0.0
+
+
+def test_a_cover_stops_at_its_solve_budget():
+    """``max_solves``: a stability cover of a 45-degree piece of Req2 (31 solves when complete,
+    measured) stops, incomplete, before its fourth solve, and says why."""
+    lfr = vvbench.problem(LOOP2).lft.restrict({"theta": (0.0, np.pi / 4)})
+    cover = cover_band(Sweeper(lfr, stability=True), (0.0, np.inf), 0.999, max_solves=3)
+    assert not cover.complete and cover.solves == 3 and cover.value == np.inf
+    assert "gave up after 3 D-G solves" in cover.message
