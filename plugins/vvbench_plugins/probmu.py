@@ -94,6 +94,7 @@ from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
 from vvbench.harness.isolation import start
 from vvbench.lft.distributions import Distribution
 from vvbench.mu import DGProblem
+from vvbench.mu.certificate import make_certificate
 
 from ._exact import Best, Clock, Evaluator
 from ._mu_sweep import Sweeper, cover_band
@@ -103,6 +104,10 @@ GOOD, BAD, UNDECIDED = "good", "bad", "undecided"
 FALLBACK_PROB = 1.0 / 256
 #: Vertices of a box checked before a bad proof is attempted (all of them up to this many).
 MAX_CORNERS = 256
+#: Scalings of the last bad proofs kept, and how many of them (the nearest boxes first) a bad
+#: proof tries before a D-G solve: 6 ms each against 0.6 s for a solve on Req2, and those of a box
+#: next to it in theta often prove a box (measured: 2 of 4).
+BAD_HINTS, BAD_HINTS_TRIED = 32, 4
 
 
 @dataclass
@@ -129,6 +134,7 @@ class Box:
     root: bool = False  # one of the pieces the branch and bound starts from
     active: int = 0  # axes along which the values vary (regression): how fast an excess shrinks
     gains: np.ndarray | None = None  # sigma_min at the last bad attempt's frequency, at the points
+    bad_axis: int | None = None  # the split a failed bad attempt chose (_bad_split)
     axis: int | None = None  # the axis to split along (set when the box is evaluated)
     X: np.ndarray | None = None  # points known in the box (physical), their values and peak frequencies
     vals: np.ndarray | None = None
@@ -216,7 +222,9 @@ class _Run:
         self.last_stability = []  # the certificates of the last stability cover that succeeded
         self.history = []
         self.counts = {"good proofs": 0, "bad proofs": 0, "band bounds": 0, "stability proofs": 0,
-                       "failed band bounds": 0, "failed stability": 0, "failed bad": 0}
+                       "failed band bounds": 0, "failed stability": 0, "failed bad": 0,
+                       "bad proofs by reused scalings": 0}
+        self.bad_hints = []  # (normalized centre, certificate) of the last bad proofs
         self.full = np.array([[p.low, p.high] for p in self.params], float).reshape(-1, 2)
 
     # ------------------------------------------------------------ points
@@ -356,9 +364,10 @@ class _Run:
     def _bad_frequency(self, box: Box, X=None):
         """The band frequency at which the box's points are the most uniformly violated.
 
-        Returns ``(w0, gains)``: among the points' own peak frequencies, the
-        one maximizing ``min_k sigma_min(F_k(jw))`` over the points ``X``
-        (default: the box's), and those gains there.  A single-frequency bad
+        Returns ``(w0, gains, G)``: among the points' own peak frequencies,
+        the one maximizing ``min_k sigma_min(F_k(jw))`` over the points ``X``
+        (default: the box's), those gains there, and the gains at all the
+        candidate frequencies (rows).  A single-frequency bad
         proof needs every point of the box above the bound at one ``w0``; the
         peak frequency moves across a box (on Req2 loop 2, JByy moves it by
         0.2 rad/s), so the centre's peak is often not the right one.
@@ -366,12 +375,32 @@ class _Run:
         lo, hi = self.problem.band
         cands = np.unique(np.round(np.clip(box.freqs[np.isfinite(box.freqs)], lo, hi), 6))
         if not cands.size:
-            return math.nan, None
+            return math.nan, None, None
         if cands.size > 8:
             cands = np.unique(np.quantile(cands, np.linspace(0, 1, 8)))
         gains = self._smallest_gains(box.X if X is None else X, cands)
         k = int(np.argmax(gains.min(axis=1)))
-        return float(cands[k]), gains[k]
+        return float(cands[k]), gains[k], gains
+
+    def _bad_split(self, box: Box, X, G) -> int | None:
+        """The axis whose halves come nearest to a single-frequency bad proof each.
+
+        For each axis, the points and vertices ``X`` in each half, and
+        ``max_w min_k sigma_min(F_k(jw))`` over them (``G``: the gains at the
+        candidate frequencies); the axis whose worse half scores highest.  The
+        frequency-shifting axes win: the half without the worst vertex of such
+        an axis is above the bound at one frequency.
+        """
+        mid = 0.5 * (box.lo + box.hi)
+        best, top = None, -math.inf
+        for j in range(len(box.lo)):
+            if not box.hi[j] > box.lo[j]:
+                continue
+            halves = (X[:, j] <= mid[j], X[:, j] >= mid[j])
+            score = min(G[:, h].min(axis=1).max() if h.any() else math.inf for h in halves)
+            if score > top:
+                best, top = j, score
+        return best
 
     def _corners(self, box: Box) -> np.ndarray:
         """The vertices of the box (physical, rows): all of them up to :data:`MAX_CORNERS`, else that
@@ -398,7 +427,7 @@ class _Run:
             inv = sub.inv()
         except ValueError:  # not biproper: no inverse, no proof of this kind
             return False
-        w0, gains = self._bad_frequency(box)
+        w0, gains, _ = self._bad_frequency(box)
         box.gains = gains
         bound = self.problem.bound
         if gains is None or not gains.min() > bound:
@@ -408,13 +437,18 @@ class _Run:
         # the vertices too (the frequency chosen again with them): a vertex below the bound at every
         # candidate frequency rules the solve out, and what it shows is left to the children
         XC = np.concatenate([box.X, self._corners(box)])
-        w0, allg = self._bad_frequency(box, XC)
+        w0, allg, G = self._bad_frequency(box, XC)
+        box.bad_axis = self._bad_split(box, XC, G)  # where to split if this attempt fails
         if not allg.min() > bound:
             box.excess_bad = max(box.excess_bad, 1.0 / max(allg.min(), 1e-300) - 1.0 / gains.min())
             return False
         st, M = inv.frequency_lft([w0])
         if not np.all(np.isfinite(M[0])):
             return False
+        centre = self._normalized(0.5 * (box.lo + box.hi)[None, :])[0]
+        if self._reused_bad(inv, M[0], centre):
+            self.counts["bad proofs by reused scalings"] += 1
+            return True
         if not self._affordable(1):
             return False
         t0 = time.monotonic()
@@ -425,8 +459,24 @@ class _Run:
         self.solves += 1
         self._timed(t0, 1)
         if ub.value * bound < 1.0:
+            self.bad_hints = (self.bad_hints + [(centre, ub.certificate)])[-BAD_HINTS:]
             return True
         box.excess_bad = ub.value - 1.0 / allg.min()
+        return False
+
+    def _reused_bad(self, inv, M, centre) -> bool:
+        """Whether the scalings of one of the nearest earlier bad proofs certify ``M`` (the box's
+        inverse at its frequency) below ``1 / bound``: the value of given scalings is certified
+        like a solver's (:func:`vvbench.mu.certificate.make_certificate`, with its rounding margin)."""
+        near = sorted(self.bad_hints, key=lambda h: float(np.abs(h[0] - centre).max()))[:BAD_HINTS_TRIED]
+        for _, cert in near:
+            try:
+                with np.errstate(all="ignore"):
+                    c = make_certificate(M, inv.structure, cert.D, cert.G, "gain", *inv.shape)
+            except (ValueError, np.linalg.LinAlgError):
+                continue
+            if c.value * self.problem.bound < 1.0:
+                return True
         return False
 
     # ------------------------------------------------------------ loop
@@ -512,6 +562,8 @@ class _Run:
         span = self._span(box)
         if not self.params:
             return 0
+        if box.bad_axis is not None and np.all(box.vals > self.problem.bound):
+            return box.bad_axis
         if self.cfg.split == "regression" and len(box.X) > len(self.params) + 1:
             # After a bad attempt, what must rise above the bound is sigma_min at its one frequency
             # (the peak moves across the box); else the band values.  Clipped at twice the bound:
