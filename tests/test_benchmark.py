@@ -133,7 +133,10 @@ def test_req3_worst_case_over_vertices_and_theta_grid():
 
 
 def test_theta_and_theta_plus_pi_give_the_same_loop():
+    """SPEC section 8's symmetry, which theta declares (``period``: prob-mu folds the circle on it)."""
     p = vvbench.problem("req2")
+    theta = {q.name: q for q in p.parameters}["theta"]
+    assert theta.period == math.pi and p.lft.restrict({"theta": (0.0, 1.0)}).parameters[-1].period == math.pi
     pts = random_points(10, seed=3)
     for v in pts:
         th = -abs(v["theta"])

@@ -19,10 +19,21 @@ Each box is first evaluated exactly at its centre and a few random points
 "good", a satisfying one rules out "bad", and the impossible proof is
 skipped.
 
+Folding
+    A parameter that declares a period (``Parameter.period``: Req2's theta,
+    pi, SPEC section 8) and whose range is a whole number of periods is
+    folded (:attr:`ProbMu.fold`): the branch and bound runs on the first
+    period and each box stands for its images, whose probabilities add to
+    its own (for any marginal); every image is a leaf of the certificate.
+    The period is checked first, on the frequency responses at random
+    points (:meth:`_Run._folds`): a wrong declaration is refused, with a
+    message.
+
 Start
     Each angle parameter (theta) is cut into :attr:`ProbMu.angle_boxes`
-    equal pieces (the restricted LFRs of the whole circle give no usable
-    D-G bound at low frequency, as in ``mu-lmi``); with ``budget.workers >
+    equal pieces over its range, the share of them in its first period when
+    folded (the restricted LFRs of the whole circle give no usable D-G bound
+    at low frequency, as in ``mu-lmi``); with ``budget.workers >
     1`` the pieces are dealt round-robin to forked workers, each running its
     own branch and bound, and the decided probabilities are summed.
 
@@ -84,6 +95,7 @@ leaderboard does, for every prob-mu row).
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 import time
 from dataclasses import dataclass, field
@@ -153,6 +165,10 @@ class ProbMu(Analyzer):
                    "the inverse; guaranteed P(violation) interval")
     #: stop once ``upper - lower`` is at most this
     target_width = 0.005
+    #: fold each parameter with a ``period`` (:class:`vvbench.Parameter`) whose range is a whole number
+    #: of periods: the branch and bound runs on one period and every box stands for its images too
+    #: (Req2's theta, period pi: half the work); the period is checked first (:meth:`_Run._folds`)
+    fold = True
     #: marginals of the parameters (see :class:`vvbench.lft.Distribution`); ``{}`` is uniform
     marginals: dict = {}
     #: random points evaluated exactly per box, besides its centre (the parent's points in it are kept)
@@ -196,8 +212,8 @@ class ProbMu(Analyzer):
                 parts.append(outcome.value)
             else:  # its pieces stay undecided: the interval stays guaranteed, only wider
                 msgs.append(f"worker {i}: {outcome.kind} {outcome.message[:300]}")
-                parts.append(_Run.undecided_state(chunks[i], clock))
-        return _result(self, problem, clock, parts, msgs + ([f"{k} workers"] if k > 1 else []))
+                parts.append(run.undecided_state(chunks[i], clock))
+        return _result(self, problem, clock, parts, msgs + run.fold_messages + ([f"{k} workers"] if k > 1 else []))
 
 
 class _Run:
@@ -226,6 +242,7 @@ class _Run:
                        "bad proofs by reused scalings": 0}
         self.bad_hints = []  # (normalized centre, certificate) of the last bad proofs
         self.full = np.array([[p.low, p.high] for p in self.params], float).reshape(-1, 2)
+        self.fold, self.fold_messages = self._folds() if cfg.fold else ({}, [])
 
     # ------------------------------------------------------------ points
     def _normalized(self, X):
@@ -494,14 +511,84 @@ class _Run:
         spent = self.evaluate.evaluations + self.solves
         return self.max_evaluations is not None and spent >= self.max_evaluations
 
+    def _folds(self, points: int = 8, tol: float = 1e-9):
+        """``({column: (period, images)}, messages)``: the parameters the run folds.
+
+        A parameter is folded when it declares a ``period``, its range is a
+        whole number ``k >= 2`` of periods, and the frequency responses at
+        ``points`` random points of the first period equal those ``m``
+        periods on (``m < k``) to ``tol`` (relative) at frequencies in and
+        around the band: the declaration is the model's (SPEC for Req2's
+        theta), the check guards against a wrong one.
+        """
+        from vvbench.numerics import freqresp_batch
+
+        out, msgs = {}, []
+        rng = np.random.default_rng(12345)
+        lo_b, hi_b = self.problem.band
+        ws = np.array([0.1, 1.0, 10.0, 100.0, lo_b, 0.5 * (lo_b + hi_b), hi_b], float)
+        ws = np.unique(ws[np.isfinite(ws) & (ws > 0)])
+        for j, p in enumerate(self.params):
+            if not p.period:
+                continue
+            width = p.high - p.low
+            k = int(round(width / p.period))
+            if k < 2 or abs(k * p.period - width) > 1e-9 * width:
+                msgs.append(f"{p.name} not folded: its range [{p.low:.6g}, {p.high:.6g}] is not a whole "
+                            f"number of periods {p.period:.6g}")
+                continue
+            X = self.full[:, 0] + rng.random((points, len(self.params))) * (self.full[:, 1] - self.full[:, 0])
+            X[:, j] = p.low + rng.random(points) * p.period
+            F0 = freqresp_batch(*self.lfr.statespace_batch(self._normalized(X)), ws)
+            err = 0.0
+            for m in range(1, k):
+                Xm = X.copy()
+                Xm[:, j] = np.minimum(Xm[:, j] + m * p.period, p.high)
+                Fm = freqresp_batch(*self.lfr.statespace_batch(self._normalized(Xm)), ws)
+                err = max(err, float(np.abs(Fm - F0).max() / max(np.abs(F0).max(), 1e-300)))
+            if err <= tol:
+                out[j] = (float(p.period), k)
+                msgs.append(f"{p.name} folded on its period {p.period:.6g} ({k} images; checked at {points} "
+                            f"points: relative difference {err:.1e})")
+            else:
+                msgs.append(f"{p.name} not folded: the system at {p.name} and {p.name} + {p.period:.6g} differs "
+                            f"(relative difference {err:.2e} > {tol:g}): its period is not confirmed")
+        return out, msgs
+
+    def _images(self, lo, hi):
+        """``[(lo, hi, probability)]``: the box and its images under the folded periods."""
+        shifts = [[(j, m * period) for m in range(k)] for j, (period, k) in self.fold.items()]
+        out = []
+        for combo in itertools.product(*shifts):
+            a, b = np.array(lo, float), np.array(hi, float)
+            for j, d in combo:
+                a[j] += d
+                b[j] += d
+            b = np.minimum(b, self.full[:, 1])  # the last image ends at the range's end, exactly
+            prob = self.dist.box_probability({n: (x, y) for n, x, y in zip(self.names, a, b)}) \
+                if self.params else 1.0
+            out.append((a, b, prob))
+        return out
+
+    def _prob(self, lo, hi) -> float:
+        return math.fsum(p for _, _, p in self._images(lo, hi))
+
     def roots(self) -> list[Box]:
-        """The box cut into :attr:`ProbMu.angle_boxes` equal pieces along each angle parameter."""
+        """The box cut into :attr:`ProbMu.angle_boxes` equal pieces along each angle parameter.
+
+        Along a folded parameter, only its first period is cut (into the share
+        of the pieces it holds); each box then stands for its images.
+        """
         boxes = [Box(self.full[:, 0].copy(), self.full[:, 1].copy(), 1.0)]
+        for j, (period, _) in self.fold.items():
+            boxes[0].hi[j] = boxes[0].lo[j] + period
         for j, p in enumerate(self.params):
             n = self.cfg.angle_boxes if p.map != "affine" else 1
+            if j in self.fold:
+                n = max(1, int(round(n / self.fold[j][1])))
             if n <= 1:
                 continue
-            cuts = np.linspace(p.low, p.high, n + 1)
+            cuts = np.linspace(boxes[0].lo[j], boxes[0].hi[j], n + 1)
             out = []
             for b in boxes:
                 for a, c in zip(cuts[:-1], cuts[1:]):
@@ -510,7 +597,7 @@ class _Run:
                     out.append(Box(lo, hi, 0.0))
             boxes = out
         for b in boxes:
-            b.prob = self.dist.box_probability(b.ranges(self.names)) if self.params else 1.0
+            b.prob = self._prob(b.lo, b.hi)
         return boxes
 
     def go(self, roots):
@@ -610,7 +697,7 @@ class _Run:
         for a, b in ((box.lo[j], mid), (mid, box.hi[j])):
             lo, hi = box.lo.copy(), box.hi.copy()
             lo[j], hi[j] = a, b
-            prob = self.dist.box_probability({n: (x, y) for n, x, y in zip(self.names, lo, hi)})
+            prob = self._prob(lo, hi)
             inside = np.all((box.X >= lo) & (box.X <= hi), axis=1)
             out.append(Box(lo, hi, prob, perf=box.perf, stable=box.stable, hints=list(box.hints), active=box.active,
                            stab_hints=list(box.stab_hints),
@@ -627,14 +714,17 @@ class _Run:
         best = None
         if self.best.delta is not None:
             best = [self.best.value, self.best.delta.tolist(), self.best.frequency]
-        return {"boxes": [[b.lo.tolist(), b.hi.tolist(), b.status, b.prob] for b in self.leaves],
-                "history": self.history, "counts": self.counts, "points": self.evaluate.evaluations,
-                "solves": self.solves, "best": best}
+        return {"boxes": self._leaf_rows(self.leaves), "history": self.history, "counts": self.counts,
+                "points": self.evaluate.evaluations, "solves": self.solves, "best": best}
 
-    @staticmethod
-    def undecided_state(roots, clock) -> dict:
+    def _leaf_rows(self, boxes, status=None) -> list:
+        """``[lo, hi, status, probability]`` of the boxes and of their images (folded parameters)."""
+        return [[a.tolist(), c.tolist(), status or b.status, p]
+                for b in boxes for a, c, p in self._images(b.lo, b.hi)]
+
+    def undecided_state(self, roots, clock) -> dict:
         """The state of a worker that returned nothing: its pieces undecided."""
-        return {"boxes": [[b.lo.tolist(), b.hi.tolist(), UNDECIDED, b.prob] for b in roots],
+        return {"boxes": self._leaf_rows(roots, UNDECIDED),
                 "history": [[clock.t0, 0.0, 0.0, len(roots)]], "counts": {}, "points": 0, "solves": 0,
                 "best": None}
 

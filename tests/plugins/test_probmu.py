@@ -1,6 +1,7 @@
 """prob-mu: conformance, closed-form probabilities on toys, the paper's loop-2 problem, Monte Carlo."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -69,10 +70,10 @@ class FeedbackToy:
 
     norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "feedback-toy"
 
-    def __init__(self, bound, low=-0.5, high=1.5):
+    def __init__(self, bound, low=-0.5, high=1.5, period=None):
         self.bound = bound
         plant = LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
-        self.param = Parameter("k", 0.0, low, high)
+        self.param = Parameter("k", 0.0, low, high, period=period)
         self.lft = (LFR.parameter(self.param) @ plant).feedback(sign=1.0)
         self.parameters = (self.param,)
         self.parameter_names = ("k",)
@@ -138,7 +139,7 @@ LOOP2 = "req2:loop2:band=11-12@initial"
 @pytest.fixture(scope="module")
 def loop2_run():
     p = vvbench.problem(LOOP2)
-    return p, ProbMu().run(p, Budget(time_limit_s=90, seed=0, workers=2))
+    return p, ProbMu().run(p, Budget(time_limit_s=180, seed=0, workers=2))
 
 
 @pytest.mark.slow
@@ -163,27 +164,32 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="not reached: in 300 s on 2 workers the interval is [0.073 %, "
-                   "3.64 %] (results/probmu; 90 s here: one piece decided); 170 s go to the robust "
-                   "stability covers of the 8 angle pieces, and a bad box carries ~1e-4 of probability: "
-                   "the single-frequency inverse bound needs boxes narrow in JByy, w1 and theta, which "
-                   "move the peak frequency (see the report)")
 def test_req2_loop2_inside_the_paper_interval(loop2_run):
+    """SPEC section 8 (STOWAT): loop 2 of the initial gains on [11, 12] rad/s in [0.5 %, 3.7 %].
+
+    Measured on 2 workers (theta folded): the upper bound below 3.7 % after 66 s, the lower above
+    0.5 % after 97 s, [1.07 %, 2.90 %] at 300 s; here 180 s (153 s of branch and bound)."""
     _, r = loop2_run
     assert 0.005 <= r.probability.lower and r.probability.upper <= 0.037
 
 
 @pytest.mark.slow
-def test_req2_loop2_proves_good_boxes_in_90_s(loop2_run):
-    """A piece of the circle proved good (stability cover of [0, inf] and band cover) within 90 s.
-
-    Measured on 2 workers: upper 0.875 (one 45-degree piece; a stability cover of a
-    piece takes about 40 s); with 300 s, 0.164.
-    """
-    _, r = loop2_run
-    assert r.probability.upper < 1.0
-    good = [(lo, hi) for lo, hi, s in r.certificate["boxes"] if s == "good"]
-    assert good and r.probability.lower == 0.0
+def test_req2_loop2_bad_boxes_hold_no_satisfying_point(loop2_run):
+    """Every box claimed bad violates the requirement at random points of it (exact band norms,
+    not the proof's D-G bound), and the leaves of the certificate tile the box (probability 1)."""
+    p, r = loop2_run
+    cert = r.certificate
+    assert abs(sum(math.prod(np.array(hi) - np.array(lo)) for lo, hi, _ in cert["boxes"])
+               - math.prod(np.array(cert["ranges"])[:, 1] - np.array(cert["ranges"])[:, 0])) < 1e-9 * math.prod(
+        np.array(cert["ranges"])[:, 1] - np.array(cert["ranges"])[:, 0])
+    bad = [(np.array(lo), np.array(hi)) for lo, hi, s in cert["boxes"] if s == "bad"]
+    assert bad and r.probability.lower > 0
+    names = cert["parameters"]
+    rng = np.random.default_rng(11)
+    for lo, hi in [bad[i] for i in rng.choice(len(bad), min(40, len(bad)), replace=False)]:
+        x = lo + rng.random(len(lo)) * (hi - lo)
+        value, _ = p.hinfnorm({n: float(v) for n, v in zip(names, x)})
+        assert value > p.bound
 
 
 def test_a_cover_stops_at_its_solve_budget():
@@ -193,3 +199,74 @@ def test_a_cover_stops_at_its_solve_budget():
     cover = cover_band(Sweeper(lfr, stability=True), (0.0, np.inf), 0.999, max_solves=3)
     assert not cover.complete and cover.solves == 3 and cover.value == np.inf
     assert "gave up after 3 D-G solves" in cover.message
+
+
+def test_bad_split_follows_the_axis_that_moves_the_frequency():
+    """Two frequencies, the dip below the bound at the vertex (1, 0) at the first and at (1, 1) at
+    the second (the peak frequency moves with the second axis): no half along axis 0 is above the
+    bound at one frequency (score 1), both halves along axis 1 are (score 2)."""
+    from vvbench_plugins.probmu import Box, _Run
+
+    box = Box(np.zeros(2), np.ones(2), 1.0)
+    X = np.array([[0, 0], [1, 0], [0, 1], [1, 1], [0.5, 0.5]], float)
+    G = np.array([[2, 1, 2, 2, 2], [2, 2, 2, 1, 2]], float)
+    assert _Run._bad_split(None, box, X, G) == 1
+    assert _Run._bad_split(None, box, X, G[:, [0, 2, 1, 3, 4]]) == 0  # the roles of the axes swapped
+
+
+@pytest.mark.slow
+def test_bad_proof_reuses_a_neighbours_scalings_and_only_where_they_hold():
+    """Req2 loop 2: a box of the violation region (theta 83-84.4 deg, w1 6.58-6.65, JByy 40-44, the
+    others full; found by a 300 s run) proved bad by one D-G solve; its neighbour in theta by those
+    scalings (no solve); a box at w1 5.0-5.07 (outside the region: a point there is below the bound
+    at the frequency, checked exactly) is not, whatever the scalings kept."""
+    from vvbench_plugins._exact import Clock
+    from vvbench_plugins.probmu import Box, _Run
+
+    p = vvbench.problem(LOOP2)
+    run = _Run(ProbMu(), p, Clock(Budget(time_limit_s=600)), np.random.default_rng(0), None)
+    lo = np.array([800.0, 60.0, 40.0, 64.0, 6.58, 15.44, 28.32, 1.44807786])
+    hi = np.array([1200.0, 90.0, 44.0, 96.0, 6.65, 23.16, 42.48, 1.47262156])
+
+    def box(lo, hi):
+        b = Box(lo, hi, 0.0)
+        run._points(b)
+        return b, p.lft.restrict(b.ranges(run.names))
+
+    b1, s1 = box(lo, hi)
+    assert run._prove_bad(b1, s1) and run.solves == 1 and len(run.bad_hints) == 1
+    shift = np.where(np.arange(8) == 7, hi - lo, 0.0)
+    b2, s2 = box(lo + shift, hi + shift)
+    assert run._prove_bad(b2, s2) and run.solves == 1
+    assert run.counts["bad proofs by reused scalings"] == 1
+    assert np.all(b2.vals > p.bound)  # its points do violate (exact band norms)
+    b3, s3 = box(np.where(np.arange(8) == 4, 5.0, lo), np.where(np.arange(8) == 4, 5.07, hi))
+    inv = s3.inv()
+    for w0 in (11.0, 11.2, 11.5):
+        M = inv.frequency_lft([w0])[1][0]
+        centre = run._normalized(0.5 * (b3.lo + b3.hi)[None, :])[0]
+        assert run._smallest_gains(b3.X, [w0]).min() <= p.bound  # a witness: "bad" would be false
+        assert not run._reused_bad(inv, M, centre)
+
+
+def test_a_declared_period_is_checked_before_the_range_is_folded():
+    """The feedback toy is not periodic in k: a declared period (the range is two of them) is
+    refused, with a message, and the interval still contains the closed form; Req2's theta (period
+    pi, SPEC section 8) is folded: 4 pieces of 45 degrees on [-pi, 0], each standing for itself and
+    its image, their probabilities adding to 1."""
+    from vvbench_plugins._exact import Clock
+    from vvbench_plugins.probmu import _Run
+
+    toy = FeedbackToy(1.0, period=1.0)
+    r = ProbMu().run(toy, Budget(time_limit_s=60, max_evaluations=400, seed=0))
+    assert any("k not folded" in m and "not confirmed" in m for m in r.messages)
+    assert r.probability.lower <= toy.truth() <= r.probability.upper
+    run = _Run(ProbMu(), vvbench.problem(LOOP2), Clock(Budget(time_limit_s=60)), np.random.default_rng(0), None)
+    assert list(run.fold) == [7] and "theta folded" in run.fold_messages[0]
+    roots = run.roots()
+    assert len(roots) == 4 and all(b.hi[7] <= 1e-15 for b in roots)
+    rows = run._leaf_rows(roots)
+    assert len(rows) == 8 and abs(sum(r[3] for r in rows) - 1.0) < 1e-12
+    edges = sorted((r[0][7], r[1][7]) for r in rows)
+    assert edges[0][0] == -np.pi and edges[-1][1] == np.pi
+    assert all(abs(a[1] - b[0]) < 1e-12 for a, b in zip(edges, edges[1:]))  # the images tile the circle

@@ -45,7 +45,10 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter.relative("w1", MODE_FREQUENCIES[0], SPREAD, "rad/s", "first mode of both arrays"),
     Parameter.relative("w2", MODE_FREQUENCIES[1], SPREAD, "rad/s", "second mode of both arrays"),
     Parameter.relative("w3", MODE_FREQUENCIES[2], SPREAD, "rad/s", "third mode of both arrays"),
-    Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4", "array angle; LFT variable sigma4 = tan(theta/4)"),
+    # period pi: "theta and theta + 180 deg give the same closed loop" (SPEC section 8; Rx(theta + pi)
+    # = Rx(theta) diag(1, -1, -1)); tests/test_benchmark.py checks it on the closed loops
+    Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4", "array angle; LFT variable sigma4 = tan(theta/4)",
+              period=math.pi),
 )
 PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)
 PARAMETERS_BY_NAME = MappingProxyType({p.name: p for p in PARAMETERS})

@@ -48,6 +48,12 @@ class Parameter:
     repetitions : int or None
         Number of repetitions of the parameter's block in a given LFT; set by
         the LFT that holds the parameter (see :meth:`LFR.parameters`).
+    period : float or None
+        A period of the model in this parameter, if it has one: the system at
+        ``p`` and at ``p + period`` is the same (the benchmark's array angle:
+        ``theta`` and ``theta + pi`` give the same closed loop, SPEC section 8).
+        A statement about the model (kept by :meth:`restrict`), for analyzers
+        that fold the range (``prob-mu`` checks it before it relies on it).
 
     Examples
     --------
@@ -64,8 +70,11 @@ class Parameter:
     map: ParameterMap = "affine"
     description: str = ""
     repetitions: int | None = None
+    period: float | None = None
 
     def __post_init__(self) -> None:
+        if self.period is not None and not (np.isfinite(self.period) and self.period > 0):
+            raise ValueError(f"parameter {self.name!r}: period {self.period!r} must be a finite positive number")
         if not (np.isfinite(self.low) and np.isfinite(self.high) and self.low < self.high):
             raise ValueError(
                 f"parameter {self.name!r}: range [{self.low}, {self.high}] must be finite with low < high"
