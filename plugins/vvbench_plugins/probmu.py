@@ -55,15 +55,21 @@ Good proof
     ``lfr.restrict(box)`` on the band at the bound is complete: certified
     D-G intervals without gaps, ``||F(box)||_band <= bound`` at every
     stable point of the box.  A band bound is inherited too: a box whose
-    stability failed keeps it when split.
+    stability failed keeps it when split.  A cover that needs more than
+    :attr:`ProbMu.band_solves` solves gives up (the box is split: its parts
+    lie further from the bound).
 
 Bad proof (sufficient)
-    At the centre's peak frequency ``w0`` in the band, a certified
-    worst-case gain bound ``g`` of the inverse ``lfr.restrict(box).inv()``
-    (a biproper requirement: Req2's input sensitivity, ``S(inf) = I``) with
-    ``g < 1 / bound`` gives ``sigma_min(S(jw0)) > bound`` at every point of
-    the box, so the requirement is violated everywhere (unstable points
-    violate it too: no stability proof is needed).  One single-frequency
+    At a frequency ``w0`` in the band, a certified worst-case gain bound
+    ``g`` of the inverse ``lfr.restrict(box).inv()`` (a biproper
+    requirement: Req2's input sensitivity, ``S(inf) = I``) with ``g < 1 /
+    bound`` gives ``sigma_min(S(jw0)) > bound`` at every point of the box, so
+    the requirement is violated everywhere (unstable points violate it too:
+    no stability proof is needed).  ``w0`` is the points' peak frequency at
+    which the box's points and then its vertices are the most uniformly
+    above the bound (none may be below: then no proof is possible and none
+    is tried); the scalings of the nearest earlier bad proofs are tried
+    first (:data:`BAD_HINTS_TRIED`, a few ms each), then one single-frequency
     D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).
 
 Branching: the undecided box carrying the most probability first, split at
@@ -72,7 +78,9 @@ its midpoint along the axis along which the exact values of its points
 in the box's normalized coordinates (:attr:`ProbMu.split`; on Req2 loop 2
 that finds w1, theta and JByy: mB, JBxx, JBzz and w2 have no effect on
 ``S22`` there).  After a failed bad attempt the fit is on ``sigma_min`` at
-that attempt's frequency; a mixed box is split along a relevant axis whose
+that attempt's frequency, or, once it reached the vertices, along the axis
+whose worse half comes nearest a proof at one frequency
+(:meth:`_Run._bad_split`); a mixed box is split along a relevant axis whose
 half holds no violating point.  A failed single-frequency D-G bound leaves
 its excess over the points' values to the children, shrunk by ``2^(-1/n)``
 per split (``n`` axes the values depend on): a child tries again once its
