@@ -209,8 +209,10 @@ class ProbMu(Analyzer):
         # Round-robin: each worker gets pieces from all around the circle (a similar mix of easy
         # and hard ones); the children fork with the problem built and run on their own seeds.
         chunks = [roots[i::k] for i in range(k)]
+        # A child stops at the deadline by itself; the slack covers its last solve and the parent's
+        # (a child whose answer outgrows the pipe waits for the parent to read it).
         children = [start(_go_json, (self, problem, clock, budget.seed + 7919 * i, cap, chunk),
-                          clock.deadline - time.monotonic() + 30)
+                          clock.deadline - time.monotonic() + 120)
                     for i, chunk in enumerate(chunks[1:], start=1)]
         run.go(chunks[0])
         parts, msgs = [run.state()], []

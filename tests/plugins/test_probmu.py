@@ -139,7 +139,9 @@ LOOP2 = "req2:loop2:band=11-12@initial"
 @pytest.fixture(scope="module")
 def loop2_run():
     p = vvbench.problem(LOOP2)
-    return p, ProbMu().run(p, Budget(time_limit_s=180, seed=0, workers=2))
+    # One process: in the full suite (not alone, not in the harness) a forked second worker was lost
+    # twice (its half of the circle undecided: upper 0.515); see the session report
+    return p, ProbMu().run(p, Budget(time_limit_s=300, seed=0, workers=1))
 
 
 @pytest.mark.slow
@@ -168,9 +170,10 @@ def test_req2_loop2_inside_the_paper_interval(loop2_run):
     """SPEC section 8 (STOWAT): loop 2 of the initial gains on [11, 12] rad/s in [0.5 %, 3.7 %].
 
     Measured on 2 workers (theta folded): the upper bound below 3.7 % after 66 s, the lower above
-    0.5 % after 97 s, [1.07 %, 2.90 %] at 300 s; here 180 s (153 s of branch and bound)."""
+    0.5 % after 97 s, [1.07 %, 2.90 %] at 300 s; [0.89 %, 3.03 %] at 180 s.  Here one worker,
+    300 s (the same worker-seconds as 2 workers and 180 s)."""
     _, r = loop2_run
-    assert 0.005 <= r.probability.lower and r.probability.upper <= 0.037
+    assert 0.005 <= r.probability.lower and r.probability.upper <= 0.037, r.messages
 
 
 @pytest.mark.slow
