@@ -388,26 +388,21 @@ class _Run:
         F = freqresp_batch(*self.lfr.statespace_batch(self._normalized(X)), ws)
         return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
 
-    def _bad_frequency(self, box: Box, X=None):
-        """The band frequency at which the box's points are the most uniformly violated.
+    def _bad_frequencies(self, box: Box) -> np.ndarray:
+        """Candidate frequencies of a single-frequency bad proof: the points' own peak frequencies
+        in the band (at most 8, by quantiles).
 
-        Returns ``(w0, gains, G)``: among the points' own peak frequencies,
-        the one maximizing ``min_k sigma_min(F_k(jw))`` over the points ``X``
-        (default: the box's), those gains there, and the gains at all the
-        candidate frequencies (rows).  A single-frequency bad
-        proof needs every point of the box above the bound at one ``w0``; the
-        peak frequency moves across a box (on Req2 loop 2, JByy moves it by
-        0.2 rad/s), so the centre's peak is often not the right one.
+        A single-frequency bad proof needs every point of the box above the
+        bound at one ``w0``; the peak frequency moves across a box (on Req2
+        loop 2, JByy moves it by 0.2 rad/s), so the centre's peak is often not
+        the right one: :meth:`_prove_bad` takes the candidate at which
+        ``min_k sigma_min(F_k(jw))`` is largest.
         """
         lo, hi = self.problem.band
         cands = np.unique(np.round(np.clip(box.freqs[np.isfinite(box.freqs)], lo, hi), 6))
-        if not cands.size:
-            return math.nan, None, None
         if cands.size > 8:
             cands = np.unique(np.quantile(cands, np.linspace(0, 1, 8)))
-        gains = self._smallest_gains(box.X if X is None else X, cands)
-        k = int(np.argmax(gains.min(axis=1)))
-        return float(cands[k]), gains[k], gains
+        return cands
 
     def _bad_split(self, box: Box, X, G) -> int | None:
         """The axis whose halves come nearest to a single-frequency bad proof each.
@@ -442,7 +437,7 @@ class _Run:
     def _prove_bad(self, box: Box, sub) -> bool:
         """``sigma_min(F(jw0)) > bound`` over the box, by a D-G bound of the inverse at one frequency.
 
-        ``w0`` from :meth:`_bad_frequency`; where one of the box's points, or
+        ``w0`` among :meth:`_bad_frequencies`; where one of the box's points, or
         then one of its vertices (where the inverse's worst case lies: on Req2
         loop 2 its D-G bound on a box equals the smallest vertex value to 1e-4),
         is not above the bound at ``w0`` the proof cannot succeed and no solve
@@ -454,17 +449,24 @@ class _Run:
             inv = sub.inv()
         except ValueError:  # not biproper: no inverse, no proof of this kind
             return False
-        w0, gains, _ = self._bad_frequency(box)
+        cands = self._bad_frequencies(box)
+        if not cands.size:
+            return False
+        G = self._smallest_gains(box.X, cands)  # (frequencies, points)
+        gains = G[int(np.argmax(G.min(axis=1)))]
         box.gains = gains
         bound = self.problem.bound
-        if gains is None or not gains.min() > bound:
+        if not gains.min() > bound:
             return False
         if 1.0 / gains.min() + box.excess_bad >= 1.0 / bound:
             return False  # an ancestor's bound, shrunk for this box, would still fail
         # the vertices too (the frequency chosen again with them): a vertex below the bound at every
         # candidate frequency rules the solve out, and what it shows is left to the children
-        XC = np.concatenate([box.X, self._corners(box)])
-        w0, allg, G = self._bad_frequency(box, XC)
+        corners = self._corners(box)
+        XC = np.concatenate([box.X, corners])
+        G = np.hstack([G, self._smallest_gains(corners, cands)])
+        k = int(np.argmax(G.min(axis=1)))
+        w0, allg = float(cands[k]), G[k]
         box.bad_axis = self._bad_split(box, XC, G)  # where to split if this attempt fails
         if not allg.min() > bound:
             box.excess_bad = max(box.excess_bad, 1.0 / max(allg.min(), 1e-300) - 1.0 / gains.min())
