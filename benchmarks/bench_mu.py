@@ -65,7 +65,7 @@ def test_band_cover_of_a_grid_member(benchmark, pid):
 
     sys.path.insert(0, str(Path(__file__).parents[1] / "plugins"))
     from vvbench import Budget
-    from vvbench_plugins._mu_sweep import certify
+    from vvbench.analysis import certify
     from vvbench_plugins.wcsearch import WorstCaseSearch
 
     p = vvbench.problem(pid)

@@ -2,7 +2,7 @@
 
 Each box is a sub-range of every parameter; :meth:`vvbench.LFR.restrict`
 gives the exact LFR over it (its normalized values span the sub-ranges), on
-which :func:`vvbench_plugins._mu_sweep.certify` covers the band with D-G
+which :func:`vvbench.analysis.certify` covers the band with D-G
 certificates.  The box with the largest upper bound (the one that sets the
 global bound, hence the largest gap to the global lower bound) is split in
 two at the middle of its widest parameter (relative to the full range, times
@@ -26,11 +26,9 @@ import math
 import time
 
 from vvbench import Analyzer, Result, hookimpl
+from vvbench.analysis import DEFAULT_TOL, certify, search_first
+from vvbench.lft import Box
 from vvbench.mu import DGProblem
-
-from ._mu_sweep import DEFAULT_TOL, certify, search_first
-from ._boxes import halve, leaves, partition, tree
-from .mulmi import MuLMI
 
 SEARCH_SHARE = 0.2
 #: A box whose cover meets this many failed D-G solves is split rather than retried.
@@ -44,8 +42,9 @@ class MuBnB(Analyzer):
     description = ("branch and bound on the parameter box (theta included): D-G band covers per box "
                    "(LFR.restrict), the box with the largest bound split until upper/lower <= 1 + tol")
     tol = DEFAULT_TOL
-    #: Equal sub-ranges of each angle parameter at the start (as :attr:`MuLMI.angle_boxes`).
-    angle_boxes = MuLMI.angle_boxes
+    #: Equal sub-ranges of each angle parameter at the start (a power of two; as mu-lmi's: the full
+    #: circle is beyond the D-G solvers at low frequency).
+    angle_boxes = 8
     #: Stop splitting before more boxes than this have been bounded (None: the budget decides).
     max_boxes: int | None = None
 
@@ -54,19 +53,19 @@ class MuBnB(Analyzer):
 
     def run(self, problem, budget) -> Result:
         deadline, search = search_first(problem, budget, SEARCH_SHARE)
-        full = {p.name: (p.low, p.high) for p in problem.parameters}
         dg = DGProblem(problem.structure, *problem.shape)
         reps = {b.name: b.rows for b in problem.structure}
         best = search if search.lower_bound is not None else Result()
         # Start from mu-lmi's partition of the angles (the full circle is beyond the
         # D-G solvers at low frequency), then refine where the bound is largest.
-        root = partition({"ranges": full}, [p.name for p in problem.parameters if p.map != "affine"],
-                          int(math.log2(self.angle_boxes)))
+        root = Box.from_parameters(problem.parameters).partition(
+            [p.name for p in problem.parameters if p.map != "affine"], int(math.log2(self.angle_boxes)))
+        full = root.widths
         heap, explored, evaluations = [], 0, search.evaluations
 
         def bound(node, lower, hints=()):
             nonlocal best, explored, evaluations
-            lfr = problem.lft.restrict(node["ranges"]) if node["ranges"] != full else problem.lft
+            lfr = node.restrict(problem.lft) if node is not root else problem.lft
             res, cover = certify(problem, lower, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed,
                                  max_failures=MAX_FAILURES)
             explored += 1
@@ -75,12 +74,12 @@ class MuBnB(Analyzer):
             evaluations += cover.solves + cover.reused
             if res.lower_bound is not None and (best.lower_bound is None or res.lower_bound > best.lower_bound):
                 best = Result(lower_bound=res.lower_bound, witness=res.witness)
-            node["upper"] = res.upper_bound if res.upper_bound is not None else math.inf
-            node["certificate"] = res.certificate
-            node["hints"] = [iv.certificate for iv in cover.intervals]
-            heapq.heappush(heap, (-node["upper"], explored, node))
+            node.data["upper"] = res.upper_bound if res.upper_bound is not None else math.inf
+            node.data["certificate"] = res.certificate
+            node.data["hints"] = [iv.certificate for iv in cover.intervals]
+            heapq.heappush(heap, (-node.data["upper"], explored, node))
 
-        for leaf in list(leaves(root)):
+        for leaf in list(root.leaves()):
             if time.monotonic() > deadline:
                 break
             bound(leaf, best)
@@ -91,22 +90,21 @@ class MuBnB(Analyzer):
             if self.max_boxes is not None and explored + 2 > self.max_boxes:
                 break
             _, _, node = heapq.heappop(heap)
-            name = max(node["ranges"], key=lambda k: reps.get(k, 1) * (node["ranges"][k][1] - node["ranges"][k][0])
-                       / (full[k][1] - full[k][0]))
-            for child in halve(node, name):
+            j = max(range(len(node.names)), key=lambda j: reps.get(node.names[j], 1) * node.widths[j] / full[j])
+            for child in node.halve(j):
                 if time.monotonic() > deadline:
                     break
                 # The best point anywhere sets the level to certify (a bound of the box at
                 # max(level, local bound) is what the global upper bound needs).
-                bound(child, best, node["hints"])
-        boxes = list(leaves(root))
+                bound(child, best, node.data["hints"])
+        boxes = list(root.leaves())
         # Sound only if every leaf of the tree was bounded (a deadline may cut a split).
-        upper = max((n.get("upper", math.inf) for n in boxes), default=math.inf)
+        upper = max((n.data.get("upper", math.inf) for n in boxes), default=math.inf)
         msgs = search.messages + [f"{explored} boxes explored, {len(boxes)} leaves"]
         out = Result(lower_bound=best.lower_bound, witness=best.witness, evaluations=evaluations, messages=msgs)
         if math.isfinite(upper):
             out.upper_bound = upper
-            out.certificate = {"kind": "dg-boxes", "version": 1, "value": upper, "tree": tree(root)}
+            out.certificate = {"kind": "dg-boxes", "version": 1, "value": upper, "tree": root.tree(lambda b: b.data["certificate"])}
         return out
 
 

@@ -9,7 +9,7 @@ uncertain:
   lower bound (:func:`vvbench.mu.worst_case_gain_lower_bound`) at the
   frequencies where the D-G bound exceeds it; every one has a witness;
 - upper bound: D-G scalings covering the whole band without gaps
-  (:mod:`vvbench_plugins._mu_sweep`), certified on each interval, the
+  (:func:`vvbench.mu.cover_band`), certified on each interval, the
   scalings of the previous member tried first.
 
 With ``budget.workers > 1`` the members are cut into that many contiguous
@@ -26,10 +26,8 @@ from __future__ import annotations
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.harness.isolation import start
+from vvbench.analysis import DEFAULT_TOL, certify, run_in_workers, search_first
 from vvbench.mu import DGProblem
-
-from ._mu_sweep import DEFAULT_TOL, certify, search_first
 
 #: Share of the time budget given to the worst-case search before the certificates.
 SEARCH_SHARE = 0.25
@@ -54,12 +52,10 @@ class MuGrid(Analyzer):
         # hints of the next, so a run keeps its neighbours together.
         k = max(1, min(budget.workers, len(members)))
         chunks = [members[i * len(members) // k:(i + 1) * len(members) // k] for i in range(k)]
-        children = [start(_cover_json, (self, chunk, lower, deadline, budget.seed), deadline - time.monotonic() + 30)
-                    for chunk in chunks[1:]]
-        results, covered = self._cover(chunks[0], lower, deadline, budget.seed)
-        msgs = []
-        for chunk, child in zip(chunks[1:], children):
-            outcome = child.wait()
+        outcomes = run_in_workers(_cover_json, [(self, chunk, lower, deadline, budget.seed) for chunk in chunks],
+                                  deadline - time.monotonic() + 30)
+        results, covered, msgs = {}, 0, []
+        for chunk, outcome in zip(chunks, outcomes):
             if outcome.kind != "ok":  # that worker's members keep the search's lower bounds
                 msgs.append(f"worker for {chunk[0].id} .. {chunk[-1].id}: {outcome.kind} {outcome.message[:300]}")
                 for m in chunk:

@@ -4,8 +4,8 @@ All eight parameters uncertain, the angle included (``sigma4 = tan(theta/4)``,
 16 repetitions in the minimal realization, 34 in all): D-G scalings with
 full ``D`` and ``G`` blocks for the repeated real scalars
 (:class:`vvbench.mu.DGProblem`), covering the band without gaps
-(:mod:`vvbench_plugins._mu_sweep`).  Lower bound: the worst-case search of
-:mod:`vvbench_plugins.wcsearch`, raised by the mu lower bound where the D-G
+(:func:`vvbench.mu.cover_band`).  Lower bound: the worst-case search
+(:func:`vvbench.analysis.worst_case_search`), raised by the mu lower bound where the D-G
 bound exceeds it.  This is the problem on which the paper's tools gave
 1.2092 for Req1 (SMAC) and nothing for Req2.
 
@@ -18,8 +18,8 @@ own; the union of the boxes is the full set, so the largest of their bounds
 bounds the worst case on it, without a gap in the angle either.  That is a
 fixed partition, not a branch and bound (:mod:`.mubnb` refines adaptively).
 
-Certificate: kind ``"dg-boxes"`` (the split tree of :mod:`._boxes`, checked by
-:mod:`.dgcheck`) when the angle is partitioned, ``"dg-intervals"`` otherwise.
+Certificate: kind ``"dg-boxes"`` (the split tree of :class:`vvbench.lft.Box`, checked by
+``dgcheck``) when the angle is partitioned, ``"dg-intervals"`` otherwise.
 """
 
 from __future__ import annotations
@@ -28,10 +28,9 @@ import math
 import time
 
 from vvbench import Analyzer, Result, hookimpl
+from vvbench.analysis import certify, search_first
+from vvbench.lft import Box
 from vvbench.mu import DGProblem
-
-from ._mu_sweep import certify, search_first
-from ._boxes import leaves, partition, tree
 
 #: Share of the time budget given to the worst-case search before the certificates.
 SEARCH_SHARE = 0.15
@@ -44,7 +43,7 @@ class MuLMI(Analyzer):
     description = ("D-G scalings (full D, G on repeated reals) covering the band without gaps on the full set, "
                    "the angle cut in equal sub-ranges: certified upper bound, worst-case search lower bound")
     #: Relative slack of the certified level over the lower bound: wider means fewer D-G solves.
-    #: 2 % is the issue's target for Req2 on the full set (measured: 8 boxes, ~20 min on one core).
+    #: At 2 % the full set of Req2 is certified in about 20 min on one core (8 boxes).
     tol = 0.02
     #: Number of equal sub-ranges of each angle parameter (a power of two: binary split tree).
     angle_boxes = 8
@@ -56,16 +55,15 @@ class MuLMI(Analyzer):
         if self.angle_boxes < 1 or self.angle_boxes & (self.angle_boxes - 1):
             raise ValueError(f"angle_boxes must be a power of two >= 1, got {self.angle_boxes}")
         deadline, search = search_first(problem, budget, SEARCH_SHARE)
-        full = {p.name: (p.low, p.high) for p in problem.parameters}
         angles = [p.name for p in problem.parameters if p.map != "affine"]
-        root = partition({"ranges": full}, angles, int(math.log2(self.angle_boxes)))
-        boxes = list(leaves(root))
+        root = Box.from_parameters(problem.parameters).partition(angles, int(math.log2(self.angle_boxes)))
+        boxes = list(root.leaves())
         dg = DGProblem(problem.structure, *problem.shape)
         best, hints, evaluations, solves, done = search, [], search.evaluations, 0, 0
         for k, leaf in enumerate(boxes):
             if time.monotonic() > deadline:
                 break
-            lfr = problem.lft.restrict(leaf["ranges"]) if leaf["ranges"] != full else problem.lft
+            lfr = leaf.restrict(problem.lft) if leaf is not root else problem.lft
             # The best point anywhere sets the level to certify: a bound of every box at
             # max(level, local bound) bounds the whole set, whichever box holds the point.
             res, cover = certify(problem, best, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed)
@@ -74,7 +72,7 @@ class MuLMI(Analyzer):
             solves += cover.solves
             if res.lower_bound is not None and (best.lower_bound is None or res.lower_bound > best.lower_bound):
                 best = Result(lower_bound=res.lower_bound, witness=res.witness)
-            leaf["upper"], leaf["certificate"] = res.upper_bound, res.certificate
+            leaf.data["upper"], leaf.data["certificate"] = res.upper_bound, res.certificate
             done += res.upper_bound is not None
             if res.upper_bound is None:
                 search.messages.append(f"box {k + 1}: {cover.message}")
@@ -83,12 +81,12 @@ class MuLMI(Analyzer):
                                   f"{self.angle_boxes}), {solves} D-G solves"]
         out = Result(lower_bound=best.lower_bound, witness=best.witness, evaluations=evaluations, messages=msgs)
         if done == len(boxes):
-            out.upper_bound = max(n["upper"] for n in boxes)
+            out.upper_bound = max(n.data["upper"] for n in boxes)
             if len(boxes) == 1:
-                out.certificate = boxes[0]["certificate"]
+                out.certificate = boxes[0].data["certificate"]
             else:
                 out.certificate = {"kind": "dg-boxes", "version": 1, "value": out.upper_bound,
-                                   "tree": tree(root)}
+                                   "tree": root.tree(lambda b: b.data["certificate"])}
         return out
 
 

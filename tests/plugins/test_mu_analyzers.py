@@ -65,23 +65,6 @@ def test_grid_member_reproduces_the_paper_worst_case():
     assert r.upper_bound <= 1.01 * r.lower_bound
 
 
-def test_partition_tiles_the_box():
-    from vvbench_plugins._boxes import leaves, partition, tree
-
-    full = {"theta": (-3.0, 5.0), "mB": (1.0, 2.0)}
-    root = partition({"ranges": full}, ["theta"], 3)
-    boxes = list(leaves(root))
-    assert len(boxes) == 8
-    edges = [b["ranges"]["theta"] for b in boxes]
-    assert edges[0][0] == -3.0 and edges[-1][1] == 5.0
-    assert all(a[1] == b[0] and a[1] - a[0] == pytest.approx(1.0) for a, b in zip(edges, edges[1:]))
-    assert all(b["ranges"]["mB"] == (1.0, 2.0) for b in boxes)
-    for b in boxes:
-        b["certificate"] = {"kind": "x"}
-    t = tree(root)
-    assert t["split"] == "theta" and t["at"] == 1.0 and len(t["children"]) == 2
-
-
 def test_bnb_splits_and_its_tree_certificate_checks():
     """A tolerance no box reaches (0; on req2 at theta = 165 deg the D-G bound stays 1e-3
     above the worst case near 11.72 rad/s): mu-bnb splits until its box limit (root +

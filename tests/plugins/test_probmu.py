@@ -9,7 +9,7 @@ import pytest
 import vvbench
 from vvbench import LFR, Budget, Parameter, check_analyzer
 from vvbench_plugins.montecarlo import MonteCarlo
-from vvbench_plugins._mu_sweep import Sweeper, cover_band
+from vvbench.mu import Sweeper, cover_band
 from vvbench_plugins.probmu import ProbMu, plot
 
 

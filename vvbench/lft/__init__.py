@@ -9,6 +9,7 @@
 0.25
 """
 
+from .boxes import Box
 from .distributions import Distribution, Marginal
 from .lfr import INTEGRATOR, LFR, append, block_diag, hstack, interconnect, vstack
 from .parameters import Parameter
@@ -20,6 +21,7 @@ __all__ = [
     "LFR",
     "Marginal",
     "Block",
+    "Box",
     "GainGradient",
     "BlockStructure",
     "Distribution",

@@ -3,21 +3,26 @@
 Lower bounds return the perturbation that achieves them; upper bounds return
 scalings that certify them (:func:`check_certificate` re-verifies them without
 a solver); :func:`certified_interval` extends a certificate to a frequency
-interval.  Structures are :class:`vvbench.lft.BlockStructure`.
+interval, and :func:`cover_band` covers a whole band with such intervals,
+without gaps (the kernel of every certified bound).  Structures are :class:`vvbench.lft.BlockStructure`.
 """
 
-from .certificate import Certificate, certificate_holds, certified_value, check_certificate, lmi_matrix
+from .certificate import (Certificate, certificate_holds, certified_value, check_certificate, lmi_matrix,
+                          make_certificate)
 from .interval import FrequencyInterval, certified_interval, frequency_response
 from .lower import (LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound,
                     worst_case_gain_lower_bound)
 from .upper import (DGProblem, UpperBound, channel_scaling, osborne_scaling, refine_certificate, scaling_vectors,
                     upper_bound, worst_case_gain_upper_bound)
+# last: the cover kernel is built on the names above
+from .cover import Cover, Sweeper, cover_band, cover_certificate  # noqa: E402
 
 __all__ = [
     "FrequencyInterval", "certified_interval", "frequency_response",
     "LowerBound", "lower_bound", "mu_from_delta", "power_iteration", "real_lower_bound",
     "worst_case_gain_lower_bound",
-    "Certificate", "certificate_holds", "certified_value", "check_certificate", "lmi_matrix",
+    "Certificate", "certificate_holds", "certified_value", "check_certificate", "lmi_matrix", "make_certificate",
+    "Cover", "Sweeper", "cover_band", "cover_certificate",
     "DGProblem", "UpperBound", "channel_scaling", "osborne_scaling", "refine_certificate", "scaling_vectors",
     "upper_bound", "worst_case_gain_upper_bound",
 ]

@@ -264,7 +264,32 @@ def _holds(M, cert: Certificate) -> bool:
 
 def make_certificate(M, structure, D, G, kind: Kind = "mu", n_out: int = 0, n_in: int = 0,
                      **info) -> Certificate:
-    """Project (D, G) on Hermitian matrices and attach the value they certify."""
+    """The certificate of given scalings ``(D, G)`` at ``M``: the value they prove, with its margin.
+
+    Parameters
+    ----------
+    M : (cols + n_out, rows + n_in) complex array
+        The matrix at one frequency (the uncertainty loop and, for a gain,
+        the performance channels).
+    structure : BlockStructure
+    D, G : sequences of arrays, per block
+        Scalings (from a solver, a neighbouring frequency, a parent box);
+        projected on Hermitian matrices first.  ``G`` entries may be None.
+    kind : {"mu", "gain"}
+    n_out, n_in : int
+        Performance channels (``kind="gain"``).
+    **info
+        Kept in :attr:`Certificate.info` (e.g. ``w0``, ``scaling``).
+
+    Returns
+    -------
+    Certificate
+        Its ``value`` is what :func:`certified_value` proves for these
+        scalings (``inf`` if nothing); for a gain the scalings are first
+        given their best common factor against the fixed performance
+        scaling (:func:`_rescale_for_gain`).  No solver is called: this is
+        how known scalings are reused at a new frequency or on a sub-box.
+    """
     D = tuple(np.asarray((np.asarray(d) + np.asarray(d).conj().T) / 2, complex) for d in D)
     G = tuple(None if g is None else (np.asarray(g) + np.asarray(g).conj().T) / 2 for g in G)
     if kind == "gain":

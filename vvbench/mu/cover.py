@@ -1,4 +1,17 @@
-"""Covering a frequency band with D-G certificates, without gaps (shared by the mu analyzers).
+"""Covering a frequency band with D-G certificates, without gaps.
+
+The kernel of every certified mu bound in vvbench, public so that any
+analyzer can certify a band the way the shipped ones do::
+
+    from vvbench.mu import Sweeper, cover_band, cover_certificate
+
+    sweeper = Sweeper(problem.lft)                    # or an exact sub-box: lfr.restrict(...)
+    cover = cover_band(sweeper, problem.band, target=1.001 * lower_bound)
+    if cover.complete:                                # cover.value bounds the gain on the band
+        certificate = cover_certificate(cover, sweeper.structure, sweeper.n_out, sweeper.n_in)
+
+The harness re-verifies such a certificate from the problem alone (the
+``dgcheck`` checker).
 
 A D-G certificate computed at one frequency ``w0`` stays valid on the
 largest interval around ``w0`` on which its LMI stays negative definite
@@ -15,7 +28,7 @@ the whole band, not only at grid points.
 The target is a verified lower bound times ``1 + tol``: the wider the
 slack, the wider the intervals and the fewer the solves.
 
-Certificates travel as JSON (:func:`certificate_json`, kind
+Certificates travel as JSON (:func:`cover_certificate`, kind
 ``"dg-intervals"``)::
 
     {"kind": "dg-intervals", "version": 1, "value": max of the interval values,
@@ -38,11 +51,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certificate_holds, certified_interval,
-                        channel_scaling, frequency_response, osborne_scaling, scaling_vectors)
-from vvbench.mu.certificate import make_certificate
+                        channel_scaling, frequency_response, make_certificate, osborne_scaling, scaling_vectors)
 
-#: Relative slack of the target value over the lower bound.
-DEFAULT_TOL = 1e-3
 #: Smallest step, relative to the band width, that a reused certificate must win before a solve.
 MIN_REUSE_STEP = 0.02
 #: Inflation of the box for the scalings (first try, bounds, see :meth:`Sweeper.solve`).
@@ -476,7 +486,7 @@ def _scaling_json(x):
     return float(x[0]) if x.size == 1 else x.tolist()
 
 
-def certificate_json(cover: Cover, structure, n_out: int, n_in: int) -> dict:
+def cover_certificate(cover: Cover, structure, n_out: int, n_in: int) -> dict:
     """The JSON certificate (module docstring) of a complete cover, intervals clipped to its band."""
     wmin, wmax = cover.band
     intervals = []
@@ -494,96 +504,3 @@ def certificate_json(cover: Cover, structure, n_out: int, n_in: int) -> dict:
         "structure": [{"name": b.name, "kind": b.kind, "rows": b.rows, "cols": b.cols} for b in structure],
         "intervals": intervals,
     }
-
-
-# ------------------------------------------------------- bounds of one problem ----
-
-def local_witness(problem, lfr, w, M, seed=0):
-    """A verified point from the mu lower bound at one frequency: ``(value, witness)`` or None.
-
-    :func:`vvbench.mu.worst_case_gain_lower_bound` on ``M(jw)`` gives
-    normalized values per block of ``lfr`` (which may be ``problem.lft``
-    restricted to a sub-box); they are mapped to physical values and the
-    value is recomputed exactly on ``problem`` (stability included).
-    """
-    from vvbench.mu import worst_case_gain_lower_bound
-
-    n_out, n_in = lfr.shape
-    lb = worst_case_gain_lower_bound(M, lfr.structure, n_out, n_in, n_random=4, max_vertices=16, seed=seed)
-    by = {p.name: p for p in lfr.parameters}
-    params = {b.name: float(by[b.name].denormalize(float(np.real(v)))) for b, v in zip(lfr.structure, lb.values)}
-    try:
-        value = problem.value(params, frequency=w)
-    except ValueError:
-        return None
-    if not math.isfinite(value):
-        return None
-    return value, {"parameters": {**params, **problem.fixed}, "frequency": float(w)}
-
-
-def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=None, seed=0, max_failures=None):
-    """Certified upper bound on ``problem``'s band, raising ``lower`` on the way.
-
-    Parameters
-    ----------
-    problem : vvbench Problem
-        An H-infinity problem (a grid member, or the full set).
-    lower : vvbench.Result
-        A verified lower bound with its witness (may be empty).
-    lfr : LFR, optional
-        The LFR to cover (default ``problem.lft``; a sub-box of it in a branch and bound).
-    max_failures : int, optional
-        Passed to :func:`cover_band`.
-
-    Returns
-    -------
-    result : vvbench.Result
-        Lower bound (the best of ``lower`` and the local searches) and, when
-        the band is covered, the upper bound and its ``"dg-intervals"``
-        certificate.
-    cover : Cover
-    """
-    from vvbench import Result
-
-    lfr = problem.lft if lfr is None else lfr
-    best = {"value": lower.lower_bound if lower.lower_bound is not None else 0.0, "witness": lower.witness}
-    if lower.lower_bound is None:  # at least the centre of the box, exactly
-        centre = {p.name: p.mid if p.map == "affine" else p.denormalize(0.0) for p in lfr.parameters}
-        value, w = problem.hinfnorm(centre)
-        if math.isfinite(value):
-            best = {"value": value, "witness": {"parameters": {**centre, **problem.fixed}, "frequency": float(w)}}
-
-    def on_excess(w, M, value):
-        found = local_witness(problem, lfr, w, M, seed)
-        if found and found[0] > best["value"]:
-            best["value"], best["witness"] = found
-        return best["value"] * (1 + tol) if best["value"] > 0 else None
-
-    target = best["value"] * (1 + tol) if best["value"] > 0 else 0.0
-    sweeper = Sweeper(lfr, dg)
-    cover = cover_band(sweeper, problem.band, target, deadline, hints, on_excess, max_failures)
-    msgs = [f"{problem.id}: {cover.message}"] if cover.message else []
-    ub = cert = None
-    if cover.complete:
-        ub = cover.value
-        cert = certificate_json(cover, lfr.structure, *lfr.shape)
-    res = Result(lower_bound=best["value"] if best["witness"] else None, witness=best["witness"],
-                 upper_bound=ub, certificate=cert, evaluations=lower.evaluations + cover.solves + cover.reused,
-                 messages=msgs)
-    return res, cover
-
-
-def search_first(problem, budget, share):
-    """The worst-case search (:mod:`.wcsearch`) on ``share`` of the budget, and the run's deadline.
-
-    Every mu analyzer starts from its verified lower bound: the target of
-    the band covers, and the witness the harness re-evaluates.
-    """
-    from vvbench import Budget
-
-    from .wcsearch import WorstCaseSearch
-
-    deadline = time.monotonic() + 0.85 * budget.time_limit_s
-    search = WorstCaseSearch().run(problem, Budget(time_limit_s=share * budget.time_limit_s,
-                                                   max_evaluations=budget.max_evaluations, seed=budget.seed))
-    return deadline, search

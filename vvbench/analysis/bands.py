@@ -1,0 +1,124 @@
+"""Certified upper bounds of a problem's band gain, from a verified lower bound.
+
+What the mu analyzers share around the cover kernel
+(:func:`vvbench.mu.cover_band`): start from the worst-case search's
+verified lower bound (:func:`search_first`), certify ``lower * (1 + tol)``
+on the whole band with D-G intervals (:func:`certify`), and raise the lower
+bound on the way wherever a D-G bound exceeds the target, by the mu lower
+bound at that frequency re-evaluated exactly (:func:`local_witness`).  The
+result is a :class:`vvbench.Result` whose upper bound carries its
+``"dg-intervals"`` certificate, which the harness re-verifies.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from vvbench.harness.analyzer import Budget
+from vvbench.harness.result import Result
+from vvbench.mu import Sweeper, cover_band, cover_certificate, worst_case_gain_lower_bound
+
+__all__ = ["DEFAULT_TOL", "certify", "local_witness", "search_first"]
+
+#: Relative slack of the certified level over the lower bound.
+DEFAULT_TOL = 1e-3
+
+
+def local_witness(problem, lfr, w, M, seed=0):
+    """A verified point from the mu lower bound at one frequency: ``(value, witness)`` or None.
+
+    :func:`vvbench.mu.worst_case_gain_lower_bound` (power iteration of
+    Packard, Fan & Doyle, CDC 1988, with vertex search) on ``M(jw)`` gives
+    normalized values per block of ``lfr`` (which may be ``problem.lft``
+    restricted to a sub-box); they are mapped to physical values and the
+    value is recomputed exactly on ``problem`` (stability included).
+    """
+    n_out, n_in = lfr.shape
+    lb = worst_case_gain_lower_bound(M, lfr.structure, n_out, n_in, n_random=4, max_vertices=16, seed=seed)
+    by = {p.name: p for p in lfr.parameters}
+    params = {b.name: float(by[b.name].denormalize(float(np.real(v)))) for b, v in zip(lfr.structure, lb.values)}
+    try:
+        value = problem.value(params, frequency=w)
+    except ValueError:
+        return None
+    if not math.isfinite(value):
+        return None
+    return value, {"parameters": {**params, **problem.fixed}, "frequency": float(w)}
+
+
+def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=None, seed=0, max_failures=None):
+    """Certified upper bound on ``problem``'s band, raising ``lower`` on the way.
+
+    Parameters
+    ----------
+    problem : vvbench.Problem
+        An H-infinity problem (a grid member, or the full set).
+    lower : vvbench.Result
+        A verified lower bound with its witness (may be empty).
+    deadline : float
+        ``time.monotonic()`` after which the cover stops, incomplete.
+    tol : float
+        Relative slack of the target over the lower bound.
+    dg : vvbench.mu.DGProblem, optional
+        A compiled D-G problem of the same structure to share.
+    hints : iterable of vvbench.mu.Certificate
+        Scalings to try before solving (a neighbour's or a parent box's).
+    lfr : LFR, optional
+        The LFR to cover (default ``problem.lft``; a sub-box of it in a branch and bound).
+    seed : int
+        Seed of the local lower-bound searches.
+    max_failures : int, optional
+        Passed to :func:`vvbench.mu.cover_band`.
+
+    Returns
+    -------
+    result : vvbench.Result
+        Lower bound (the best of ``lower`` and the local searches) and, when
+        the band is covered, the upper bound and its ``"dg-intervals"``
+        certificate.
+    cover : vvbench.mu.Cover
+    """
+    lfr = problem.lft if lfr is None else lfr
+    best = {"value": lower.lower_bound if lower.lower_bound is not None else 0.0, "witness": lower.witness}
+    if lower.lower_bound is None:  # at least the centre of the box, exactly
+        centre = {p.name: p.mid if p.map == "affine" else p.denormalize(0.0) for p in lfr.parameters}
+        value, w = problem.hinfnorm(centre)
+        if math.isfinite(value):
+            best = {"value": value, "witness": {"parameters": {**centre, **problem.fixed}, "frequency": float(w)}}
+
+    def on_excess(w, M, value):
+        found = local_witness(problem, lfr, w, M, seed)
+        if found and found[0] > best["value"]:
+            best["value"], best["witness"] = found
+        return best["value"] * (1 + tol) if best["value"] > 0 else None
+
+    target = best["value"] * (1 + tol) if best["value"] > 0 else 0.0
+    sweeper = Sweeper(lfr, dg)
+    cover = cover_band(sweeper, problem.band, target, deadline, hints, on_excess, max_failures)
+    msgs = [f"{problem.id}: {cover.message}"] if cover.message else []
+    ub = cert = None
+    if cover.complete:
+        ub = cover.value
+        cert = cover_certificate(cover, lfr.structure, *lfr.shape)
+    res = Result(lower_bound=best["value"] if best["witness"] else None, witness=best["witness"],
+                 upper_bound=ub, certificate=cert, evaluations=lower.evaluations + cover.solves + cover.reused,
+                 messages=msgs)
+    return res, cover
+
+
+def search_first(problem, budget, share):
+    """The worst-case search on ``share`` of the budget, and the run's deadline (85 % of the limit).
+
+    Every mu analyzer starts from its verified lower bound
+    (:func:`vvbench.analysis.worst_case_search`): the target of the band
+    covers, and the witness the harness re-evaluates.
+    """
+    from vvbench.analysis import worst_case_search
+
+    deadline = time.monotonic() + 0.85 * budget.time_limit_s
+    search = worst_case_search(problem, Budget(time_limit_s=share * budget.time_limit_s,
+                                               max_evaluations=budget.max_evaluations, seed=budget.seed))
+    return deadline, search
