@@ -10,7 +10,9 @@ import vvbench
 from vvbench import LFR, Budget, Parameter, check_analyzer
 from vvbench_plugins.montecarlo import MonteCarlo
 from vvbench.mu import Sweeper, cover_band
-from vvbench_plugins.probmu import ProbMu, plot
+from vvbench.analysis import Clock
+from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, plot
+from vvbench_plugins.probmu.splitting import bad_split
 
 
 def test_conformance():
@@ -40,8 +42,8 @@ class BiproperToy:
         return (self.param.high - self.bound) / (self.param.high - self.param.low)
 
 
-class Fine(ProbMu):
-    target_width = 1e-4
+def Fine():
+    return ProbMu(target_width=1e-4)
 
 
 def test_toy_interval_contains_the_exact_probability_and_shrinks():
@@ -208,13 +210,11 @@ def test_bad_split_follows_the_axis_that_moves_the_frequency():
     """Two frequencies, the dip below the bound at the vertex (1, 0) at the first and at (1, 1) at
     the second (the peak frequency moves with the second axis): no half along axis 0 is above the
     bound at one frequency (score 1), both halves along axis 1 are (score 2)."""
-    from vvbench_plugins.probmu import Box, _Run
-
-    box = Box(np.zeros(2), np.ones(2), 1.0)
+    box = ProbBox(("a", "b"), np.zeros(2), np.ones(2), 1.0)
     X = np.array([[0, 0], [1, 0], [0, 1], [1, 1], [0.5, 0.5]], float)
     G = np.array([[2, 1, 2, 2, 2], [2, 2, 2, 1, 2]], float)
-    assert _Run._bad_split(None, box, X, G) == 1
-    assert _Run._bad_split(None, box, X, G[:, [0, 2, 1, 3, 4]]) == 0  # the roles of the axes swapped
+    assert bad_split(box, X, G) == 1
+    assert bad_split(box, X, G[:, [0, 2, 1, 3, 4]]) == 0  # the roles of the axes swapped
 
 
 @pytest.mark.slow
@@ -223,33 +223,31 @@ def test_bad_proof_reuses_a_neighbours_scalings_and_only_where_they_hold():
     others full; found by a 300 s run) proved bad by one D-G solve; its neighbour in theta by those
     scalings (no solve); a box at w1 5.0-5.07 (outside the region: a point there is below the bound
     at the frequency, checked exactly) is not, whatever the scalings kept."""
-    from vvbench_plugins._exact import Clock
-    from vvbench_plugins.probmu import Box, _Run
-
     p = vvbench.problem(LOOP2)
-    run = _Run(ProbMu(), p, Clock(Budget(time_limit_s=600)), np.random.default_rng(0), None)
+    run = BranchAndBound(ProbMu(), p, Clock(Budget(time_limit_s=600)), np.random.default_rng(0), None)
+    prover = run.prover
     lo = np.array([800.0, 60.0, 40.0, 64.0, 6.58, 15.44, 28.32, 1.44807786])
     hi = np.array([1200.0, 90.0, 44.0, 96.0, 6.65, 23.16, 42.48, 1.47262156])
 
     def box(lo, hi):
-        b = Box(lo, hi, 0.0)
-        run._points(b)
-        return b, p.lft.restrict(b.ranges(run.names))
+        b = ProbBox(run.names, lo, hi)
+        run.sample(b)
+        return b, b.restrict(p.lft)
 
     b1, s1 = box(lo, hi)
-    assert run._prove_bad(b1, s1) and run.solves == 1 and len(run.bad_hints) == 1
+    assert prover.prove_bad(b1, s1) and prover.solves == 1 and len(prover.bad_hints) == 1
     shift = np.where(np.arange(8) == 7, hi - lo, 0.0)
     b2, s2 = box(lo + shift, hi + shift)
-    assert run._prove_bad(b2, s2) and run.solves == 1
-    assert run.counts["bad proofs by reused scalings"] == 1
+    assert prover.prove_bad(b2, s2) and prover.solves == 1
+    assert prover.counts["bad proofs by reused scalings"] == 1
     assert np.all(b2.vals > p.bound)  # its points do violate (exact band norms)
     b3, s3 = box(np.where(np.arange(8) == 4, 5.0, lo), np.where(np.arange(8) == 4, 5.07, hi))
     inv = s3.inv()
     for w0 in (11.0, 11.2, 11.5):
         M = inv.frequency_lft([w0])[1][0]
-        centre = run._normalized(0.5 * (b3.lo + b3.hi)[None, :])[0]
-        assert run._smallest_gains(b3.X, [w0]).min() <= p.bound  # a witness: "bad" would be false
-        assert not run._reused_bad(inv, M, centre)
+        centre = run.normalized(b3.centre[None, :])[0]
+        assert prover.smallest_gains(b3.X, [w0]).min() <= p.bound  # a witness: "bad" would be false
+        assert not prover.reused_bad(inv, M, centre)
 
 
 def test_a_declared_period_is_checked_before_the_range_is_folded():
@@ -257,18 +255,16 @@ def test_a_declared_period_is_checked_before_the_range_is_folded():
     refused, with a message, and the interval still contains the closed form; Req2's theta (period
     pi, SPEC section 8) is folded: 4 pieces of 45 degrees on [-pi, 0], each standing for itself and
     its image, their probabilities adding to 1."""
-    from vvbench_plugins._exact import Clock
-    from vvbench_plugins.probmu import _Run
-
     toy = FeedbackToy(1.0, period=1.0)
     r = ProbMu().run(toy, Budget(time_limit_s=60, max_evaluations=400, seed=0))
     assert any("k not folded" in m and "not confirmed" in m for m in r.messages)
     assert r.probability.lower <= toy.truth() <= r.probability.upper
-    run = _Run(ProbMu(), vvbench.problem(LOOP2), Clock(Budget(time_limit_s=60)), np.random.default_rng(0), None)
-    assert list(run.fold) == [7] and "theta folded" in run.fold_messages[0]
+    run = BranchAndBound(ProbMu(), vvbench.problem(LOOP2), Clock(Budget(time_limit_s=60)),
+                         np.random.default_rng(0), None)
+    assert list(run.folding.periods) == [7] and "theta folded" in run.fold_messages[0]
     roots = run.roots()
     assert len(roots) == 4 and all(b.hi[7] <= 1e-15 for b in roots)
-    rows = run._leaf_rows(roots)
+    rows = run.leaf_rows(roots)
     assert len(rows) == 8 and abs(sum(r[3] for r in rows) - 1.0) < 1e-12
     edges = sorted((r[0][7], r[1][7]) for r in rows)
     assert edges[0][0] == -np.pi and edges[-1][1] == np.pi

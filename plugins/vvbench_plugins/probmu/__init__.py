@@ -1,0 +1,267 @@
+"""``prob-mu``: guaranteed bounds on the probability of violation, by branch and bound on the box.
+
+The method of ONERA's STOWAT (Thai, Roos and Biannic, "Probabilistic
+mu-analysis for stability and H-infinity performance", ACC 2019; Biannic et
+al., "Advanced probabilistic mu-analysis techniques for AOCS validation",
+European Journal of Control 62, 2021).  The parameter box (theta included,
+split in angle) is partitioned into sub-boxes, each
+
+- **good**: the requirement holds at every point of the box;
+- **bad**: it is violated at every point of the box;
+- **undecided**.
+
+With the exact box probabilities of :class:`vvbench.lft.Distribution`,
+``P(bad boxes) <= P(violation) <= 1 - P(good boxes)``: guaranteed bounds
+(``ProbabilityBounds(confidence=None)``).
+
+Each box is first evaluated exactly at its centre and a few random points
+(:class:`vvbench.analysis.Evaluator`): a violating point rules out
+"good", a satisfying one rules out "bad", and the impossible proof is
+skipped.
+
+Folding
+    A parameter that declares a period (``Parameter.period``: Req2's theta,
+    pi, docs/benchmark.md, section 8) and whose range is a whole number of periods is
+    folded (:attr:`ProbMu.fold`): the branch and bound runs on the first
+    period and each box stands for its images, whose probabilities add to
+    its own (for any marginal); every image is a leaf of the certificate.
+    The period is checked first, on the frequency responses at random
+    points (:class:`.folding.Folding`): a wrong declaration is refused, with a
+    message.
+
+Start
+    Each angle parameter (theta) is cut into :attr:`ProbMu.angle_boxes`
+    equal pieces over its range, the share of them in its first period when
+    folded (the restricted LFRs of the whole circle give no usable D-G bound
+    at low frequency, as in ``mu-lmi``); with ``budget.workers >
+    1`` the pieces are dealt round-robin to forked workers, each running its
+    own branch and bound, and the decided probabilities are summed.
+
+Robust stability (once per piece, inherited by every part of it)
+    :func:`vvbench.mu.cover_band` of a *stability* sweeper
+    (mu of the uncertainty loop ``M11(jw)`` alone, certificates of kind
+    ``"mu"``) on ``[0, inf]`` at the level :attr:`ProbMu.stability_level`
+    ``< 1``: with one stable point, no closed-loop pole crosses the
+    imaginary axis over the piece, so the whole piece is stable (the
+    zero-exclusion argument; Zhou, Doyle & Glover, *Robust and Optimal
+    Control*, 1996, thm. 11.8).  The last interval reaches infinity by the
+    Hamiltonian test (no crossing above its start) and is checked at
+    ``M(j inf) = D11``.  A violating point is not an unstable one: the proof
+    is attempted on every piece, whatever its points.
+
+Good proof
+    The box's points all satisfy the requirement, its piece (or the box) is
+    robustly stable, and :func:`vvbench.mu.cover_band` of
+    ``lfr.restrict(box)`` on the band at the bound is complete: certified
+    D-G intervals without gaps, ``||F(box)||_band <= bound`` at every
+    stable point of the box.  A band bound is inherited too: a box whose
+    stability failed keeps it when split.  A cover that needs more than
+    :attr:`ProbMu.band_solves` solves gives up (the box is split: its parts
+    lie further from the bound).
+
+Bad proof (sufficient)
+    At a frequency ``w0`` in the band, a certified worst-case gain bound
+    ``g`` of the inverse ``lfr.restrict(box).inv()`` (a biproper
+    requirement: Req2's input sensitivity, ``S(inf) = I``) with ``g < 1 /
+    bound`` gives ``sigma_min(S(jw0)) > bound`` at every point of the box, so
+    the requirement is violated everywhere (unstable points violate it too:
+    no stability proof is needed).  ``w0`` is the points' peak frequency at
+    which the box's points and then its vertices are the most uniformly
+    above the bound (none may be below: then no proof is possible and none
+    is tried); the scalings of the nearest earlier bad proofs are tried
+    first (:data:`BAD_HINTS_TRIED`, a few ms each), then one single-frequency
+    D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).
+
+Branching: the undecided box carrying the most probability first, split at
+its midpoint along the axis along which the exact values of its points
+(its own and those its parent had inside it) vary most, by least squares
+in the box's normalized coordinates (:attr:`ProbMu.split`; on Req2 loop 2
+that finds w1, theta and JByy: mB, JBxx, JBzz and w2 have no effect on
+``S22`` there).  After a failed bad attempt the fit is on ``sigma_min`` at
+that attempt's frequency, or, once it reached the vertices, along the axis
+whose worse half comes nearest a proof at one frequency
+(:func:`.splitting.bad_split`); a mixed box is split along a relevant axis whose
+half holds no violating point.  A failed single-frequency D-G bound leaves
+its excess over the points' values to the children, shrunk by ``2^(-1/n)``
+per split (``n`` axes the values depend on): a child tries again once its
+own points plus that excess would pass.
+Stops at the target width :attr:`ProbMu.target_width` or at the budget
+(85 % of the time limit).
+
+The leaf boxes and the history of the interval travel in
+``Result.certificate``::
+
+    {"kind": "prob-boxes", "version": 1, "parameters": [names],
+     "ranges": [[low, high] per parameter],
+     "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided"], ...],
+     "history": [[seconds, lower, upper, boxes], ...]}
+
+from which prob-mu draws its picture (:mod:`.plot`, through the
+``vvbench_plot_result`` hook: the leaderboard shows it for every prob-mu row).
+
+The parts: :mod:`.boxes` (what is known of a box), :mod:`.folding`,
+:mod:`.proofs` (good, bad, robust stability), :mod:`.splitting` (the split
+rules), :mod:`.search` (the queue).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
+from vvbench.analysis import Best, Clock, run_in_workers
+
+from .boxes import BAD, GOOD, UNDECIDED, ProbBox
+from .search import BranchAndBound, run_json
+from .splitting import RULES
+
+__all__ = ["BAD", "GOOD", "UNDECIDED", "BranchAndBound", "ProbBox", "ProbMu"]
+
+
+class ProbMu(Analyzer):
+    """Guaranteed bounds on P(violation) by branch and bound with mu certificates.
+
+    Parameters
+    ----------
+    target_width : float
+        Stop once ``upper - lower`` is at most this.
+    fold : bool
+        Fold each parameter with a ``period`` (:class:`vvbench.Parameter`)
+        whose range is a whole number of periods: the branch and bound runs
+        on one period and every box stands for its images too (Req2's theta,
+        period pi: half the work); the period is checked first.
+    marginals : dict, optional
+        Marginals of the parameters (see :class:`vvbench.lft.Distribution`);
+        empty or None is uniform.
+    points_per_box : int
+        Random points evaluated exactly per box, besides its centre (the
+        parent's points in it are kept).
+    angle_boxes : int
+        Equal pieces each angle parameter is cut into before the branch and
+        bound (as mu-lmi: the restricted LFRs of a whole circle give no
+        usable D-G bound at low frequency).
+    band_solves : int
+        D-G solves a band cover of a box may take before the box is split
+        instead (successful covers took 1 to 4 on Req2 loop 2; one that
+        failed took 139).
+    stability_level : float
+        The mu level a stability cover certifies (any level below 1 proves it).
+    split : {"regression", "widest", "sensitivity"}
+        The splitting rule (:mod:`.splitting`).
+    """
+
+    name = "prob-mu"
+    description = ("probabilistic mu (STOWAT): branch and bound on the box, boxes proved good by "
+                   "D-G band covers + a robust stability cover of [0, inf], bad by a D-G bound of "
+                   "the inverse; guaranteed P(violation) interval")
+
+    def __init__(self, target_width: float = 0.005, fold: bool = True, marginals: dict | None = None,
+                 points_per_box: int = 12, angle_boxes: int = 8, band_solves: int = 8,
+                 stability_level: float = 0.999, split: str = "regression"):
+        self.target_width = target_width
+        self.fold = fold
+        self.marginals = {} if marginals is None else marginals
+        self.points_per_box = points_per_box
+        self.angle_boxes = angle_boxes
+        self.band_solves = band_solves
+        self.stability_level = stability_level
+        self.split = split
+
+    def supports(self, problem) -> bool:
+        return problem.norm == "hinf" and problem.bound is not None and not problem.is_family
+
+    def _validate(self):
+        if self.split not in RULES:
+            raise ValueError(f"prob-mu: split must be one of {RULES}, got {self.split!r}")
+        if not 0 < self.stability_level < 1:
+            raise ValueError(f"prob-mu: stability_level must be in (0, 1), got {self.stability_level!r}")
+        for key in ("points_per_box", "angle_boxes", "band_solves"):
+            v = getattr(self, key)
+            if not (isinstance(v, int) and v >= 1):
+                raise ValueError(f"prob-mu: {key} must be an integer >= 1, got {v!r}")
+
+    def run(self, problem, budget) -> Result:
+        self._validate()
+        clock = Clock(budget)
+        k = max(1, budget.workers)
+        cap = None if budget.max_evaluations is None else max(1, budget.max_evaluations // k)
+        run = BranchAndBound(self, problem, clock, np.random.default_rng(budget.seed), cap)
+        roots = run.roots()
+        k = min(k, len(roots))
+        # Round-robin: each worker gets pieces from all around the circle (a similar mix of easy
+        # and hard ones); the workers fork with the problem built and run on their own seeds.
+        chunks = [roots[i::k] for i in range(k)]
+        # A worker stops at the deadline by itself; the slack covers its last solve and the parent's
+        # (a worker whose answer outgrows the pipe waits for the parent to read it).
+        outcomes = run_in_workers(run_json, [(self, problem, clock, budget.seed + 7919 * i, cap, chunk)
+                                             for i, chunk in enumerate(chunks)],
+                                  clock.deadline - time.monotonic() + 120)
+        parts, msgs = [], []
+        for i, outcome in enumerate(outcomes):
+            if outcome.kind == "ok":
+                parts.append(outcome.value)
+            else:  # its pieces stay undecided: the interval stays guaranteed, only wider
+                msgs.append(f"worker {i}: {outcome.kind} {outcome.message[:300]}")
+                parts.append(run.undecided_state(chunks[i], clock))
+        return _result(self, problem, clock, parts, msgs + run.fold_messages + ([f"{k} workers"] if k > 1 else []))
+
+
+def _history(parts, t0) -> list:
+    """``[seconds, lower, upper, boxes]`` rows: the workers' decided probabilities summed at each event."""
+    events = sorted({row[0] for part in parts for row in part["history"]})
+    out, idx = [], [0] * len(parts)
+    for t in events:
+        bad = good = 0.0
+        boxes = 0
+        for k, part in enumerate(parts):
+            h = part["history"]
+            while idx[k] + 1 < len(h) and h[idx[k] + 1][0] <= t:
+                idx[k] += 1
+            if h[idx[k]][0] <= t:
+                bad, good, boxes = bad + h[idx[k]][1], good + h[idx[k]][2], boxes + h[idx[k]][3]
+            else:
+                boxes += 1
+        out.append([round(t - t0, 4), bad, min(1.0, max(bad, 1.0 - good)), boxes])
+    if len(out) > 2000:  # the picture needs the shape, not every box
+        keep = np.unique(np.linspace(0, len(out) - 1, 2000).round().astype(int))
+        out = [out[i] for i in keep]
+    return out
+
+
+def _result(cfg, problem, clock, parts, msgs) -> Result:
+    """The run's :class:`Result` from the states of its workers."""
+    boxes = [b for part in parts for b in part["boxes"]]
+    good = math.fsum(b[3] for b in boxes if b[2] == GOOD)
+    bad = math.fsum(b[3] for b in boxes if b[2] == BAD)
+    lower, upper = bad, min(1.0, max(bad, 1.0 - good))
+    counts = {}
+    for part in parts:
+        for key, v in part["counts"].items():
+            counts[key] = counts.get(key, 0) + v
+    points, solves = sum(p["points"] for p in parts), sum(p["solves"] for p in parts)
+    label = "uniform" if not cfg.marginals else f"independent marginals {sorted(cfg.marginals)}"
+    msgs = [f"{len(boxes)} leaf boxes: {sum(b[2] == GOOD for b in boxes)} good, "
+            f"{sum(b[2] == BAD for b in boxes)} bad, {sum(b[2] == UNDECIDED for b in boxes)} undecided",
+            f"P(violation) in [{lower:.4%}, {upper:.4%}] (guaranteed); probability left undecided "
+            f"{upper - lower:.4%}",
+            f"{points} exact points, {solves} D-G solves; " + ", ".join(f"{k} {v}" for k, v in counts.items()),
+            clock.rate(points, "points")] + msgs
+    names = [p.name for p in problem.parameters]
+    cert = {"kind": "prob-boxes", "version": 1, "parameters": names,
+            "ranges": [[p.low, p.high] for p in problem.parameters],
+            "boxes": [b[:3] for b in boxes], "history": _history(parts, clock.t0)}
+    best = Best()
+    for part in parts:
+        if part["best"] is not None:
+            v, d, f = part["best"]
+            best.update(np.array([d], float), np.array([v]), np.array([np.nan if f is None else f]))
+    return best.result(problem, probability=ProbabilityBounds(lower, upper, None, label),
+                       certificate=cert, evaluations=points + solves, messages=msgs)
+
+
+@hookimpl
+def vvbench_analyzers():
+    return [ProbMu]

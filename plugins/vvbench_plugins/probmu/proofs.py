@@ -1,0 +1,264 @@
+"""The proofs of prob-mu: a box is good (band cover and robust stability) or bad (the inverse's bound).
+
+Good proof
+    The box's points all satisfy the requirement, its piece (or the box) is
+    robustly stable, and :func:`vvbench.mu.cover_band` of ``lfr.restrict(box)``
+    on the band at the bound is complete: certified D-G intervals without
+    gaps, ``||F(box)||_band <= bound`` at every stable point of the box.
+
+Robust stability
+    :func:`vvbench.mu.cover_band` of a *stability* sweeper (mu of the
+    uncertainty loop ``M11(jw)`` alone) on ``[0, inf]`` at a level ``< 1``:
+    with one stable point, no closed-loop pole crosses the imaginary axis over
+    the box, so the whole box is stable (the zero-exclusion argument; Zhou,
+    Doyle & Glover, *Robust and Optimal Control*, 1996, thm. 11.8).
+
+Bad proof (sufficient)
+    At a frequency ``w0`` in the band, a certified worst-case gain bound ``g``
+    of the inverse ``lfr.restrict(box).inv()`` (a biproper requirement: Req2's
+    input sensitivity, ``S(inf) = I``) with ``g < 1 / bound`` gives
+    ``sigma_min(S(jw0)) > bound`` at every point of the box, so the
+    requirement is violated everywhere (unstable points violate it too).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from vvbench.mu import DGProblem, Sweeper, cover_band, make_certificate
+from vvbench.numerics import freqresp_batch
+
+from .splitting import bad_split
+
+#: Boxes at least this probable get the slow Clarabel fallback of the D-G solves (see :meth:`Prover.dg`).
+FALLBACK_PROB = 1.0 / 256
+#: Vertices of a box checked before a bad proof is attempted (all of them up to this many).
+MAX_CORNERS = 256
+#: Scalings of the last bad proofs kept, and how many of them (the nearest boxes first) a bad
+#: proof tries before a D-G solve: 6 ms each against 0.6 s for a solve on Req2, and those of a box
+#: next to it in theta often prove a box (measured: 2 of 4).
+BAD_HINTS, BAD_HINTS_TRIED = 32, 4
+
+
+class Prover:
+    """The D-G proofs of one branch and bound, with their budget and counters.
+
+    Parameters
+    ----------
+    cfg : ProbMu
+        The analyzer's settings (``band_solves``, ``stability_level``).
+    problem : vvbench.Problem
+    clock : vvbench.analysis.Clock
+        The run's deadline.
+    rng : numpy.random.Generator
+    normalize : callable
+        Physical points (rows) to normalized ones.
+    spent : callable
+        Evaluations spent so far besides the solves (for ``max_evaluations``).
+    max_evaluations : int or None
+    """
+
+    def __init__(self, cfg, problem, clock, rng, normalize, spent, max_evaluations):
+        self.cfg, self.problem, self.clock, self.rng = cfg, problem, clock, rng
+        self.lfr = problem.lft
+        self.normalize, self.spent, self.max_evaluations = normalize, spent, max_evaluations
+        self.solves = 0
+        self.solve_times: list[float] = []  # seconds per D-G solve, as measured
+        self.counts = {"good proofs": 0, "bad proofs": 0, "band bounds": 0, "stability proofs": 0,
+                       "failed band bounds": 0, "failed stability": 0, "failed bad": 0,
+                       "bad proofs by reused scalings": 0}
+        self.last_stability: list = []  # the certificates of the last stability cover that succeeded
+        self.bad_hints: list = []  # (normalized centre, certificate) of the last bad proofs
+        self._dg: dict = {}
+
+    # ------------------------------------------------------------ budget
+    def dg(self, structure, n_out, n_in, box=None) -> DGProblem:
+        """The compiled D-G problem; with the Clarabel fallback for a box of probability >= FALLBACK_PROB.
+
+        Where the IPM breaks down, Clarabel solves the same SDP ten times
+        slower (15 to 18 s on Req2): worth it for a large box (measured: the
+        theta piece [-45, 0] deg of Req2 loop 2 is proved good only with it),
+        not for a small one, which is split instead.
+        """
+        fallback = box is not None and box.prob >= FALLBACK_PROB
+        key = (structure, n_out, n_in, fallback)
+        if key not in self._dg:
+            self._dg[key] = DGProblem(structure, n_out, n_in, fallback=fallback)
+        return self._dg[key]
+
+    def affordable(self, solves: float) -> bool:
+        """Whether ``solves`` D-G solves of the usual length fit in the budget left.
+
+        The usual length is the median measured (a few solves fall back to a
+        slower solver: the longest would stop every proof long before the
+        deadline); a cover guards each solve against the deadline itself.
+        """
+        if self.max_evaluations is not None and self.spent() + self.solves + solves > self.max_evaluations:
+            return False
+        if self.solve_times:
+            typical = float(np.median(self.solve_times[-50:]))
+        else:  # a guess from the size of the LMI, until one is measured
+            n = self.lfr.structure.cols + max(self.lfr.shape)
+            typical = 5e-5 * n**3  # 2 s for Req2's 34 repetitions (measured 1 to 2 s)
+        return time.monotonic() + solves * typical < self.clock.deadline
+
+    def _timed(self, t0, solves):
+        self.solves += solves
+        if solves:
+            self.solve_times.append((time.monotonic() - t0) / solves)
+
+    # ------------------------------------------------------------ good
+    def prove_good(self, box, sub) -> bool:
+        """The band bound (unless inherited), then robust stability (unless inherited)."""
+        if not box.perf:
+            if box.vals.max() + box.excess_good > self.problem.bound or not self.affordable(4):
+                return False
+            box.perf = self.band_bound(box, sub)
+            self.counts["band bounds" if box.perf else "failed band bounds"] += 1
+        if box.perf and not box.stable and self.affordable(8):
+            self.robustly_stable(box, sub)
+        return box.perf and box.stable
+
+    def band_bound(self, box, sub) -> bool:
+        """:func:`cover_band` of the band at the bound: ``||F||_band <= bound`` wherever the box is stable."""
+        p = self.problem
+        k = int(np.argmax(box.vals))
+        w0, top = float(box.freqs[k]), float(box.vals[k])
+        t0 = time.monotonic()
+        sweeper = Sweeper(sub, self.dg(sub.structure, *sub.shape, box))
+        if math.isfinite(w0):  # one solve at the worst point's peak first: a cover cannot beat it
+            try:
+                pre = sweeper.solve(sweeper.matrix(w0), w0)
+                self._timed(t0, 1)
+                if not pre.value <= p.bound:
+                    box.excess_good = pre.value - top
+                    return False
+                box.hints = [pre] + box.hints
+            except (ValueError, np.linalg.LinAlgError):
+                pass
+        t0 = time.monotonic()
+        cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints, max_failures=2,
+                           max_solves=self.cfg.band_solves)
+        self._timed(t0, cover.solves)
+        box.hints = [iv.certificate for iv in cover.intervals][-8:]
+        return cover.complete and cover.value <= p.bound
+
+    def robustly_stable(self, box, sub) -> bool:
+        """``mu(M11(jw)) < 1`` over the box for every ``w`` in ``[0, inf]`` (a stability cover).
+
+        With one stable point of the box (a finite value among its points)
+        and no pole crossing the imaginary axis, every point of the
+        (connected) box is stable.  Sets ``box.stable``; a box without
+        scalings of its own starts from those of the last piece proved.
+        """
+        if not np.any(np.isfinite(box.vals)):
+            return False
+        sweeper = Sweeper(sub, self.dg(sub.structure, 0, 0), stability=True)
+        t0 = time.monotonic()
+        cover = cover_band(sweeper, (0.0, math.inf), self.cfg.stability_level, self.clock.deadline,
+                           hints=box.stab_hints or self.last_stability, max_failures=4)
+        self._timed(t0, cover.solves)
+        box.stab_hints = [iv.certificate for iv in cover.intervals]
+        box.stable = cover.complete and cover.value < 1.0
+        if box.stable:
+            self.last_stability = box.stab_hints
+        self.counts["stability proofs" if box.stable else "failed stability"] += 1
+        return box.stable
+
+    # ------------------------------------------------------------ bad
+    def smallest_gains(self, X, ws):
+        """``sigma_min(F(jw))`` at the physical points ``X`` (rows), exactly: shape ``(len(ws), len(X))``."""
+        F = freqresp_batch(*self.lfr.statespace_batch(self.normalize(X)), ws)
+        return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
+
+    def bad_frequencies(self, box) -> np.ndarray:
+        """Candidate frequencies of a single-frequency bad proof: the points' own peak frequencies
+        in the band (at most 8, by quantiles).
+
+        A single-frequency bad proof needs every point of the box above the
+        bound at one ``w0``; the peak frequency moves across a box (on Req2
+        loop 2, JByy moves it by 0.2 rad/s), so the centre's peak is often not
+        the right one: :meth:`prove_bad` takes the candidate at which
+        ``min_k sigma_min(F_k(jw))`` is largest.
+        """
+        lo, hi = self.problem.band
+        cands = np.unique(np.round(np.clip(box.freqs[np.isfinite(box.freqs)], lo, hi), 6))
+        if cands.size > 8:
+            cands = np.unique(np.quantile(cands, np.linspace(0, 1, 8)))
+        return cands
+
+    def prove_bad(self, box, sub) -> bool:
+        """``sigma_min(F(jw0)) > bound`` over the box, by a D-G bound of the inverse at one frequency.
+
+        ``w0`` among :meth:`bad_frequencies`; where one of the box's points, or
+        then one of its vertices (where the inverse's worst case lies: on Req2
+        loop 2 its D-G bound on a box equals the smallest vertex value to 1e-4),
+        is not above the bound at ``w0`` the proof cannot succeed and no solve
+        is made.  The inverse ``sub.inv()`` exists for a biproper requirement;
+        unstable points violate the requirement too, so no stability proof is
+        needed.
+        """
+        try:
+            inv = sub.inv()
+        except ValueError:  # not biproper: no inverse, no proof of this kind
+            return False
+        cands = self.bad_frequencies(box)
+        if not cands.size:
+            return False
+        G = self.smallest_gains(box.X, cands)  # (frequencies, points)
+        gains = G[int(np.argmax(G.min(axis=1)))]
+        box.gains = gains
+        bound = self.problem.bound
+        if not gains.min() > bound:
+            return False
+        if 1.0 / gains.min() + box.excess_bad >= 1.0 / bound:
+            return False  # an ancestor's bound, shrunk for this box, would still fail
+        # the vertices too (the frequency chosen again with them): a vertex below the bound at every
+        # candidate frequency rules the solve out, and what it shows is left to the children
+        corners = box.vertices(MAX_CORNERS, self.rng)
+        XC = np.concatenate([box.X, corners])
+        G = np.hstack([G, self.smallest_gains(corners, cands)])
+        k = int(np.argmax(G.min(axis=1)))
+        w0, allg = float(cands[k]), G[k]
+        box.bad_axis = bad_split(box, XC, G)  # where to split if this attempt fails
+        if not allg.min() > bound:
+            box.excess_bad = max(box.excess_bad, 1.0 / max(allg.min(), 1e-300) - 1.0 / gains.min())
+            return False
+        st, M = inv.frequency_lft([w0])
+        if not np.all(np.isfinite(M[0])):
+            return False
+        centre = self.normalize(box.centre[None, :])[0]
+        if self.reused_bad(inv, M[0], centre):
+            self.counts["bad proofs by reused scalings"] += 1
+            return True
+        if not self.affordable(1):
+            return False
+        t0 = time.monotonic()
+        try:
+            ub = self.dg(inv.structure, *inv.shape).upper_bound(M[0])
+        except (ValueError, np.linalg.LinAlgError):
+            return False
+        self._timed(t0, 1)
+        if ub.value * bound < 1.0:
+            self.bad_hints = (self.bad_hints + [(centre, ub.certificate)])[-BAD_HINTS:]
+            return True
+        box.excess_bad = ub.value - 1.0 / allg.min()
+        return False
+
+    def reused_bad(self, inv, M, centre) -> bool:
+        """Whether the scalings of one of the nearest earlier bad proofs certify ``M`` (the box's
+        inverse at its frequency) below ``1 / bound``: the value of given scalings is certified
+        like a solver's (:func:`vvbench.mu.make_certificate`, with its rounding margin)."""
+        near = sorted(self.bad_hints, key=lambda h: float(np.abs(h[0] - centre).max()))[:BAD_HINTS_TRIED]
+        for _, cert in near:
+            try:
+                with np.errstate(all="ignore"):
+                    c = make_certificate(M, inv.structure, cert.D, cert.G, "gain", *inv.shape)
+            except (ValueError, np.linalg.LinAlgError):
+                continue
+            if c.value * self.problem.bound < 1.0:
+                return True
+        return False

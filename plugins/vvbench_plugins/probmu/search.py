@@ -1,0 +1,194 @@
+"""prob-mu's branch and bound: the queue of boxes, the most probable undecided box first."""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+
+import numpy as np
+
+from vvbench.analysis import Best, Evaluator
+from vvbench.lft import Distribution
+
+from .boxes import BAD, GOOD, UNDECIDED, ProbBox
+from .folding import Folding
+from .proofs import Prover
+from .splitting import split_axis
+
+
+class BranchAndBound:
+    """One branch and bound over pieces of the box (a worker runs one on its share of the pieces).
+
+    Parameters
+    ----------
+    cfg : ProbMu
+        The analyzer's settings.
+    problem : vvbench.Problem
+    clock : vvbench.analysis.Clock
+    rng : numpy.random.Generator
+    max_evaluations : int or None
+        Exact points plus D-G solves this run may spend.
+    """
+
+    def __init__(self, cfg, problem, clock, rng, max_evaluations):
+        self.cfg, self.problem, self.clock, self.rng = cfg, problem, clock, rng
+        self.max_evaluations = max_evaluations
+        self.lfr = problem.lft
+        self.params = tuple(problem.parameters)
+        self.names = tuple(p.name for p in self.params)
+        self.dist = Distribution(self.params, dict(cfg.marginals))
+        self.evaluate = Evaluator(problem)
+        self.best = Best()
+        self.good = self.bad = 0.0
+        self.leaves: list[ProbBox] = []
+        self.queue: list = []
+        self.pushed = 0
+        self.history: list = []
+        self.full = np.array([[p.low, p.high] for p in self.params], float).reshape(-1, 2)
+        self.folding = Folding(problem, self.dist, cfg.fold, self.normalized)
+        self.prover = Prover(cfg, problem, clock, rng, self.normalized, lambda: self.evaluate.evaluations,
+                             max_evaluations)
+
+    @property
+    def fold_messages(self) -> list[str]:
+        return self.folding.messages
+
+    # ------------------------------------------------------------ points
+    def normalized(self, X):
+        """Normalized points of the problem's box from physical ones (rows)."""
+        return np.stack([np.atleast_1d(p.normalize(X[:, j])) for j, p in enumerate(self.params)], axis=1) \
+            if self.params else np.zeros((len(X), 0))
+
+    def sample(self, box: ProbBox):
+        """Exact values at the centre and random points of ``box``, added to those it inherited."""
+        c = box.centre
+        X = np.array([c] + [box.lo + self.rng.random(len(c)) * (box.hi - box.lo)
+                            for _ in range(self.cfg.points_per_box)], float).reshape(-1, len(c))
+        d = self.normalized(X)
+        vals, freqs = self.evaluate(d)
+        # the worst point, ties at rounding level broken by order (Req1's value at w = 0 is the same
+        # at every point: its last bits must not pick the witness)
+        q = np.where(np.isfinite(vals), np.round(vals, 10), -np.inf)
+        k = int(np.argmax(q))
+        if q[k] > (round(self.best.value, 10) if math.isfinite(self.best.value) else -math.inf):
+            self.best.update(d[k:k + 1], vals[k:k + 1], freqs[k:k + 1])
+        if box.X is not None and len(box.X):
+            X, vals, freqs = (np.concatenate([a, b]) for a, b in
+                              ((X, box.X), (vals, box.vals), (freqs, box.freqs)))
+        box.X, box.vals, box.freqs = X, vals, freqs
+
+    # ------------------------------------------------------------ pieces
+    def roots(self) -> list[ProbBox]:
+        """The box cut into ``cfg.angle_boxes`` equal pieces along each angle parameter.
+
+        Along a folded parameter, only its first period is cut (into the share
+        of the pieces it holds); each box then stands for its images.
+        """
+        lo, hi = self.folding.first_period()
+        boxes = [ProbBox(self.names, lo, hi, 1.0)]
+        for j, p in enumerate(self.params):
+            n = self.cfg.angle_boxes if p.map != "affine" else 1
+            if j in self.folding.periods:
+                n = max(1, int(round(n / self.folding.periods[j][1])))
+            if n <= 1:
+                continue
+            cuts = np.linspace(boxes[0].lo[j], boxes[0].hi[j], n + 1)
+            out = []
+            for b in boxes:
+                for a, c in zip(cuts[:-1], cuts[1:]):
+                    lo, hi = b.lo.copy(), b.hi.copy()
+                    lo[j], hi[j] = a, c
+                    out.append(ProbBox(self.names, lo, hi))
+            boxes = out
+        for b in boxes:
+            b.prob = self.folding.probability(b.lo, b.hi)
+        return boxes
+
+    # ------------------------------------------------------------ loop
+    def _push(self, box: ProbBox):
+        self.pushed += 1  # ties in probability by order of creation (not id(): runs must repeat)
+        heapq.heappush(self.queue, (-box.prob, self.pushed, box))
+
+    def _record(self):
+        # absolute times: the histories of the workers are merged on one clock (fork keeps it)
+        self.history.append([time.monotonic(), self.bad, self.good, len(self.leaves) + len(self.queue)])
+
+    def _out_of_budget(self) -> bool:
+        if time.monotonic() > self.clock.deadline:
+            return True
+        spent = self.evaluate.evaluations + self.prover.solves
+        return self.max_evaluations is not None and spent >= self.max_evaluations
+
+    def go(self, roots):
+        """Branch and bound on ``roots`` (pieces of the box) until decided, the target width or the budget.
+
+        Each root is first proved robustly stable, whatever its points
+        (violating the requirement is not instability): its parts inherit
+        the proof, so a good proof below it is a band cover alone.
+        """
+        for root in roots:
+            root.root = True
+            self._push(root)
+        share = sum(b.prob for b in roots)  # the probability of this run's pieces
+        self._record()
+        bound, prover, counts = self.problem.bound, self.prover, self.prover.counts
+        while self.queue and not self._out_of_budget():
+            if share - self.good - self.bad <= self.cfg.target_width * share:
+                break
+            _, _, box = heapq.heappop(self.queue)
+            self.sample(box)
+            sub = box.restrict(self.lfr) if self.params else self.lfr
+            if box.root and not box.stable and prover.affordable(1):
+                prover.robustly_stable(box, sub)
+            if np.all(box.vals <= bound):
+                box.status = GOOD if prover.prove_good(box, sub) else UNDECIDED
+            elif np.all(box.vals > bound):
+                box.status = BAD if prover.prove_bad(box, sub) else UNDECIDED
+                counts["failed bad"] += box.status != BAD
+            key = {GOOD: "good proofs", BAD: "bad proofs"}.get(box.status)
+            if key:
+                counts[key] += 1
+                self.good += box.prob if box.status == GOOD else 0.0
+                self.bad += box.prob if box.status == BAD else 0.0
+                self.leaves.append(box)
+            elif self._out_of_budget():
+                self.leaves.append(box)
+            else:
+                box.axis = split_axis(box, sub, self.cfg.split, bound, self.full)
+                for child in box.halve(box.axis):
+                    child.prob = self.folding.probability(child.lo, child.hi)
+                    self._push(child)
+            self._record()
+        self.leaves.extend(b for _, _, b in self.queue)
+        self.queue = []
+
+    # ------------------------------------------------------------ result
+    def state(self) -> dict:
+        """What the run decided, as JSON (what a worker sends back)."""
+        self._record()
+        self.leaves.extend(b for _, _, b in self.queue)
+        self.queue = []
+        best = None
+        if self.best.delta is not None:
+            best = [self.best.value, self.best.delta.tolist(), self.best.frequency]
+        return {"boxes": self.leaf_rows(self.leaves), "history": self.history, "counts": self.prover.counts,
+                "points": self.evaluate.evaluations, "solves": self.prover.solves, "best": best}
+
+    def leaf_rows(self, boxes, status=None) -> list:
+        """``[lo, hi, status, probability]`` of the boxes and of their images (folded parameters)."""
+        return [[a.tolist(), c.tolist(), status or b.status, p]
+                for b in boxes for a, c, p in self.folding.images(b.lo, b.hi)]
+
+    def undecided_state(self, roots, clock) -> dict:
+        """The state of a worker that returned nothing: its pieces undecided."""
+        return {"boxes": self.leaf_rows(roots, UNDECIDED),
+                "history": [[clock.t0, 0.0, 0.0, len(roots)]], "counts": {}, "points": 0, "solves": 0,
+                "best": None}
+
+
+def run_json(cfg, problem, clock, seed, cap, roots) -> dict:
+    """One worker's branch and bound (forked: the problem and the pieces are inherited), as JSON."""
+    run = BranchAndBound(cfg, problem, clock, np.random.default_rng(seed), cap)
+    run.go(roots)
+    return run.state()
