@@ -24,15 +24,13 @@ Fan, Tits & Doyle (IEEE TAC 36(1), 1991) for the bound; Ferreres & Biannic
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from vvbench import hookimpl
-from vvbench.lft import Block, BlockStructure
-from vvbench.mu import Certificate, certified_interval, check_certificate, frequency_response, scaling_vectors
+from vvbench.certificates import CertificateError, DGBoxes, DGIntervals
+from vvbench.mu import certified_interval, check_certificate, frequency_response, scaling_vectors
 
-KIND = "dg-intervals"
+KIND = DGIntervals.kind
 #: Interior points checked by the eigenvalue test, as fractions of each interval.
 INTERIOR = (0.02, 0.25, 0.5, 0.75, 0.98)
 
@@ -41,23 +39,12 @@ class Rejected(Exception):
     pass
 
 
-def _complex(x, what):
-    try:
-        return np.asarray(x["re"], float) + 1j * np.asarray(x["im"], float)
-    except (KeyError, TypeError, ValueError):
-        raise Rejected(f"{what} is not {{'re': [[..]], 'im': [[..]]}}") from None
-
-
-def _structure(cert, problem) -> BlockStructure:
-    try:
-        s = BlockStructure(Block(b["name"], b["kind"], int(b["rows"]), b.get("cols")) for b in cert["structure"])
-    except (KeyError, TypeError, ValueError) as exc:
-        raise Rejected(f"malformed structure ({exc})") from None
-    if s != problem.lft.structure:
-        raise Rejected(f"structure {s!r} is not the problem's {problem.lft.structure!r}")
-    if (cert.get("n_out"), cert.get("n_in")) != problem.lft.shape:
-        raise Rejected(f"channels {(cert.get('n_out'), cert.get('n_in'))} are not the problem's {problem.lft.shape}")
-    return s
+def _structure(cert: DGIntervals, problem):
+    if cert.structure != problem.lft.structure:
+        raise Rejected(f"structure {cert.structure!r} is not the problem's {problem.lft.structure!r}")
+    if (cert.n_out, cert.n_in) != problem.lft.shape:
+        raise Rejected(f"channels {(cert.n_out, cert.n_in)} are not the problem's {problem.lft.shape}")
+    return cert.structure
 
 
 def _scaled(problem, d, structure):
@@ -67,20 +54,10 @@ def _scaled(problem, d, structure):
 
 
 def _check_interval(problem, structure, iv, k):
-    lo, hi, value = float(iv["lo"]), float(iv["hi"]), float(iv["value"])
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi and math.isfinite(value)):
-        raise Rejected(f"interval {k}: bad bounds [{lo}, {hi}] or value {value}")
-    try:
-        d = [np.asarray(x, float) for x in iv["scaling"]]
-        scaling_vectors(structure, d)
-    except (TypeError, ValueError) as exc:
-        raise Rejected(f"interval {k}: scaling must give each of the {len(structure)} blocks a positive "
-                       f"number (or, for a repeated scalar, one per repetition): {exc}") from None
-    D = tuple(_complex(x, f"interval {k} D[{i}]") for i, x in enumerate(iv["D"]))
-    G = tuple(None if x is None else _complex(x, f"interval {k} G[{i}]") for i, x in enumerate(iv["G"]))
+    lo, hi, value = iv.lo, iv.hi, iv.value
     n_out, n_in = problem.lft.shape
-    cert = Certificate(structure, D, G, value, "gain", n_out, n_in)
-    ss = _scaled(problem, d, structure)
+    cert = iv.certificate(structure, n_out, n_in)
+    ss = _scaled(problem, iv.scaling, structure)
     mid = 0.5 * (lo + hi)
     for w in [mid] + [lo + t * (hi - lo) for t in INTERIOR]:
         try:
@@ -97,13 +74,17 @@ def _check_interval(problem, structure, iv, k):
 
 
 def check(problem, result) -> tuple[bool, str]:
-    """``(ok, why)`` for a ``"dg-intervals"`` certificate of ``result.upper_bound`` on ``problem``."""
-    cert = result.certificate
+    """``(ok, why)`` for a ``"dg-intervals"`` certificate of ``result.upper_bound`` on ``problem``.
+
+    ``result.certificate`` is a :class:`vvbench.certificates.DGIntervals` or its JSON.
+    """
     try:
+        cert = result.certificate
+        cert = cert if isinstance(cert, DGIntervals) else DGIntervals.from_json(cert)
         if problem.norm != "hinf" or problem.band is None:
             raise Rejected(f"{problem.id} is not an H-infinity problem on a band")
         structure = _structure(cert, problem)
-        intervals = sorted((_check_interval(problem, structure, iv, k) for k, iv in enumerate(cert["intervals"])),
+        intervals = sorted((_check_interval(problem, structure, iv, k) for k, iv in enumerate(cert.intervals)),
                            key=lambda t: t[0])
         wmin, wmax = problem.band
         reach = wmin
@@ -118,7 +99,9 @@ def check(problem, result) -> tuple[bool, str]:
             raise Rejected(f"upper bound {result.upper_bound} is below the certified value {top:.12g}")
     except Rejected as exc:
         return False, str(exc)
-    except (KeyError, TypeError, ValueError, np.linalg.LinAlgError) as exc:
+    except CertificateError as exc:
+        return False, f"malformed certificate: {exc}"
+    except (ValueError, np.linalg.LinAlgError) as exc:
         return False, f"malformed certificate ({type(exc).__name__}: {exc})"
     return True, f"D-G scalings certify {top:.9g} on {len(intervals)} intervals covering [{wmin:.6g}, {wmax:.6g}] rad/s"
 
@@ -135,43 +118,34 @@ class _Box:
 def check_boxes(problem, result) -> tuple[bool, str]:
     """``(ok, why)`` for a ``"dg-boxes"`` certificate: a split tree of the box, a
     ``"dg-intervals"`` certificate on every leaf.  The boxes are rebuilt here
-    from the problem's box and the split points, so they cover it by construction."""
+    from the problem's box and the split points
+    (:meth:`vvbench.certificates.DGBoxes.boxes`), so they cover it by construction."""
     from vvbench import Result
 
-    full = {p.name: (p.low, p.high) for p in problem.parameters}
-    leaves, stack = 0, [(result.certificate.get("tree"), full)]
-    while stack:
-        node, ranges = stack.pop()
-        if not isinstance(node, dict):
-            return False, "malformed tree node"
-        if "leaf" in node:
+    try:
+        cert = result.certificate
+        cert = cert if isinstance(cert, DGBoxes) else DGBoxes.from_json(cert)
+        full = {p.name: (p.low, p.high) for p in problem.parameters}
+        leaves = 0
+        for ranges, leaf in cert.boxes(full):
             sub = _Box(problem, ranges) if ranges != full else problem
-            ok, why = check(sub, Result(upper_bound=result.upper_bound, certificate=node["leaf"]))
+            ok, why = check(sub, Result(upper_bound=result.upper_bound, certificate=leaf))
             if not ok:
                 return False, f"box {ranges}: {why}"
             leaves += 1
-            continue
-        name, at = node.get("split"), node.get("at")
-        if name not in ranges or not isinstance(at, (int, float)) or not ranges[name][0] < at < ranges[name][1]:
-            return False, f"bad split {name!r} at {at!r} of {ranges.get(name)}"
-        children = node.get("children")
-        if not isinstance(children, list) or len(children) != 2:
-            return False, "a split needs two children"
-        lo, hi = ranges[name]
-        stack += [(children[0], dict(ranges, **{name: (lo, at)})), (children[1], dict(ranges, **{name: (at, hi)}))]
+    except CertificateError as exc:
+        return False, f"malformed certificate: {exc}"
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        return False, f"malformed certificate ({type(exc).__name__}: {exc})"
     return True, f"D-G scalings certify {result.upper_bound:.9g} on {leaves} boxes covering the box"
 
 
 @hookimpl
 def vvbench_check_certificate(problem, result):
     cert = result.certificate
-    if not isinstance(cert, dict):
-        return None
-    if cert.get("kind") == KIND:
+    kind = cert.get("kind") if isinstance(cert, dict) else getattr(cert, "kind", None)
+    if kind == KIND:
         return check(problem, result)
-    if cert.get("kind") == "dg-boxes":
-        try:
-            return check_boxes(problem, result)
-        except (KeyError, TypeError, ValueError, np.linalg.LinAlgError) as exc:
-            return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    if kind == DGBoxes.kind:
+        return check_boxes(problem, result)
     return None
