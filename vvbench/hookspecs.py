@@ -64,6 +64,9 @@ def vvbench_check_certificate(problem, result):
     -------
     tuple of (bool, str) or None
         ``(True, why)`` if the certificate proves the upper bound,
-        ``(False, why)`` if it does not, ``None`` if this checker does not
-        know this kind of certificate.
+        ``(False, why)`` if it does not, ``("partial", why)`` if it found
+        nothing wrong but cannot check the whole claim (recorded as
+        ``checked-partially``, not ``certified``), ``None`` if this checker
+        does not know this kind of certificate.  A result's probability
+        claim with a certificate is checked the same way.
     """

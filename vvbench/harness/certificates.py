@@ -15,18 +15,22 @@ NONE = "none"            # no upper bound
 CLAIMED = "claimed"      # an upper bound that no checker could check
 CERTIFIED = "certified"  # every certificate checked and held
 REJECTED = "rejected"    # a certificate was checked and did not hold: scores nothing
+PARTIAL = "checked-partially"  # every checker found nothing wrong, some could not check all of the claim
 UNSOUND = "unsound"      # below the best verified lower bound known: scores nothing
 
 
 def check_certificates(hook, problem, result: Result, kill_after_s: float) -> tuple[str, list[str]]:
     """Status of the upper bound of ``result`` and the checkers' messages.
 
-    Checks the result's own certificate and those of its members.
+    Checks the result's own certificate and those of its members, and that
+    of a probability claim.  A checker answering ``"partial"`` (it checked
+    what the certificate shows, not the whole claim) makes the status
+    :data:`PARTIAL` at best, never :data:`CERTIFIED`.
     """
     tasks = {"": result} if _checkable(result) else {}
     tasks.update({key: sub for key, sub in result.members.items() if _checkable(sub)})
     has_ub = result.upper_bound is not None or any(s.upper_bound is not None for s in result.members.values())
-    if not has_ub:
+    if not has_ub and not tasks:
         return NONE, []
     if not tasks:
         return CLAIMED, []
@@ -40,12 +44,17 @@ def check_certificates(hook, problem, result: Result, kill_after_s: float) -> tu
     if any(v is False for v in verdicts):
         return REJECTED, messages
     if verdicts and len(verdicts) == len(tasks) and all(verdicts):
-        return CERTIFIED, messages
+        return (PARTIAL if PARTIAL_ANSWER in verdicts else CERTIFIED), messages
     return CLAIMED, messages
 
 
+#: What a checker's verdict is when it found nothing wrong but could not check the whole claim.
+PARTIAL_ANSWER = "partial"
+
+
 def _checkable(result: Result) -> bool:
-    return result.upper_bound is not None and result.certificate is not None
+    claim = result.upper_bound is not None or result.probability is not None
+    return claim and result.certificate is not None
 
 
 def _check_all(hook, problem, tasks):  # runs in the isolated child
@@ -56,5 +65,8 @@ def _check_all(hook, problem, tasks):  # runs in the isolated child
     for key, result in tasks.items():
         answer = hook.vvbench_check_certificate(problem=members.get(key, problem) if key else problem,
                                                 result=result)
-        answers[key] = None if answer is None else [bool(answer[0]), str(answer[1])]
+        if answer is not None:
+            verdict = PARTIAL_ANSWER if answer[0] == PARTIAL_ANSWER else bool(answer[0])
+            answer = [verdict, str(answer[1])]
+        answers[key] = answer
     return answers

@@ -40,7 +40,7 @@ COLUMNS = {
     "lower_bound_value": "float64",  # the exact value at the witness
     "witness": "string",             # JSON
     "upper_bound": "float64",
-    "upper_bound_status": "string",  # none | claimed | certified | rejected | unsound
+    "upper_bound_status": "string",  # none | claimed | certified | checked-partially | rejected | unsound
     "certificate": "string",         # JSON
     "probability_lower": "float64",
     "probability_upper": "float64",
