@@ -27,6 +27,7 @@ import time
 
 from vvbench import Analyzer, Result, hookimpl
 from vvbench.analysis import DEFAULT_TOL, certify, search_first
+from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
 
@@ -104,7 +105,7 @@ class MuBnB(Analyzer):
         out = Result(lower_bound=best.lower_bound, witness=best.witness, evaluations=evaluations, messages=msgs)
         if math.isfinite(upper):
             out.upper_bound = upper
-            out.certificate = {"kind": "dg-boxes", "version": 1, "value": upper, "tree": root.tree(lambda b: b.data["certificate"])}
+            out.certificate = DGBoxes.from_split_tree(upper, root).to_json()
         return out
 
 

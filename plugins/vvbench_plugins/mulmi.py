@@ -29,6 +29,7 @@ import time
 
 from vvbench import Analyzer, Result, hookimpl
 from vvbench.analysis import certify, search_first
+from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
 
@@ -85,8 +86,7 @@ class MuLMI(Analyzer):
             if len(boxes) == 1:
                 out.certificate = boxes[0].data["certificate"]
             else:
-                out.certificate = {"kind": "dg-boxes", "version": 1, "value": out.upper_bound,
-                                   "tree": root.tree(lambda b: b.data["certificate"])}
+                out.certificate = DGBoxes.from_split_tree(out.upper_bound, root).to_json()
         return out
 
 

@@ -16,10 +16,6 @@ def test_partition_tiles_the_box():
     # halving [-3, 5] three times: exact binary fractions, so the edges meet exactly
     assert all(a[1] == b[0] and a[1] - a[0] == 1.0 for a, b in zip(edges, edges[1:]))
     assert all(b.ranges()["mB"] == (1.0, 2.0) for b in boxes)
-    t = root.tree(lambda b: {"kind": "x", "lo": b.ranges()["theta"][0]})
-    assert t["split"] == "theta" and t["at"] == 1.0 and len(t["children"]) == 2
-    leaf = t["children"][0]["children"][0]["children"][0]
-    assert leaf == {"leaf": {"kind": "x", "lo": -3.0}}
 
 
 def test_halve_keeps_the_parts_and_refuses_bad_splits():

@@ -8,7 +8,8 @@ tree is rebuilt by anyone from the root and the split points alone.  That is
 how the branch-and-bound analyses (of mu, Ferreres, *A practical approach to
 robustness analysis with aeronautical applications*, 1999, ch. 6; of the
 probability of violation, Thai, Roos & Biannic, ACC 2019) partition the
-box, and how their certificates state the partition (:meth:`Box.tree`).
+box, and how their certificates state the partition
+(:class:`vvbench.certificates.DGBoxes`).
 
 :meth:`Box.restrict` gives the exact LFR of the system over the box
 (:meth:`vvbench.LFR.restrict`).  What an analyzer learns of a box (a bound,
@@ -27,7 +28,7 @@ subclass, which :meth:`Box.child` passes on to the parts.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -169,14 +170,6 @@ class Box:
                 yield from c.leaves()
         else:
             yield self
-
-    def tree(self, leaf: Callable[[Box], object]) -> dict:
-        """The split tree as JSON: ``{"split": name, "at": x, "children": [low, high]}`` down to
-        ``{"leaf": leaf(box)}`` (the form of the ``"dg-boxes"`` certificate)."""
-        if self.children:
-            return {"split": self.names[self.split], "at": self.at,
-                    "children": [c.tree(leaf) for c in self.children]}
-        return {"leaf": leaf(self)}
 
     def __repr__(self) -> str:
         inner = ", ".join(f"{n}=[{a:.6g}, {b:.6g}]" for n, a, b in zip(self.names, self.lo, self.hi))

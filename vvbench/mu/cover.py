@@ -28,18 +28,8 @@ the whole band, not only at grid points.
 The target is a verified lower bound times ``1 + tol``: the wider the
 slack, the wider the intervals and the fewer the solves.
 
-Certificates travel as JSON (:func:`cover_certificate`, kind
-``"dg-intervals"``)::
-
-    {"kind": "dg-intervals", "version": 1, "value": max of the interval values,
-     "band": [wmin, wmax], "n_out": p, "n_in": m,
-     "structure": [{"name": .., "kind": "real", "rows": r, "cols": r}, ...],
-     "intervals": [{"lo": .., "hi": .., "w0": .., "value": ..,
-                    "scaling": [per block: d_i, or the r channel scales t_i of a
-                                repeated scalar] (the balanced coordinates T_l M T_r^-1,
-                                T = blkdiag(d_i I or diag(t_i)), in which D and G are given),
-                    "D": [{"re": [[..]], "im": [[..]]} per block],
-                    "G": [{"re": .., "im": ..} or null per block]}, ...]}
+A complete cover's certificate is a ``"dg-intervals"`` record
+(:func:`cover_certificate`; the format: :class:`vvbench.certificates.DGIntervals`).
 """
 
 from __future__ import annotations
@@ -476,31 +466,12 @@ def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band, d):
 
 # ---------------------------------------------------------------- JSON form ----
 
-def _complex_json(X):
-    X = np.asarray(X, complex)
-    return {"re": X.real.tolist(), "im": X.imag.tolist()}
-
-
-def _scaling_json(x):
-    x = np.atleast_1d(np.asarray(x, float))
-    return float(x[0]) if x.size == 1 else x.tolist()
-
-
 def cover_certificate(cover: Cover, structure, n_out: int, n_in: int) -> dict:
-    """The JSON certificate (module docstring) of a complete cover, intervals clipped to its band."""
-    wmin, wmax = cover.band
-    intervals = []
-    for iv in cover.intervals:
-        c = iv.certificate
-        intervals.append({
-            "lo": max(iv.lo, wmin), "hi": min(iv.hi, wmax), "w0": float(c.info.get("w0", math.nan)),
-            "value": float(iv.value), "scaling": [_scaling_json(x) for x in c.info["scaling"]],
-            "D": [_complex_json(d) for d in c.D],
-            "G": [None if g is None else _complex_json(g) for g in c.G],
-        })
-    return {
-        "kind": "dg-intervals", "version": 1, "value": cover.value, "band": [wmin, wmax],
-        "n_out": int(n_out), "n_in": int(n_in),
-        "structure": [{"name": b.name, "kind": b.kind, "rows": b.rows, "cols": b.cols} for b in structure],
-        "intervals": intervals,
-    }
+    """The ``"dg-intervals"`` certificate (:class:`vvbench.certificates.DGIntervals`) of a complete
+    cover, as JSON, its intervals clipped to the band."""
+    from vvbench.certificates import DGIntervals
+
+    if not cover.complete:
+        raise ValueError(f"the cover of [{cover.band[0]:.6g}, {cover.band[1]:.6g}] rad/s is incomplete "
+                         f"({cover.message or 'stopped'}): it certifies nothing")
+    return DGIntervals.from_intervals(cover.band, cover.intervals, structure, n_out, n_in).to_json()

@@ -113,6 +113,7 @@ import numpy as np
 
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
 from vvbench.analysis import Best, Clock, run_in_workers
+from vvbench.certificates import ProbBoxes
 
 from .boxes import BAD, GOOD, UNDECIDED, ProbBox
 from .search import BranchAndBound, run_json
@@ -249,10 +250,7 @@ def _result(cfg, problem, clock, parts, msgs) -> Result:
             f"{upper - lower:.4%}",
             f"{points} exact points, {solves} D-G solves; " + ", ".join(f"{k} {v}" for k, v in counts.items()),
             clock.rate(points, "points")] + msgs
-    names = [p.name for p in problem.parameters]
-    cert = {"kind": "prob-boxes", "version": 1, "parameters": names,
-            "ranges": [[p.low, p.high] for p in problem.parameters],
-            "boxes": [b[:3] for b in boxes], "history": _history(parts, clock.t0)}
+    cert = ProbBoxes.from_rows(problem.parameters, boxes, _history(parts, clock.t0)).to_json()
     best = Best()
     for part in parts:
         if part["best"] is not None:
