@@ -1,11 +1,11 @@
-"""Seed best_known.json from the paper's published worst cases (SPEC section 8).
+"""Seed best_known.json from the paper's published worst cases (docs/benchmark.md, section 8).
 
 Each published witness is re-evaluated with the exact ``problem.value`` of
 this benchmark (the paper's parameter values are rounded, so its published
 numbers are not reused), the frequency refined on a fine grid around the
 published one, and the best value stored with its witness.  Req3's worst
 case is searched over the 128 vertices of the seven +-20 % parameters at
-theta = 180 deg, where NOTES.md places it.  Run once; later improvements
+theta = 180 deg, where docs/benchmark.md, section 8.2 places it.  Run once; later improvements
 come from campaigns through ``vvbench baseline update``.
 
     python baselines/seed_best_known.py
@@ -20,7 +20,7 @@ import numpy as np
 import vvbench
 from vvbench.harness.baselines import save_best_known
 
-SOURCE = "paper (SPEC section 8), witness re-evaluated by baselines/seed_best_known.py"
+SOURCE = "paper (docs/benchmark.md, section 8), witness re-evaluated by baselines/seed_best_known.py"
 # The two published Req2 worst cases (wcgain, SMAC), theta = -15 deg.
 REQ2 = [(dict(mB=814.99, JBxx=60, JByy=32.82, JBzz=64, w1=6.720, w2=15.877, w3=42.480), 11.7146, "wcgain"),
         (dict(mB=800, JBxx=60, JByy=32, JBzz=67.22, w1=6.720, w2=22.383, w3=42.480), 11.7211, "SMAC")]
@@ -50,7 +50,8 @@ def main():
     best["req2/grid72@optimal"] = entry(value, values, w, tool, member.id)
     full = dict(values, theta=math.radians(-15))
     best["req2@optimal"] = entry(vvbench.problem("req2").value(full, frequency=w), full, w, tool)
-    # Req1: the worst case sits at DC, whatever the uncertainty (SPEC section 6).
+    # Req1 is seeded with its DC value, which no parameter changes (docs/benchmark.md, section 6); the
+    # worst case over the box lies off DC and slightly higher, so campaigns raise it.
     best["req1@optimal"] = entry(vvbench.problem("req1").value({}, frequency=0.0), {}, 0.0, "SMAC mulb")
     r1 = vvbench.problem("req1/grid72")
     m1 = r1.members[0]

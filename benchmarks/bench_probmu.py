@@ -1,7 +1,7 @@
 """prob-mu on the paper's probabilistic problems: the guaranteed interval reached in a budget.
 
 Run: python -m pytest benchmarks/bench_probmu.py --benchmark-only -o addopts=""
-(``PROBMU_SECONDS`` sets the budget per problem, default 300 s: the issue's targets.)
+(``PROBMU_SECONDS`` sets the budget per problem, default 300 s, the budget of the README's prob-mu run.)
 """
 
 import os

@@ -1,4 +1,4 @@
-"""A 50-digit evaluation of the input sensitivity, straight from SPEC sections 3 and 5.
+"""A 50-digit evaluation of the input sensitivity, straight from docs/benchmark.md, sections 3 and 5.
 
 The reference for the exactness tests where double precision itself is the
 question: it uses mpmath for every operation (DCMs, the array model, the

@@ -1,4 +1,4 @@
-"""The benchmark core against SPEC.md: exactness, structure, published numbers."""
+"""The benchmark core against docs/benchmark.md: exactness, structure, published numbers."""
 
 import math
 
@@ -22,7 +22,7 @@ def random_points(n, seed=RNG_SEED):
 @pytest.mark.parametrize("realization", ["minimal", "paper"])
 @pytest.mark.parametrize("controller", ["optimal", "initial"])
 def test_lft_equals_direct_evaluation(controller, realization):
-    """SPEC section 4: the LFT is exact, to 1e-9 relative at every frequency.
+    """docs/benchmark.md, section 4: the LFT is exact, to 1e-9 relative at every frequency.
 
     The error is relative to the response at that frequency, floored at 1e-4
     of its largest value over 1e-3..1e3 rad/s.  The floor matters only for
@@ -64,7 +64,7 @@ def test_lft_matches_a_50_digit_evaluation(w):
             assert err / nref < 1e-12
 
 
-def test_paper_realization_has_the_repetitions_of_spec_section_4():
+def test_paper_realization_has_the_repetitions_of_section_4():
     p = vvbench.problem("req2", realization="paper")
     reps = {q.name: q.repetitions for q in p.parameters}
     assert reps == {"mB": 3, "JBxx": 1, "JByy": 1, "JBzz": 1, "w1": 8, "w2": 8, "w3": 8, "theta": 32}
@@ -77,13 +77,13 @@ def test_minimal_realization_is_smaller():
     assert reps == {"mB": 3, "JBxx": 1, "JByy": 1, "JBzz": 1, "w1": 4, "w2": 4, "w3": 4, "theta": 16}
 
 
-def test_dc_mass_matches_spec_section_3():
+def test_dc_mass_matches_section_3():
     D0 = direct_dsc([0.0])[0].real
     np.testing.assert_allclose(np.diag(D0)[3:], [767.881, 768.236, 115.075], atol=5e-4)
 
 
 def test_req1_nominal_peak_is_the_static_pointing_error():
-    """SPEC sections 6 and 8: the peak of Req1 sits at DC and equals
+    """docs/benchmark.md, sections 6 and 8: the peak of Req1 sits at DC and equals
     max_i T_ext,i / (APE_i Kp_i) = 0.99993 (optimal gains)."""
     p = vvbench.problem("req1")
     w = np.concatenate([[0.0], np.linspace(1e-3, 2.0, 4000)])
@@ -103,7 +103,7 @@ def _peak(p, values, lo, hi):
 
 
 def test_req2_at_smac_worst_case():
-    """SPEC section 8: SMAC's worst case gives 1.5004 at 11.7211 rad/s."""
+    """docs/benchmark.md, section 8: SMAC's worst case gives 1.5004 at 11.7211 rad/s."""
     v = dict(mB=800, JBxx=60, JByy=32, JBzz=67.22, w1=6.720, w2=22.383, w3=42.480, theta=math.radians(-15))
     peak, w = _peak(vvbench.problem("req2"), v, 10.0, 12.0)
     assert peak == pytest.approx(1.5004, abs=3e-4)
@@ -111,7 +111,7 @@ def test_req2_at_smac_worst_case():
 
 
 def test_req2_at_wcgain_worst_case():
-    """SPEC section 8: wcgain's worst case gives 1.5003 at 11.7146 rad/s."""
+    """docs/benchmark.md, section 8: wcgain's worst case gives 1.5003 at 11.7146 rad/s."""
     v = dict(mB=814.99, JBxx=60, JByy=32.82, JBzz=64, w1=6.720, w2=15.877, w3=42.480, theta=math.radians(-15))
     peak, w = _peak(vvbench.problem("req2"), v, 10.0, 12.0)
     assert peak == pytest.approx(1.5003, abs=3e-4)
@@ -119,7 +119,7 @@ def test_req2_at_wcgain_worst_case():
 
 
 def test_req3_worst_case_over_vertices_and_theta_grid():
-    """SPEC section 8: the systune worst-case variance 0.1223 (NOTES: 0.12232 at theta = 180 deg)."""
+    """docs/benchmark.md, section 8: the systune worst-case variance 0.1223 (section 8.2: 0.12232 at theta = 180 deg)."""
     p = vvbench.problem("req3")
     pts = []
     for th in np.radians(np.arange(-180, 181, 30)):
@@ -133,7 +133,8 @@ def test_req3_worst_case_over_vertices_and_theta_grid():
 
 
 def test_theta_and_theta_plus_pi_give_the_same_loop():
-    """SPEC section 8's symmetry, which theta declares (``period``: prob-mu folds the circle on it)."""
+    """The symmetry of docs/benchmark.md, section 2, which theta declares (``period``: prob-mu folds
+    the circle on it)."""
     p = vvbench.problem("req2")
     theta = {q.name: q for q in p.parameters}["theta"]
     assert theta.period == math.pi and p.lft.restrict({"theta": (0.0, 1.0)}).parameters[-1].period == math.pi
@@ -228,10 +229,10 @@ def test_hinfnorm_is_the_band_peak_of_a_dense_sweep():
 
 
 def test_req1_worst_case_is_not_at_dc():
-    """SPEC section 6 says the worst case of Req1 is the DC value 0.99993 whatever
-    the uncertainty.  It is not: at heavy inertias, low mode frequencies and
-    theta ~ 90 deg, the x-axis pointing error peaks at 0.211 rad/s at 1.000197
-    (> 1: the requirement is violated).  Found by wcsearch; the direct
+    """The worst case of Req1 is not its DC value 0.99993, the same whatever the
+    uncertainty (docs/benchmark.md, section 6): at heavy inertias, low mode
+    frequencies and theta ~ 90 deg, the x-axis pointing error peaks at 0.211
+    rad/s at 1.000197 (> 1: the requirement is violated).  Found by wcsearch; the direct
     (non-LFT) evaluation gives the same value to 1e-9."""
     v = {"mB": 1200.0, "JBxx": 90.0, "JByy": 48.0, "JBzz": 96.0, "w1": 4.48, "w2": 15.44, "w3": 28.32,
          "theta": 1.575651429093401}
@@ -245,7 +246,7 @@ def test_req1_worst_case_is_not_at_dc():
 
 
 def test_loop_at_a_time_problems():
-    """SPEC section 7: the probabilistic analyses use the SISO input sensitivity
+    """docs/benchmark.md, section 7: the probabilistic analyses use the SISO input sensitivity
     of one axis, S[k, k] with the other loops closed, on [0, 12] or [11, 12] rad/s."""
     full = vvbench.problem("req2@initial")
     pts = random_points(5, seed=8)

@@ -54,7 +54,7 @@ def test_rotation_lft_is_the_rotation(axis, angle):
     np.testing.assert_allclose(R6.freqresp({"theta": angle}, [0.0])[0].real, np.kron(np.eye(2), axis_rotation(axis, angle)), atol=1e-14)
 
 
-def test_rx_matches_spec():
+def test_rx_matches_the_documented_rotation():
     t = 0.7
     np.testing.assert_allclose(rx(t), [[1, 0, 0], [0, math.cos(t), -math.sin(t)], [0, math.sin(t), math.cos(t)]], atol=1e-15)
 

@@ -11,7 +11,7 @@ __version__ = "0.1.0"
 from .benchmark import PAPER_PROBLEMS, PROBABILISTIC_PROBLEMS, Problem, problem, problem_ids
 from .lft import LFR, Parameter
 
-# --- harness API (issue 3): the plugin contract, campaigns and stored results ---
+# --- harness API: the plugin contract, campaigns and stored results ---
 from vvbench.hookspecs import hookimpl  # noqa: E402
 from vvbench.harness import (  # noqa: E402
     Analyzer,

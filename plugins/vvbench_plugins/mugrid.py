@@ -17,8 +17,8 @@ runs, each covered in a forked worker process (the harness's isolation:
 a worker that fails costs its members' upper bounds, never the run).
 
 The family's bounds are the largest over the members (its upper bound only
-when every member is covered).  SPEC sections 7 and 8; the paper's tools
-(wcgain, SMAC) do the same on a frequency grid.
+when every member is covered).  docs/benchmark.md, sections 7 and 8; the
+paper's tools (wcgain, SMAC) do the same on a frequency grid.
 """
 
 from __future__ import annotations

@@ -44,7 +44,7 @@ class MuLMI(Analyzer):
     description = ("D-G scalings (full D, G on repeated reals) covering the band without gaps on the full set, "
                    "the angle cut in equal sub-ranges: certified upper bound, worst-case search lower bound")
     #: Relative slack of the certified level over the lower bound: wider means fewer D-G solves.
-    #: 2 % is the issue's target for Req2 on the full set (measured: 8 boxes, ~20 min on one core).
+    #: At 2 % Req2 on the full set is certified in about 20 min on one core (measured, 8 boxes).
     tol = 0.02
     #: Number of equal sub-ranges of each angle parameter (a power of two: binary split tree).
     angle_boxes = 8

@@ -120,7 +120,7 @@ def test_uncertified_value_is_rejected_and_inflated(ab13md_example):
 
 
 def test_coarse_scs_never_reports_below_lower_bound():
-    # NOTES.md: SCS objectives were below verified lower bounds.  With loose
+    # SCS objectives fall below verified lower bounds (docs/benchmark.md, section 8.2).  With loose
     # tolerances the SDP objective is wrong, the certified value must not be.
     rng = np.random.default_rng(11)
     s = blocks(("real", 3), ("real", 1), ("real", 1), ("real", 4))

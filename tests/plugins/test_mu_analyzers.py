@@ -47,7 +47,7 @@ def test_grid_declines_the_full_set_and_lmi_the_family():
 
 @pytest.mark.parametrize("cls", [MuGrid, MuLMI, MuBnB])
 def test_req1_theta90_bounds_bracket_the_verified_violation(cls):
-    # The issue expected lower bounds below 1 on req1/grid72; this member violates
+    # The paper's lower bounds on req1/grid72 stay below 1 (docs/benchmark.md, section 8.1); this member violates
     # the requirement (1.000197 at 0.2113 rad/s), and the certified bound brackets it.
     r = bounds(cls, "req1/theta=90deg")
     assert r.lower_bound <= r.upper_bound
@@ -60,7 +60,7 @@ def test_req1_theta90_bounds_bracket_the_verified_violation(cls):
 @pytest.mark.slow
 def test_grid_member_reproduces_the_paper_worst_case():
     r = bounds(MuGrid, "req2/theta=-15deg", time_limit_s=240.0)
-    assert r.lower_bound >= 1.5003  # SPEC section 8: 1.5003 at 11.7146 rad/s (wcgain), 1.5004 (SMAC)
+    assert r.lower_bound >= 1.5003  # docs/benchmark.md, section 8: 1.5003 at 11.7146 rad/s (wcgain), 1.5004 (SMAC)
     assert abs(r.witness["frequency"] - 11.72) < 0.05
     assert r.upper_bound <= 1.01 * r.lower_bound
 
@@ -102,8 +102,8 @@ def test_bnb_splits_and_its_tree_certificate_checks():
 
 @pytest.mark.slow
 def test_lmi_full_set_req1_below_smac():
-    """Req1 on the full set (theta included): the issue's target is an upper bound <= 1.05
-    (SMAC: 1.2092, SPEC section 8), certified on every box of the angle partition."""
+    """Req1 on the full set (theta included): an upper bound <= 1.05, far below SMAC's
+    1.2092 (docs/benchmark.md, section 8), certified on every box of the angle partition."""
     r = bounds(MuLMI, "req1", time_limit_s=400.0)
     assert r.certificate["kind"] == "dg-boxes"
     assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound <= r.upper_bound <= 1.05

@@ -139,8 +139,8 @@ LOOP2 = "req2:loop2:band=11-12@initial"
 @pytest.fixture(scope="module")
 def loop2_run():
     p = vvbench.problem(LOOP2)
-    # One process: in the full suite (not alone, not in the harness) a forked second worker was lost
-    # twice (its half of the circle undecided: upper 0.515); see the session report
+    # One process: a forked second worker competes with the rest of the test run for the cores and
+    # can leave its half of the circle undecided (upper bound 0.515), a verdict set by machine load
     return p, ProbMu().run(p, Budget(time_limit_s=300, seed=0, workers=1))
 
 
@@ -167,7 +167,7 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
 
 @pytest.mark.slow
 def test_req2_loop2_inside_the_paper_interval(loop2_run):
-    """SPEC section 8 (STOWAT): loop 2 of the initial gains on [11, 12] rad/s in [0.5 %, 3.7 %].
+    """docs/benchmark.md, section 8 (STOWAT): loop 2 of the initial gains on [11, 12] rad/s in [0.5 %, 3.7 %].
 
     Measured on 2 workers (theta folded): the upper bound below 3.7 % after 66 s, the lower above
     0.5 % after 97 s, [1.07 %, 2.90 %] at 300 s; [0.89 %, 3.03 %] at 180 s.  Here one worker,
@@ -255,8 +255,8 @@ def test_bad_proof_reuses_a_neighbours_scalings_and_only_where_they_hold():
 def test_a_declared_period_is_checked_before_the_range_is_folded():
     """The feedback toy is not periodic in k: a declared period (the range is two of them) is
     refused, with a message, and the interval still contains the closed form; Req2's theta (period
-    pi, SPEC section 8) is folded: 4 pieces of 45 degrees on [-pi, 0], each standing for itself and
-    its image, their probabilities adding to 1."""
+    pi, docs/benchmark.md, section 2) is folded: 4 pieces of 45 degrees on [-pi, 0], each standing for
+    itself and its image, their probabilities adding to 1."""
     from vvbench_plugins._exact import Clock
     from vvbench_plugins.probmu import _Run
 

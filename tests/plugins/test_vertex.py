@@ -48,13 +48,13 @@ def test_budget_stops_early_with_the_best_so_far():
 def test_h2_vertices():
     p = vvbench.problem("req3/theta=180deg")
     r = Vertex().run(p, Budget(time_limit_s=60, seed=0))
-    assert r.lower_bound == pytest.approx(0.12232, abs=5e-6)  # NOTES.md: 0.12232 at theta = 180 deg
+    assert r.lower_bound == pytest.approx(0.12232, abs=5e-6)  # docs/benchmark.md, section 8.2: 0.12232 at theta = 180 deg
     assert r.witness["frequency"] is None and verify(p, r).lower_bound_verified
 
 
 @pytest.mark.slow
 def test_grid72_finds_the_papers_worst_case():
-    """SPEC section 8 / NOTES.md: 128 vertices x 72 thetas give 1.5003 at theta -15 and 165 deg."""
+    """docs/benchmark.md, sections 8.1 and 8.2: 128 vertices x 72 thetas give 1.5003 at theta -15 and 165 deg."""
     p = vvbench.problem("req2/grid72")
     r = Vertex().run(p, Budget(time_limit_s=240, seed=0))
     assert r.lower_bound >= 1.5003

@@ -17,7 +17,7 @@ def test_conformance():
 @pytest.mark.parametrize(
     "pid, published",
     [
-        ("req2", 1.5003),  # SPEC section 8: wcgain / SMAC lower bounds 1.5003 / 1.5004
+        ("req2", 1.5003),  # docs/benchmark.md, section 8: wcgain / SMAC lower bounds 1.5003 / 1.5004
         ("req1", 0.9999),  # SMAC's lower bound on the full set
         ("req3", 0.1223),  # systune's worst-case variance
     ],

@@ -1,4 +1,4 @@
-"""The benchmark core (SPEC.md): the uncertain flexible spacecraft, its loop and three requirements."""
+"""The benchmark core (docs/benchmark.md): the uncertain flexible spacecraft, its loop and three requirements."""
 
 from . import data
 from .direct import direct_responses

@@ -1,4 +1,4 @@
-"""Data of the benchmark (SPEC section 2 and 5; paper, tables "Spacecraft data"
+"""Data of the benchmark (docs/benchmark.md, sections 2 and 5; paper, tables "Spacecraft data"
 and "Controller tunable parameters").  SI units: kg, m, kg m^2, rad, rad/s, N m."""
 
 from __future__ import annotations
@@ -45,15 +45,15 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter.relative("w1", MODE_FREQUENCIES[0], SPREAD, "rad/s", "first mode of both arrays"),
     Parameter.relative("w2", MODE_FREQUENCIES[1], SPREAD, "rad/s", "second mode of both arrays"),
     Parameter.relative("w3", MODE_FREQUENCIES[2], SPREAD, "rad/s", "third mode of both arrays"),
-    # period pi: "theta and theta + 180 deg give the same closed loop" (SPEC section 8; Rx(theta + pi)
-    # = Rx(theta) diag(1, -1, -1)); tests/test_benchmark.py checks it on the closed loops
+    # period pi: theta and theta + 180 deg give the same closed loop (docs/benchmark.md, section 2:
+    # Rx(theta + pi) = Rx(theta) diag(1, -1, -1)); tests/test_benchmark.py checks it on the closed loops
     Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4", "array angle; LFT variable sigma4 = tan(theta/4)",
               period=math.pi),
 )
 PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)
 PARAMETERS_BY_NAME = MappingProxyType({p.name: p for p in PARAMETERS})
 
-# --- loop (SPEC section 5) ---------------------------------------------------
+# --- loop (docs/benchmark.md, section 5) -------------------------------------
 RW_OMEGA = 200 * math.pi  # rad/s, reaction wheels (100 Hz, damping 0.7)
 RW_DAMPING = 0.7
 SST_OMEGA = 16 * math.pi  # rad/s, star tracker (8 Hz)

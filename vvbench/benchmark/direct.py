@@ -1,8 +1,8 @@
 """Direct evaluation of the three requirements, frequency by frequency, without any LFT.
 
-This is the independent reference of the LFR: ``D_SC(jw)`` from SPEC section 3
+This is the independent reference of the LFR: ``D_SC(jw)`` from docs/benchmark.md, section 3
 with trigonometric DCMs (:func:`~vvbench.benchmark.spacecraft.direct_dsc`),
-inverted numerically, and the loop of SPEC section 5 written as transfer
+inverted numerically, and the loop of docs/benchmark.md, section 5 written as transfer
 functions (the Pade approximation written out, not taken from ``control``).
 """
 

@@ -1,4 +1,4 @@
-"""The attitude control loop of SPEC section 5, closed around the uncertain plant.
+"""The attitude control loop of docs/benchmark.md, section 5, closed around the uncertain plant.
 
 Signals (all 3-vectors, one component per body axis):
 

@@ -1,9 +1,9 @@
-"""The catalog of analysis problems (SPEC section 7) and the :class:`Problem` object.
+"""The catalog of analysis problems (docs/benchmark.md, section 7) and the :class:`Problem` object.
 
 A problem id is ``REQ[/VARIANT][@CONTROLLER][#REALIZATION]``:
 
 ``REQ``
-    ``req1``, ``req2`` or ``req3`` (SPEC section 6).
+    ``req1``, ``req2`` or ``req3`` (docs/benchmark.md, section 6).
 ``VARIANT``
     none (the full box, theta free); ``grid72`` (72 members, theta every 5 deg
     from -175 to 180 deg); ``grid1001`` (1001 members, sigma4 evenly spaced
@@ -12,7 +12,7 @@ A problem id is ``REQ[/VARIANT][@CONTROLLER][#REALIZATION]``:
 ``CONTROLLER``
     ``optimal`` (default) or ``initial``.
 ``REALIZATION``
-    ``minimal`` (default) or ``paper`` (SPEC section 4's 62 repetitions).
+    ``minimal`` (default) or ``paper`` (the 62 repetitions of docs/benchmark.md, section 4).
 
 Options, after the variant, each ``:OPTION``:
 
@@ -46,7 +46,7 @@ FAMILIES = ("grid72", "grid1001")
 DEFAULT_CONTROLLER = "optimal"
 DEFAULT_REALIZATION = "minimal"
 
-#: The analysis problems of the paper (SPEC section 7), optimal gains.
+#: The analysis problems of the paper (docs/benchmark.md, section 7), optimal gains.
 PAPER_PROBLEMS = (
     "req1@optimal",
     "req1/grid72@optimal",
@@ -56,7 +56,7 @@ PAPER_PROBLEMS = (
     "req3@optimal",
 )
 
-#: The probabilistic analyses of the paper (SPEC sections 7 and 8): Req2 loop at a time.
+#: The probabilistic analyses of the paper (docs/benchmark.md, sections 7 and 8): Req2 loop at a time.
 PROBABILISTIC_PROBLEMS = tuple(
     f"req2:loop{k}{band}@{ctrl}"
     for ctrl, bands in (("optimal", ("", ":band=11-12")), ("initial", (":band=11-12",)))
@@ -317,7 +317,7 @@ class Problem:
         complex ndarray
             ``(len(w), n_out, n_in)`` for one point (a dict of scalars),
             ``(N, len(w), n_out, n_in)`` for a batch.  Req1 and Req3 are
-            normalized as in SPEC section 6, Req2 is the plain input
+            normalized as in docs/benchmark.md, section 6, Req2 is the plain input
             sensitivity.
         """
         if w is None:

@@ -1,4 +1,4 @@
-"""The three requirements of SPEC section 6, as channel selections of the closed loop."""
+"""The three requirements of docs/benchmark.md, section 6, as channel selections of the closed loop."""
 
 from __future__ import annotations
 

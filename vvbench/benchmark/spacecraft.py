@@ -1,4 +1,4 @@
-"""The flexible spacecraft of SPEC section 3 as an exact LFR, in two realizations.
+"""The flexible spacecraft of docs/benchmark.md, section 3 as an exact LFR, in two realizations.
 
 ``D_SC(s) = blkdiag(mB I3, J_B) + sum_i tau(P_i - B)^T R6_i M_P(s) R6_i^T tau(P_i - B)``
 and the plant ``G(s) = D_SC(s)^-1`` (wrench at B -> acceleration at B, in R_b).
@@ -6,7 +6,7 @@ and the plant ``G(s) = D_SC(s)^-1`` (wrench at B -> acceleration at B, in R_b).
 ``"paper"``
     Each array seen through its own 6x6 rotation on both sides (4 rotations,
     ``sigma4 I8`` each: 32), each mode as ``ss(A(w), B, C(w), 0)`` (``w I4``
-    per array): the 62 repetitions of SPEC section 4.
+    per array): the 62 repetitions of docs/benchmark.md, section 4.
 ``"minimal"``
     The same system with fewer repetitions, by two exact rewritings:
 
@@ -102,7 +102,7 @@ def plant(realization: str = "minimal") -> LFR:
 
 # ----------------------------------------------------------------- direct
 def direct_dsc(s, values: dict[str, float] | None = None) -> np.ndarray:
-    """``D_SC(s)`` evaluated directly from SPEC section 3 (trigonometric DCMs, no LFT).
+    """``D_SC(s)`` evaluated directly from docs/benchmark.md, section 3 (trigonometric DCMs, no LFT).
 
     Parameters
     ----------

@@ -4,7 +4,7 @@ The directory ``baselines/`` (at the root of the vvbench source tree, or
 ``$VVBENCH_BASELINES``) holds
 
 ``paper.csv``
-    The results published in the paper (SPEC section 8), one row per claim,
+    The results published in the paper (docs/benchmark.md, section 8), one row per claim,
     with its provenance: which table or figure, which tool, which machine.
     They are shown beside ours; they are not verified (the paper gives
     rounded witnesses) and do not take part in scoring.

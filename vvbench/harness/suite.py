@@ -1,4 +1,4 @@
-"""The default suite: the paper's analysis problems (SPEC section 7)."""
+"""The default suite: the paper's analysis problems (docs/benchmark.md, section 7)."""
 
 from __future__ import annotations
 

@@ -11,7 +11,7 @@ value ``delta`` in ``[-1, 1]``; the uncertain-system algebra works with
     ``sigma = tan(p / 4)`` affine in ``delta``, for an angle ``p`` in
     ``[-pi, pi]``: ``sigma = smid + shalf * delta`` over ``[tan(low/4),
     tan(high/4)]``; on the whole circle ``delta = sigma = tan(p / 4)``, the
-    normalization of the solar-array angle (SPEC section 2), under which a
+    normalization of the solar-array angle (docs/benchmark.md, section 2), under which a
     rotation matrix is a rational, hence LFT, function of ``delta``
     (Dubanchet, *Modeling and control of a flexible space robot*, 2016).
 """
@@ -51,7 +51,8 @@ class Parameter:
     period : float or None
         A period of the model in this parameter, if it has one: the system at
         ``p`` and at ``p + period`` is the same (the benchmark's array angle:
-        ``theta`` and ``theta + pi`` give the same closed loop, SPEC section 8).
+        ``theta`` and ``theta + pi`` give the same closed loop, docs/benchmark.md,
+        section 2).
         A statement about the model (kept by :meth:`restrict`), for analyzers
         that fold the range (``prob-mu`` checks it before it relies on it).
 

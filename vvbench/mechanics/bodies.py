@@ -2,9 +2,9 @@
 
 The models are those of the Satellite Dynamics Toolbox (Alazard and
 Sanfedino, "Satellite dynamics toolbox for preliminary design phase", AAS GNC
-2020; Sanfedino et al., SDTlib tutorial, SPEC section 3): a body is seen
-through the direct dynamic model from the acceleration imposed at a point to
-the wrench it needs there.
+2020; Sanfedino et al., SDTlib tutorial; docs/benchmark.md, section 3): a body
+is seen through the direct dynamic model from the acceleration imposed at a
+point to the wrench it needs there.
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ def mode_lft(omega: Parameter | float, damping: float, realization: str = "minim
         states ``[eta, eta']`` with ``A(w) = [[0, 1], [-w^2, -2 xi w]]`` and
         ``C(w) = [w^2, 2 xi w]`` realized as two separate LFTs (``w I2``
         each), as an ``ss(A(w), B, C(w), 0)`` built from uncertain matrices:
-        ``w I4``, the repetitions of the paper (SPEC section 4).
+        ``w I4``, the repetitions of the paper (docs/benchmark.md, section 4).
 
     Notes
     -----

@@ -1,6 +1,6 @@
 """Kinematic models of rigid bodies: the 6x6 transport and the 6x6 DCM.
 
-Conventions of SPEC section 1 (Alazard et al., "Two-input two-output port
+Conventions of docs/benchmark.md, section 1 (Alazard et al., "Two-input two-output port
 model for mechanical systems", AIAA GNC 2015): a motion is ``[v; w]``, a
 wrench ``[F; T]``; ``tau(r)`` with ``r = P - Q`` carries the motion of point
 Q of a rigid body to its point P, its transpose carries a wrench from P back
