@@ -34,7 +34,7 @@ Another variant is a subclass with its own ``name`` and the class attributes
 ``distribution`` (``"uniform"`` or ``"normal"``) and ``design`` (``"random"``
 or ``"lhs"``).  The probability is that of violating the whole requirement
 (e.g. ``||S||_inf > 1.5`` for the 3x3 input sensitivity), not the paper's
-loop-at-a-time probabilities (SPEC section 7).
+loop-at-a-time probabilities (docs/benchmark.md, section 7).
 
 On a family (a theta grid) every member is sampled in turn, a chunk each,
 until the budget ends; each member gets its own result and interval, and the

@@ -6,7 +6,7 @@ values of theta of the problem: its fixed theta on a grid member, each
 member's on a family, and on a full problem (theta free) a grid every
 :data:`THETA_STEP_DEG` degrees (-175 to 180, the ``grid72`` values).  The worst
 vertex is a verified lower bound with its witness; nothing says the worst
-case is at a vertex (it need not be, Req2's is close to one: SPEC section 8).
+case is at a vertex (it need not be, Req2's is close to one: docs/benchmark.md, section 8).
 When the budget ends the best vertex so far is returned, with the count of
 vertices reached.
 """

@@ -21,7 +21,7 @@ skipped.
 
 Folding
     A parameter that declares a period (``Parameter.period``: Req2's theta,
-    pi, docs/benchmark.md, section 8) and whose range is a whole number of periods is
+    pi, docs/benchmark.md, section 2) and whose range is a whole number of periods is
     folded (:attr:`ProbMu.fold`): the branch and bound runs on the first
     period and each box stands for its images, whose probabilities add to
     its own (for any marginal); every image is a leaf of the certificate.

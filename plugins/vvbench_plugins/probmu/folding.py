@@ -18,7 +18,7 @@ class Folding:
     periods, and the frequency responses at ``points`` random points of the
     first period equal those ``m`` periods on (``m < k``) to ``tol``
     (relative) at frequencies in and around the band: the declaration is the
-    model's (the benchmark's theta: docs/benchmark.md, section 8), the check
+    model's (the benchmark's theta: docs/benchmark.md, section 2), the check
     guards against a wrong one.
 
     Parameters
