@@ -159,15 +159,29 @@ class Campaign:
 
 
 class MonteCarlo(Analyzer):
-    """Monte Carlo sampling of the box with exact norms; worst sample and P(violation)."""
+    """Monte Carlo sampling of the box with exact norms; worst sample and P(violation).
+
+    Parameters
+    ----------
+    distribution : {"uniform", "normal"}
+        Distribution of the physical parameters: uniform on the box, or
+        truncated normals around the nominal values (sd = range / 6).
+    design : {"random", "lhs"}
+        Independent draws, or Latin hypercube designs (McKay, Beckman and
+        Conover, *Technometrics* 21, 1979).
+    """
 
     name = "montecarlo"
     description = ("Monte Carlo, uniform on the box: exact band / H2 norm per sample; worst sample "
                    "as lower bound, 95 % Clopper-Pearson interval of P(violation)")
-    #: distribution of the physical parameters: "uniform" or "normal" (truncated)
-    distribution = "uniform"
-    #: "random" (independent) or "lhs" (Latin hypercube)
-    design = "random"
+
+    def __init__(self, distribution="uniform", design="random"):
+        if distribution not in ("uniform", "normal"):
+            raise ValueError(f"distribution must be 'uniform' or 'normal', got {distribution!r}")
+        if design not in ("random", "lhs"):
+            raise ValueError(f"design must be 'random' or 'lhs', got {design!r}")
+        self.distribution = distribution
+        self.design = design
 
     def supports(self, problem) -> bool:
         return problem.norm in ("hinf", "h2")
@@ -221,20 +235,26 @@ def _full_rounds(campaigns, chunk) -> int:
 
 
 class MonteCarloLHS(MonteCarlo):
-    """Monte Carlo with Latin hypercube designs of the uniform distribution."""
+    """Monte Carlo with Latin hypercube designs of the uniform distribution (parameters as
+    :class:`MonteCarlo`, another default design)."""
 
     name = "montecarlo-lhs"
     description = "Monte Carlo, Latin hypercube on the box (uniform), exact norms, Clopper-Pearson"
-    design = "lhs"
+
+    def __init__(self, distribution="uniform", design="lhs"):
+        super().__init__(distribution, design)
 
 
 class MonteCarloNormal(MonteCarlo):
-    """Monte Carlo with independent truncated normals around the nominal values."""
+    """Monte Carlo with independent truncated normals around the nominal values (parameters
+    as :class:`MonteCarlo`, another default distribution)."""
 
     name = "montecarlo-normal"
     description = ("Monte Carlo, truncated normals (nominal, sd = range / 6), exact norms, "
                    "Clopper-Pearson")
-    distribution = "normal"
+
+    def __init__(self, distribution="normal", design="random"):
+        super().__init__(distribution, design)
 
 
 @hookimpl

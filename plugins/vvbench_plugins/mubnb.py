@@ -38,16 +38,29 @@ MAX_FAILURES = 2
 
 
 class MuBnB(Analyzer):
-    """Branch and bound over the parameter box with certified D-G bounds per box."""
+    """Branch and bound over the parameter box with certified D-G bounds per box.
+
+    Parameters
+    ----------
+    tol : float
+        Splitting stops once the largest box bound is within ``1 + tol`` of
+        the best lower bound.
+    angle_boxes : int
+        Equal sub-ranges of each angle parameter at the start (a power of
+        two, as mu-lmi's ``angle_boxes``).
+    max_boxes : int or None
+        Stop splitting before more boxes than this have been bounded
+        (None: the budget decides).
+    """
 
     name = "mu-bnb"
     description = ("branch and bound on the parameter box (theta included): D-G band covers per box "
                    "(LFR.restrict), the box with the largest bound split until upper/lower <= 1 + tol")
-    tol = DEFAULT_TOL
-    #: Equal sub-ranges of each angle parameter at the start (as :attr:`MuLMI.angle_boxes`).
-    angle_boxes = MuLMI.angle_boxes
-    #: Stop splitting before more boxes than this have been bounded (None: the budget decides).
-    max_boxes: int | None = None
+
+    def __init__(self, tol=DEFAULT_TOL, angle_boxes=MuLMI.default_params()["angle_boxes"], max_boxes=None):
+        self.tol = tol
+        self.angle_boxes = angle_boxes
+        self.max_boxes = max_boxes
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and not problem.is_family

@@ -36,12 +36,21 @@ SEARCH_SHARE = 0.25
 
 
 class MuGrid(Analyzer):
-    """Per-member lower and certified upper bounds of the worst-case gain on a theta grid."""
+    """Per-member lower and certified upper bounds of the worst-case gain on a theta grid.
+
+    Parameters
+    ----------
+    tol : float
+        Relative slack of each member's certified level over its lower
+        bound: wider means fewer D-G solves.
+    """
 
     name = "mu-grid"
     description = ("gridded mu: per theta, worst-case search + mu lower bound (witness) and D-G "
                    "scalings covering the band without gaps (certified upper bound)")
-    tol = DEFAULT_TOL
+
+    def __init__(self, tol=DEFAULT_TOL):
+        self.tol = tol
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and (problem.is_family or "theta" in problem.fixed)

@@ -38,16 +38,26 @@ SEARCH_SHARE = 0.15
 
 
 class MuLMI(Analyzer):
-    """D-G (LMI) upper bound on the full set, with a verified lower bound."""
+    """D-G (LMI) upper bound on the full set, with a verified lower bound.
+
+    Parameters
+    ----------
+    tol : float
+        Relative slack of the certified level over the lower bound: wider
+        means fewer D-G solves.  2 % is the target for Req2 on the full set
+        (measured: 8 boxes, about 20 min on one core).
+    angle_boxes : int
+        Number of equal sub-ranges of each angle parameter (a power of two:
+        a binary split tree).
+    """
 
     name = "mu-lmi"
     description = ("D-G scalings (full D, G on repeated reals) covering the band without gaps on the full set, "
                    "the angle cut in equal sub-ranges: certified upper bound, worst-case search lower bound")
-    #: Relative slack of the certified level over the lower bound: wider means fewer D-G solves.
-    #: 2 % is the issue's target for Req2 on the full set (measured: 8 boxes, ~20 min on one core).
-    tol = 0.02
-    #: Number of equal sub-ranges of each angle parameter (a power of two: binary split tree).
-    angle_boxes = 8
+
+    def __init__(self, tol=0.02, angle_boxes=8):
+        self.tol = tol
+        self.angle_boxes = angle_boxes
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and not problem.is_family

@@ -165,35 +165,59 @@ class Box:
 
 
 class ProbMu(Analyzer):
-    """Guaranteed bounds on P(violation) by branch and bound with mu certificates."""
+    """Guaranteed bounds on P(violation) by branch and bound with mu certificates.
+
+    Parameters
+    ----------
+    target_width : float
+        Stop once ``upper - lower`` is at most this.
+    fold : bool
+        Fold each parameter with a ``period`` (:class:`vvbench.Parameter`)
+        whose range is a whole number of periods: the branch and bound runs
+        on one period and every box stands for its images too (Req2's theta,
+        period pi: half the work); the period is checked first
+        (:meth:`_Run._folds`).
+    marginals : dict or None
+        Marginals of the parameters (see :class:`vvbench.lft.Distribution`),
+        e.g. ``{"k": ["normal", 0.1]}``; ``None`` or ``{}`` is uniform.
+    points_per_box : int
+        Random points evaluated exactly per box, besides its centre (the
+        parent's points in it are kept).
+    angle_boxes : int
+        Equal pieces each angle parameter is cut into before the branch and
+        bound (as mu-lmi: the restricted LFRs of a whole circle give no
+        usable D-G bound at low frequency).
+    band_solves : int
+        D-G solves a band cover of a box may take before the box is split
+        instead (successful covers took 1 to 4 on Req2 loop 2; one that
+        failed took 139).
+    stability_level : float
+        The mu level a stability cover certifies (any level below 1 proves it).
+    split : {"regression", "widest", "sensitivity"}
+        Splitting rule: the axis along which the exact values of the box's
+        points vary most, by least squares in the box's normalized
+        coordinates, a widest-side term breaking ties; the widest side
+        (normalized units); or the first-order change of the gain at the
+        centre's peak (:func:`vvbench.lft.gain_gradient`).
+    """
 
     name = "prob-mu"
     description = ("probabilistic mu (STOWAT): branch and bound on the box, boxes proved good by "
                    "D-G band covers + a robust stability cover of [0, inf], bad by a D-G bound of "
                    "the inverse; guaranteed P(violation) interval")
-    #: stop once ``upper - lower`` is at most this
-    target_width = 0.005
-    #: fold each parameter with a ``period`` (:class:`vvbench.Parameter`) whose range is a whole number
-    #: of periods: the branch and bound runs on one period and every box stands for its images too
-    #: (Req2's theta, period pi: half the work); the period is checked first (:meth:`_Run._folds`)
-    fold = True
-    #: marginals of the parameters (see :class:`vvbench.lft.Distribution`); ``{}`` is uniform
-    marginals: dict = {}
-    #: random points evaluated exactly per box, besides its centre (the parent's points in it are kept)
-    points_per_box = 12
-    #: equal pieces each angle parameter is cut into before the branch and bound (as mu-lmi: the
-    #: restricted LFRs of a whole circle give no usable D-G bound at low frequency)
-    angle_boxes = 8
-    #: D-G solves a band cover of a box may take before the box is split instead (successful covers
-    #: took 1 to 4 on Req2 loop 2; one that failed took 139)
-    band_solves = 8
-    #: the mu level a stability cover certifies (any level below 1 proves it)
-    stability_level = 0.999
-    #: splitting rule: "regression" (the axis along which the exact values of the box's points vary
-    #: most, by least squares in the box's normalized coordinates, a widest-side term breaking ties),
-    #: "widest" (normalized units) or "sensitivity" (first-order change of the gain at the centre's
-    #: peak, :func:`vvbench.lft.gain_gradient`)
-    split = "regression"
+
+    def __init__(self, target_width=0.005, fold=True, marginals=None, points_per_box=12, angle_boxes=8,
+                 band_solves=8, stability_level=0.999, split="regression"):
+        if split not in ("regression", "widest", "sensitivity"):
+            raise ValueError(f"split must be 'regression', 'widest' or 'sensitivity', got {split!r}")
+        self.target_width = target_width
+        self.fold = fold
+        self.marginals = {} if marginals is None else marginals
+        self.points_per_box = points_per_box
+        self.angle_boxes = angle_boxes
+        self.band_solves = band_solves
+        self.stability_level = stability_level
+        self.split = split
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and problem.bound is not None and not problem.is_family

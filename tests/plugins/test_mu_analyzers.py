@@ -53,7 +53,7 @@ def test_req1_theta90_bounds_bracket_the_verified_violation(cls):
     assert r.lower_bound <= r.upper_bound
     assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound
     # each analyzer certifies max(lower bound x (1 + its tol), local D-G bound)
-    assert REQ1_90_WORST <= r.upper_bound <= (1 + cls.tol) * r.lower_bound * (1 + 1e-9)
+    assert REQ1_90_WORST <= r.upper_bound <= (1 + cls().tol) * r.lower_bound * (1 + 1e-9)
     assert 0.1 < r.witness["frequency"] < 0.4
 
 

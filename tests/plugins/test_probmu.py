@@ -40,8 +40,9 @@ class BiproperToy:
         return (self.param.high - self.bound) / (self.param.high - self.param.low)
 
 
-class Fine(ProbMu):
-    target_width = 1e-4
+def Fine():
+    """prob-mu with a target width the toy runs stop short of."""
+    return ProbMu(target_width=1e-4)
 
 
 def test_toy_interval_contains_the_exact_probability_and_shrinks():
