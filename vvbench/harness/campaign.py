@@ -26,8 +26,12 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     ----------
     problems : list of str or problem objects, optional
         Default: the default suite, the paper's problems (``vvbench.PAPER_PROBLEMS``).
-    analyzers : list of str or Analyzer classes, optional
-        Default: every installed analyzer; each runs on the problems it supports.
+    analyzers : list, optional
+        Names (with settings: ``"mu-lmi:tol=0.005"``), Analyzer classes or
+        ``(name or class, settings)`` pairs, as :func:`~vvbench.harness.runner.plan`.
+        Default: every installed analyzer with its default settings; each
+        runs on the problems it supports.  Runs of one analyzer with
+        different settings are different runs (rows, resume keys).
     repetitions : int
         Runs per problem x analyzer, with seeds derived from the names and the repetition.
     time_limit_s, max_evaluations : float, int or None
@@ -97,11 +101,15 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
             store.clear()
             done = set()
         if done:
-            log(f"resuming: {sum(r.key in done for r in runs)} of {len(runs)} runs already done")
-        runs = [r for r in runs if r.key not in done]
+            log(f"resuming: {sum(_done(r, done) for r in runs)} of {len(runs)} runs already done")
+        runs = [r for r in runs if not _done(r, done)]
+        settings = {}
+        for name, text in {(r.analyzer.name, r.settings_json) for r in runs} | {k[1:3] for k in done}:
+            settings.setdefault(name, []).append(text)
         store.write_meta({
             "problems": sorted({r.problem_id for r in runs} | {k[0] for k in done}),
             "analyzers": sorted({r.analyzer.name for r in runs} | {k[1] for k in done}),
+            "settings": {name: sorted(texts) for name, texts in sorted(settings.items())},
             "repetitions": repetitions,
             "time_limit_s": time_limit_s,
             "max_evaluations": max_evaluations,
@@ -134,3 +142,12 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
         if store is not None:
             store.export(df)
     return df
+
+
+def _done(run, done: set) -> bool:
+    """Whether ``run`` has a row in ``done`` (keys of :func:`vvbench.harness.store.run_key`).
+
+    A row stored without settings stands for the analyzer's defaults.
+    """
+    legacy = (run.problem_id, run.analyzer.name, _store.NO_SETTINGS, run.repetition)
+    return run.key in done or (run.default_settings and legacy in done)

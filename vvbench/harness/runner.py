@@ -11,14 +11,17 @@ checked, and appended to ``runs.jsonl`` before the next run is recorded.
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import json
 import os
 import platform
 import random
+import re
 import select
 import sys
 import time
-from dataclasses import dataclass, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -38,11 +41,14 @@ class CampaignError(ValueError):
 
 @dataclass
 class Run:
-    """One planned run: an analyzer on a problem, one repetition.
+    """One planned run: an analyzer with its settings on a problem, one repetition.
 
     ``problem_ref`` is what the process of the run resolves: the problem id
     when the problem comes from the catalog (cheap to send to a cluster
-    worker), else the problem object itself.
+    worker), else the problem object itself.  ``settings`` are all the
+    analyzer's settings (``get_params()``, defaults included): the run's
+    process builds ``cls(**settings)``.  ``default_settings`` says whether
+    they are the defaults.
     """
 
     problem_id: str
@@ -51,10 +57,60 @@ class Run:
     budget: Budget
     problem: object
     problem_ref: object
+    settings: dict = field(default_factory=dict)
+    default_settings: bool = True
+
+    @property
+    def settings_json(self) -> str:
+        """The settings as recorded in the ``settings`` column: JSON, keys sorted."""
+        return settings_json(self.settings)
 
     @property
     def key(self) -> tuple:
-        return (self.problem_id, self.analyzer.name, self.repetition)
+        """Identity of the run, as :func:`vvbench.harness.store.run_key` of its row."""
+        return (self.problem_id, self.analyzer.name, self.settings_json, self.repetition)
+
+
+def settings_json(settings: Mapping) -> str:
+    """``settings`` as JSON text with sorted keys (no NaN or infinity)."""
+    return json.dumps(dict(settings), sort_keys=True, allow_nan=False)
+
+
+# A comma starts a new setting only before `key=`: a value may hold commas (a list).
+_NEXT_SETTING = re.compile(r",(?=\s*[A-Za-z_][A-Za-z0-9_]*\s*=)")
+
+
+def parse_analyzer_spec(spec: str) -> tuple[str, dict]:
+    """``"name"`` or ``"name:key=value,key=value"`` as ``(name, {key: text})``.
+
+    A value may hold commas (``grid=1,2,3``): a comma starts a new setting
+    only when ``key=`` follows it.  The values stay strings; the analyzer
+    converts them (:meth:`vvbench.Analyzer.convert_settings`).
+
+    Raises
+    ------
+    CampaignError
+        An empty name, nothing after the colon, a setting without ``=`` or
+        with an empty key, or a key given twice.
+    """
+    name, colon, rest = spec.partition(":")
+    name = name.strip()
+    if not name:
+        raise CampaignError(f"analyzer {spec!r} has no name before ':'; expected NAME:key=value,...")
+    if not colon:
+        return name, {}
+    if not rest.strip():
+        raise CampaignError(f"analyzer {spec!r} has no settings after ':'; expected {name}:key=value,...")
+    settings = {}
+    for item in _NEXT_SETTING.split(rest):
+        key, eq, value = item.partition("=")
+        key = key.strip()
+        if not eq or not key.isidentifier():
+            raise CampaignError(f"analyzer {spec!r}: setting {item.strip()!r} is not key=value")
+        if key in settings:
+            raise CampaignError(f"analyzer {spec!r}: setting {key!r} given twice")
+        settings[key] = value.strip()
+    return name, settings
 
 
 def resolve_problem(ref):
@@ -75,8 +131,12 @@ def plan(problems, analyzers, repetitions: int = 1, budget: Budget = Budget(), r
     ----------
     problems : list of str or problem objects
         Problem ids (``vvbench.problem_ids()``) or problems.
-    analyzers : list of str or Analyzer classes, or None
-        ``None`` for every installed analyzer.
+    analyzers : list, or None
+        ``None`` for every installed analyzer (default settings).  Items: a
+        name, a name with settings (``"mu-lmi:tol=0.005,angle_boxes=4"``, see
+        :func:`parse_analyzer_spec`), an Analyzer class, or a pair
+        ``(name or class, {setting: value or string})``.  One analyzer may
+        appear with several settings: each is a method of its own.
     repetitions : int
         Runs per problem x analyzer, each with its own derived seed.
     budget : Budget
@@ -92,54 +152,98 @@ def plan(problems, analyzers, repetitions: int = 1, budget: Budget = Budget(), r
     Raises
     ------
     CampaignError
-        An unknown problem or analyzer, or a bad repetition count.
+        An unknown problem, analyzer or setting, a bad setting value, or a
+        bad repetition count.
     """
     registry = registry or default_registry()
     if repetitions < 1:
         raise CampaignError(f"repetitions must be >= 1, got {repetitions}")
-    infos = _analyzer_infos(analyzers, registry)
+    methods = _methods(_analyzer_infos(analyzers, registry))
     runs, skipped = [], []
     for ref in problems:
         try:
             problem = resolve_problem(ref)
         except ValueError as exc:
             raise CampaignError(str(exc)) from None
-        for info in infos:
+        for info, analyzer, settings, default, broken in methods:
+            label = info.name if default else f"{info.name} {settings_json(settings)}"
+            if broken:
+                skipped.append(f"{problem.id} x {label}: {broken}")
+                continue
             try:
-                ok = bool(info.cls().supports(problem))
+                ok = bool(analyzer.supports(problem))
             except Exception as exc:  # noqa: BLE001 - a broken supports() skips its analyzer
                 ok, why = False, f"supports() raised {type(exc).__name__}: {exc}"
             else:
                 why = "not supported"
             if not ok:
-                skipped.append(f"{problem.id} x {info.name}: {why}")
+                skipped.append(f"{problem.id} x {label}: {why}")
                 continue
             for rep in range(repetitions):
                 seed = derive_seed(problem.id, info.name, rep)
                 runs.append(Run(problem.id, info, rep, replace(budget, seed=seed), problem,
-                                problem.id if isinstance(ref, str) else problem))
+                                problem.id if isinstance(ref, str) else problem, settings, default))
     return runs, skipped
 
 
-def _analyzer_infos(analyzers, registry) -> list[AnalyzerInfo]:
+def _analyzer_infos(analyzers, registry) -> list[tuple[AnalyzerInfo, dict]]:
+    """Each requested analyzer and the settings asked of it (strings or values)."""
     if analyzers is None:
-        return list(registry.analyzers.values())
+        return [(info, {}) for info in registry.analyzers.values()]
     infos = []
     for a in analyzers:
+        settings = {}
+        if isinstance(a, tuple) and len(a) == 2 and isinstance(a[1], Mapping):
+            a, settings = a[0], dict(a[1])
+        elif isinstance(a, str):
+            a, settings = parse_analyzer_spec(a)
         if isinstance(a, str):
             try:
-                infos.append(registry.analyzer(a))
+                infos.append((registry.analyzer(a), settings))
             except ValueError as exc:
                 raise CampaignError(str(exc)) from None
         elif isinstance(a, AnalyzerInfo):
-            infos.append(a)
+            infos.append((a, settings))
         else:
-            infos.append(registry.info_for(a))
+            infos.append((registry.info_for(a), settings))
     return infos
 
 
-def analyze(cls, problem_ref, budget: Budget) -> dict:
-    """Body of one run, in its own process: seed, build, run, validate.
+def _methods(infos):
+    """``(info, analyzer, settings, default, broken)`` per distinct analyzer x settings.
+
+    The analyzer is built here, in the harness's process, so a bad setting
+    stops the campaign before any run; ``settings`` are its ``get_params()``,
+    what the run's process will build it with.  An analyzer whose defaults
+    fail to build is skipped on every problem (``broken`` says why) rather
+    than stopping the campaign.
+    """
+    out, seen = [], set()
+    for info, asked in infos:
+        try:
+            defaults = info.cls().get_params() if hasattr(info.cls, "get_params") else {}
+        except Exception as exc:  # noqa: BLE001 - a broken constructor skips its analyzer
+            if asked:
+                raise CampaignError(f"{info.name}: cannot be built: {type(exc).__name__}: {exc}") from None
+            out.append((info, None, {}, True, f"{info.name}() raised {type(exc).__name__}: {exc}"))
+            continue
+        if asked and not hasattr(info.cls, "from_settings"):
+            raise CampaignError(f"{info.name} is not a vvbench.Analyzer: it takes no settings")
+        try:
+            analyzer = info.cls.from_settings(asked) if asked else info.cls()
+            settings = analyzer.get_params() if hasattr(analyzer, "get_params") else {}
+            text = settings_json(settings)
+        except (TypeError, ValueError) as exc:
+            raise CampaignError(" ".join(str(exc).split())) from None
+        if (info.name, text) in seen:
+            continue
+        seen.add((info.name, text))
+        out.append((info, analyzer, settings, text == settings_json(defaults), None))
+    return out
+
+
+def analyze(cls, problem_ref, budget: Budget, settings: Mapping | None = None) -> dict:
+    """Body of one run, in its own process: seed, build ``cls(**settings)``, run, validate.
 
     Returns the result as a dict; a result that is not a :class:`Result`,
     or breaks its contract, raises :class:`MalformedResult` here, so the
@@ -148,7 +252,7 @@ def analyze(cls, problem_ref, budget: Budget) -> dict:
     random.seed(budget.seed)
     np.random.seed(budget.seed)
     problem = resolve_problem(problem_ref)
-    result = cls().run(problem, budget)
+    result = cls(**(settings or {})).run(problem, budget)
     if not isinstance(result, Result):
         raise MalformedResult(f"run() returned {type(result).__name__}, not a vvbench.Result")
     data = result.to_dict()
@@ -159,9 +263,9 @@ def analyze(cls, problem_ref, budget: Budget) -> dict:
     return data
 
 
-def remote_run(cls, problem_ref, budget: Budget) -> tuple[Outcome, str]:
+def remote_run(cls, problem_ref, budget: Budget, settings: Mapping | None = None) -> tuple[Outcome, str]:
     """A Dask task: fork the run inside the worker; return its outcome and the host."""
-    return run_isolated(analyze, (cls, problem_ref, budget), budget.kill_after_s), platform.node()
+    return run_isolated(analyze, (cls, problem_ref, budget, settings), budget.kill_after_s), platform.node()
 
 
 def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
@@ -173,7 +277,8 @@ def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
     """
     info = run.analyzer
     row = {
-        "problem": run.problem_id, "analyzer": info.name, "repetition": run.repetition,
+        "problem": run.problem_id, "analyzer": info.name, "settings": run.settings_json,
+        "repetition": run.repetition,
         "seed": run.budget.seed, "status": None, "message": "",
         "lower_bound": None, "lower_bound_verified": None, "lower_bound_value": None,
         "witness": None, "upper_bound": None, "upper_bound_status": certificates.NONE,
@@ -233,7 +338,8 @@ def execute_local(runs, jobs: int, on_outcome):
         while pending or running:
             while pending and len(running) < jobs:
                 run = pending.pop(0)
-                child = start(analyze, (run.analyzer.cls, run.problem, run.budget), run.budget.kill_after_s)
+                child = start(analyze, (run.analyzer.cls, run.problem, run.budget, run.settings),
+                              run.budget.kill_after_s)
                 running[child] = run
             fds = [c.fd for c in running if not c._eof]
             wait = max(0.005, min(0.2, min(c.deadline for c in running) - time.monotonic()))
@@ -264,9 +370,12 @@ def execute_dask(runs, scheduler, on_outcome):
     futures = {}
     try:
         for run in runs:
-            fut = client.submit(remote_run, run.analyzer.cls, run.problem_ref, run.budget,
+            # The settings' JSON would put braces and quotes in the task key: a digest names them.
+            tag = hashlib.sha1(run.settings_json.encode()).hexdigest()[:8]
+            fut = client.submit(remote_run, run.analyzer.cls, run.problem_ref, run.budget, run.settings,
                                 pure=False, retries=0,
-                                key=f"vvbench-{'-'.join(map(str, run.key))}-{os.getpid()}-{time.time_ns()}")
+                                key=f"vvbench-{run.problem_id}-{run.analyzer.name}-{tag}-{run.repetition}"
+                                    f"-{os.getpid()}-{time.time_ns()}")
             futures[fut] = run
         for fut in as_completed(list(futures)):
             run = futures.pop(fut)

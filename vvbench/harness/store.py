@@ -11,7 +11,7 @@ A campaign directory holds
     The tidy table of all rows, scored (:mod:`vvbench.harness.scoring`),
     written when the campaign ends or is interrupted.
 ``campaign.json``
-    What was asked: problems, analyzers, repetitions, budget.
+    What was asked: problems, analyzers (with their settings), repetitions, budget.
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ META = "campaign.json"
 COLUMNS = {
     "problem": "string",
     "analyzer": "string",
+    "settings": "string",            # JSON, sorted keys: the analyzer's get_params()
     "repetition": "int64",
     "seed": "int64",
     "status": "string",              # ok | error | timeout | refuted
@@ -62,17 +63,30 @@ COLUMNS = {
     "git_commit": "string",
 }
 
-KEY = ("problem", "analyzer", "repetition")
+KEY = ("problem", "analyzer", "settings", "repetition")
+
+#: The ``settings`` of a row stored without that column: the analyzer's defaults.
+NO_SETTINGS = "{}"
+
+
+def _settings(row) -> str:
+    text = row.get("settings")
+    return text if isinstance(text, str) and text else NO_SETTINGS
 
 
 def run_key(row) -> tuple:
-    """The identity of a run: one problem x analyzer x repetition."""
-    return (row["problem"], row["analyzer"], int(row["repetition"]))
+    """The identity of a run: one problem x analyzer with its settings x repetition."""
+    return (row["problem"], row["analyzer"], _settings(row), int(row["repetition"]))
 
 
 def frame(rows) -> pd.DataFrame:
-    """The tidy table of ``rows`` (dicts), with every column and its dtype."""
-    df = pd.DataFrame(list(rows), columns=list(COLUMNS))
+    """The tidy table of ``rows`` (dicts), with every column and its dtype.
+
+    A row without ``settings`` (stored before the column existed) reads as
+    ``"{}"``: the defaults of its analyzer.
+    """
+    rows = [dict(r, settings=_settings(r)) for r in rows]
+    df = pd.DataFrame(rows, columns=list(COLUMNS))
     return df.astype(COLUMNS)
 
 
