@@ -63,8 +63,10 @@ def _build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("run", help="run a campaign (default: the default suite, every analyzer)")
     s.add_argument("problems", nargs="*", metavar="PROBLEM", help="problem ids (default: the default suite)")
-    s.add_argument("-a", "--analyzer", action="append", metavar="NAME",
-                   help="analyzer to run, repeatable (default: every installed one that supports the problem)")
+    s.add_argument("-a", "--analyzer", action="append", metavar="NAME[:KEY=VALUE,...]",
+                   help="analyzer to run, with settings after a colon (-a mu-lmi:tol=0.005,angle_boxes=4); "
+                        "repeatable, also one analyzer with several settings (default: every installed "
+                        "one that supports the problem, default settings)")
     s.add_argument("-r", "--repetitions", type=_positive(int), default=1, metavar="N")
     s.add_argument("-t", "--time-limit", type=_positive(float), default=60.0, metavar="SECONDS",
                    help="time limit of each run (default 60)")

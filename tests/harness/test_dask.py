@@ -12,15 +12,17 @@ TIMES = ["wall_s", "cpu_s", "finished_at", "host", "message"]
 def test_local_cluster_same_rows(problems, registry):
     # Catalog problems travel to the workers by id, test problems as objects.
     problems = problems + ["req1"]
-    analyzers = ["test-sampler", "test-bounder", "fault-raise", "fault-false-lb"]
+    analyzers = ["test-sampler", "test-sampler:points=7", "test-bounder", "fault-raise", "fault-false-lb"]
     local = run(problems, analyzers, repetitions=2, registry=registry, time_limit_s=5)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
         remote = run(problems, analyzers, repetitions=2, registry=registry, time_limit_s=5,
                      scheduler=cluster)
-    key = ["problem", "analyzer", "repetition"]
+    key = ["problem", "analyzer", "settings", "repetition"]
     a = local.drop(columns=TIMES).sort_values(key).reset_index(drop=True)
     b = remote.drop(columns=TIMES).sort_values(key).reset_index(drop=True)
     # test-bounder supports only the fake problems.
-    assert len(a) == (4 * 2 + 3) * 2 and a.equals(b)
+    assert len(a) == (5 * 2 + 4) * 2 and a.equals(b)
+    # The workers built the sampler with its setting: 7 points a run, not 50.
+    assert set(remote.loc[remote["settings"] == '{"points": 7}', "evaluations"]) == {7, 7 * 4}
     assert (remote["wall_s"] > 0).all()

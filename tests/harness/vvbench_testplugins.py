@@ -31,12 +31,23 @@ def sample(problem, rng, n):
 
 
 class Sampler(Analyzer):
+    """Random points of the box.
+
+    Parameters
+    ----------
+    points : int
+        Points drawn when the budget sets no evaluation limit.
+    """
+
     name = "test-sampler"
     description = "random points of the box; per member on a family"
 
+    def __init__(self, points=50):
+        self.points = points
+
     def run(self, problem, budget):
         rng = np.random.default_rng(budget.seed)
-        n = budget.max_evaluations or 50
+        n = budget.max_evaluations or self.points
         if problem.is_family:
             members = {}
             for m in problem.members:

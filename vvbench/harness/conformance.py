@@ -8,6 +8,7 @@ contract.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 from vvbench.harness.analyzer import Analyzer, Budget
@@ -36,7 +37,9 @@ def check_analyzer(cls, problems=None, time_limit_s: float = 10.0, max_evaluatio
     """Check that ``cls`` honours the :class:`~vvbench.Analyzer` contract.
 
     The checks: the class is an ``Analyzer`` with a ``name`` and a ``run``;
-    it builds with no arguments; ``supports`` answers a bool on each
+    it builds with no arguments; its settings (:meth:`~vvbench.Analyzer.get_params`)
+    are JSON-able and round-trip (``cls(**cls().get_params())`` has the same
+    settings); ``supports`` answers a bool on each
     problem; on the first problem it supports, a run in the harness's
     isolated process ends in time with status ``ok`` (a valid
     :class:`~vvbench.Result`, lower bound verified at its witness, upper
@@ -72,6 +75,29 @@ def check_analyzer(cls, problems=None, time_limit_s: float = 10.0, max_evaluatio
     return checks
 
 
+def _check_settings(cls, check):
+    """The settings of the default instance: JSON-able, and the same after a rebuild from them."""
+    try:
+        params = cls().get_params()
+    except Exception as exc:  # noqa: BLE001
+        check("get_params() answers", False, f"{type(exc).__name__}: {exc}")
+        return
+    try:
+        json.dumps(params, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        check("settings are JSON-able", False, f"get_params() = {params!r}: {exc}")
+        return
+    check("settings are JSON-able", True)
+    try:
+        again = cls(**params).get_params()
+    except Exception as exc:  # noqa: BLE001
+        check("settings round-trip", False, f"cls(**{params!r}) raised {type(exc).__name__}: {exc}")
+        return
+    check("settings round-trip", again == params,
+          f"cls(**{params!r}).get_params() gives {again!r}: store every __init__ parameter "
+          "unchanged under its own name")
+
+
 def _checks(cls, problems, time_limit_s, max_evaluations, check):
     if not check("is an Analyzer subclass", isinstance(cls, type) and issubclass(cls, Analyzer),
                  f"{cls!r} does not derive from vvbench.Analyzer"):
@@ -85,6 +111,7 @@ def _checks(cls, problems, time_limit_s, max_evaluations, check):
         check("builds with no arguments", False, f"{type(exc).__name__}: {exc}")
         return
     check("builds with no arguments", True)
+    _check_settings(cls, check)
     registry = load_registry(entry_points=False)
     if problems is None:
         import vvbench

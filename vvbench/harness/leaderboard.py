@@ -17,7 +17,7 @@ import pandas as pd
 
 from vvbench.harness import plots
 from vvbench.harness.baselines import load_best_known, load_paper
-from vvbench.harness.scoring import best_lower_bounds, flag_unsound, probability_table, ranking
+from vvbench.harness.scoring import best_lower_bounds, flag_unsound, method_labels, probability_table, ranking
 
 MARKDOWN = "leaderboard.md"
 HTML = "leaderboard.html"
@@ -28,12 +28,20 @@ _SHOWN = {"rank": "rank", "analyzer": "analyzer", "statuses": "runs", "lower_bou
           "wall_s": "wall s", "cpu_s": "cpu s", "evaluations": "evaluations"}
 
 
-def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=None) -> list[tuple]:
-    """The blocks of the leaderboard of ``df``: ``(kind, content)`` pairs."""
+def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=None,
+           defaults: dict | None = None) -> list[tuple]:
+    """The blocks of the leaderboard of ``df``: ``(kind, content)`` pairs.
+
+    A method is an analyzer with its settings: ``defaults`` (``{name:
+    params}``, by default those of the installed analyzers) decide which
+    settings its label shows (:func:`vvbench.harness.scoring.method_labels`).
+    """
     best_known = load_best_known(baselines)
     paper = load_paper(baselines)
+    defaults = _installed_defaults() if defaults is None else defaults
     df = flag_unsound(df, best_known)
-    table = ranking(df, best_known)
+    table = ranking(df, best_known, defaults)
+    df = df.assign(analyzer=method_labels(df, defaults))
     best = best_lower_bounds(df, best_known)
     figures_dir.mkdir(parents=True, exist_ok=True)
     blocks = [("h1", "vvbench leaderboard"), ("p", _provenance(df))]
@@ -90,6 +98,19 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
     if benchmark_json:
         blocks += [("h2", "Timing runs (pytest-benchmark)"), ("table", benchmark_table(benchmark_json))]
     return blocks
+
+
+def _installed_defaults() -> dict:
+    """``get_params()`` of each installed analyzer built with its defaults (those that build)."""
+    from vvbench.harness.registry import default_registry
+
+    out = {}
+    for name, info in default_registry().analyzers.items():
+        try:
+            out[name] = info.cls().get_params()
+        except Exception:  # noqa: BLE001 - a broken analyzer: its labels fall back to the rows
+            continue
+    return out
 
 
 def _requirement_bound(pid: str):

@@ -88,10 +88,62 @@ def sound_upper_bound(df: pd.DataFrame) -> pd.Series:
     return df["upper_bound"].where(counts)
 
 
-def ranking(df: pd.DataFrame, best_known: dict | None = None) -> pd.DataFrame:
-    """One line per problem x analyzer: what its runs achieved, ranked per problem.
+def method_labels(df: pd.DataFrame, defaults: dict | None = None) -> pd.Series:
+    """The method of each row: its analyzer's name, with the settings that differ from the defaults.
 
-    Columns: ``runs``, ``ok`` (runs with status ok), ``statuses``,
+    ``mu-lmi`` with its defaults, ``mu-lmi[tol=0.005]`` with ``tol`` changed.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Result rows (a missing or empty ``settings`` means the defaults).
+    defaults : dict, optional
+        ``{analyzer name: get_params() of its default instance}``.  For an
+        analyzer not in it, the label shows the settings whose values vary
+        among that analyzer's rows.
+
+    Returns
+    -------
+    pandas.Series
+        One label per row, on ``df``'s index.
+    """
+    def parse(text):
+        return json.loads(text) if isinstance(text, str) and text else {}
+
+    def canon(v):  # tuples and lists alike, as stored
+        return json.dumps(v, sort_keys=True)
+
+    settings = [parse(t) for t in (df["settings"] if "settings" in df else [None] * len(df))]
+    names = list(df["analyzer"])
+    shown = {}
+    for name in set(names):
+        ref = (defaults or {}).get(name)
+        if ref is not None:
+            shown[name] = {k: canon(v) for k, v in ref.items()}
+            continue
+        values = {}
+        for n, s in zip(names, settings):
+            if n == name:
+                for k, v in s.items():
+                    values.setdefault(k, set()).add(canon(v))
+        shown[name] = {k for k, vs in values.items() if len(vs) > 1}
+    labels = []
+    for name, s in zip(names, settings):
+        ref = shown[name]
+        if isinstance(ref, dict):  # the installed defaults: what differs, or is no longer a setting
+            diff = {k: v for k, v in s.items() if ref.get(k) != canon(v)}
+        else:
+            diff = {k: v for k, v in s.items() if k in ref}
+        labels.append(name if not diff else name + "[" + ",".join(
+            f"{k}={v if isinstance(v, str) else json.dumps(v, separators=(',', ':'))}" for k, v in sorted(diff.items())) + "]")
+    return pd.Series(labels, index=df.index, dtype="object")
+
+
+def ranking(df: pd.DataFrame, best_known: dict | None = None, defaults: dict | None = None) -> pd.DataFrame:
+    """One line per problem x method (analyzer and settings): what its runs achieved, ranked per problem.
+
+    ``analyzer`` is the method's label (:func:`method_labels` with
+    ``defaults``).  Columns: ``runs``, ``ok`` (runs with status ok), ``statuses``,
     ``lower_bound`` (best verified), ``gap`` (relative distance of that lower
     bound to the best known worst case: 0 is the best known),
     ``upper_bound`` (best sound), ``tightness`` (upper bound over the best
@@ -101,6 +153,7 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None) -> pd.DataFrame:
     df = flag_unsound(df, best_known)
     best = best_lower_bounds(df, best_known)
     df = df.assign(
+        analyzer=method_labels(df, defaults),
         _lb=df["lower_bound"].where((df["status"] == "ok") & df["lower_bound_verified"].fillna(False).astype(bool)),
         _ub=sound_upper_bound(df),
     )
