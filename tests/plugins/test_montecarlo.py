@@ -152,7 +152,7 @@ def test_toy_norms_are_the_closed_forms():
 ])
 def test_interval_coverage_on_a_known_probability(cls, kind, bound):
     toy = Toy(kind, bound)
-    truth = toy.truth(cls.distribution)
+    truth = toy.truth(cls().distribution)
     hits = 0
     for seed in range(200):
         r = cls().run(toy, Budget(time_limit_s=30, max_evaluations=100, seed=seed))
