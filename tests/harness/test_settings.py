@@ -8,6 +8,7 @@ import pytest
 from vvbench import Analyzer, Result, check_analyzer
 from vvbench.cli import main
 from vvbench.harness import CampaignError, load_results, run
+from vvbench.harness.leaderboard import write_leaderboard
 from vvbench.harness.runner import parse_analyzer_spec, plan
 from vvbench.harness.scoring import method_labels, ranking
 from vvbench.harness.store import RunStore
@@ -175,6 +176,12 @@ def test_ranking_separates_settings(problems, registry):
     table = ranking(df, defaults={"test-sampler": {"points": 50}})
     assert sorted(table["analyzer"]) == ["test-sampler", "test-sampler[points=5]"]
     assert sorted(table["evaluations"]) == [5, 50]
+
+
+def test_leaderboard_labels_the_method_with_settings(tmp_path, problems, registry):
+    df = run(problems[:1], ["test-sampler:points=5", "test-sampler"], registry=registry, jobs=1)
+    md = write_leaderboard(df, tmp_path, defaults={"test-sampler": {"points": 50}})["markdown"].read_text()
+    assert "| test-sampler[points=5] |" in md and "| test-sampler |" in md
 
 
 class Doubles(Analyzer):

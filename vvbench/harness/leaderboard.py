@@ -194,8 +194,11 @@ def to_html(blocks) -> str:
             f"<style>{style}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
 
 
-def write_leaderboard(df: pd.DataFrame, out_dir="results", baselines=None, benchmark_json=None) -> dict:
+def write_leaderboard(df: pd.DataFrame, out_dir="results", baselines=None, benchmark_json=None,
+                      defaults: dict | None = None) -> dict:
     """Write ``leaderboard.md``, ``leaderboard.html`` and ``figures/`` under ``out_dir``.
+
+    ``defaults``: the analyzers' default settings, as :func:`report`.
 
     Returns
     -------
@@ -203,7 +206,7 @@ def write_leaderboard(df: pd.DataFrame, out_dir="results", baselines=None, bench
         ``{"markdown": path, "html": path}``.
     """
     out_dir = Path(out_dir)
-    blocks = report(df, out_dir / FIGURES, baselines, benchmark_json)
+    blocks = report(df, out_dir / FIGURES, baselines, benchmark_json, defaults)
     md, page = out_dir / MARKDOWN, out_dir / HTML
     md.write_text(to_markdown(blocks, out_dir))
     page.write_text(to_html(blocks))
