@@ -43,6 +43,7 @@ class BiproperToy:
 
 
 def Fine():
+    """prob-mu with a target width the toy runs stop short of."""
     return ProbMu(target_width=1e-4)
 
 

@@ -134,9 +134,9 @@ class ProbMu(Analyzer):
         whose range is a whole number of periods: the branch and bound runs
         on one period and every box stands for its images too (Req2's theta,
         period pi: half the work); the period is checked first.
-    marginals : dict, optional
-        Marginals of the parameters (see :class:`vvbench.lft.Distribution`);
-        empty or None is uniform.
+    marginals : dict or None
+        Marginals of the parameters (see :class:`vvbench.lft.Distribution`),
+        e.g. ``{"k": ["normal", 0.1]}``; ``None`` or ``{}`` is uniform.
     points_per_box : int
         Random points evaluated exactly per box, besides its centre (the
         parent's points in it are kept).
@@ -170,6 +170,7 @@ class ProbMu(Analyzer):
         self.band_solves = band_solves
         self.stability_level = stability_level
         self.split = split
+        self._validate()
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and problem.bound is not None and not problem.is_family
@@ -185,7 +186,6 @@ class ProbMu(Analyzer):
                 raise ValueError(f"prob-mu: {key} must be an integer >= 1, got {v!r}")
 
     def run(self, problem, budget) -> Result:
-        self._validate()
         clock = Clock(budget)
         k = max(1, budget.workers)
         cap = None if budget.max_evaluations is None else max(1, budget.max_evaluations // k)
