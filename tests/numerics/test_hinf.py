@@ -219,3 +219,68 @@ def test_start_frequency_gives_the_same_certified_norm():
         np.testing.assert_allclose(got, ref, rtol=3e-9)
     with pytest.raises(ValueError, match="start_w"):
         hinf_norm_batch(A, B, C, D, band=p.band, start_w=np.full(6, 20.0))
+
+
+# ------------------------------------------------------------ where the iteration starts
+@pytest.mark.parametrize("band", [(0.0, 12.0), (0.5, 3.0)])
+def test_modal_start_agrees_with_the_pole_start_on_random_systems(band):
+    """Both starts are certified: each peak lies in [true / (1 + 2 TOL), true], so they
+    agree to CERT (plus rounding); CASES mix feedthrough, shapes and modes off the band."""
+    for A, B, C, D in CASES:
+        Ab, Bb, Cb, Db = (X[None] for X in (A, B, C, D))
+        modal, wm = hinf_norm_batch(Ab, Bb, Cb, Db, band=band, tol=TOL)
+        poles, _ = hinf_norm_batch(Ab, Bb, Cb, Db, band=band, tol=TOL, start="poles")
+        np.testing.assert_allclose(modal, poles, rtol=CERT + 1e-12)
+        assert band[0] <= wm[0] <= band[1]
+        assert exact_sigma(A, B, C, D, wm[0]) == pytest.approx(modal[0], rel=recheck_tolerance(A, wm[0]))
+
+
+def test_modal_start_agrees_with_the_pole_start_on_benchmark_samples():
+    import vvbench
+
+    p = vvbench.problem("req2")
+    d = np.random.default_rng(11).uniform(-1, 1, (24, len(p.parameters)))
+    A, B, C, D = p.lft.statespace_batch(d)
+    modal, w = hinf_norm_batch(A, B, C, D, band=p.band, unstable="inf")
+    poles, _ = hinf_norm_batch(A, B, C, D, band=p.band, start="poles", unstable="inf")
+    assert np.all(np.isfinite(modal))  # req2's closed loop is stable on the whole box
+    np.testing.assert_allclose(modal, poles, rtol=CERT + 1e-12)
+    np.testing.assert_allclose([p.value(v, frequency=f) for v, f in zip(p.denormalize(d), w)], modal,
+                               rtol=1e-12)  # the frequency reproduces the peak
+
+
+def test_modal_start_on_defective_and_clustered_systems():
+    """A Jordan block (singular eigenvector matrix: the pole start is used) and a sharp
+    mode of damping 0.002 beside a real pole at nearly the same rate."""
+    A = np.array([[[-1.0, 1.0, 0.0], [0.0, -1.0, 1.0], [0.0, 0.0, -1.0]],
+                  [[-0.01, 5.0, 0.0], [-5.0, -0.01, 0.0], [0.0, 0.0, -0.0100001]]])
+    B = np.ones((2, 3, 1))
+    C = np.ones((2, 1, 3))
+    D = np.zeros((2, 1, 1))
+    for band in [(0.0, 12.0), (1.0, 4.0)]:
+        ref = [dense_sweep_peak(A[k], B[k], C[k], D[k], band)[0] for k in range(2)]
+        peak, w = hinf_norm_batch(A, B, C, D, band=band)
+        np.testing.assert_allclose(peak, ref, rtol=1e-6)  # the dense sweep's own accuracy
+        np.testing.assert_allclose(peak, hinf_norm_batch(A, B, C, D, band=band, start="poles")[0],
+                                   rtol=CERT + 1e-12)
+        assert np.all((band[0] <= w) & (w <= band[1]))
+
+
+def test_unstable_systems_give_inf_on_request():
+    stable = second_order(2.0, 0.1)
+    A = np.stack([stable[0], [[0.0, 1.0], [-4.0, 0.4]], stable[0]])
+    B, C = np.stack([stable[1]] * 3), np.stack([stable[2]] * 3)
+    peak, w = hinf_norm_batch(A, B, C, band=(0.0, 12.0), unstable="inf")
+    assert peak[1] == np.inf and np.isnan(w[1])
+    # the resonant peak of the stable ones (Ogata, sec. 8-2)
+    np.testing.assert_allclose(peak[[0, 2]], 1 / (0.2 * np.sqrt(0.99)), rtol=1e-12)
+    with pytest.raises(ValueError, match="system 1: the system is not stable"):
+        hinf_norm_batch(A, B, C, band=(0.0, 12.0))
+    assert hinf_norm(A[1], B[1], C[1], band=(0.0, 12.0), unstable="inf")[0] == np.inf
+
+
+@pytest.mark.parametrize("kw,match", [({"start": "grid"}, "start must be one of"),
+                                      ({"unstable": "nan"}, "unstable must be")])
+def test_option_errors(kw, match):
+    with pytest.raises(ValueError, match=match):
+        hinf_norm(*second_order(1.0, 0.1), **kw)

@@ -359,24 +359,20 @@ class Problem:
     def hinfnorm(self, values=None, band: tuple[float, float] | None = None):
         """Exact H-infinity norm on the problem's band at each point, with its frequency.
 
-        Bruinsma and Steinbuch's algorithm (:func:`vvbench.numerics.hinf_norm_batch`);
-        ``(inf, nan)`` where the closed loop is unstable.
+        Bruinsma and Steinbuch's algorithm from the modal start
+        (:func:`vvbench.numerics.hinf_norm_batch`); ``(inf, nan)`` where the
+        closed loop is unstable.
 
         Returns
         -------
         peak, frequency : float or (N,) arrays
         """
-        from ..numerics import hinf_norm_batch, is_stable
+        from ..numerics import hinf_norm_batch
 
         if self.norm != "hinf":
             raise ValueError(f"problem {self.id!r} is an {self.norm} problem; use h2norm")
         band = self.band if band is None else band
-        A, B, C, D = self._abcd(values)
-        peaks = np.full(len(A), np.inf)
-        freqs = np.full(len(A), np.nan)
-        ok = np.atleast_1d(is_stable(A))
-        if ok.any():  # one stacked call for the stable points
-            peaks[ok], freqs[ok] = hinf_norm_batch(A[ok], B[ok], C[ok], D[ok], band=band)
+        peaks, freqs = hinf_norm_batch(*self._abcd(values), band=band, unstable="inf")
         if self._single(values):
             return float(peaks[0]), float(freqs[0])
         return peaks, freqs

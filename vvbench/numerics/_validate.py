@@ -78,11 +78,16 @@ def is_stable(A) -> bool | np.ndarray:
     return bool(stable) if A.ndim == 2 else stable
 
 
-def require_stable(A: np.ndarray) -> np.ndarray:
-    """Eigenvalues of the batch ``A`` (N, n, n); ``ValueError`` naming the first unstable one."""
-    poles = np.linalg.eigvals(A) if A.shape[-1] else np.zeros(A.shape[:1] + (0,), complex)
+def require_stable(A: np.ndarray, poles: np.ndarray | None = None, unstable: str = "raise") -> np.ndarray:
+    """Eigenvalues of the batch ``A`` (N, n, n), or ``poles`` if already computed.
+
+    With ``unstable="raise"``, ``ValueError`` naming the first eigenvalue with
+    ``Re >= 0``; with ``"inf"`` the caller sorts the systems out itself.
+    """
+    if poles is None:
+        poles = np.linalg.eigvals(A) if A.shape[-1] else np.zeros(A.shape[:1] + (0,), complex)
     bad = np.argwhere(poles.real >= 0)
-    if bad.size:
+    if bad.size and unstable == "raise":
         k, i = bad[0]
         where = f"system {k}: " if A.shape[0] > 1 else ""
         raise ValueError(

@@ -23,6 +23,34 @@ Two methods share one batched core (a single system is a batch of one):
     of every sampled local maximum within a factor 2 of the best sample.  Cheaper, but with no certificate: a peak
     that falls between samples and away from every pole frequency is missed.
 
+Where the Hamiltonian iteration starts (``start``) only changes how many
+iterations it needs; it certifies its result from any lower bound:
+
+``"modal"`` (default on a finite band)
+    One eigendecomposition ``A = V diag(lambda) V^-1`` per system (it is
+    also the stability test), a cheap modal sweep
+    ``(C V) diag(1 / (jw - lambda)) (V^-1 B) + D`` at the band edges, a
+    32-point uniform grid (for the broad peaks) and the frequencies
+    ``|Im lambda|`` of the poles in the band (near which the peaks of lightly
+    damped modes sit), then refinement of every sampled local maximum within
+    1 % of the best by the Illinois variant of regula falsi on the analytic
+    slope of ``sigma_max`` (Dowell and Jarratt, "A modified regula falsi
+    method for computing the root of an equation", BIT 11(2), 1971,
+    pp. 168-174).  The best frequency is re-evaluated with the
+    backward-stable solve and handed to the iteration, which then mostly
+    certifies it in one Hamiltonian eigenvalue problem instead of climbing
+    through four or five.  Where ``V`` is singular (a defective ``A``) the
+    ``"poles"`` start is used.
+``"poles"``
+    The band edges and the pole frequencies ``|Im lambda|``, ``|lambda|``,
+    evaluated with the backward-stable solve (the start of the ``"sweep"``
+    samples).  Used on an unbounded band, where the uniform grid of the
+    modal start has no meaning.
+
+On 200 closed loops of the benchmark's ``req2`` (78 states in the Hamiltonian)
+the modal start is about 2.5 times faster; the two starts agree to the
+certificate (``tests/numerics/test_hinf.py``).
+
 Why the Hamiltonian is the default: on the benchmark-sized case (40 states,
 3x3, 12 modes of damping 0.005, band [0, 12] rad/s, ``benchmarks/bench_norms.py``)
 it is both faster (about 5-6 ms against 13-22 ms for the sweep, whose 280-point
@@ -50,12 +78,18 @@ _IMAG_TOL = 1e-6
 _R_RCOND_MIN = 1e-8
 #: Golden ratio conjugate.
 _INVPHI = (np.sqrt(5.0) - 1.0) / 2.0
+#: Uniform grid of the modal start: enough to land near every broad peak.
+_MODAL_GRID = 32
+#: The modal start refines the sampled local maxima within this factor of the best
+#: sample: a sample at a mode's ``|Im lambda|`` is within O(zeta) of that mode's peak.
+_REFINE_WITHIN = 0.99
 
 METHODS = ("hamiltonian", "sweep")
+STARTS = ("modal", "poles")
 
 
 def hinf_norm(A, B=None, C=None, D=None, band=(0.0, np.inf), tol=1e-9,
-              method="hamiltonian"):
+              method="hamiltonian", start="modal", unstable="raise"):
     """H-infinity norm of a stable continuous-time system on a frequency band.
 
     ``max_{w in band} sigma_max(C (jw I - A)^-1 B + D)``.
@@ -72,6 +106,13 @@ def hinf_norm(A, B=None, C=None, D=None, band=(0.0, np.inf), tol=1e-9,
         ``[peak, (1 + 2 tol) peak]`` (``method="hamiltonian"``).
     method : {"hamiltonian", "sweep"}
         See the module docstring.
+    start : {"modal", "poles"}
+        Where the Hamiltonian iteration starts (module docstring); ``"modal"``
+        falls back to ``"poles"`` on an unbounded band.  Ignored by the sweep.
+    unstable : {"raise", "inf"}
+        What a system whose ``A`` is not Hurwitz gives: a ``ValueError``, or
+        the value ``(inf, nan)`` (for samplers, to which an unstable point is
+        a result, not an error).
 
     Returns
     -------
@@ -84,8 +125,8 @@ def hinf_norm(A, B=None, C=None, D=None, band=(0.0, np.inf), tol=1e-9,
     Raises
     ------
     ValueError
-        If ``A`` has an eigenvalue with ``Re >= 0`` (named in the message), or
-        on inconsistent shapes or band.
+        If ``A`` has an eigenvalue with ``Re >= 0`` (named in the message;
+        with ``unstable="raise"``), or on inconsistent shapes, band or options.
 
     Notes
     -----
@@ -113,12 +154,12 @@ def hinf_norm(A, B=None, C=None, D=None, band=(0.0, np.inf), tol=1e-9,
     True
     """
     A, B, C, D = as_batch(A, B, C, D, batched=False)
-    peak, w = _hinf(A, B, C, D, band, tol, method)
+    peak, w = _hinf(A, B, C, D, band, tol, method, start, unstable)
     return float(peak[0]), float(w[0])
 
 
 def hinf_norm_batch(A, B, C, D=None, band=(0.0, np.inf), tol=1e-9,
-                    method="hamiltonian", start_w=None):
+                    method="hamiltonian", start="modal", unstable="raise", start_w=None):
     """H-infinity norms on a band of N stable systems of the same dimensions.
 
     Same as :func:`hinf_norm` with ``A`` of shape (N, n, n), ``B`` (N, n, m),
@@ -127,46 +168,184 @@ def hinf_norm_batch(A, B, C, D=None, band=(0.0, np.inf), tol=1e-9,
 
     Parameters
     ----------
+    start : {"modal", "poles"}
+    unstable : {"raise", "inf"}
+        As in :func:`hinf_norm`; with ``"inf"`` the stable systems are solved
+        together and the others get ``(inf, nan)``.
     start_w : (N,) array, optional
         A frequency in the band per system where the gain is already high
         (e.g. from a cheaper sweep): the Hamiltonian iteration starts from
-        the gain there instead of its own candidates.  It saves iterations;
-        the result is certified from any start.
+        the gain there instead of ``start``.  It saves iterations; the result
+        is certified from any start.
 
     Returns
     -------
     peak, w_peak : ndarray, shape (N,)
+
+    Examples
+    --------
+    The second-order system of :func:`hinf_norm` and an unstable one:
+
+    >>> import numpy as np
+    >>> A = np.array([[[0.0, 1.0], [-4.0, -0.4]], [[0.0, 1.0], [-4.0, 0.4]]])
+    >>> B = np.array([[[0.0], [4.0]]] * 2); C = np.array([[[1.0, 0.0]]] * 2)
+    >>> peak, w = hinf_norm_batch(A, B, C, band=(0.0, 12.0), unstable="inf")
+    >>> bool(np.isclose(peak[0], 1 / (0.2 * np.sqrt(0.99)), rtol=1e-12)), float(peak[1]), float(w[1])
+    (True, inf, nan)
     """
     A, B, C, D = as_batch(A, B, C, D, batched=True)
-    return _hinf(A, B, C, D, band, tol, method, start_w)
+    return _hinf(A, B, C, D, band, tol, method, start, unstable, start_w)
 
 
-def _hinf(A, B, C, D, band, tol, method, start_w=None):
+def _hinf(A, B, C, D, band, tol, method, start="modal", unstable="raise", start_w=None):
     wmin, wmax = check_band(band)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if start not in STARTS:
+        raise ValueError(f"start must be one of {STARTS}, got {start!r}")
+    if unstable not in ("raise", "inf"):
+        raise ValueError(f"unstable must be 'raise' or 'inf', got {unstable!r}")
     if not 0 < tol < 1:
         raise ValueError(f"tol must be in (0, 1), got {tol!r}")
-    poles = require_stable(A)
     if start_w is not None and method == "hamiltonian":
         w0 = np.asarray(start_w, dtype=float).reshape(-1)
         if w0.shape != (A.shape[0],) or np.any(~np.isfinite(w0)) or np.any((w0 < wmin) | (w0 > wmax)):
             raise ValueError(f"start_w must hold one finite frequency in the band per system, got {start_w!r}")
-        N = A.shape[0]
-        # the band edges too: a start where the gain is 0 (a zero of the system) would stall
-        ws = [w0, np.full(N, wmin)] + ([np.full(N, wmax)] if np.isfinite(wmax) else [])
-        gains = np.stack([sigma_max_pairs(A, B, C, D, np.arange(N), x) for x in ws])
-        best = gains.argmax(axis=0)
-        p0 = gains[best, np.arange(N)]
-        w0 = np.stack(ws)[best, np.arange(N)]
-        if np.any(p0 <= 0):
-            peak, w = _candidates(A, B, C, D, poles, wmin, wmax, grid=False)
-            p0, w0 = np.where(p0 > 0, p0, peak), np.where(p0 > 0, w0, w)
-        return _bruinsma_steinbuch(A, B, C, D, p0, w0, wmin, wmax, tol)
-    peak, w = _candidates(A, B, C, D, poles, wmin, wmax, grid=method == "sweep")
+    modal = (method == "hamiltonian" and start == "modal" and start_w is None
+             and np.isfinite(wmax) and A.shape[-1] > 0)
+    # the modal start needs the eigenvectors; its eigenvalues are also the stability test
+    lam, V = np.linalg.eig(A) if modal else (None, None)
+    poles = require_stable(A, poles=lam, unstable=unstable)
+    ok = np.all(poles.real < 0, axis=1)
+    N = A.shape[0]
+    peak, w = np.full(N, np.inf), np.full(N, np.nan)
+    if not ok.any():
+        return peak, w
+    if not ok.all():
+        A, B, C, D, poles = A[ok], B[ok], C[ok], D[ok], poles[ok]
+        V = None if V is None else V[ok]
+        start_w = None if start_w is None else w0[ok]
+    elif start_w is not None:
+        start_w = w0
+    if modal:
+        try:
+            start_w = _modal_start(B, C, D, poles, V, wmin, wmax)
+        except np.linalg.LinAlgError:  # a defective A (singular V): the pole frequencies instead
+            start_w = None
+    if start_w is not None and method == "hamiltonian":
+        p0, w0 = _start_from(A, B, C, D, poles, start_w, wmin, wmax)
+        peak[ok], w[ok] = _bruinsma_steinbuch(A, B, C, D, p0, w0, wmin, wmax, tol)
+        return peak, w
+    p0, w0 = _candidates(A, B, C, D, poles, wmin, wmax, grid=method == "sweep")
     if method == "hamiltonian":
-        return _bruinsma_steinbuch(A, B, C, D, peak, w, wmin, wmax, tol)
+        p0, w0 = _bruinsma_steinbuch(A, B, C, D, p0, w0, wmin, wmax, tol)
+    peak[ok], w[ok] = p0, w0
     return peak, w
+
+
+def _start_from(A, B, C, D, poles, start_w, wmin, wmax):
+    """The gain at ``start_w`` or a band edge, whichever is higher, with the backward-stable solve."""
+    N = A.shape[0]
+    # the band edges too: a start where the gain is 0 (a zero of the system) would stall
+    ws = [start_w, np.full(N, wmin)] + ([np.full(N, wmax)] if np.isfinite(wmax) else [])
+    gains = np.stack([sigma_max_pairs(A, B, C, D, np.arange(N), x) for x in ws])
+    best = gains.argmax(axis=0)
+    p0 = gains[best, np.arange(N)]
+    w0 = np.stack(ws)[best, np.arange(N)]
+    if np.any(p0 <= 0):
+        peak, w = _candidates(A, B, C, D, poles, wmin, wmax, grid=False)
+        p0, w0 = np.where(p0 > 0, p0, peak), np.where(p0 > 0, w0, w)
+    return p0, w0
+
+
+def _modal_sigma(CV, lam, ViB, D, w):
+    """``sigma_max`` of the modal form at ``w[k]`` for system ``k`` of the stacks (-inf if not finite)."""
+    H = np.einsum("kpi,ki,kim->kpm", CV, 1.0 / (1j * w[:, None] - lam), ViB) + D
+    if H.shape[1] > H.shape[2]:
+        H = np.swapaxes(H, 1, 2)
+    # the top eigenvalue of H H^* (the smaller side) costs less than an SVD
+    s = np.sqrt(np.abs(np.linalg.eigvalsh(H @ np.swapaxes(H.conj(), 1, 2))[:, -1]))
+    return np.where(np.isfinite(s), s, -np.inf)
+
+
+def _modal_slope(CV, lam, ViB, D, w):
+    """``sigma_max`` of the modal form and its derivative in ``w``, ``Re(u^H H'(jw) v)``.
+
+    ``H'(jw) = (C V) diag(-j / (jw - lambda)^2) (V^-1 B)``; ``u``, ``v`` the
+    top singular vectors (the derivative of a simple singular value).
+    """
+    r = 1.0 / (1j * w[:, None] - lam)
+    H = np.einsum("kpi,ki,kim->kpm", CV, r, ViB) + D
+    dH = np.einsum("kpi,ki,kim->kpm", CV, -1j * r * r, ViB)
+    U, sv, Vh = np.linalg.svd(H)
+    slope = np.einsum("kp,kpm,km->k", U[:, :, 0].conj(), dH, Vh[:, 0, :].conj()).real
+    ok = np.isfinite(sv[:, 0]) & np.isfinite(slope)
+    return np.where(ok, sv[:, 0], -np.inf), np.where(ok, slope, 0.0)
+
+
+def _illinois_refine(stacks, a, b, best_x, best_f, xtol=1e-10, maxiter=40):
+    """Local maxima of ``sigma_max`` on brackets ``[a, b]``: Illinois regula falsi on its slope.
+
+    Where the slope is > 0 at ``a`` and < 0 at ``b`` the bracket holds a
+    local maximum; the Illinois variant of regula falsi (Dowell and Jarratt,
+    BIT 11(2), 1971) halves the slope kept at an end that stays put twice, so
+    it converges superlinearly where plain regula falsi would stall.  Returns
+    the best point and value seen per bracket (the sampled ``best_x,
+    best_f`` where no sample beat them).
+    """
+    (fa, ga), (fb, gb) = _modal_slope(*stacks, a), _modal_slope(*stacks, b)
+    go = (ga > 0) & (gb < 0)
+    side = np.zeros(a.shape, dtype=int)  # which end moved last: -1 a, +1 b
+    for _ in range(maxiter):
+        if not go.any():
+            break
+        with np.errstate(divide="ignore", invalid="ignore"):  # finished brackets: 0 / 0
+            x = b - gb * (b - a) / (gb - ga)
+        x = np.where(np.isfinite(x) & (x > a) & (x < b), x, 0.5 * (a + b))
+        fx, gx = _modal_slope(*stacks, x)
+        up = go & (fx > best_f)
+        best_f, best_x = np.where(up, fx, best_f), np.where(up, x, best_x)
+        right = gx < 0  # the maximum is in [a, x]
+        ga = np.where(right & (side == 1), 0.5 * ga, ga)
+        gb = np.where(~right & (side == -1), 0.5 * gb, gb)
+        b, gb = np.where(right, x, b), np.where(right, gx, gb)
+        a, ga = np.where(right, a, x), np.where(right, ga, gx)
+        side = np.where(right, 1, -1)
+        go &= (b - a) > xtol * np.maximum(x, 1.0)
+    return best_x, best_f
+
+
+def _modal_start(B, C, D, lam, V, wmin, wmax):
+    """Frequency of the best modal-sweep value per system (``wmin`` where none is finite).
+
+    Raises ``numpy.linalg.LinAlgError`` when some ``V`` is singular.
+    """
+    N = B.shape[0]
+    w0 = np.full(N, wmin)
+    ViB = np.linalg.solve(V, B.astype(complex))
+    CV = C @ V
+    ws = np.sort(np.concatenate([
+        np.broadcast_to([wmin, wmax], (N, 2)),
+        np.broadcast_to(np.linspace(wmin, wmax, _MODAL_GRID), (N, _MODAL_GRID)),
+        np.clip(np.abs(lam.imag), wmin, wmax),
+    ], axis=1), axis=1)
+    K = ws.shape[1]
+    rep = np.repeat(np.arange(N), K)
+    s = _modal_sigma(CV[rep], lam[rep], ViB[rep], D[rep], ws.ravel()).reshape(N, K)
+    pad = np.full((N, 1), -np.inf)
+    left, right = np.hstack([pad, s[:, :-1]]), np.hstack([s[:, 1:], pad])
+    sysi, i = np.nonzero((s > left) & (s >= right) & (s >= _REFINE_WITHIN * s.max(axis=1)[:, None]))
+    # brackets end at the nearest *different* samples (pole frequencies repeat)
+    prev = np.stack([np.searchsorted(row, row, side="left") - 1 for row in ws])
+    nxt = np.stack([np.searchsorted(row, row, side="right") for row in ws])
+    a = ws[sysi, np.maximum(prev[sysi, i], 0)]
+    b = ws[sysi, np.minimum(nxt[sysi, i], K - 1)]
+    best_x, best_f = _illinois_refine((CV[sysi], lam[sysi], ViB[sysi], D[sysi]), a, b,
+                                      ws[sysi, i], s[sysi, i])
+    order = np.lexsort((best_f, sysi))  # per system, the last is the best
+    last = np.r_[sysi[order][1:] != sysi[order][:-1], True] if sysi.size else np.zeros(0, bool)
+    w0[sysi[order][last]] = best_x[order][last]
+    return w0
 
 
 def _pole_frequencies(poles, wmin, wmax):
