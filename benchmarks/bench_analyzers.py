@@ -9,13 +9,14 @@ on the same samples (5 rounds) and reports the ratio of their medians and of
 their best rounds.
 
 - ``test_montecarlo_vs_naive``: samples per second of the Monte Carlo exact
-  band norm on ``req2`` (:class:`vvbench_plugins._exact.Evaluator`) against
+  band norm on ``req2`` (:class:`vvbench.analysis.Evaluator`) against
   the naive reference, a Python loop over samples calling
   ``p.statespace(v)``, ``control.frequency_response`` on 2000 points of the
   band and the largest singular value; also the naive sweep's largest
   relative shortfall below the exact norm (it misses sharp peaks).
 - ``test_hinf_kernel``: the same samples through
-  :func:`vvbench.numerics.hinf_norm_batch` (no modal start), for reference.
+  :func:`vvbench.numerics.hinf_norm_batch` from each start (``"modal"``, the
+  default, and ``"poles"``), for the gain of the modal start.
 - ``test_montecarlo_run``: a whole ``montecarlo`` run on ``req2`` (samples
   per second as the analyzer reports it).
 - ``test_vertex_grid72``: ``vertex`` on ``req2/grid72`` (9216 vertices).
@@ -35,9 +36,9 @@ import pytest
 
 import vvbench
 from vvbench import Budget
+from vvbench.analysis import Evaluator
 from vvbench.numerics import hinf_norm_batch
 from vvbench_plugins import wcsearch
-from vvbench_plugins._exact import Evaluator
 from vvbench_plugins.montecarlo import CHUNK, MonteCarlo, Sampler
 from vvbench_plugins.vertex import Vertex
 
@@ -93,11 +94,12 @@ def test_montecarlo_vs_naive(benchmark, req2):
     assert shortfall >= -1e-9  # a sweep never exceeds the band norm
 
 
-def test_hinf_kernel(benchmark, req2):
+@pytest.mark.parametrize("start", ["modal", "poles"])
+def test_hinf_kernel(benchmark, req2, start):
     p, d = req2
 
     def kernel():
-        return hinf_norm_batch(*p.lft.statespace_batch(d), band=p.band)
+        return hinf_norm_batch(*p.lft.statespace_batch(d), band=p.band, start=start)
 
     benchmark.pedantic(kernel, rounds=3, iterations=1)
     _report(benchmark, samples_per_s=len(d) / benchmark.stats.stats.median)
@@ -122,19 +124,19 @@ def test_wcsearch_time_to_target(benchmark, pid):
     p = vvbench.problem(pid)
     target = (1 - 1e-3) * BEST_KNOWN[pid]["value"]
     reached = []
-    exact = wcsearch._Objective.exact
+    exact = Evaluator.__call__
 
-    def timed(obj, d):
-        out = exact(obj, d)
-        if not reached and obj.best[0] >= target:
+    def timed(evaluator, d):  # every exact value of the search goes through an Evaluator
+        vals, freqs = exact(evaluator, d)
+        if not reached and np.any(np.isfinite(vals) & (vals >= target)):
             reached.append(time.perf_counter() - t0)
-        return out
+        return vals, freqs
 
     def run():
         global t0
         reached.clear()
         t0 = time.perf_counter()
-        with mock.patch.object(wcsearch._Objective, "exact", timed):
+        with mock.patch.object(Evaluator, "__call__", timed):
             return wcsearch.WorstCaseSearch().run(p, Budget(time_limit_s=60.0, seed=7))
 
     t0 = time.perf_counter()

@@ -1,7 +1,7 @@
 """``montecarlo``: random sampling of the parameter box, with exact norms per sample.
 
 Each sample's value is the exact norm of the requirement there
-(:mod:`vvbench_plugins._exact`: Bruinsma-Steinbuch band norm for H-infinity,
+(:class:`vvbench.analysis.Evaluator`: Bruinsma-Steinbuch band norm for H-infinity,
 Gramian H2 norm), so the worst sample is a verified lower bound of the worst
 case.  The probability that the requirement is violated (value > bound) gets
 the Clopper-Pearson interval (Clopper and Pearson, "The use of confidence or
@@ -51,8 +51,7 @@ from scipy import stats
 from scipy.stats import qmc
 
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
-
-from ._exact import Best, Clock, Evaluator, family_result
+from vvbench.analysis import Best, Clock, Evaluator, family_result
 
 CONFIDENCE = 0.95
 CHUNK = 64  # samples per evaluation batch of a problem

@@ -1,42 +1,31 @@
 """``vertex``: the classical vertex enumeration, a baseline.
 
-The exact norm (:mod:`vvbench_plugins._exact`) at every corner of the box of
-the parameters other than theta (``2^7 = 128`` on the benchmark), times the
-values of theta of the problem: its fixed theta on a grid member, each
-member's on a family, and on a full problem (theta free) a grid every
-:data:`THETA_STEP_DEG` degrees (-175 to 180, the ``grid72`` values).  The worst
-vertex is a verified lower bound with its witness; nothing says the worst
-case is at a vertex (it need not be, Req2's is close to one: SPEC section 8).
-When the budget ends the best vertex so far is returned, with the count of
-vertices reached.
+The exact norm (:class:`vvbench.analysis.Evaluator`) at every corner of the
+box of the parameters other than the angles (``2^7 = 128`` on the benchmark),
+times the values of the angle of the problem: its fixed value on a grid
+member, each member's on a family, and on a full problem (the angle free) a
+grid every :data:`THETA_STEP_DEG` degrees (-175 to 180, the ``grid72``
+values; :func:`vvbench.analysis.vertex_points`).  The worst vertex is a
+verified lower bound with its witness; nothing says the worst case is at a
+vertex (it need not be, Req2's is close to one: SPEC section 8).  When the
+budget ends the best vertex so far is returned, with the count of vertices
+reached.
 """
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
 from vvbench import Analyzer, Result, hookimpl
-
-from ._exact import Best, Clock, Evaluator, family_result
+from vvbench.analysis import Best, Clock, Evaluator, family_result, vertex_points
 
 THETA_STEP_DEG = 5
 CHUNK = 128  # vertices per evaluation batch
 
 
 def vertices(problem) -> np.ndarray:
-    """Normalized vertices ``(V, k)``: the corners of the non-theta box x the theta grid."""
-    names = problem.parameter_names
-    others = [i for i, n in enumerate(names) if n != "theta"]
-    corners = np.array(list(itertools.product((-1.0, 1.0), repeat=len(others)))).reshape(-1, len(others))
-    if "theta" not in names:
-        return corners
-    thetas = np.radians(np.arange(-180 + THETA_STEP_DEG, 181, THETA_STEP_DEG))
-    out = np.zeros((len(thetas) * len(corners), len(names)))
-    out[:, others] = np.tile(corners, (len(thetas), 1))
-    out[:, names.index("theta")] = np.repeat(np.tan(thetas / 4), len(corners))
-    return out
+    """Normalized vertices ``(V, k)``: the corners of the box x the angle grid (every 5 deg)."""
+    return vertex_points(problem, angles=360 // THETA_STEP_DEG)
 
 
 class _Enumeration:

@@ -1,190 +1,18 @@
 """``wcsearch``: worst-case search by multi-start local optimization over the box and frequency.
 
-What MATLAB's ``wcgain`` does for its lower bound (Balas et al., *Robust
-Control Toolbox User's Guide*, 2021; Packard, Balas et al., "A collection of
-robust control problems leading to LMIs" for the power-iteration variant),
-here as a direct search of the worst-case gain
-
-    max over delta in [-1, 1]^k of  f(delta) = max over w in band of sigma_max(H(jw, delta))
-
-(or the H2 norm for an H2 requirement):
-
-1. screening of the vertices of the box (times a grid of the angle theta
-   when it is free) and of random points, by a coarse batched sweep;
-2. exact evaluation of the best candidates (Bruinsma-Steinbuch band norm);
-3. L-BFGS-B from the best distinct candidates (Byrd, Lu, Nocedal and Zhu,
-   SIAM J. Sci. Comput. 16(5), 1995), with the gradient of ``f`` from the
-   LFT at the peak frequency (envelope theorem; :func:`vvbench.lft.gain_gradient`),
-   central differences for the H2 norm.
-
-Every value returned is the exact norm at its witness, which the harness
-re-evaluates.
+The search itself is :func:`vvbench.analysis.worst_case_search`: screening
+of the corners of the box (times a grid of the angle parameters) and of
+random points, exact band norms of the best candidates, then L-BFGS-B (Byrd,
+Lu, Nocedal and Zhu, SIAM J. Sci. Comput. 16(5), 1995) with analytic LFT
+gradients at the peak frequency, as MATLAB's ``wcgain`` does for its lower
+bound.  Every value returned is the exact norm at its witness, which the
+harness re-evaluates.
 """
 
 from __future__ import annotations
 
-import itertools
-import math
-import time
-
-import numpy as np
-from scipy.optimize import minimize
-
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.lft import gain_gradient
-from vvbench.numerics import freqresp_batch, h2_norm, is_stable
-
-from ._exact import Evaluator
-
-THETA_SCREEN = 36  # values of theta in the screening when it is free (every 10 deg)
-RANDOM_SCREEN = 256
-FAMILY_SCREEN_POINTS = 15_000  # screening points over all members of a family
-SCREEN_FREQS = 240
-LOCAL_STARTS = 8
-H2_STEP = 1e-6
-
-
-class _Objective:
-    """The exact worst-case value at normalized points, with counting and a gradient."""
-
-    def __init__(self, problem):
-        self.p = problem
-        self.L = problem.lft
-        self._exact = Evaluator(problem)
-        self.evaluations = 0
-        self.best = (-math.inf, None, None)  # value, deltas, frequency
-
-    def exact(self, d):
-        """(value, frequency) at one normalized point; ``inf`` if unstable."""
-        vals, ws = self._exact(np.asarray(d, dtype=float)[None])
-        self.evaluations += 1
-        val, w = float(vals[0]), (float(ws[0]) if np.isfinite(ws[0]) else None)
-        if val > self.best[0] and math.isfinite(val):
-            self.best = (float(val), np.array(d, dtype=float), w)
-        return float(val), w
-
-    def value_and_grad(self, d):
-        """Negated value and gradient, for a minimizer."""
-        d = np.clip(d, -1.0, 1.0)
-        val, w = self.exact(d)
-        if not math.isfinite(val):
-            return 1e6, np.zeros_like(d)
-        if self.p.norm == "h2":
-            g = np.zeros_like(d)
-            for i in range(len(d)):
-                e = np.zeros_like(d)
-                e[i] = H2_STEP
-                g[i] = (self.exact(np.clip(d + e, -1, 1))[0] - self.exact(np.clip(d - e, -1, 1))[0]) / (2 * H2_STEP)
-            return -val, -g
-        gg = gain_gradient(self.L, d, w)
-        return -val, -gg.d_delta
-
-    def screen(self, D, deadline: float = math.inf):
-        """Approximate values at many points (coarse sweep / exact H2), for ranking only.
-
-        Points not reached before ``deadline`` keep ``-inf``.
-        """
-        out = np.full(len(D), -np.inf)
-        lo, hi = self.p.band or (0.0, 0.0)
-        w = np.linspace(lo, hi, SCREEN_FREQS)
-        for s in range(0, len(D), 256):
-            if time.monotonic() > deadline:
-                break
-            A, B, C, Dm = self.L.statespace_batch(D[s : s + 256])
-            self.evaluations += len(A)
-            stable = np.atleast_1d(is_stable(A))
-            idx = np.flatnonzero(stable)
-            if self.p.norm == "h2":
-                for k in idx:
-                    out[s + k] = h2_norm(A[k], B[k], C[k], Dm[k])
-                continue
-            if idx.size:
-                H = freqresp_batch(A[idx], B[idx], C[idx], Dm[idx], w, method="eig", max_cond=1e8)
-                out[s + idx] = np.linalg.svd(H, compute_uv=False)[..., 0].max(axis=1)
-        return out
-
-
-def _candidates(problem, rng) -> np.ndarray:
-    """Vertices (x a theta grid when theta is free) and uniform random points, normalized."""
-    names = problem.parameter_names
-    k = len(names)
-    others = [i for i, n in enumerate(names) if n != "theta"]
-    corners = np.array(list(itertools.product((-1.0, 1.0), repeat=len(others))))
-    if "theta" in names:
-        ti = names.index("theta")
-        th = np.linspace(-math.pi, math.pi, THETA_SCREEN, endpoint=False)
-        rows = []
-        for t in th:
-            c = np.zeros((len(corners), k))
-            c[:, others] = corners
-            c[:, ti] = math.tan(t / 4)
-            rows.append(c)
-        vert = np.vstack(rows)
-    else:
-        vert = corners
-    rand = rng.uniform(-1, 1, (RANDOM_SCREEN, k))
-    return np.vstack([vert, rand])
-
-
-def _coarse_to_fine(n: int) -> list[int]:
-    """Indices 0..n-1 in van der Corput order, so that a screening cut short covers the whole grid."""
-    def vdc(k):
-        x, b = 0.0, 0.5
-        while k:
-            x += b * (k & 1)
-            k >>= 1
-            b /= 2
-        return x
-
-    return sorted(range(n), key=vdc)
-
-
-def _cap(D, max_evaluations):
-    """At most half the evaluation budget goes to the screening (vertices first)."""
-    if max_evaluations is None:
-        return D
-    return D[: max(1, max_evaluations // 2)]
-
-
-def _local(obj: _Objective, starts, deadline: float, max_evals: int | None):
-    for d0 in starts:
-        if time.monotonic() > deadline or (max_evals and obj.evaluations >= max_evals):
-            break
-        remaining = None if not max_evals else max(1, max_evals - obj.evaluations)
-
-        def stop_at_deadline(intermediate_result):
-            # SciPy >= 1.11 ends the minimization cleanly on StopIteration
-            if time.monotonic() > deadline:
-                raise StopIteration
-
-        minimize(
-            obj.value_and_grad,
-            d0,
-            jac=True,
-            method="L-BFGS-B",
-            bounds=[(-1.0, 1.0)] * len(d0),
-            options={"maxiter": 60, "maxfun": remaining or 15000, "ftol": 1e-12, "gtol": 1e-10},
-            callback=stop_at_deadline,
-        )
-
-
-def _distinct_best(D, vals, m, min_dist=0.25):
-    order = np.argsort(-vals)
-    picked = []
-    for i in order:
-        if not np.isfinite(vals[i]):
-            continue
-        if all(np.abs(D[i] - D[j]).max() > min_dist for j in picked):
-            picked.append(i)
-        if len(picked) == m:
-            break
-    return [D[i] for i in picked]
-
-
-def _witness(problem, obj: _Objective) -> tuple[float, dict]:
-    val, d, w = obj.best
-    params = problem.denormalize(d)[0]
-    return val, {"parameters": {**params, **problem.fixed}, "frequency": w}
+from vvbench.analysis import worst_case_search
 
 
 class WorstCaseSearch(Analyzer):
@@ -200,62 +28,7 @@ class WorstCaseSearch(Analyzer):
         return problem.norm in ("hinf", "h2")
 
     def run(self, problem, budget) -> Result:
-        t0 = time.monotonic()
-        deadline = t0 + 0.85 * budget.time_limit_s
-        rng = np.random.default_rng(budget.seed)
-        if problem.is_family:
-            return self._run_family(problem, budget, rng, deadline)
-        obj = _Objective(problem)
-        D = _cap(_candidates(problem, rng), budget.max_evaluations)
-        vals = obj.screen(D, deadline)
-        _local(obj, _distinct_best(D, vals, LOCAL_STARTS), deadline, budget.max_evaluations)
-        if obj.best[1] is None:
-            return Result(evaluations=obj.evaluations, messages=["no stable point found"])
-        val, wit = _witness(problem, obj)
-        return Result(lower_bound=val, witness=wit, evaluations=obj.evaluations)
-
-    def _run_family(self, problem, budget, rng, deadline) -> Result:
-        """Screen every member with the same candidates, then search the most critical members."""
-        members = problem.members
-        objs = [_Objective(m) for m in members]
-        cap = None if budget.max_evaluations is None else max(1, budget.max_evaluations // (2 * len(members)))
-        D = _cap(_candidates(members[0], rng), cap)
-        if len(members) * len(D) > FAMILY_SCREEN_POINTS:
-            D = D[: max(1, FAMILY_SCREEN_POINTS // len(members))]  # vertices first
-        t0 = time.monotonic()
-        screen_until = t0 + 0.6 * (deadline - t0)  # leave time for the exact values and the local searches
-        screened = {}
-        for i in _coarse_to_fine(len(members)):
-            if time.monotonic() > screen_until:
-                break
-            screened[i] = objs[i].screen(D, screen_until)
-        # exact value of every screened member at its best candidate: a lower bound per member
-        for i, v in screened.items():
-            objs[i].exact(D[int(np.argmax(v))])
-        order = sorted(screened, key=lambda i: -objs[i].best[0])
-        per_member = max(1, LOCAL_STARTS // 2)
-        for i in order[:LOCAL_STARTS]:
-            spent = sum(o.evaluations for o in objs)
-            if time.monotonic() > deadline or (budget.max_evaluations and spent >= budget.max_evaluations):
-                break
-            o = objs[i]
-            cap = None if budget.max_evaluations is None else o.evaluations + budget.max_evaluations - spent
-            _local(o, _distinct_best(D, screened[i], per_member), deadline, cap)
-        results = {}
-        for m, o in zip(members, objs):
-            if o.best[1] is None:
-                continue
-            val, wit = _witness(m, o)
-            results[m.id] = Result(lower_bound=val, witness=wit, evaluations=o.evaluations)
-        total = sum(o.evaluations for o in objs)
-        if not results:
-            return Result(evaluations=total, messages=["no stable point found"])
-        best_id = max(results, key=lambda k: results[k].lower_bound)
-        best = results[best_id]
-        wit = dict(best.witness, member=best_id)
-        msgs = [f"screened {len(screened)} of {len(members)} members ({len(D)} points each); "
-                f"searched {min(LOCAL_STARTS, len(screened))}"]
-        return Result(lower_bound=best.lower_bound, witness=wit, evaluations=total, members=results, messages=msgs)
+        return worst_case_search(problem, budget)
 
 
 @hookimpl

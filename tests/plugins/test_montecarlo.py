@@ -1,18 +1,17 @@
-"""montecarlo: conformance, exact per-sample norms, Clopper-Pearson coverage on known cases."""
+"""montecarlo: conformance, Clopper-Pearson coverage on known cases, the benchmark.
+
+The exact per-sample norms are vvbench.analysis.Evaluator's (tests/analysis/test_evaluation.py).
+"""
 
 import math
 
-import control
 import numpy as np
 import pytest
 from scipy import stats
-from scipy.optimize import minimize_scalar
 
 import vvbench
 from vvbench import LFR, Budget, Parameter, check_analyzer
 from vvbench.harness.verification import verify
-from vvbench.numerics import hinf_norm_batch
-from vvbench_plugins._exact import Evaluator
 from vvbench_plugins.montecarlo import (MonteCarlo, MonteCarloLHS, MonteCarloNormal, Sampler,
                                         clopper_pearson)
 
@@ -20,69 +19,6 @@ from vvbench_plugins.montecarlo import (MonteCarlo, MonteCarloLHS, MonteCarloNor
 @pytest.mark.parametrize("cls", [MonteCarlo, MonteCarloLHS, MonteCarloNormal])
 def test_conformance(cls):
     check_analyzer(cls)
-
-
-# ------------------------------------------------------------------ exact norms
-@pytest.fixture(scope="module")
-def req2_samples():
-    p = vvbench.problem("req2")
-    d = Sampler(p, "uniform", "random", np.random.default_rng(3))(20)
-    vals, freqs = Evaluator(p)(d)
-    return p, d, vals, freqs
-
-
-def _refined_sweep(p, point):
-    """Dense sweep of the band (20 001 points) refined by Brent around its best sample."""
-    w = np.linspace(*p.band, 20001)
-    g = p.gain(point, w)
-    k = int(np.argmax(g))
-    lo, hi = w[max(k - 1, 0)], w[min(k + 1, len(w) - 1)]
-    r = minimize_scalar(lambda x: -p.gain(point, [x])[0], bounds=(lo, hi), method="bounded",
-                        options={"xatol": 1e-12})
-    return max(g[k], -r.fun)
-
-
-def test_sample_norms_equal_a_refined_dense_sweep(req2_samples):
-    p, d, vals, freqs = req2_samples
-    assert np.all(np.isfinite(vals))
-    for point, v, w in zip(p.denormalize(d), vals, freqs):
-        ref = _refined_sweep(p, point)
-        assert v == pytest.approx(ref, rel=1e-6)
-        assert p.value(point, frequency=w) == pytest.approx(v, rel=1e-12)  # the witness reproduces
-
-
-def test_sample_norms_equal_linfnorm_where_the_global_peak_is_in_band(req2_samples):
-    p, d, vals, _ = req2_samples
-    compared = 0
-    for point, v in zip(p.denormalize(d), vals):
-        norm, w = control.linfnorm(p.statespace(point), tol=1e-10)
-        if p.band[0] <= w <= p.band[1]:
-            assert v == pytest.approx(norm, rel=1e-6)
-            compared += 1
-        else:  # the global peak is outside the band: the band norm is below it
-            assert v <= norm * (1 + 1e-9)
-    assert compared >= 5
-
-
-def test_sample_norms_equal_the_numerics_kernel(req2_samples):
-    p, d, vals, freqs = req2_samples
-    ref, _ = hinf_norm_batch(*p.lft.statespace_batch(d), band=p.band)
-    np.testing.assert_allclose(vals, ref, rtol=1e-8)
-
-
-def test_band_norms_on_defective_and_clustered_systems():
-    from vvbench_plugins._exact import band_norms
-
-    A = np.array([[[-1.0, 1.0, 0.0], [0.0, -1.0, 1.0], [0.0, 0.0, -1.0]],   # one Jordan block
-                  [[-0.01, 5.0, 0.0], [-5.0, -0.01, 0.0], [0.0, 0.0, -0.0100001]]])  # sharp mode
-    B = np.ones((2, 3, 1))
-    C = np.ones((2, 1, 3))
-    D = np.zeros((2, 1, 1))
-    for band in [(0.0, 12.0), (1.0, 4.0)]:
-        ref, _ = hinf_norm_batch(A, B, C, D, band=band)
-        peak, w = band_norms(A, B, C, D, band)
-        np.testing.assert_allclose(peak, ref, rtol=1e-8)
-        assert np.all((band[0] <= w) & (w <= band[1]))
 
 
 # ---------------------------------------------------------- Clopper-Pearson
@@ -134,14 +70,6 @@ class Toy:
             cdf = stats.truncnorm.cdf(edge, (p.low - p.nominal) / sd, (p.high - p.nominal) / sd,
                                       loc=p.nominal, scale=sd)
         return 1 - cdf if upper else cdf
-
-
-def test_toy_norms_are_the_closed_forms():
-    toy = Toy("pole", 2.0)
-    c = np.array([[-0.6], [0.0 + 1e-3], [0.6]]) / 1.0  # normalized: c = 0.5 + delta
-    vals, freqs = Evaluator(toy)(c)
-    assert vals[0] == math.inf and np.isnan(freqs[0])
-    np.testing.assert_allclose(vals[1:], [1 / 0.501, 1 / 1.1], rtol=1e-9)
 
 
 @pytest.mark.parametrize("cls, kind, bound", [

@@ -1,0 +1,67 @@
+"""vvbench.analysis.worst_case_search: a known worst case, settings, and the wcsearch analyzer."""
+
+import numpy as np
+import pytest
+
+import vvbench
+from vvbench import LFR, Budget, Parameter
+from vvbench.analysis import worst_case_search
+from vvbench.harness.verification import verify
+
+
+class Toy:
+    """``k / (s^2 + 2 zeta wn s + wn^2)`` with ``k`` in [1, 2], ``zeta`` in [0.05, 0.2], ``wn = 2``.
+
+    Resonant peak ``k / (wn^2 2 zeta sqrt(1 - zeta^2))`` at ``wn sqrt(1 - 2 zeta^2)``
+    (Ogata, *Modern Control Engineering*, 5th ed., sec. 8-2): the worst case is the
+    corner ``k = 2``, ``zeta = 0.05``, inside the band [0, 12].
+    """
+
+    norm, band, fixed, is_family, members, id, bound = "hinf", (0.0, 12.0), {}, False, (), "toy", None
+
+    def __init__(self):
+        k, z = Parameter("k", 1.5, 1.0, 2.0), Parameter("zeta", 0.1, 0.05, 0.2)
+        s = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])  # integrator 1/s
+        # x'' = -4 x - 4 zeta x' + k u as two integrators closed through the parameters
+        inner = s.feedback(LFR.parameter(z) * 4.0)
+        self.lft = LFR.parameter(k) @ (s @ inner).feedback(LFR.from_statespace(A=np.zeros((0, 0)),
+                                                                              B=np.zeros((0, 1)),
+                                                                              C=np.zeros((1, 0)),
+                                                                              D=[[4.0]]))
+        self.parameters = (k, z)
+        self.parameter_names = ("k", "zeta")
+
+    def denormalize(self, d):
+        return [{p.name: float(p.denormalize(x)) for p, x in zip(self.parameters, row)}
+                for row in np.atleast_2d(d)]
+
+
+def test_finds_the_known_worst_corner():
+    toy = Toy()
+    r = worst_case_search(toy, Budget(time_limit_s=30, max_evaluations=400, seed=0))
+    zeta = 0.05
+    truth = 2.0 / (4.0 * 2 * zeta * np.sqrt(1 - zeta ** 2))
+    assert r.lower_bound == pytest.approx(truth, rel=1e-8)  # the band norm's certificate and the peak
+    assert r.witness["parameters"] == {"k": pytest.approx(2.0), "zeta": pytest.approx(0.05)}
+    assert r.witness["frequency"] == pytest.approx(2 * np.sqrt(1 - 2 * zeta ** 2), rel=1e-6)
+    assert 0 < r.evaluations <= 400
+
+
+@pytest.mark.parametrize("kw, match", [({"angles": 0}, "angles must be an integer >= 1, got 0"),
+                                       ({"local_starts": 1.5}, "local_starts must be an integer"),
+                                       ({"screen_frequencies": 1}, "screen_frequencies must be")])
+def test_bad_settings_are_one_line_errors(kw, match):
+    with pytest.raises(ValueError, match=match):
+        worst_case_search(Toy(), Budget(time_limit_s=1), **kw)
+
+
+def test_the_wcsearch_analyzer_is_the_search():
+    from vvbench_plugins.wcsearch import WorstCaseSearch
+
+    p = vvbench.problem("req3/theta=180deg")
+    budget = Budget(time_limit_s=60, max_evaluations=600, seed=4)
+    a, b = WorstCaseSearch().run(p, budget), worst_case_search(p, budget)
+    assert (a.lower_bound, a.witness, a.evaluations, a.messages) == (b.lower_bound, b.witness, b.evaluations,
+                                                                     b.messages)
+    # systune's worst-case variance 0.1223 at theta = 180 deg (the vertex baseline's 0.12232)
+    assert a.lower_bound >= 0.1223 and verify(p, a).lower_bound_verified

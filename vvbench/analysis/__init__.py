@@ -1,0 +1,41 @@
+"""The toolkit for writing analyzers: exact evaluation, budgets, corner grids, worst-case search.
+
+The shipped analyzers (``montecarlo``, ``vertex``, ``wcsearch`` and the mu
+analyzers that start from the worst-case search) are written with these;
+a third-party analyzer can use them the same way::
+
+    from vvbench import Analyzer, hookimpl
+    from vvbench.analysis import Best, Clock, Evaluator, vertex_points
+
+    class Corners(Analyzer):
+        name = "corners"
+
+        def run(self, problem, budget):
+            clock, best, evaluate = Clock(budget), Best(), Evaluator(problem)
+            points = vertex_points(problem)
+            n = int(min(len(points), clock.left(0)))
+            best.update(points[:n], *evaluate(points[:n]))
+            return best.result(problem, evaluations=n)
+
+:class:`Evaluator`
+    Exact values of a requirement at batches of normalized points.
+:class:`Best`
+    The worst value seen so far, its witness and its :class:`vvbench.Result`.
+:class:`Clock`
+    A run's budget: the time left (with a margin) and the evaluations left.
+:func:`family_result`
+    A family problem's result from its members' results.
+:func:`vertex_points`, :func:`angle_values`
+    The corners of the box times a grid of the angle parameters.
+:func:`worst_case_search`
+    Screening and multi-start local optimization: a verified lower bound.
+"""
+
+from .evaluation import Best, Clock, Evaluator, family_result
+from .grids import angle_values, vertex_points
+from .search import worst_case_search
+
+__all__ = [
+    "Best", "Clock", "Evaluator", "angle_values", "family_result", "vertex_points",
+    "worst_case_search",
+]
