@@ -223,7 +223,7 @@ def test_bad_proof_reuses_a_neighbours_scalings_and_only_where_they_hold():
     others full; found by a 300 s run) proved bad by one D-G solve; its neighbour in theta by those
     scalings (no solve); a box at w1 5.0-5.07 (outside the region: a point there is below the bound
     at the frequency, checked exactly) is not, whatever the scalings kept."""
-    from vvbench_plugins._exact import Clock
+    from vvbench.analysis import Clock
     from vvbench_plugins.probmu import Box, _Run
 
     p = vvbench.problem(LOOP2)
@@ -257,7 +257,7 @@ def test_a_declared_period_is_checked_before_the_range_is_folded():
     refused, with a message, and the interval still contains the closed form; Req2's theta (period
     pi, SPEC section 8) is folded: 4 pieces of 45 degrees on [-pi, 0], each standing for itself and
     its image, their probabilities adding to 1."""
-    from vvbench_plugins._exact import Clock
+    from vvbench.analysis import Clock
     from vvbench_plugins.probmu import _Run
 
     toy = FeedbackToy(1.0, period=1.0)

@@ -47,9 +47,12 @@ iterations it needs; it certifies its result from any lower bound:
     samples).  Used on an unbounded band, where the uniform grid of the
     modal start has no meaning.
 
-On 200 closed loops of the benchmark's ``req2`` (78 states in the Hamiltonian)
-the modal start is about 2.5 times faster; the two starts agree to the
-certificate (``tests/numerics/test_hinf.py``).
+On 200 closed loops of the benchmark's ``req2`` (39 states) the modal start
+is about 3.5 times faster than the pole start, on the 40-state systems of
+``benchmarks/bench_norms.py`` about 1.6 times (medians of paired rounds on a
+loaded 2-core machine); the two agree to the certificate
+(``tests/numerics/test_hinf.py``).  A nearly singular ``V`` only spoils the
+start, never the result.
 
 Why the Hamiltonian is the default: on the benchmark-sized case (40 states,
 3x3, 12 modes of damping 0.005, band [0, 12] rad/s, ``benchmarks/bench_norms.py``)
