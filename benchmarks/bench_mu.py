@@ -65,11 +65,10 @@ def test_band_cover_of_a_grid_member(benchmark, pid):
 
     sys.path.insert(0, str(Path(__file__).parents[1] / "plugins"))
     from vvbench import Budget
-    from vvbench.analysis import certify
-    from vvbench_plugins.wcsearch import WorstCaseSearch
+    from vvbench.analysis import certify, worst_case_search
 
     p = vvbench.problem(pid)
-    lower = WorstCaseSearch().run(p, Budget(time_limit_s=10, seed=0))
+    lower = worst_case_search(p, Budget(time_limit_s=10, seed=0))
     res, cover = benchmark.pedantic(lambda: certify(p, lower, math.inf), rounds=3, iterations=1)
     benchmark.extra_info.update(upper=res.upper_bound, lower=res.lower_bound, solves=cover.solves,
                                 reused=cover.reused, intervals=len(cover.intervals))
