@@ -60,10 +60,7 @@ def test_band_cover_of_a_grid_member(benchmark, pid):
     """One member of mu-grid: the D-G cover of the whole band at the level of its
     verified worst case (from the search) times 1.001: what mu-grid pays per member."""
     import math
-    import sys
-    from pathlib import Path
 
-    sys.path.insert(0, str(Path(__file__).parents[1] / "plugins"))
     from vvbench import Budget
     from vvbench.analysis import certify, worst_case_search
 
