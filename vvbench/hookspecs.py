@@ -67,3 +67,50 @@ def vvbench_check_certificate(problem, result):
         ``(False, why)`` if it does not, ``None`` if this checker does not
         know this kind of certificate.
     """
+
+
+@hookspec
+def vvbench_plot_result(problem, analyzer, result, path):
+    """Draw the picture of one result of this plugin's own analyzers; the extension point for figures.
+
+    Called by the leaderboard (:func:`vvbench.harness.leaderboard.report`)
+    for every ``ok`` result row, once per implementation: the harness knows
+    nothing of a plugin's certificate format, so an analyzer whose result
+    has a picture of its own (the boxes of a branch and bound, the scalings
+    of a mu bound) draws it here.  An implementation recognises the results
+    of the analyzers its plugin provides, by ``analyzer`` (and, if it likes,
+    by ``result.certificate["kind"]``), and returns ``None`` for every other
+    row.  Figures are placed in the section of the row's problem, captioned
+    with the analyzer, the problem and the repetition.
+
+    An implementation that raises, returns a file that is not a PNG, or a
+    path outside the figures directory, costs only its own figure: the
+    leaderboard shows a one-line note in its place and draws the rest.
+    Axis scales and labels of the problem's parameters should come from
+    their metadata (:meth:`vvbench.lft.Parameter.display`,
+    :attr:`vvbench.lft.Parameter.label`), not from their names.
+
+    Parameters
+    ----------
+    problem : vvbench problem or None
+        The problem of the row, rebuilt from its id (its ``parameters``
+        carry the display metadata); ``None`` when the leaderboard cannot
+        rebuild it (a problem object of a campaign that is not in the
+        catalog and was not handed to the leaderboard).
+    analyzer : str
+        Name of the analyzer that produced the row.
+    result : vvbench.Result
+        The result as the row stores it, rebuilt with
+        :meth:`vvbench.Result.from_dict`: bounds, witness, ``certificate``,
+        probability bounds, evaluations, the row's messages (the harness's
+        verdicts included) and the per-member bounds.
+    path : pathlib.Path
+        Where to write the figure: a ``.png`` file name in the leaderboard's
+        figures directory, unique to the row (problem, analyzer, repetition).
+
+    Returns
+    -------
+    pathlib.Path or None
+        The PNG written (normally ``path``), or ``None`` when this
+        implementation does not draw this row.
+    """

@@ -96,8 +96,8 @@ The leaf boxes and the history of the interval travel in
      "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided"], ...],
      "history": [[seconds, lower, upper, boxes], ...]}
 
-from which :func:`vvbench.harness.plots.probability_boxes` draws the picture (the
-leaderboard does, for every prob-mu row).
+from which :func:`vvbench_plot_result` draws the picture (the leaderboard asks it
+for every prob-mu row).
 """
 
 from __future__ import annotations
@@ -801,13 +801,22 @@ def _result(cfg, problem, clock, parts, msgs) -> Result:
                        certificate=cert, evaluations=points + solves, messages=msgs)
 
 
-def plot(result_or_certificate, path, params=None):
-    """Write the picture of a run (box partition on two parameters, interval against time) as a PNG."""
-    from vvbench.harness.plots import probability_boxes
-
-    return probability_boxes(result_or_certificate, path, params)
-
-
 @hookimpl
 def vvbench_analyzers():
     return [ProbMu]
+
+
+@hookimpl
+def vvbench_plot_result(problem, analyzer, result, path):
+    """The picture of a prob-mu result: its leaf boxes and its interval against time.
+
+    Drawn from the ``prob-boxes`` certificate (:mod:`._probmu_plot`), the
+    axes in the display units of the problem's parameters; ``None`` for the
+    results of other analyzers and for a prob-mu result without boxes.
+    """
+    cert = result.certificate
+    if analyzer != ProbMu.name or not isinstance(cert, dict) or cert.get("kind") != "prob-boxes":
+        return None
+    from ._probmu_plot import probability_boxes  # matplotlib only where a picture is drawn
+
+    return probability_boxes(cert, path, getattr(problem, "parameters", ()))

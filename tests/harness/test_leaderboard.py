@@ -62,5 +62,5 @@ def test_a_guaranteed_interval_that_misses_the_monte_carlo_interval_is_flagged(t
     md = write_leaderboard(df, tmp_path)["markdown"].read_text()
     assert "Probability of violation" in md and "DISAGREES with montecarlo" in md
     # the picture of the boxes, projected on the two parameters split the most (b, then a)
-    png = tmp_path / "figures" / "req2_loop2_band=11-12_initial_prob-mu_boxes.png"
+    png = tmp_path / "figures" / "req2_loop2_band=11-12_initial_prob-mu_0.png"
     assert png.stat().st_size > 1000 and png.name in md

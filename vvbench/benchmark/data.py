@@ -48,7 +48,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     # period pi: "theta and theta + 180 deg give the same closed loop" (SPEC section 8; Rx(theta + pi)
     # = Rx(theta) diag(1, -1, -1)); tests/test_benchmark.py checks it on the closed loops
     Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4", "array angle; LFT variable sigma4 = tan(theta/4)",
-              period=math.pi),
+              period=math.pi, display_unit="deg", display_scale=180 / math.pi),
 )
 PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)
 PARAMETERS_BY_NAME = MappingProxyType({p.name: p for p in PARAMETERS})

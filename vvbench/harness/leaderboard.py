@@ -17,6 +17,7 @@ import pandas as pd
 
 from vvbench.harness import plots
 from vvbench.harness.baselines import load_best_known, load_paper
+from vvbench.harness.registry import default_registry
 from vvbench.harness.scoring import best_lower_bounds, flag_unsound, probability_table, ranking
 
 MARKDOWN = "leaderboard.md"
@@ -28,14 +29,36 @@ _SHOWN = {"rank": "rank", "analyzer": "analyzer", "statuses": "runs", "lower_bou
           "wall_s": "wall s", "cpu_s": "cpu s", "evaluations": "evaluations"}
 
 
-def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=None) -> list[tuple]:
-    """The blocks of the leaderboard of ``df``: ``(kind, content)`` pairs."""
+def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=None, *,
+           registry=None, problems=None) -> list[tuple]:
+    """The blocks of the leaderboard of ``df``: ``(kind, content)`` pairs.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Result rows.
+    figures_dir : Path
+        Where the figures are written.
+    baselines : path-like, optional
+        Baselines directory (best known worst cases, the paper's results).
+    benchmark_json : path-like, optional
+        A pytest-benchmark JSON file whose timings get a table.
+    registry : Registry, optional
+        The plugins asked for their analyzers' figures
+        (``vvbench_plot_result``); default: the installed ones.
+    problems : mapping or iterable of problems, optional
+        Problem objects for ids that :func:`vvbench.problem` does not know
+        (see :func:`vvbench.harness.plots.problems_of`).
+    """
     best_known = load_best_known(baselines)
     paper = load_paper(baselines)
     df = flag_unsound(df, best_known)
     table = ranking(df, best_known)
     best = best_lower_bounds(df, best_known)
     figures_dir.mkdir(parents=True, exist_ok=True)
+    problems = plots.problems_of(df, problems)
+    members = plots.member_bounds(df, problems)
+    own = plots.analyzer_figures(df, figures_dir, (registry or default_registry()).hook, problems)
     blocks = [("h1", "vvbench leaderboard"), ("p", _provenance(df))]
     blocks.append(("p", "Per problem, best first. *gap to best*: how far the best verified lower bound "
                         "of the method is below the best verified worst case known (0 = the best known). "
@@ -55,10 +78,17 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
         if len(published):
             blocks.append(("h3", "Published in the paper"))
             blocks.append(("table", published.drop(columns=["problem"])))
-        name = pid.replace("/", "_").replace("@", "_") + "_theta.png"
-        fig = plots.bounds_vs_theta(df, pid, figures_dir / name, _requirement_bound(pid))
-        if fig is not None:
-            blocks.append(("figure", (fig, f"Bounds against theta on {pid}")))
+        swept = members.loc[members["problem"] == pid, "parameter"].dropna().unique()
+        if len(swept) == 1:
+            name = f"{pid}_{swept[0]}".replace("/", "_").replace("@", "_").replace(":", "_") + ".png"
+            bound = getattr(problems.get(pid), "bound", None)
+            fig = plots.bounds_vs_parameter(members, pid, figures_dir / name, bound)
+            if fig is not None:
+                blocks.append(("figure", (fig, f"Bounds against {swept[0]} on {pid}")))
+        mine = [(kind, content) for p, kind, content in own if p == pid]
+        if mine:
+            blocks.append(("h3", "The analyzers' own figures"))
+            blocks += [("p", content) if kind == "note" else ("figure", content) for kind, content in mine]
     probs = probability_table(df)
     if len(probs):
         blocks.append(("h2", "Probability of violation"))
@@ -70,14 +100,6 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
         for c in ("P lower", "P upper", "width"):
             shown[c] = shown[c].map(lambda v: f"{v:.4%}")
         blocks.append(("table", shown))
-        for (pid, name), g in df[df["status"] == "ok"].groupby(["problem", "analyzer"], sort=True):
-            cert = next((json.loads(c) for c in g.sort_values("repetition")["certificate"].dropna()
-                         if '"prob-boxes"' in c), None)
-            if cert is None:
-                continue
-            file = f"{pid}_{name}_boxes.png".replace("/", "_").replace("@", "_").replace(":", "_")
-            fig = plots.probability_boxes(cert, figures_dir / file)
-            blocks.append(("figure", (fig, f"{name} on {pid}: decided boxes and the interval against time")))
     fig = plots.time_vs_tightness(table, figures_dir / "time_vs_tightness.png")
     if fig is not None:
         blocks += [("h2", "Time against tightness"), ("figure", (fig, "Time against tightness"))]
@@ -90,10 +112,6 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
     if benchmark_json:
         blocks += [("h2", "Timing runs (pytest-benchmark)"), ("table", benchmark_table(benchmark_json))]
     return blocks
-
-
-def _requirement_bound(pid: str):
-    return {"req1": 1.0, "req2": 1.5}.get(pid.split("/")[0].split("@")[0])
 
 
 def _provenance(df: pd.DataFrame) -> str:
@@ -173,8 +191,11 @@ def to_html(blocks) -> str:
             f"<style>{style}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
 
 
-def write_leaderboard(df: pd.DataFrame, out_dir="results", baselines=None, benchmark_json=None) -> dict:
+def write_leaderboard(df: pd.DataFrame, out_dir="results", baselines=None, benchmark_json=None, *,
+                      registry=None, problems=None) -> dict:
     """Write ``leaderboard.md``, ``leaderboard.html`` and ``figures/`` under ``out_dir``.
+
+    The arguments are those of :func:`report`.
 
     Returns
     -------
@@ -182,7 +203,7 @@ def write_leaderboard(df: pd.DataFrame, out_dir="results", baselines=None, bench
         ``{"markdown": path, "html": path}``.
     """
     out_dir = Path(out_dir)
-    blocks = report(df, out_dir / FIGURES, baselines, benchmark_json)
+    blocks = report(df, out_dir / FIGURES, baselines, benchmark_json, registry=registry, problems=problems)
     md, page = out_dir / MARKDOWN, out_dir / HTML
     md.write_text(to_markdown(blocks, out_dir))
     page.write_text(to_html(blocks))

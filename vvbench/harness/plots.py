@@ -1,4 +1,11 @@
-"""The leaderboard's figures, drawn with matplotlib from the result rows alone."""
+"""The leaderboard's figures, drawn with matplotlib from the result rows alone.
+
+The harness draws what every analyzer's rows have in common (bounds per
+member of a family, time against tightness) and asks the plugins, through
+the ``vvbench_plot_result`` hook, for the pictures of their own results
+(:func:`analyzer_figures`).  Parameter names, units and display scales come
+from the problems' :class:`vvbench.lft.Parameter` metadata.
+"""
 
 from __future__ import annotations
 
@@ -11,54 +18,165 @@ import matplotlib
 matplotlib.use("Agg")  # files only: no display on a benchmark machine or in CI
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
+from vvbench.harness.result import MalformedResult, ProbabilityBounds, Result  # noqa: E402
 from vvbench.harness.scoring import sound_upper_bound  # noqa: E402
 
+_PNG = b"\x89PNG\r\n\x1a\n"
+MEMBER_COLUMNS = ["problem", "analyzer", "member", "parameter", "label", "value", "shown", "lower", "upper"]
 
-def member_bounds(df: pd.DataFrame) -> pd.DataFrame:
-    """Per-member bounds of the ``ok`` rows: problem, analyzer, member, theta_deg, lower, upper."""
+
+def problems_of(df: pd.DataFrame, problems=None) -> dict:
+    """The problem object of every problem id of ``df``: ``{id: problem or None}``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Result rows.
+    problems : mapping or iterable of problems, optional
+        Problems to use as they are (``{id: problem}`` or objects with an
+        ``id``), e.g. those of a campaign run on problem objects.  The other
+        ids are rebuilt with :func:`vvbench.problem`; an id it does not know
+        maps to ``None``.
+    """
+    if problems is None:
+        given = {}
+    elif isinstance(problems, dict):
+        given = dict(problems)
+    else:
+        given = {p.id: p for p in problems}
+    out = {}
+    for pid in sorted(set(df["problem"].dropna())):
+        if pid in given:
+            out[pid] = given[pid]
+            continue
+        try:
+            import vvbench
+
+            out[pid] = vvbench.problem(pid)
+        except Exception:  # noqa: BLE001 - not a catalog id: the figures go without metadata
+            out[pid] = None
+    return out
+
+
+def _parameter(problem, name: str):
+    """The parameter ``name`` of ``problem`` (the full box of a family), or None."""
+    for p in getattr(problem, "parameters", ()) or ():
+        if getattr(p, "name", None) == name:
+            return p
+    return None
+
+
+def _shown(param, name: str, value: float) -> tuple[float, str]:
+    """``(display value, axis label)``; without display metadata the physical value and the name."""
+    if param is not None and hasattr(param, "display") and hasattr(param, "label"):
+        return float(param.display(value)), param.label
+    unit = getattr(param, "unit", "") if param is not None else ""
+    return float(value), f"{name} [{unit}]" if unit else name
+
+
+def _swept(fixed: list[dict]) -> str | None:
+    """The one fixed parameter whose value changes from member to member (a single one if none changes)."""
+    names = sorted({k for f in fixed for k in f})
+    varying = [n for n in names if len({f.get(n) for f in fixed}) > 1]
+    if len(varying) == 1:
+        return varying[0]
+    return names[0] if len(names) == 1 and not varying else None
+
+
+def member_bounds(df: pd.DataFrame, problems=None) -> pd.DataFrame:
+    """Per-member bounds of the ``ok`` rows of family problems.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Result rows.
+    problems : mapping or iterable of problems, optional
+        See :func:`problems_of`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`MEMBER_COLUMNS`: ``parameter`` is the family's swept
+        parameter (the member's fixed parameter that varies across the
+        members; missing when there is none, or several), ``value`` its
+        physical value, ``shown`` and ``label`` its display value and axis
+        label from the :class:`~vvbench.lft.Parameter` metadata; ``lower``
+        the verified lower bound, ``upper`` the sound upper bound (else NaN).
+    """
+    problems = problems_of(df, problems)
     lines = []
     ok = df[df["status"] == "ok"]
     sound = sound_upper_bound(df)
     for i, row in ok.iterrows():
         if pd.isna(row["members"]):
             continue
-        for key, m in json.loads(row["members"]).items():
-            theta = m.get("fixed", {}).get("theta")
+        members = json.loads(row["members"])
+        name = _swept([m.get("fixed", {}) or {} for m in members.values()])
+        param = _parameter(problems.get(row["problem"]), name) if name else None
+        for key, m in members.items():
+            value = (m.get("fixed", {}) or {}).get(name) if name else None
+            shown, label = _shown(param, name, value) if value is not None else (math.nan, None)
             lines.append({
                 "problem": row["problem"], "analyzer": row["analyzer"], "member": key,
-                "theta_deg": math.degrees(theta) if theta is not None else math.nan,
+                "parameter": name if value is not None else None, "label": label,
+                "value": math.nan if value is None else float(value), "shown": shown,
                 "lower": m["lower_bound"] if m.get("lower_bound_verified") else math.nan,
                 "upper": m["upper_bound"] if m.get("upper_bound") is not None and not pd.isna(sound[i]) else math.nan,
             })
-    return pd.DataFrame(lines, columns=["problem", "analyzer", "member", "theta_deg", "lower", "upper"])
+    return pd.DataFrame(lines, columns=MEMBER_COLUMNS)
 
 
-def bounds_vs_theta(df: pd.DataFrame, problem: str, path: Path, bound: float | None = None) -> Path | None:
-    """Lower and upper bounds against theta on a grid problem (the paper's mu-bound figures)."""
-    m = member_bounds(df)
-    m = m[(m["problem"] == problem) & m["theta_deg"].notna()]
-    if m.empty:
+def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = None) -> Figure | None:
+    """Lower and upper bounds per member against the swept parameter of a family (the paper's mu-bound figures).
+
+    Parameters
+    ----------
+    members : pandas.DataFrame
+        :func:`member_bounds` of the result rows.
+    problem : str
+        Id of the family problem.
+    bound : float, optional
+        The requirement's bound, drawn as a horizontal line.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or None
+        Best over repetitions at each member (the largest verified lower
+        bound, the smallest sound upper bound) against the parameter in its
+        display unit, the x label from its metadata; ``None`` when
+        ``problem`` has no per-member bounds along a single parameter.
+    """
+    m = members[(members["problem"] == problem) & members["shown"].notna()]
+    if m.empty or m["parameter"].nunique() != 1:
         return None
-    fig, ax = plt.subplots(figsize=(7, 3.6))
+    fig = Figure(figsize=(7, 3.6))
+    ax = fig.subplots()
     for k, (name, g) in enumerate(m.groupby("analyzer")):
-        # Best over repetitions at each theta: max lower bound, min upper bound.
-        g = g.groupby("theta_deg").agg(lower=("lower", "max"), upper=("upper", "min")).reset_index()
+        g = g.groupby("shown").agg(lower=("lower", "max"), upper=("upper", "min")).reset_index()
         color = f"C{k}"
         if g["lower"].notna().any():
-            ax.plot(g["theta_deg"], g["lower"], "o-", ms=3, color=color, label=f"{name} lower")
+            ax.plot(g["shown"], g["lower"], "o-", ms=3, color=color, label=f"{name} lower")
         if g["upper"].notna().any():
-            ax.plot(g["theta_deg"], g["upper"], "s--", ms=3, color=color, label=f"{name} upper")
+            ax.plot(g["shown"], g["upper"], "s--", ms=3, color=color, label=f"{name} upper")
     if bound is not None:
         ax.axhline(bound, color="k", lw=0.8, ls=":", label="requirement")
-    ax.set_xlabel("theta [deg]")
+    ax.set_xlabel(m["label"].iloc[0])
     ax.set_ylabel("worst-case gain")
     ax.set_title(problem)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
+    return fig
+
+
+def bounds_vs_parameter(members: pd.DataFrame, problem: str, path: Path, bound: float | None = None) -> Path | None:
+    """Write :func:`bounds_figure` as a PNG at ``path``; ``None`` (nothing written) when there is no figure."""
+    fig = bounds_figure(members, problem, bound)
+    if fig is None:
+        return None
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -86,68 +204,114 @@ def time_vs_tightness(ranking: pd.DataFrame, path: Path) -> Path | None:
     return path
 
 
-def _prob_certificate(obj) -> dict:
-    cert = getattr(obj, "certificate", obj)
-    if isinstance(cert, dict) and "certificate" in cert and "kind" not in cert:
-        cert = cert["certificate"]
-    if not isinstance(cert, dict) or cert.get("kind") != "prob-boxes":
-        raise ValueError("need a prob-mu Result or its 'prob-boxes' certificate")
-    return cert
+def _number(v):
+    return None if v is None or v is pd.NA or (isinstance(v, float) and math.isnan(v)) else float(v)
 
 
-def probability_boxes(result_or_certificate, path, params=None):
-    """The picture of a ``prob-mu`` run from its ``"prob-boxes"`` certificate alone.
+def row_result(row) -> Result:
+    """The :class:`vvbench.Result` a stored result row records (a dict or a pandas row).
 
-    Left: the leaf boxes projected on two parameters (good green, bad red,
-    undecided grey; the projections overlap, so the colours are translucent).
-    Right: the guaranteed interval ``[P(bad), 1 - P(good)]`` against time.
-    Writes the PNG at ``path``; ``params`` are the two parameters of the projection.
+    The row keeps the verified form of a result: the bounds, the witness,
+    the certificate, the probability bounds (their distribution is not
+    stored: ``"uniform"``), the evaluations, the row's message lines as
+    messages, and per member its bounds and witness.
 
-    Returns ``path``.  Default projection: the two parameters the boxes were
-    split along the most (theta in degrees).
+    Raises
+    ------
+    MalformedResult
+        A row whose fields do not make a valid result.
     """
-    from matplotlib.patches import Rectangle
+    def text(col):
+        v = row.get(col) if hasattr(row, "get") else None
+        return None if v is None or v is pd.NA or (isinstance(v, float) and math.isnan(v)) else v
 
-    cert = _prob_certificate(result_or_certificate)
-    names = cert["parameters"]
-    if not params:
-        full = [hi - lo for lo, hi in cert["ranges"]]
-        # splits along a parameter halve it: log2 of the full width over the box's, summed
-        splits = [sum(math.log2(full[j] / max(b[1][j] - b[0][j], 1e-300)) for b in cert["boxes"])
-                  for j in range(len(names))]
-        params = [names[j] for j in sorted(range(len(names)), key=lambda j: -splits[j])[:2]]
-    params = tuple(params)
-    idx = [names.index(p) for p in params]
-    colours = {"good": "tab:green", "bad": "tab:red", "undecided": "0.6"}
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5))
-    scale = [180 / math.pi if p == "theta" else 1.0 for p in params]
-    for lo, hi, status in sorted(cert["boxes"], key=lambda b: b[2] == "undecided"):
-        if len(idx) == 1:
-            x0, x1 = lo[idx[0]] * scale[0], hi[idx[0]] * scale[0]
-            y0, y1 = 0.0, 1.0
-        else:
-            x0, x1 = lo[idx[0]] * scale[0], hi[idx[0]] * scale[0]
-            y0, y1 = lo[idx[1]] * scale[1], hi[idx[1]] * scale[1]
-        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=colours[status], alpha=0.35,
-                               edgecolor="k", linewidth=0.2))
-    rng = cert["ranges"]
-    ax.set_xlim(rng[idx[0]][0] * scale[0], rng[idx[0]][1] * scale[0])
-    ax.set_xlabel(params[0] + (" (deg)" if params[0] == "theta" else ""))
-    if len(idx) > 1:
-        ax.set_ylim(rng[idx[1]][0] * scale[1], rng[idx[1]][1] * scale[1])
-        ax.set_ylabel(params[1] + (" (deg)" if params[1] == "theta" else ""))
-    ax.set_title(f"{len(cert['boxes'])} leaf boxes: good green, bad red, undecided grey")
-    h = cert["history"]
-    t = [x[0] for x in h]
-    bx.fill_between(t, [100 * x[1] for x in h], [100 * x[2] for x in h], step="post", alpha=0.3)
-    bx.step(t, [100 * x[1] for x in h], where="post", label="lower: P(bad boxes)")
-    bx.step(t, [100 * x[2] for x in h], where="post", label="upper: 1 - P(good boxes)")
-    bx.set_yscale("symlog", linthresh=1.0)
-    bx.set_xlabel("time (s)")
-    bx.set_ylabel("P(violation) (%)")
-    bx.legend()
-    bx.set_title(f"guaranteed interval [{100 * h[-1][1]:.3g} %, {100 * h[-1][2]:.3g} %]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    def load(col):
+        v = text(col)
+        return None if v is None else json.loads(v)
+
+    members = {}
+    for key, m in (load("members") or {}).items():
+        lb = m.get("lower_bound") if m.get("witness") is not None else None
+        members[key] = {"lower_bound": lb, "witness": m.get("witness") if lb is not None else None,
+                        "upper_bound": m.get("upper_bound")}
+    lower, upper = _number(text("probability_lower")), _number(text("probability_upper"))
+    probability = None
+    if lower is not None and upper is not None:
+        probability = vars(ProbabilityBounds(lower, upper, _number(text("probability_confidence"))))
+    witness = load("witness")
+    lb = _number(text("lower_bound")) if witness is not None else None
+    evaluations = text("evaluations")
+    return Result.from_dict({
+        "lower_bound": lb, "witness": witness if lb is not None else None,
+        "upper_bound": _number(text("upper_bound")), "certificate": load("certificate"),
+        "probability": probability, "evaluations": 0 if evaluations is None else int(evaluations),
+        "messages": (text("message") or "").splitlines(), "members": members,
+    })
+
+
+def _file_name(*parts) -> str:
+    return "_".join(str(p) for p in parts).replace("/", "_").replace("@", "_").replace(":", "_") + ".png"
+
+
+def analyzer_figures(df: pd.DataFrame, figures_dir: Path, hook, problems=None) -> list[tuple]:
+    """The analyzers' own figures of the ``ok`` rows, through the ``vvbench_plot_result`` hook.
+
+    Every implementation of the hook is asked about every ``ok`` row, one at
+    a time, so that one that raises costs only its own figure.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Result rows.
+    figures_dir : Path
+        Where the figures are written (one file name per row).
+    hook : pluggy hook relay
+        ``registry.hook`` of the loaded plugins.
+    problems : mapping or iterable of problems, optional
+        See :func:`problems_of`.
+
+    Returns
+    -------
+    list of (str, str, object)
+        ``(problem id, "figure", (path, caption))`` or ``(problem id, "note",
+        one line)``, in the order of problem, analyzer and repetition.
+    """
+    problems = problems_of(df, problems)
+    impls = hook.vvbench_plot_result.get_hookimpls()
+    out = []
+    if not impls:
+        return out
+    root = Path(figures_dir).resolve()
+    ok = df[df["status"] == "ok"].sort_values(["problem", "analyzer", "repetition"])
+    for _, row in ok.iterrows():
+        pid, name, rep = row["problem"], row["analyzer"], int(row["repetition"])
+        what = f"{name} on {pid}, repetition {rep}"
+        try:
+            result = row_result(row)
+        except (MalformedResult, ValueError) as exc:
+            out.append((pid, "note", f"No figure of {what}: its row is not a valid result ({exc})."))
+            continue
+        path = Path(figures_dir) / _file_name(pid, name, rep)
+        seen = set()
+        for impl in impls:
+            plugin = impl.plugin_name.split("#")[0]
+            args = {"problem": problems.get(pid), "analyzer": name, "result": result, "path": path}
+            try:
+                got = impl.function(**{a: args[a] for a in impl.argnames})
+            except Exception as exc:  # noqa: BLE001 - a plugin's failure costs only its figure
+                first = (str(exc).splitlines() or [""])[0][:160]
+                out.append((pid, "note", f"No figure of {what}: plugin {plugin} raised "
+                                         f"{type(exc).__name__}: {first}"))
+                continue
+            if got is None:
+                continue
+            fig = Path(got).resolve()
+            if fig in seen:
+                continue
+            if root not in fig.parents or not fig.is_file() or fig.open("rb").read(8) != _PNG:
+                out.append((pid, "note", f"No figure of {what}: plugin {plugin} returned {str(got)!r}, "
+                                         f"not a PNG file in {figures_dir}"))
+                continue
+            seen.add(fig)
+            out.append((pid, "figure", (Path(got), f"{what} (drawn by plugin {plugin})")))
+    return out

@@ -54,12 +54,22 @@ class Parameter:
         ``theta`` and ``theta + pi`` give the same closed loop, SPEC section 8).
         A statement about the model (kept by :meth:`restrict`), for analyzers
         that fold the range (``prob-mu`` checks it before it relies on it).
+    display_unit : str
+        Unit in which figures and reports show the value, when not ``unit``
+        (an angle kept in ``"rad"`` and shown in ``"deg"``).
+    display_scale : float
+        Shown value per physical value: :meth:`display` is ``display_scale *
+        p`` (``180 / pi`` from rad to deg).  Finite and positive, so that the
+        order of values, and the direction of an axis, is kept.
 
     Examples
     --------
     >>> m = Parameter("mB", 1000.0, 800.0, 1200.0, "kg")
     >>> m.normalize(1100.0), m.denormalize(-1.0)
     (0.5, 800.0)
+    >>> a = Parameter("a", 0.0, -math.pi, math.pi, "rad", display_unit="deg", display_scale=180 / math.pi)
+    >>> a.label, round(a.display(math.pi / 2), 12)
+    ('a [deg]', 90.0)
     """
 
     name: str
@@ -71,8 +81,20 @@ class Parameter:
     description: str = ""
     repetitions: int | None = None
     period: float | None = None
+    display_unit: str = ""
+    display_scale: float = 1.0
 
     def __post_init__(self) -> None:
+        if not isinstance(self.display_unit, str):
+            raise ValueError(f"parameter {self.name!r}: display_unit {self.display_unit!r} must be a str")
+        if (isinstance(self.display_scale, bool) or not isinstance(self.display_scale, (int, float, np.floating))
+                or not (np.isfinite(self.display_scale) and self.display_scale > 0)):
+            raise ValueError(
+                f"parameter {self.name!r}: display_scale {self.display_scale!r} must be a finite positive number"
+            )
+        if self.display_scale != 1.0 and not self.display_unit:
+            # scaled values labelled with the physical unit would misstate them
+            raise ValueError(f"parameter {self.name!r}: display_scale {self.display_scale!r} needs a display_unit")
         if self.period is not None and not (np.isfinite(self.period) and self.period > 0):
             raise ValueError(f"parameter {self.name!r}: period {self.period!r} must be a finite positive number")
         if not (np.isfinite(self.low) and np.isfinite(self.high) and self.low < self.high):
@@ -95,6 +117,25 @@ class Parameter:
         """A parameter ``nominal (1 + spread delta)``, e.g. ``spread=0.2`` for +-20 %."""
         lo, hi = sorted((nominal * (1 - spread), nominal * (1 + spread)))
         return cls(name, float(nominal), lo, hi, unit, "affine", description)
+
+    def display(self, value):
+        """The value as figures show it, in :attr:`shown_unit` (``display_scale * value``).
+
+        Accepts a scalar (returns a float) or an array (returns an array);
+        no range check, so that axis limits and bin edges can be converted too.
+        """
+        v = np.asarray(value, dtype=float) * self.display_scale
+        return float(v) if v.ndim == 0 else v
+
+    @property
+    def shown_unit(self) -> str:
+        """The unit of :meth:`display`: ``display_unit``, else ``unit``."""
+        return self.display_unit or self.unit
+
+    @property
+    def label(self) -> str:
+        """Axis label: the name and the shown unit, e.g. ``"theta [deg]"`` (the name alone without a unit)."""
+        return f"{self.name} [{self.shown_unit}]" if self.shown_unit else self.name
 
     @property
     def mid(self) -> float:
