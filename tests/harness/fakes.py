@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vvbench.lft import Parameter
+
 
 @dataclass(frozen=True)
 class Param:
@@ -24,7 +26,8 @@ class Param:
 
 
 PARAMS = (Param("a", 1.0, 0.5, 2.0), Param("b", 1.0, 0.8, 1.2))
-THETA = Param("theta", 0.0, -math.pi, math.pi, "rad")
+# a real Parameter: the leaderboard shows it in its display unit
+THETA = Parameter("theta", 0.0, -math.pi, math.pi, "rad", display_unit="deg", display_scale=180 / math.pi)
 ZETA = 0.1
 
 

@@ -2,9 +2,12 @@
 
 import json
 
+import pytest
+
 from vvbench.harness import run
 from vvbench.harness.leaderboard import write_leaderboard
 from vvbench.harness.scoring import flag_unsound
+from vvbench.lft import Parameter
 
 
 def test_leaderboard_of_a_fake_campaign(tmp_path, problems, registry):
@@ -64,3 +67,93 @@ def test_a_guaranteed_interval_that_misses_the_monte_carlo_interval_is_flagged(t
     # the picture of the boxes, projected on the two parameters split the most (b, then a)
     png = tmp_path / "figures" / "req2_loop2_band=11-12_initial_prob-mu_0.png"
     assert png.stat().st_size > 1000 and png.name in md
+
+
+def _plots_registry(*plugins):
+    import vvbench_testplugins
+
+    from vvbench.harness import load_registry
+
+    return load_registry(extra=[vvbench_testplugins, *plugins], entry_points=False)
+
+
+def test_the_analyzers_draw_their_own_figures_through_the_hook(tmp_path, problems):
+    import base64
+
+    from vvbench_testplots import Draws
+
+    draws = Draws()
+    registry = _plots_registry(draws)
+    df = run(problems, ["test-sampler", "test-bounder", "fault-raise"], registry=registry, repetitions=2)
+    paths = write_leaderboard(df, tmp_path, registry=registry, problems=problems)
+    md, page = paths["markdown"].read_text(), paths["html"].read_text()
+    ok = df[df["status"] == "ok"]
+    # asked once per ok row (2 problems x 2 analyzers x 2 repetitions), with the problem and a Result
+    assert len(draws.calls) == len(ok) == 8
+    assert {c[0] for c in draws.calls} == {"fake@optimal", "fake/grid4@optimal"}
+    assert {c[2] for c in draws.calls} == {"Result"}
+    assert "fault-raise" not in {c[1] for c in draws.calls}
+    # the sampler's 4 figures are embedded byte for byte, besides the grid and timing figures
+    fig = tmp_path / "figures" / "fake_grid4_optimal_test-sampler_1.png"
+    assert base64.b64encode(fig.read_bytes()).decode() in page and fig.name in md
+    assert page.count("data:image/png;base64,") == 2 + 4
+    assert "test-sampler on fake@optimal, repetition 0 (drawn by plugin Draws)" in md
+    assert "No figure" not in md
+
+
+def test_a_plugin_that_raises_or_lies_costs_only_its_own_figure(tmp_path, problems):
+    from vvbench_testplots import Draws, Lies, Raises
+
+    registry = _plots_registry(Raises(), Draws(), Lies())
+    df = run(problems, ["test-sampler", "test-bounder"], registry=registry)
+    md = write_leaderboard(df, tmp_path, registry=registry, problems=problems)["markdown"].read_text()
+    for pid in ("fake@optimal", "fake/grid4@optimal"):
+        assert (f"No figure of test-bounder on {pid}, repetition 0: plugin Raises raised "
+                f"RuntimeError: this plugin cannot draw\n") in md
+        assert f"No figure of test-sampler on {pid}, repetition 0: plugin Lies returned" in md
+        assert f"test-sampler on {pid}, repetition 0 (drawn by plugin Draws)" in md
+    assert "second line" not in md
+    assert (tmp_path / "figures" / "fake_grid4_optimal_theta.png").exists()
+
+
+def test_the_grid_figure_shows_the_swept_parameter_in_its_display_unit(problems, registry):
+    from vvbench.harness import plots
+
+    df = run(problems[1:], ["test-sampler", "test-bounder"], registry=registry)
+    m = plots.member_bounds(df, problems)
+    assert set(m["parameter"]) == {"theta"} and set(m["label"]) == {"theta [deg]"}
+    fig = plots.bounds_figure(m, "fake/grid4@optimal", 1.5)
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "theta [deg]"
+    # the 4 members sit at theta = -pi, -pi/2, 0, pi/2 (fakes.py): -180, -90, 0, 90 deg
+    for line in ax.get_lines()[:-1]:
+        assert list(line.get_xdata()) == pytest.approx([-180.0, -90.0, 0.0, 90.0], abs=1e-12)
+    assert list(ax.get_lines()[-1].get_ydata()) == [1.5, 1.5]  # the requirement line
+
+
+class _Swept:
+    """A family swept along ``phi`` (rad, shown in mrad): no name the harness could know."""
+
+    id, bound = "toy/phi-grid", 2.0
+    parameters = (Parameter("phi", 0.0, -0.01, 0.01, "rad", display_unit="mrad", display_scale=1000.0),
+                  Parameter("k", 1.0, 0.5, 1.5))
+
+
+def test_a_family_swept_along_any_parameter_gets_its_figure_named_after_it(tmp_path):
+    from vvbench.harness import plots
+    from vvbench.harness.store import frame
+
+    values = [-0.01, 0.0, 0.005]
+    members = {f"toy/phi={v}": {"fixed": {"phi": v, "k": 1.0}, "lower_bound": 1.0 + v, "lower_bound_verified": True,
+                                "witness": {"parameters": {}, "frequency": 1.0}, "upper_bound": 1.1 + v}
+               for v in values}
+    df = frame([{"problem": "toy/phi-grid", "analyzer": "grid", "repetition": 0, "seed": 0, "status": "ok",
+                 "upper_bound": 1.105, "upper_bound_status": "claimed", "members": json.dumps(members),
+                 "evaluations": 3, "wall_s": 1.0}])
+    m = plots.member_bounds(df, [_Swept()])
+    # k is fixed too, but at one value: phi is the swept parameter
+    assert list(m["parameter"]) == ["phi"] * 3 and list(m["label"]) == ["phi [mrad]"] * 3
+    assert list(m["shown"]) == pytest.approx([-10.0, 0.0, 5.0], rel=1e-12)
+    md = write_leaderboard(df, tmp_path, registry=_plots_registry(), problems=[_Swept()])["markdown"].read_text()
+    assert "Bounds against phi on toy/phi-grid" in md and "theta" not in md
+    assert (tmp_path / "figures" / "toy_phi-grid_phi.png").stat().st_size > 1000

@@ -249,6 +249,13 @@ def row_result(row) -> Result:
     })
 
 
+def _is_png(path: Path) -> bool:
+    if not path.is_file():
+        return False
+    with path.open("rb") as fh:
+        return fh.read(len(_PNG)) == _PNG
+
+
 def _file_name(*parts) -> str:
     return "_".join(str(p) for p in parts).replace("/", "_").replace("@", "_").replace(":", "_") + ".png"
 
@@ -257,7 +264,10 @@ def analyzer_figures(df: pd.DataFrame, figures_dir: Path, hook, problems=None) -
     """The analyzers' own figures of the ``ok`` rows, through the ``vvbench_plot_result`` hook.
 
     Every implementation of the hook is asked about every ``ok`` row, one at
-    a time, so that one that raises costs only its own figure.
+    a time, so that one that raises costs only its own figure.  The first
+    figure of a row is ``<problem>_<analyzer>_<repetition>.png``; an
+    implementation asked after a figure of the row was taken gets the next
+    name (``..._2.png``), so that it cannot overwrite it.
 
     Parameters
     ----------
@@ -291,10 +301,12 @@ def analyzer_figures(df: pd.DataFrame, figures_dir: Path, hook, problems=None) -
         except (MalformedResult, ValueError) as exc:
             out.append((pid, "note", f"No figure of {what}: its row is not a valid result ({exc})."))
             continue
-        path = Path(figures_dir) / _file_name(pid, name, rep)
+        stem = _file_name(pid, name, rep)[:-4]
         seen = set()
         for impl in impls:
-            plugin = impl.plugin_name.split("#")[0]
+            # a fresh name once a figure is taken: a second plugin cannot overwrite the first's
+            path = Path(figures_dir) / (f"{stem}.png" if not seen else f"{stem}_{len(seen) + 1}.png")
+            plugin = getattr(impl.plugin, "__name__", None) or type(impl.plugin).__qualname__
             args = {"problem": problems.get(pid), "analyzer": name, "result": result, "path": path}
             try:
                 got = impl.function(**{a: args[a] for a in impl.argnames})
@@ -306,12 +318,10 @@ def analyzer_figures(df: pd.DataFrame, figures_dir: Path, hook, problems=None) -
             if got is None:
                 continue
             fig = Path(got).resolve()
-            if fig in seen:
-                continue
-            if root not in fig.parents or not fig.is_file() or fig.open("rb").read(8) != _PNG:
+            if fig in seen or root not in fig.parents or not _is_png(fig):
                 out.append((pid, "note", f"No figure of {what}: plugin {plugin} returned {str(got)!r}, "
                                          f"not a PNG file in {figures_dir}"))
                 continue
             seen.add(fig)
-            out.append((pid, "figure", (Path(got), f"{what} (drawn by plugin {plugin})")))
+            out.append((pid, "figure", (Path(figures_dir) / fig.relative_to(root), f"{what} (drawn by plugin {plugin})")))
     return out
