@@ -10,7 +10,7 @@ import vvbench
 from vvbench import LFR, Budget, Parameter, check_analyzer
 from vvbench_plugins.montecarlo import MonteCarlo
 from vvbench_plugins._mu_sweep import Sweeper, cover_band
-from vvbench_plugins.probmu import ProbMu, plot
+from vvbench_plugins.probmu import ProbMu, vvbench_plot_result
 
 
 def test_conformance():
@@ -127,10 +127,11 @@ def test_supports():
     assert not a.supports(vvbench.problem("req2/grid72"))
 
 
-def test_plot_writes_a_png(tmp_path):
-    r = Fine().run(BiproperToy(2.0), Budget(time_limit_s=30, max_evaluations=60, seed=1))
-    path = plot(r, tmp_path / "boxes.png", params=("k",))
-    assert path.stat().st_size > 1000
+def test_the_plot_hook_draws_a_run_of_its_own(tmp_path):
+    toy = BiproperToy(2.0)
+    r = Fine().run(toy, Budget(time_limit_s=30, max_evaluations=60, seed=1))
+    path = vvbench_plot_result(problem=toy, analyzer=ProbMu.name, result=r, path=tmp_path / "boxes.png")
+    assert path == tmp_path / "boxes.png" and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 LOOP2 = "req2:loop2:band=11-12@initial"
