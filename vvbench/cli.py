@@ -194,7 +194,9 @@ def cmd_leaderboard(args):
     df = pd.concat([load_results(s) for s in sources], ignore_index=True)
     if df.empty:
         raise UsageError(f"no result rows in {', '.join(map(str, sources))}")
-    paths = write_leaderboard(df, args.out, args.baselines, args.benchmark_json)
+    registry = _registry(args)  # plugins named with -p draw their analyzers' figures too
+    _warn_plugin_errors(registry)
+    paths = write_leaderboard(df, args.out, args.baselines, args.benchmark_json, registry=registry)
     print(f"wrote {paths['markdown']} and {paths['html']}")
 
 
