@@ -64,7 +64,8 @@ def test_the_axes_come_from_the_parameter_metadata():
 
 
 def test_a_projection_on_an_unknown_parameter_is_refused():
-    with pytest.raises(ValueError, match=r"parameter 'theta' is not in the certificate; expected one of \['phi', 'k'\]"):
+    expected = r"parameter 'theta' is not in the certificate; expected one of \['phi', 'k'\]"
+    with pytest.raises(ValueError, match=expected):
         boxes_figure(CERT, Toy.parameters, params=("theta",))
     with pytest.raises(ValueError, match=r"need a prob-mu Result or its 'prob-boxes' certificate, got 'dg-boxes'"):
         boxes_figure({"kind": "dg-boxes"})

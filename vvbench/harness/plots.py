@@ -323,5 +323,6 @@ def analyzer_figures(df: pd.DataFrame, figures_dir: Path, hook, problems=None) -
                                          f"not a PNG file in {figures_dir}"))
                 continue
             seen.add(fig)
-            out.append((pid, "figure", (Path(figures_dir) / fig.relative_to(root), f"{what} (drawn by plugin {plugin})")))
+            caption = f"{what} (drawn by plugin {plugin})"
+            out.append((pid, "figure", (Path(figures_dir) / fig.relative_to(root), caption)))
     return out
