@@ -119,7 +119,7 @@ from .boxes import BAD, GOOD, UNDECIDED, ProbBox
 from .search import BranchAndBound, run_json
 from .splitting import RULES
 
-__all__ = ["BAD", "GOOD", "UNDECIDED", "BranchAndBound", "ProbBox", "ProbMu"]
+__all__ = ["BAD", "GOOD", "UNDECIDED", "BranchAndBound", "ProbBox", "ProbMu", "vvbench_plot_result"]
 
 
 class ProbMu(Analyzer):
@@ -263,3 +263,19 @@ def _result(cfg, problem, clock, parts, msgs) -> Result:
 @hookimpl
 def vvbench_analyzers():
     return [ProbMu]
+
+
+@hookimpl
+def vvbench_plot_result(problem, analyzer, result, path):
+    """The picture of a prob-mu result: its leaf boxes and its interval against time.
+
+    Drawn from the ``prob-boxes`` certificate (:mod:`.plot`), the
+    axes in the display units of the problem's parameters; ``None`` for the
+    results of other analyzers and for a prob-mu result without boxes.
+    """
+    cert = result.certificate
+    if analyzer != ProbMu.name or not isinstance(cert, dict) or cert.get("kind") != "prob-boxes":
+        return None
+    from .plot import probability_boxes  # matplotlib only where a picture is drawn
+
+    return probability_boxes(cert, path, getattr(problem, "parameters", ()))
