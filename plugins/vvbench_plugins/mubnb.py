@@ -26,7 +26,7 @@ import math
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import DEFAULT_TOL, certify, search_first
+from vvbench.analysis import DEFAULT_TOL, certify, search_first, solves_left
 from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
@@ -80,7 +80,7 @@ class MuBnB(Analyzer):
             nonlocal best, explored, evaluations
             lfr = node.restrict(problem.lft) if node is not root else problem.lft
             res, cover = certify(problem, lower, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed,
-                                 max_failures=MAX_FAILURES)
+                                 max_failures=MAX_FAILURES, max_solves=solves_left(budget, evaluations))
             explored += 1
             # res.evaluations also counts the evaluations of `lower` (the search's, for the
             # first boxes): only this box's own go in
@@ -92,11 +92,14 @@ class MuBnB(Analyzer):
             node.data["hints"] = [iv.certificate for iv in cover.intervals]
             heapq.heappush(heap, (-node.data["upper"], explored, node))
 
+        def spent():  # the deadline passed, or the evaluations
+            return time.monotonic() > deadline or solves_left(budget, evaluations) == 0
+
         for leaf in list(root.leaves()):
-            if time.monotonic() > deadline:
+            if spent():
                 break
             bound(leaf, best)
-        while heap and time.monotonic() < deadline:
+        while heap and not spent():
             top = -heap[0][0]
             if best.lower_bound and top <= best.lower_bound * (1 + self.tol) * (1 + 1e-9):
                 break
@@ -105,7 +108,7 @@ class MuBnB(Analyzer):
             _, _, node = heapq.heappop(heap)
             j = max(range(len(node.names)), key=lambda j: reps.get(node.names[j], 1) * node.widths[j] / full[j])
             for child in node.halve(j):
-                if time.monotonic() > deadline:
+                if spent():
                     break
                 # The best point anywhere sets the level to certify (a bound of the box at
                 # max(level, local bound) is what the global upper bound needs).

@@ -26,7 +26,7 @@ from __future__ import annotations
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import DEFAULT_TOL, certify, run_in_workers, search_first
+from vvbench.analysis import DEFAULT_TOL, certify, run_in_workers, search_first, solves_left
 from vvbench.mu import DGProblem
 
 #: Share of the time budget given to the worst-case search before the certificates.
@@ -61,7 +61,11 @@ class MuGrid(Analyzer):
         # hints of the next, so a run keeps its neighbours together.
         k = max(1, min(budget.workers, len(members)))
         chunks = [members[i * len(members) // k:(i + 1) * len(members) // k] for i in range(k)]
-        outcomes = run_in_workers(_cover_json, [(self, chunk, lower, deadline, budget.seed) for chunk in chunks],
+        # what the search left of max_evaluations, shared by the members
+        left = solves_left(budget, search.evaluations)
+        caps = [None if left is None else left * len(c) // len(members) for c in chunks]
+        outcomes = run_in_workers(_cover_json, [(self, chunk, lower, deadline, budget.seed, cap)
+                                                for chunk, cap in zip(chunks, caps)],
                                   deadline - time.monotonic() + 30)
         results, covered, msgs = {}, 0, []
         for chunk, outcome in zip(chunks, outcomes):
@@ -90,16 +94,20 @@ class MuGrid(Analyzer):
             out.upper_bound = max(r.upper_bound for r in results.values())
         return out
 
-    def _cover(self, members, lower, deadline, seed):
-        """Bounds of ``members`` in order, each cover starting from the previous one's scalings."""
-        results, hints, covered = {}, [], 0
+    def _cover(self, members, lower, deadline, seed, cap=None):
+        """Bounds of ``members`` in order, each cover starting from the previous one's scalings;
+        ``cap``: D-G solves the covers may make in all (None: the deadline alone)."""
+        results, hints, covered, solves = {}, [], 0, 0
         dg = DGProblem(members[0].structure, *members[0].shape)  # one compiled SDP for every member
         for m in members:
-            if time.monotonic() > deadline:  # past it, keep the search's lower bounds of the rest
+            if time.monotonic() > deadline or (cap is not None and solves >= cap):
+                # past it, keep the search's lower bounds of the rest
                 if lower.get(m.id) is not None and lower[m.id].lower_bound is not None:
                     results[m.id] = lower[m.id]
                 continue
-            res, cover = certify(m, lower.get(m.id, Result()), deadline, self.tol, dg, hints, seed=seed)
+            res, cover = certify(m, lower.get(m.id, Result()), deadline, self.tol, dg, hints, seed=seed,
+                                 max_solves=None if cap is None else cap - solves)
+            solves += cover.solves + cover.reused
             hints = [iv.certificate for iv in cover.intervals]
             covered += cover.complete
             if res.lower_bound is not None or res.upper_bound is not None:
@@ -107,9 +115,9 @@ class MuGrid(Analyzer):
         return results, covered
 
 
-def _cover_json(analyzer, members, lower, deadline, seed):
+def _cover_json(analyzer, members, lower, deadline, seed, cap):
     """:meth:`MuGrid._cover` in a worker process (forked: it inherits the members built), as JSON."""
-    results, covered = analyzer._cover(members, lower, deadline, seed)
+    results, covered = analyzer._cover(members, lower, deadline, seed, cap)
     return {"results": {k: r.to_dict() for k, r in results.items()}, "covered": covered}
 
 

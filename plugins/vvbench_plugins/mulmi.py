@@ -28,7 +28,7 @@ import math
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import certify, search_first
+from vvbench.analysis import certify, search_first, solves_left
 from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
@@ -72,12 +72,13 @@ class MuLMI(Analyzer):
         dg = DGProblem(problem.structure, *problem.shape)
         best, hints, evaluations, solves, done = search, [], search.evaluations, 0, 0
         for k, leaf in enumerate(boxes):
-            if time.monotonic() > deadline:
+            if time.monotonic() > deadline or solves_left(budget, evaluations) == 0:
                 break
             lfr = leaf.restrict(problem.lft) if leaf is not root else problem.lft
             # The best point anywhere sets the level to certify: a bound of every box at
             # max(level, local bound) bounds the whole set, whichever box holds the point.
-            res, cover = certify(problem, best, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed)
+            res, cover = certify(problem, best, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed,
+                                 max_solves=solves_left(budget, evaluations))
             hints = [iv.certificate for iv in cover.intervals]
             evaluations += cover.solves + cover.reused
             solves += cover.solves

@@ -17,9 +17,14 @@ CHEAP = ["req1/theta=90deg", "req3"]
 REQ1_90_WORST = 1.000197
 
 
-def bounds(cls, pid, time_limit_s=60.0):
+# Runs are bounded by evaluations (search points, D-G solves and reused certificates), so that
+# what they reach does not depend on the machine's load; the time limit only guards against a hang.
+GUARD_S = 1800.0
+
+
+def bounds(cls, pid, max_evaluations=20_000, **settings):
     p = vvbench.problem(pid)
-    r = cls().run(p, Budget(time_limit_s=time_limit_s, seed=5))
+    r = cls(**settings).run(p, Budget(time_limit_s=GUARD_S, max_evaluations=max_evaluations, seed=5))
     v = verify(p, r)
     assert v.lower_bound_verified and not v.refuted, v
     assert r.upper_bound is not None, r.messages
@@ -59,7 +64,7 @@ def test_req1_theta90_bounds_bracket_the_verified_violation(cls):
 
 @pytest.mark.slow
 def test_grid_member_reproduces_the_paper_worst_case():
-    r = bounds(MuGrid, "req2/theta=-15deg", time_limit_s=240.0)
+    r = bounds(MuGrid, "req2/theta=-15deg")
     assert r.lower_bound >= 1.5003  # docs/benchmark.md, section 8: 1.5003 at 11.7146 rad/s (wcgain), 1.5004 (SMAC)
     assert abs(r.witness["frequency"] - 11.72) < 0.05
     assert r.upper_bound <= 1.01 * r.lower_bound
@@ -71,9 +76,7 @@ def test_bnb_splits_and_its_tree_certificate_checks():
     2 splits = 5 boxes), and the split tree, rebuilt by dgcheck from the box and the
     split points alone, must hold."""
     p = vvbench.problem("req2/theta=165deg")
-    a = MuBnB()
-    a.tol, a.max_boxes = 0.0, 5
-    r = a.run(p, Budget(time_limit_s=120.0, seed=2))
+    r = MuBnB(tol=0.0, max_boxes=5).run(p, Budget(time_limit_s=GUARD_S, max_evaluations=20_000, seed=2))
     assert any(m.startswith("5 boxes explored, 3 leaves") for m in r.messages), r.messages
     v = verify(p, r)
     assert v.lower_bound_verified and not v.refuted
@@ -87,7 +90,7 @@ def test_bnb_splits_and_its_tree_certificate_checks():
 def test_lmi_full_set_req1_below_smac():
     """Req1 on the full set (theta included): an upper bound <= 1.05, far below SMAC's
     1.2092 (docs/benchmark.md, section 8), certified on every box of the angle partition."""
-    r = bounds(MuLMI, "req1", time_limit_s=400.0)
+    r = bounds(MuLMI, "req1")
     assert r.certificate["kind"] == "dg-boxes"
     assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound <= r.upper_bound <= 1.05
 
@@ -97,7 +100,7 @@ def test_grid_with_two_workers_certifies_every_member():
     """budget.workers = 2: the second half of the members is covered in a forked worker;
     the family's bounds are those of one process (req1/grid72: 1.000197, 1.001197)."""
     p = vvbench.problem("req1/grid72")
-    r = MuGrid().run(p, Budget(time_limit_s=120.0, seed=5, workers=2))
+    r = MuGrid().run(p, Budget(time_limit_s=GUARD_S, max_evaluations=40_000, seed=5, workers=2))
     assert "upper bounds certified on 72 of 72 members (2 workers)" in r.messages
     v = verify(p, r)
     assert v.lower_bound_verified and not v.refuted

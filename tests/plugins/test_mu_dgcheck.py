@@ -14,7 +14,7 @@ from vvbench_plugins.mugrid import MuGrid
 @pytest.fixture(scope="module")
 def certified():
     p = vvbench.problem("req1/theta=90deg")
-    r = MuGrid().run(p, Budget(time_limit_s=60.0, seed=1))
+    r = MuGrid().run(p, Budget(time_limit_s=1800.0, max_evaluations=20_000, seed=1))  # bounded by evaluations
     assert r.certificate["kind"] == "dg-intervals"
     return p, r
 

@@ -39,10 +39,10 @@ a third-party analyzer can use them the same way::
 from .evaluation import Best, Clock, Evaluator, family_result
 from .grids import angle_values, vertex_points
 from .search import worst_case_search
-from .bands import DEFAULT_TOL, certify, local_witness, search_first
+from .bands import DEFAULT_TOL, certify, local_witness, search_first, solves_left
 from .workers import Outcome, run_in_workers
 
 __all__ = [
     "DEFAULT_TOL", "Best", "Clock", "Evaluator", "Outcome", "angle_values", "certify", "family_result",
-    "local_witness", "run_in_workers", "search_first", "vertex_points", "worst_case_search",
+    "local_witness", "run_in_workers", "search_first", "solves_left", "vertex_points", "worst_case_search",
 ]

@@ -21,7 +21,7 @@ from vvbench.harness.analyzer import Budget
 from vvbench.harness.result import Result
 from vvbench.mu import Sweeper, cover_band, cover_certificate, worst_case_gain_lower_bound
 
-__all__ = ["DEFAULT_TOL", "certify", "local_witness", "search_first"]
+__all__ = ["DEFAULT_TOL", "certify", "local_witness", "search_first", "solves_left"]
 
 #: Relative slack of the certified level over the lower bound.
 DEFAULT_TOL = 1e-3
@@ -49,7 +49,8 @@ def local_witness(problem, lfr, w, M, seed=0):
     return value, {"parameters": {**params, **problem.fixed}, "frequency": float(w)}
 
 
-def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=None, seed=0, max_failures=None):
+def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=None, seed=0, max_failures=None,
+            max_solves=None):
     """Certified upper bound on ``problem``'s band, raising ``lower`` on the way.
 
     Parameters
@@ -70,8 +71,9 @@ def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=No
         The LFR to cover (default ``problem.lft``; a sub-box of it in a branch and bound).
     seed : int
         Seed of the local lower-bound searches.
-    max_failures : int, optional
-        Passed to :func:`vvbench.mu.cover_band`.
+    max_failures, max_solves : int, optional
+        Passed to :func:`vvbench.mu.cover_band` (``max_solves``: what is
+        left of the run's ``max_evaluations``).
 
     Returns
     -------
@@ -97,7 +99,7 @@ def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=No
 
     target = best["value"] * (1 + tol) if best["value"] > 0 else 0.0
     sweeper = Sweeper(lfr, dg)
-    cover = cover_band(sweeper, problem.band, target, deadline, hints, on_excess, max_failures)
+    cover = cover_band(sweeper, problem.band, target, deadline, hints, on_excess, max_failures, max_solves)
     msgs = [f"{problem.id}: {cover.message}"] if cover.message else []
     ub = cert = None
     if cover.complete:
@@ -114,11 +116,27 @@ def search_first(problem, budget, share):
 
     Every mu analyzer starts from its verified lower bound
     (:func:`vvbench.analysis.worst_case_search`): the target of the band
-    covers, and the witness the harness re-evaluates.
+    covers, and the witness the harness re-evaluates.  ``share`` applies to
+    the time and to ``max_evaluations`` alike; what the search leaves of the
+    evaluations is the covers' (:func:`solves_left`).
     """
     from vvbench.analysis import worst_case_search
 
     deadline = time.monotonic() + 0.85 * budget.time_limit_s
+    cap = None if budget.max_evaluations is None else max(1, int(share * budget.max_evaluations))
     search = worst_case_search(problem, Budget(time_limit_s=share * budget.time_limit_s,
-                                               max_evaluations=budget.max_evaluations, seed=budget.seed))
+                                               max_evaluations=cap, seed=budget.seed))
     return deadline, search
+
+
+def solves_left(budget, spent: int) -> int | None:
+    """D-G solves a run may still make under ``budget.max_evaluations`` (None: no cap).
+
+    ``spent``: the evaluations so far (the search's, and each earlier cover's
+    solves and reused certificates).  The cap is on solves, the costly part:
+    a cover's reused certificates (an eigenvalue test and a pencil each) are
+    counted in its evaluations but may take it past the cap.
+    """
+    if budget.max_evaluations is None:
+        return None
+    return max(0, budget.max_evaluations - int(spent))
