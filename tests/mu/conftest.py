@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from mu_helpers import blocks
+from .mu_helpers import blocks
 
 
 @pytest.fixture

@@ -1,4 +1,4 @@
-"""Helpers of the mu tests (imported by name: tests/ is not a package)."""
+"""Helpers of the mu tests."""
 
 from vvbench.lft import Block, BlockStructure
 

@@ -9,7 +9,7 @@ from vvbench.mu import (DGProblem, check_certificate, refine_certificate,
                         worst_case_gain_lower_bound)
 from vvbench.mu.dg_fast import _Svec
 
-from mu_helpers import blocks
+from .mu_helpers import blocks
 
 
 def test_clarabel_svec_convention_on_known_sdp():

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from mu_helpers import blocks
+from .mu_helpers import blocks
 
 from vvbench.mu import (certified_interval, check_certificate, frequency_response, lmi_matrix,
                         lower_bound, mu_from_delta, power_iteration, worst_case_gain_lower_bound,

@@ -8,7 +8,7 @@ from vvbench.mu import (Certificate, DGProblem, check_certificate, lower_bound, 
                         worst_case_gain_lower_bound, worst_case_gain_upper_bound)
 from vvbench.mu.certificate import certified_value
 
-from mu_helpers import blocks
+from .mu_helpers import blocks
 
 # SLICOT AB13MD.res: 0.4174753408e+02.
 AB13MD_REF = 41.74753408

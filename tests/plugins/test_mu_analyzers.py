@@ -13,7 +13,7 @@ from vvbench_plugins.mulmi import MuLMI
 # Cheap problems on which every mu analyzer finishes: req1 at theta = 90 deg is
 # certified by balanced scalings alone; req3 (H2) is declined.
 CHEAP = ["req1/theta=90deg", "req3"]
-# The verified worst case of req1/theta=90deg (tests/test_benchmark.py::test_req1_worst_case_is_not_at_dc).
+# The verified worst case of req1/theta=90deg (tests/benchmark/test_reference_results.py::test_req1_worst_case_is_not_at_dc).
 REQ1_90_WORST = 1.000197
 
 

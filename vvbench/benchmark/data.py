@@ -46,7 +46,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter.relative("w2", MODE_FREQUENCIES[1], SPREAD, "rad/s", "second mode of both arrays"),
     Parameter.relative("w3", MODE_FREQUENCIES[2], SPREAD, "rad/s", "third mode of both arrays"),
     # period pi: "theta and theta + 180 deg give the same closed loop" (SPEC section 8; Rx(theta + pi)
-    # = Rx(theta) diag(1, -1, -1)); tests/test_benchmark.py checks it on the closed loops
+    # = Rx(theta) diag(1, -1, -1)); tests/benchmark/test_loop.py checks it on the closed loops
     Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4", "array angle; LFT variable sigma4 = tan(theta/4)",
               period=math.pi),
 )

@@ -1,6 +1,4 @@
-"""Multibody blocks: kinematics, rotations as LFTs, bodies."""
-
-import math
+"""Bodies as LFTs: the rigid hub, a flexible mode, the flexible appendage."""
 
 import numpy as np
 import pytest
@@ -8,55 +6,7 @@ import pytest
 from vvbench.benchmark import data
 from vvbench.benchmark.spacecraft import solar_array
 from vvbench.lft import Parameter
-from vvbench.mechanics import (
-    FlexibleAppendage,
-    axis_rotation,
-    half_rotation_lft,
-    mode_lft,
-    rigid_body_lft,
-    rotation6_lft,
-    rotation_lft,
-    rx,
-    skew,
-    tau,
-)
-
-THETA = Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4")
-
-
-def test_skew_is_the_cross_product():
-    a, b = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.7, -1.1])
-    np.testing.assert_allclose(skew(a) @ b, np.cross(a, b), rtol=1e-15)
-
-
-def test_tau_composes_and_transports():
-    a, b = np.array([0.1, 0.2, 0.3]), np.array([-1.0, 0.5, 2.0])
-    np.testing.assert_allclose(tau(a) @ tau(b), tau(a + b), atol=1e-15)
-    # rigid motion of one body: v_P = v_Q + w x (P - Q), and w is the same at P and Q
-    r = b  # r = P - Q
-    vq, w = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 2.0])
-    out = tau(r) @ np.concatenate([vq, w])
-    np.testing.assert_allclose(out, np.concatenate([vq + np.cross(w, r), w]), atol=1e-15)
-
-
-@pytest.mark.parametrize("axis", [(1, 0, 0), (0, 0, 1), (0, -1, 0), (1, 2, -2)])
-@pytest.mark.parametrize("angle", [-math.pi, -2.0, -0.3, 0.0, 1.1, math.pi])
-def test_rotation_lft_is_the_rotation(axis, angle):
-    R = rotation_lft(axis, THETA)
-    assert R.repetitions == {"theta": 4}
-    got = R.freqresp({"theta": angle}, [0.0])[0].real
-    np.testing.assert_allclose(got, axis_rotation(axis, angle), atol=1e-14)
-    H = half_rotation_lft(axis, THETA)
-    assert H.repetitions == {"theta": 2}
-    np.testing.assert_allclose(H.freqresp({"theta": angle}, [0.0])[0].real, axis_rotation(axis, angle / 2), atol=1e-14)
-    R6 = rotation6_lft(axis, THETA)
-    assert R6.repetitions == {"theta": 8}
-    np.testing.assert_allclose(R6.freqresp({"theta": angle}, [0.0])[0].real, np.kron(np.eye(2), axis_rotation(axis, angle)), atol=1e-14)
-
-
-def test_rx_matches_spec():
-    t = 0.7
-    np.testing.assert_allclose(rx(t), [[1, 0, 0], [0, math.cos(t), -math.sin(t)], [0, math.sin(t), math.cos(t)]], atol=1e-15)
+from vvbench.mechanics import FlexibleAppendage, mode_lft, rigid_body_lft
 
 
 @pytest.mark.parametrize("realization, reps", [("minimal", 2), ("paper", 4)])

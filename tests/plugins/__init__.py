@@ -1,0 +1,1 @@
+"""Tests of the shipped analyzers (plugins/vvbench_plugins)."""
