@@ -4,9 +4,13 @@ import vvbench_testplugins as tp
 from fakes import fake_problems
 from vvbench import Analyzer, check_analyzer
 
+# check_analyzer's runs are bounded by max_evaluations (20); the time limit only guards against a
+# hang, so that the "ends within the time limit" check does not depend on the machine's load
+HANG_GUARD_S = 30
+
 
 def test_a_good_analyzer_passes():
-    checks = check_analyzer(tp.Sampler, problems=fake_problems(), time_limit_s=2)
+    checks = check_analyzer(tp.Sampler, problems=fake_problems(), time_limit_s=HANG_GUARD_S)
     assert all(c.passed for c in checks) and len(checks) >= 8
 
 
@@ -16,7 +20,7 @@ def test_a_good_analyzer_passes():
     (tp.Garbage, "gives status ok"),
 ])
 def test_a_broken_analyzer_is_told_what_fails(cls, failing):
-    checks = check_analyzer(cls, problems=fake_problems()[:1], time_limit_s=2, raise_on_failure=False)
+    checks = check_analyzer(cls, problems=fake_problems()[:1], time_limit_s=HANG_GUARD_S, raise_on_failure=False)
     assert [c.name for c in checks if not c.passed and failing in c.name]
 
 
@@ -32,7 +36,7 @@ def test_unseeded_randomness_is_caught():
             return Result(upper_bound=float(10 + rng.uniform()))
 
     with pytest.raises(AssertionError, match="same seed"):
-        check_analyzer(Unseeded, problems=fake_problems()[:1], time_limit_s=2)
+        check_analyzer(Unseeded, problems=fake_problems()[:1], time_limit_s=HANG_GUARD_S)
 
 
 def test_not_an_analyzer():

@@ -7,16 +7,18 @@ from vvbench.harness import run
 distributed = pytest.importorskip("distributed")
 
 TIMES = ["wall_s", "cpu_s", "finished_at", "host", "message"]
+# the test analyzers' work is bounded by evaluations; a run killed under load would differ
+HANG_GUARD_S = 60
 
 
 def test_local_cluster_same_rows(problems, registry):
     # Catalog problems travel to the workers by id, test problems as objects.
     problems = problems + ["req1"]
     analyzers = ["test-sampler", "test-bounder", "fault-raise", "fault-false-lb"]
-    local = run(problems, analyzers, repetitions=2, registry=registry, time_limit_s=5)
+    local = run(problems, analyzers, repetitions=2, registry=registry, time_limit_s=HANG_GUARD_S)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
-        remote = run(problems, analyzers, repetitions=2, registry=registry, time_limit_s=5,
+        remote = run(problems, analyzers, repetitions=2, registry=registry, time_limit_s=HANG_GUARD_S,
                      scheduler=cluster)
     key = ["problem", "analyzer", "repetition"]
     a = local.drop(columns=TIMES).sort_values(key).reset_index(drop=True)

@@ -39,7 +39,7 @@ def vvbench(*args, env, check=True):
 def campaign(tmp_path_factory, env):
     out = tmp_path_factory.mktemp("e2e") / "campaign"
     vvbench("run", "req1", "req2", "req2/grid72", "-a", "example-random", "-a", "example-nominal",
-            "-n", "16", "-t", "6", "-o", out, "--no-progress", env=env)
+            "-n", "16", "-t", "60", "-o", out, "--no-progress", env=env)
     vvbench("leaderboard", out, "-o", out / "report", env=env)
     return out
 

@@ -16,6 +16,10 @@ from vvbench_plugins._exact import Evaluator
 from vvbench_plugins.montecarlo import (MonteCarlo, MonteCarloLHS, MonteCarloNormal, Sampler,
                                         clopper_pearson)
 
+# The runs below are bounded by max_evaluations, and their assertions count on every sample being
+# drawn; the time limit only guards against a hang (the time limit itself: test_time_limit_is_honoured).
+HANG_GUARD_S = 600
+
 
 @pytest.mark.parametrize("cls", [MonteCarlo, MonteCarloLHS, MonteCarloNormal])
 def test_conformance(cls):
@@ -155,11 +159,11 @@ def test_interval_coverage_on_a_known_probability(cls, kind, bound):
     truth = toy.truth(cls.distribution)
     hits = 0
     for seed in range(200):
-        r = cls().run(toy, Budget(time_limit_s=30, max_evaluations=100, seed=seed))
+        r = cls().run(toy, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=100, seed=seed))
         assert r.evaluations == 100 and r.probability.confidence == 0.95
         hits += r.probability.lower <= truth <= r.probability.upper
     assert hits >= 180  # nominal >= 95 %
-    big = cls().run(toy, Budget(time_limit_s=60, max_evaluations=20000, seed=12345))
+    big = cls().run(toy, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=20000, seed=12345))
     assert big.probability.lower <= truth <= big.probability.upper
     assert big.probability.upper - big.probability.lower < 0.02
     if kind == "pole":
@@ -168,7 +172,7 @@ def test_interval_coverage_on_a_known_probability(cls, kind, bound):
 
 def test_unstable_samples_are_violations_never_bounds():
     toy = Toy("pole", 2.0)
-    r = MonteCarlo().run(toy, Budget(time_limit_s=30, max_evaluations=400, seed=1))
+    r = MonteCarlo().run(toy, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=400, seed=1))
     assert math.isfinite(r.lower_bound) and r.lower_bound > 2.0
     assert r.probability.lower > 0.25  # the unstable quarter alone
 
@@ -176,7 +180,7 @@ def test_unstable_samples_are_violations_never_bounds():
 # -------------------------------------------------------------- the benchmark
 def test_req2_result_is_verified_with_rate_and_probability():
     p = vvbench.problem("req2")
-    r = MonteCarlo().run(p, Budget(time_limit_s=30, max_evaluations=256, seed=5))
+    r = MonteCarlo().run(p, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=256, seed=5))
     assert r.evaluations == 256
     assert 1.3 < r.lower_bound < 1.5005
     assert r.probability is not None and 0 <= r.probability.lower <= r.probability.upper <= 1
@@ -187,14 +191,14 @@ def test_req2_result_is_verified_with_rate_and_probability():
 
 def test_req3_has_no_probability():
     p = vvbench.problem("req3")
-    r = MonteCarlo().run(p, Budget(time_limit_s=30, max_evaluations=64, seed=5))
+    r = MonteCarlo().run(p, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=64, seed=5))
     assert r.probability is None and r.witness["frequency"] is None
     assert verify(p, r).lower_bound_verified
 
 
 def test_family_gives_per_member_results():
     p = vvbench.problem("req2/grid72")
-    r = MonteCarloLHS().run(p, Budget(time_limit_s=60, max_evaluations=72 * 8 * 2, seed=2))
+    r = MonteCarloLHS().run(p, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=72 * 8 * 2, seed=2))
     assert len(r.members) == 72 and all(m.evaluations == 16 for m in r.members.values())
     assert r.witness["member"] in r.members
     assert r.probability is not None and any("2 full rounds" in m for m in r.messages)

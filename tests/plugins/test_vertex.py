@@ -10,6 +10,10 @@ from vvbench import Budget, check_analyzer
 from vvbench.harness.verification import verify
 from vvbench_plugins.vertex import Vertex, vertices
 
+# Every run here is bounded by its vertex count or max_evaluations; the time limit only guards
+# against a hang, so that a verdict does not depend on the machine's load.
+HANG_GUARD_S = 600
+
 
 def test_conformance():
     check_analyzer(Vertex)
@@ -27,7 +31,7 @@ def test_vertex_sets():
 
 def test_member_worst_vertex_is_the_papers():
     p = vvbench.problem("req2/theta=-15deg")
-    r = Vertex().run(p, Budget(time_limit_s=60, seed=0))
+    r = Vertex().run(p, Budget(time_limit_s=HANG_GUARD_S, seed=0))
     assert r.evaluations == 128 and r.lower_bound >= 1.5003
     params = r.witness["parameters"]
     assert params["mB"] == pytest.approx(800) and params["w1"] == pytest.approx(6.72)
@@ -37,7 +41,7 @@ def test_member_worst_vertex_is_the_papers():
 
 def test_budget_stops_early_with_the_best_so_far():
     p = vvbench.problem("req2/grid72")
-    r = Vertex().run(p, Budget(time_limit_s=60, max_evaluations=200, seed=0))
+    r = Vertex().run(p, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=200, seed=0))
     assert r.evaluations == 200 and len(r.members) == 2
     assert [m.evaluations for m in r.members.values()] == [128, 72]
     assert any("1 of 72 members complete" in m for m in r.messages)
@@ -47,7 +51,7 @@ def test_budget_stops_early_with_the_best_so_far():
 
 def test_h2_vertices():
     p = vvbench.problem("req3/theta=180deg")
-    r = Vertex().run(p, Budget(time_limit_s=60, seed=0))
+    r = Vertex().run(p, Budget(time_limit_s=HANG_GUARD_S, seed=0))
     assert r.lower_bound == pytest.approx(0.12232, abs=5e-6)  # NOTES.md: 0.12232 at theta = 180 deg
     assert r.witness["frequency"] is None and verify(p, r).lower_bound_verified
 
@@ -56,7 +60,7 @@ def test_h2_vertices():
 def test_grid72_finds_the_papers_worst_case():
     """SPEC section 8 / NOTES.md: 128 vertices x 72 thetas give 1.5003 at theta -15 and 165 deg."""
     p = vvbench.problem("req2/grid72")
-    r = Vertex().run(p, Budget(time_limit_s=240, seed=0))
+    r = Vertex().run(p, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=128 * 72, seed=0))
     assert r.lower_bound >= 1.5003
     assert r.witness["member"] in ("req2/theta=-15deg@optimal", "req2/theta=165deg@optimal")
     assert len(r.members) == 72 and all(m.evaluations == 128 for m in r.members.values())
