@@ -13,8 +13,8 @@ from vvbench_plugins.wcsearch import WorstCaseSearch
 # (~150 exact evaluations on req1 and req2, ~1000 on req3).
 HANG_GUARD_S = 600.0
 BUDGET = Budget(time_limit_s=HANG_GUARD_S, max_evaluations=10_000, seed=7)
-# on a family, half a budget is spread over the members' screening: here the 128 vertices of each
-GRID_BUDGET = Budget(time_limit_s=HANG_GUARD_S, max_evaluations=2 * 72 * 128, seed=7)
+# on a family, a quarter of a budget is spread over the members' screening: here the 128 vertices of each
+GRID_BUDGET = Budget(time_limit_s=HANG_GUARD_S, max_evaluations=4 * 72 * 128, seed=7)
 
 
 def test_conformance():
