@@ -2,12 +2,19 @@
 
 import numpy as np
 import pytest
-from .mu_helpers import blocks
 
 from vvbench.mu import (certified_interval, check_certificate, frequency_response, lmi_matrix,
                         lower_bound, mu_from_delta, power_iteration, worst_case_gain_lower_bound,
                         worst_case_gain_upper_bound)
-from vvbench.mu._core import upper_lft
+
+from .mu_helpers import blocks
+
+
+def upper_lft(M, Delta, n_z, n_w):
+    """F_u(M, Delta) = M22 + M21 Delta (I - M11 Delta)^-1 M12 (Zhou, Doyle and Glover,
+    *Robust and Optimal Control*, 1996, sec. 10.1), written here as the tests' own reference."""
+    M11, M12, M21, M22 = M[:n_z, :n_w], M[:n_z, n_w:], M[n_z:, :n_w], M[n_z:, n_w:]
+    return M22 + M21 @ Delta @ np.linalg.solve(np.eye(n_z) - M11 @ Delta, M12)
 
 
 def test_gain_lower_bound_scalar_closed_form():

@@ -212,7 +212,7 @@ def test_start_frequency_gives_the_same_certified_norm():
     p = vvbench.problem("req2")
     rng = np.random.default_rng(3)
     pts = {q.name: rng.uniform(q.low, q.high, 6) for q in p.parameters}
-    A, B, C, D = p._abcd(pts)
+    A, B, C, D = p.lft.statespace_batch(p.normalize(pts))
     ref, _ = hinf_norm_batch(A, B, C, D, band=p.band)
     for w0 in (np.zeros(6), np.full(6, 12.0), rng.uniform(0, 12, 6)):
         got, w = hinf_norm_batch(A, B, C, D, band=p.band, start_w=w0)
