@@ -38,6 +38,7 @@ def test_req2_at_wcgain_worst_case():
     assert w == pytest.approx(11.7146, abs=0.05)
 
 
+@pytest.mark.slow
 def test_req3_worst_case_over_vertices_and_theta_grid():
     """SPEC section 8: the systune worst-case variance 0.1223 (NOTES: 0.12232 at theta = 180 deg)."""
     p = vvbench.problem("req3")

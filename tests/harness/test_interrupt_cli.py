@@ -13,6 +13,7 @@ from pathlib import Path
 HERE = Path(__file__).parent
 
 
+@pytest.mark.slow
 def test_sigint_then_resume(tmp_path):
     log = tmp_path / "started.txt"
     env = dict(os.environ, PYTHONPATH=str(HERE), VVBENCH_PLUGINS="vvbench_testplugins",

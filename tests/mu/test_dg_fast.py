@@ -54,8 +54,7 @@ def _case(name, freqs):
                                              "scalings certify 0.033 in the pre-scaled coordinates "
                                              "but 0.178 (5 rad/s; 4.71 at 1 rad/s) once checked in "
                                              "M's, where cvxpy's certify 0.101 (4.484)")))])
-
-
+@pytest.mark.slow
 def test_fast_at_least_as_tight_as_cvxpy(name, freqs):
     st, Mw, p, m = _case(name, freqs)
     fast, ref = DGProblem(st, p, m), DGProblem(st, p, m, solver="cvxpy-clarabel")

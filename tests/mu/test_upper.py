@@ -92,6 +92,7 @@ def test_repeated_real_scalar_max_real_eigenvalue():
     assert exact * (1 - 1e-12) <= ub <= exact * (1 + 2e-4)
 
 
+@pytest.mark.slow
 def test_bounds_bracket_on_random_real_structures():
     rng = np.random.default_rng(7)
     s = blocks(("real", 2), ("real", 1), ("real", 1))
@@ -175,6 +176,7 @@ def test_bad_arguments_raise(ab13md_example):
         worst_case_gain_upper_bound(Z, s, 0, 1)
 
 
+@pytest.mark.slow
 def test_gain_rescaling_matches_a_dense_search_of_the_common_factor():
     """make_certificate's common factor c of (c D, c G): the value it certifies is the
     minimum over c, found here independently by certified_value on a dense log grid."""

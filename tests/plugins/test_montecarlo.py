@@ -46,6 +46,7 @@ def _refined_sweep(p, point):
     return max(g[k], -r.fun)
 
 
+@pytest.mark.slow
 def test_sample_norms_equal_a_refined_dense_sweep(req2_samples):
     p, d, vals, freqs = req2_samples
     assert np.all(np.isfinite(vals))

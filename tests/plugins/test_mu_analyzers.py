@@ -82,6 +82,7 @@ def test_partition_tiles_the_box():
     assert t["split"] == "theta" and t["at"] == 1.0 and len(t["children"]) == 2
 
 
+@pytest.mark.slow
 def test_bnb_splits_and_its_tree_certificate_checks():
     """A tolerance no box reaches (0; on req2 at theta = 165 deg the D-G bound stays 1e-3
     above the worst case near 11.72 rad/s): mu-bnb splits until its box limit (root +

@@ -13,6 +13,7 @@ from vvbench_plugins._mu_sweep import Sweeper, cover_band
 from vvbench_plugins.probmu import ProbMu, plot
 
 
+@pytest.mark.slow
 def test_conformance():
     check_analyzer(ProbMu)
 
@@ -110,6 +111,7 @@ def test_stability_cover_proves_exactly_the_robustly_stable_boxes(high, stable):
             assert certificate_holds(frequency_response(ss, [w])[0], sweeper.structure, iv.certificate)
 
 
+@pytest.mark.slow
 def test_unstable_points_count_as_violations_and_stable_boxes_are_proved_good():
     toy = FeedbackToy(1.0)  # P = (1.5 - 0.5) / 2 = 0.5: k in (0.5, 1) too large a gain, k > 1 unstable
     r = Fine().run(toy, Budget(time_limit_s=60, max_evaluations=3000, seed=2))
@@ -195,6 +197,7 @@ def test_req2_loop2_bad_boxes_hold_no_satisfying_point(loop2_run):
         assert value > p.bound
 
 
+@pytest.mark.slow
 def test_a_cover_stops_at_its_solve_budget():
     """``max_solves``: a stability cover of a 45-degree piece of Req2 (31 solves when complete,
     measured) stops, incomplete, before its fourth solve, and says why."""
@@ -252,6 +255,7 @@ def test_bad_proof_reuses_a_neighbours_scalings_and_only_where_they_hold():
         assert not run._reused_bad(inv, M, centre)
 
 
+@pytest.mark.slow
 def test_a_declared_period_is_checked_before_the_range_is_folded():
     """The feedback toy is not periodic in k: a declared period (the range is two of them) is
     refused, with a message, and the interval still contains the closed form; Req2's theta (period

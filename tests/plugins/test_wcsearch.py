@@ -21,6 +21,7 @@ def test_conformance():
     check_analyzer(WorstCaseSearch)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "pid, published",
     [
