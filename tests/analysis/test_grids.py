@@ -57,7 +57,7 @@ def test_benchmark_grid_is_the_grid72_values():
     pts = vertex_points(p)
     assert pts.shape == (128 * 72, 8)
     assert np.all(np.abs(pts[:, :7]) == 1)
-    # on the whole circle the normalized angle is sigma4 = tan(theta / 4) (SPEC section 2)
+    # on the whole circle the normalized angle is sigma4 = tan(theta / 4) (docs/benchmark.md, section 2)
     thetas = np.unique(np.degrees(4 * np.arctan(pts[:, 7])).round(9))
     np.testing.assert_allclose(thetas, np.arange(-175, 181, 5))
     member = vertex_points(vvbench.problem("req2/theta=-15deg"))

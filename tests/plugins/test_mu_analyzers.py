@@ -13,7 +13,7 @@ from vvbench_plugins.mulmi import MuLMI
 # Cheap problems on which every mu analyzer finishes: req1 at theta = 90 deg is
 # certified by balanced scalings alone; req3 (H2) is declined.
 CHEAP = ["req1/theta=90deg", "req3"]
-# The verified worst case of req1/theta=90deg (tests/test_benchmark.py::test_req1_worst_case_is_not_at_dc).
+# The verified worst case of req1/theta=90deg (tests/benchmark/test_reference_results.py::test_req1_worst_case_is_not_at_dc).
 REQ1_90_WORST = 1.000197
 
 
@@ -70,6 +70,7 @@ def test_grid_member_reproduces_the_paper_worst_case():
     assert r.upper_bound <= 1.01 * r.lower_bound
 
 
+@pytest.mark.slow
 def test_bnb_splits_and_its_tree_certificate_checks():
     """A tolerance no box reaches (0; on req2 at theta = 165 deg the D-G bound stays 1e-3
     above the worst case near 11.72 rad/s): mu-bnb splits until its box limit (root +

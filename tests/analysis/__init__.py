@@ -1,0 +1,1 @@
+"""Tests of vvbench.analysis, the toolkit for writing analyzers."""

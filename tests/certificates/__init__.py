@@ -1,0 +1,1 @@
+"""Tests of vvbench.certificates and of the checkers that read them."""
