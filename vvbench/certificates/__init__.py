@@ -1,0 +1,73 @@
+"""Certificate formats as types: what an analyzer's ``Result.certificate`` may hold.
+
+Each kind of certificate is a frozen dataclass with a JSON round trip:
+``to_json()`` gives the dict stored in ``Result.certificate`` (and in the
+``certificate`` column of a result table), ``from_json(obj)`` reads one back
+and validates it, raising :class:`CertificateError` (a one-line message
+naming the field and what was expected).  :func:`load_certificate`
+dispatches on ``obj["kind"]``.  The formats are version 1:
+
+``"dg-intervals"`` (:class:`DGIntervals`)
+    D-G scalings of a worst-case-gain upper bound on frequency intervals
+    covering a band (Fan, Tits & Doyle, IEEE TAC 36(1), 1991, for the bound;
+    Ferreres & Biannic, IJRNC 11, 2001, for the intervals)::
+
+        {"kind": "dg-intervals", "version": 1, "value": max of the interval values,
+         "band": [wmin, wmax], "n_out": p, "n_in": m,
+         "structure": [{"name": .., "kind": "real", "rows": r, "cols": r}, ...],
+         "intervals": [{"lo": .., "hi": .., "w0": .., "value": ..,
+                        "scaling": [per block: d_i, or the r channel scales of a repeated scalar],
+                        "D": [{"re": [[..]], "im": [[..]]} per block],
+                        "G": [{"re": .., "im": ..} or null per block]}, ...]}
+
+    ``D`` and ``G`` are given in the balanced coordinates ``T_l M T_r^-1``,
+    ``T = blkdiag(d_i I or diag(t_i))`` named by ``scaling``.
+
+``"dg-boxes"`` (:class:`DGBoxes`)
+    A split tree of the parameter box with a ``"dg-intervals"`` certificate
+    on every leaf box::
+
+        {"kind": "dg-boxes", "version": 1, "value": ..,
+         "tree": {"split": name, "at": x, "children": [node, node]} | {"leaf": dg-intervals}}
+
+``"prob-boxes"`` (:class:`ProbBoxes`)
+    A partition of the parameter box into boxes classified good (the
+    requirement holds everywhere in it), bad (violated everywhere) or
+    undecided, as in probabilistic mu-analysis (Thai, Roos & Biannic, ACC
+    2019), with the history of the probability interval::
+
+        {"kind": "prob-boxes", "version": 1, "parameters": [names],
+         "ranges": [[low, high] per parameter],
+         "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided"], ...],
+         "history": [[seconds, lower, upper, boxes], ...]}
+
+The single-frequency scalings of :class:`vvbench.mu.Certificate` are the
+solver's object; :meth:`DGInterval.certificate` and
+:meth:`DGInterval.from_interval` convert between the two.
+"""
+from .base import BOX_STATUSES, CertificateError, CertificateRecord, _field
+from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit
+from .prob import ProbBox, ProbBoxes
+
+__all__ = [
+    "CertificateError", "CertificateRecord", "DGInterval", "DGIntervals", "DGSplit", "DGBoxes",
+    "ProbBox", "ProbBoxes", "load_certificate", "KINDS", "BOX_STATUSES",
+]
+
+KINDS = {c.kind: c for c in (DGIntervals, DGBoxes, ProbBoxes)}
+
+
+def load_certificate(obj) -> CertificateRecord:
+    """The typed certificate of ``obj`` (a certificate's JSON dict), by its ``"kind"``.
+
+    Raises
+    ------
+    CertificateError
+        ``obj`` is not a dict with a known ``kind``, or not of that kind's format.
+    """
+    if isinstance(obj, CertificateRecord):
+        return obj
+    kind = _field(obj, "kind", "")
+    if kind not in KINDS:
+        raise CertificateError(f"kind: expected one of {sorted(KINDS)}, got {kind!r}")
+    return KINDS[kind].from_json(obj)
