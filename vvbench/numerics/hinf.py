@@ -71,6 +71,7 @@ import scipy.linalg
 
 from ._validate import as_batch, check_band, require_stable
 from .frequency_response import sigma_max_pairs
+from .modal import modal_start
 
 #: ``|Re(lambda)| <= _IMAG_TOL * |lambda|`` classifies a Hamiltonian eigenvalue
 #: as imaginary.  Generous on purpose: a spurious candidate costs one extra
@@ -81,11 +82,6 @@ _IMAG_TOL = 1e-6
 _R_RCOND_MIN = 1e-8
 #: Golden ratio conjugate.
 _INVPHI = (np.sqrt(5.0) - 1.0) / 2.0
-#: Uniform grid of the modal start: enough to land near every broad peak.
-_MODAL_GRID = 32
-#: The modal start refines the sampled local maxima within this factor of the best
-#: sample: a sample at a mode's ``|Im lambda|`` is within O(zeta) of that mode's peak.
-_REFINE_WITHIN = 0.99
 
 METHODS = ("hamiltonian", "sweep")
 STARTS = ("modal", "poles")
@@ -232,7 +228,7 @@ def _hinf(A, B, C, D, band, tol, method, start="modal", unstable="raise", start_
         start_w = w0
     if modal:
         try:
-            start_w = _modal_start(B, C, D, poles, V, wmin, wmax)
+            start_w = modal_start(B, C, D, poles, V, wmin, wmax)
         except np.linalg.LinAlgError:  # a defective A (singular V): the pole frequencies instead
             start_w = None
     if start_w is not None and method == "hamiltonian":
@@ -259,96 +255,6 @@ def _start_from(A, B, C, D, poles, start_w, wmin, wmax):
         peak, w = _candidates(A, B, C, D, poles, wmin, wmax, grid=False)
         p0, w0 = np.where(p0 > 0, p0, peak), np.where(p0 > 0, w0, w)
     return p0, w0
-
-
-def _modal_sigma(CV, lam, ViB, D, w):
-    """``sigma_max`` of the modal form at ``w[k]`` for system ``k`` of the stacks (-inf if not finite)."""
-    H = np.einsum("kpi,ki,kim->kpm", CV, 1.0 / (1j * w[:, None] - lam), ViB) + D
-    if H.shape[1] > H.shape[2]:
-        H = np.swapaxes(H, 1, 2)
-    # the top eigenvalue of H H^* (the smaller side) costs less than an SVD
-    s = np.sqrt(np.abs(np.linalg.eigvalsh(H @ np.swapaxes(H.conj(), 1, 2))[:, -1]))
-    return np.where(np.isfinite(s), s, -np.inf)
-
-
-def _modal_slope(CV, lam, ViB, D, w):
-    """``sigma_max`` of the modal form and its derivative in ``w``, ``Re(u^H H'(jw) v)``.
-
-    ``H'(jw) = (C V) diag(-j / (jw - lambda)^2) (V^-1 B)``; ``u``, ``v`` the
-    top singular vectors (the derivative of a simple singular value).
-    """
-    r = 1.0 / (1j * w[:, None] - lam)
-    H = np.einsum("kpi,ki,kim->kpm", CV, r, ViB) + D
-    dH = np.einsum("kpi,ki,kim->kpm", CV, -1j * r * r, ViB)
-    U, sv, Vh = np.linalg.svd(H)
-    slope = np.einsum("kp,kpm,km->k", U[:, :, 0].conj(), dH, Vh[:, 0, :].conj()).real
-    ok = np.isfinite(sv[:, 0]) & np.isfinite(slope)
-    return np.where(ok, sv[:, 0], -np.inf), np.where(ok, slope, 0.0)
-
-
-def _illinois_refine(stacks, a, b, best_x, best_f, xtol=1e-10, maxiter=40):
-    """Local maxima of ``sigma_max`` on brackets ``[a, b]``: Illinois regula falsi on its slope.
-
-    Where the slope is > 0 at ``a`` and < 0 at ``b`` the bracket holds a
-    local maximum; the Illinois variant of regula falsi (Dowell and Jarratt,
-    BIT 11(2), 1971) halves the slope kept at an end that stays put twice, so
-    it converges superlinearly where plain regula falsi would stall.  Returns
-    the best point and value seen per bracket (the sampled ``best_x,
-    best_f`` where no sample beat them).
-    """
-    (fa, ga), (fb, gb) = _modal_slope(*stacks, a), _modal_slope(*stacks, b)
-    go = (ga > 0) & (gb < 0)
-    side = np.zeros(a.shape, dtype=int)  # which end moved last: -1 a, +1 b
-    for _ in range(maxiter):
-        if not go.any():
-            break
-        with np.errstate(divide="ignore", invalid="ignore"):  # finished brackets: 0 / 0
-            x = b - gb * (b - a) / (gb - ga)
-        x = np.where(np.isfinite(x) & (x > a) & (x < b), x, 0.5 * (a + b))
-        fx, gx = _modal_slope(*stacks, x)
-        up = go & (fx > best_f)
-        best_f, best_x = np.where(up, fx, best_f), np.where(up, x, best_x)
-        right = gx < 0  # the maximum is in [a, x]
-        ga = np.where(right & (side == 1), 0.5 * ga, ga)
-        gb = np.where(~right & (side == -1), 0.5 * gb, gb)
-        b, gb = np.where(right, x, b), np.where(right, gx, gb)
-        a, ga = np.where(right, a, x), np.where(right, ga, gx)
-        side = np.where(right, 1, -1)
-        go &= (b - a) > xtol * np.maximum(x, 1.0)
-    return best_x, best_f
-
-
-def _modal_start(B, C, D, lam, V, wmin, wmax):
-    """Frequency of the best modal-sweep value per system (``wmin`` where none is finite).
-
-    Raises ``numpy.linalg.LinAlgError`` when some ``V`` is singular.
-    """
-    N = B.shape[0]
-    w0 = np.full(N, wmin)
-    ViB = np.linalg.solve(V, B.astype(complex))
-    CV = C @ V
-    ws = np.sort(np.concatenate([
-        np.broadcast_to([wmin, wmax], (N, 2)),
-        np.broadcast_to(np.linspace(wmin, wmax, _MODAL_GRID), (N, _MODAL_GRID)),
-        np.clip(np.abs(lam.imag), wmin, wmax),
-    ], axis=1), axis=1)
-    K = ws.shape[1]
-    rep = np.repeat(np.arange(N), K)
-    s = _modal_sigma(CV[rep], lam[rep], ViB[rep], D[rep], ws.ravel()).reshape(N, K)
-    pad = np.full((N, 1), -np.inf)
-    left, right = np.hstack([pad, s[:, :-1]]), np.hstack([s[:, 1:], pad])
-    sysi, i = np.nonzero((s > left) & (s >= right) & (s >= _REFINE_WITHIN * s.max(axis=1)[:, None]))
-    # brackets end at the nearest *different* samples (pole frequencies repeat)
-    prev = np.stack([np.searchsorted(row, row, side="left") - 1 for row in ws])
-    nxt = np.stack([np.searchsorted(row, row, side="right") for row in ws])
-    a = ws[sysi, np.maximum(prev[sysi, i], 0)]
-    b = ws[sysi, np.minimum(nxt[sysi, i], K - 1)]
-    best_x, best_f = _illinois_refine((CV[sysi], lam[sysi], ViB[sysi], D[sysi]), a, b,
-                                      ws[sysi, i], s[sysi, i])
-    order = np.lexsort((best_f, sysi))  # per system, the last is the best
-    last = np.r_[sysi[order][1:] != sysi[order][:-1], True] if sysi.size else np.zeros(0, bool)
-    w0[sysi[order][last]] = best_x[order][last]
-    return w0
 
 
 def _pole_frequencies(poles, wmin, wmax):
