@@ -9,43 +9,32 @@ import pandas as pd
 import pytest
 
 import vvbench
-from vvbench import LFR, Budget, Parameter, ProbabilityBounds, Result
+from vvbench import Budget, ProbabilityBounds, Result
 from vvbench.certificates import CertificateError, ProbBoxes, load_certificate
 from vvbench.harness import certificates as harness_certificates
 from vvbench.harness.registry import load_registry
 from vvbench_plugins.probcheck import check
 from vvbench_plugins.probmu import ProbMu
 
+from ..toys import BiproperToy
+
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 
 
-class Toy:
-    """``(s + k) / (s + 1)``, ``k`` uniform in [0.5, 3]: band norm on [0, 12] is ``max(k, 1)``.
-
-    With the bound 2 a point violates iff ``k > 2``: P(violation) = 1 / 2.5 = 0.4.
-    """
-
-    norm, band, fixed, is_family, members, id, bound = "hinf", (0.0, 12.0), {}, False, (), "toy", 2.0
-
-    def __init__(self):
-        plant = LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
-        self.param = Parameter("k", 1.0, 0.5, 3.0)
-        self.lft = LFR.constant([[1.0]]) + (LFR.parameter(self.param) - 1.0) @ plant
-        self.parameters = (self.param,)
-        self.parameter_names = ("k",)
-
-    def denormalize(self, d):
-        return [{"k": float(self.param.denormalize(x[0]))} for x in np.atleast_2d(d)]
+def Toy():
+    """The biproper toy at the bound 2: a point violates iff ``k > 2``, P(violation) = 1 / 2.5 = 0.4."""
+    return BiproperToy(2.0)
 
 
-class Fine(ProbMu):
-    target_width = 1e-4
+def Fine():
+    """prob-mu with a target width the toy runs stop short of."""
+    return ProbMu(target_width=1e-4)
 
 
 @pytest.fixture(scope="module")
 def toy_run():
     toy = Toy()
-    r = Fine().run(toy, Budget(time_limit_s=30, max_evaluations=200, seed=1))
+    r = Fine().run(toy, Budget(time_limit_s=3600, max_evaluations=200, seed=1))  # the time guards a hang
     statuses = {b[2] for b in r.certificate["boxes"]}
     assert {"good", "bad"} <= statuses, statuses
     return toy, r

@@ -7,40 +7,25 @@ import numpy as np
 import pytest
 
 import vvbench
-from vvbench import LFR, Budget, Parameter, check_analyzer
-from vvbench_plugins.montecarlo import MonteCarlo
-from vvbench.mu import Sweeper, cover_band
+from vvbench import Budget, check_analyzer
 from vvbench.analysis import Clock
+from vvbench.mu import Sweeper, cover_band
+from vvbench_plugins.montecarlo import MonteCarlo
 from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, vvbench_plot_result
 from vvbench_plugins.probmu.splitting import bad_split
+
+from ..toys import BiproperToy, FeedbackToy
+
+# Runs are bounded by evaluations (exact points and D-G solves): what they reach does not depend on
+# the machine's load; the time limit only guards against a hang.
+GUARD_S = 3600.0
+#: The loop-2 run: 12 000 evaluations (exact points and D-G solves), about 300 s on one core.
+LOOP2_EVALUATIONS = 12_000
 
 
 @pytest.mark.slow
 def test_conformance():
     check_analyzer(ProbMu)
-
-
-class BiproperToy:
-    """``(s + k) / (s + 1)``, ``k`` in [0.5, 3]: band norm on [0, 12] is ``max(k, ~1)``, biproper.
-
-    For a bound ``b > 1``, ``P(violation) = P(k > b) = (3 - b) / 2.5`` (uniform).
-    """
-
-    norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "toy"
-
-    def __init__(self, bound):
-        self.bound = bound
-        plant = LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
-        self.param = Parameter("k", 1.0, 0.5, 3.0)
-        self.lft = LFR.constant([[1.0]]) + (LFR.parameter(self.param) - 1.0) @ plant
-        self.parameters = (self.param,)
-        self.parameter_names = ("k",)
-
-    def denormalize(self, d):
-        return [{"k": float(self.param.denormalize(x[0]))} for x in np.atleast_2d(d)]
-
-    def truth(self):
-        return (self.param.high - self.bound) / (self.param.high - self.param.low)
 
 
 def Fine():
@@ -52,7 +37,7 @@ def test_toy_interval_contains_the_exact_probability_and_shrinks():
     toy = BiproperToy(2.0)
     widths = []
     for n in (20, 60, 400):
-        r = Fine().run(toy, Budget(time_limit_s=30, max_evaluations=n, seed=1))
+        r = Fine().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=n, seed=1))
         pr = r.probability
         assert pr.confidence is None
         assert pr.lower <= toy.truth() <= pr.upper
@@ -61,33 +46,6 @@ def test_toy_interval_contains_the_exact_probability_and_shrinks():
     assert r.certificate["kind"] == "prob-boxes"
     json.dumps(r.certificate)
     assert any("undecided" in m for m in r.messages)
-
-
-class FeedbackToy:
-    """``k / (s + 1 - k)`` (``1 / (s + 1)`` in positive feedback with the gain ``k``), ``k`` uniform.
-
-    The pole ``k - 1`` crosses into the right half-plane at ``k = 1``; the band
-    norm of a stable point is its DC gain ``k / (1 - k)`` (``k >= 0``), so with
-    the bound ``b`` the requirement fails for ``k > b / (1 + b)`` (unstable
-    points included): ``P = (high - b / (1 + b)) / (high - low)``.
-    """
-
-    norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "feedback-toy"
-
-    def __init__(self, bound, low=-0.5, high=1.5, period=None):
-        self.bound = bound
-        plant = LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
-        self.param = Parameter("k", 0.0, low, high, period=period)
-        self.lft = (LFR.parameter(self.param) @ plant).feedback(sign=1.0)
-        self.parameters = (self.param,)
-        self.parameter_names = ("k",)
-
-    def denormalize(self, d):
-        return [{"k": float(self.param.denormalize(x[0]))} for x in np.atleast_2d(d)]
-
-    def truth(self):
-        t = self.bound / (1 + self.bound)
-        return (self.param.high - t) / (self.param.high - self.param.low)
 
 
 @pytest.mark.parametrize("high, stable", [(0.8, True), (1.2, False)])
@@ -117,7 +75,7 @@ def test_stability_cover_proves_exactly_the_robustly_stable_boxes(high, stable):
 @pytest.mark.slow
 def test_unstable_points_count_as_violations_and_stable_boxes_are_proved_good():
     toy = FeedbackToy(1.0)  # P = (1.5 - 0.5) / 2 = 0.5: k in (0.5, 1) too large a gain, k > 1 unstable
-    r = Fine().run(toy, Budget(time_limit_s=60, max_evaluations=3000, seed=2))
+    r = Fine().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=3000, seed=2))
     pr = r.probability
     assert pr.lower <= toy.truth() <= pr.upper
     # not biproper: no bad proofs, but the good side reaches k = 0.5 (stability covers included)
@@ -134,7 +92,7 @@ def test_supports():
 
 def test_the_plot_hook_draws_a_run_of_its_own(tmp_path):
     toy = BiproperToy(2.0)
-    r = Fine().run(toy, Budget(time_limit_s=30, max_evaluations=60, seed=1))
+    r = Fine().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=60, seed=1))
     path = vvbench_plot_result(problem=toy, analyzer=ProbMu.name, result=r, path=tmp_path / "boxes.png")
     assert path == tmp_path / "boxes.png" and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -145,9 +103,9 @@ LOOP2 = "req2:loop2:band=11-12@initial"
 @pytest.fixture(scope="module")
 def loop2_run():
     p = vvbench.problem(LOOP2)
-    # One process: a forked second worker competes with the rest of the test run for the cores and
-    # can leave its half of the circle undecided (upper bound 0.515), a verdict set by machine load
-    return p, ProbMu().run(p, Budget(time_limit_s=300, seed=0, workers=1))
+    # bounded by evaluations, in one process: the interval reached is the same on any machine
+    return p, ProbMu().run(p, Budget(time_limit_s=GUARD_S, max_evaluations=LOOP2_EVALUATIONS, seed=0,
+                                     workers=1))
 
 
 @pytest.mark.slow
@@ -155,7 +113,7 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
     p, r = loop2_run
     pr = r.probability
     assert pr.confidence is None and 0.0 <= pr.lower <= pr.upper <= 1.0
-    run = MonteCarlo().run(p, Budget(time_limit_s=60, max_evaluations=2000, seed=3))
+    run = MonteCarlo().run(p, Budget(time_limit_s=GUARD_S, max_evaluations=2000, seed=3))
     mc = run.probability
     assert pr.lower <= mc.upper and mc.lower <= pr.upper
     # no good box holds a verified violation: random points, and the worst Monte Carlo witnesses
@@ -229,7 +187,7 @@ def test_bad_proof_reuses_a_neighbours_scalings_and_only_where_they_hold():
     scalings (no solve); a box at w1 5.0-5.07 (outside the region: a point there is below the bound
     at the frequency, checked exactly) is not, whatever the scalings kept."""
     p = vvbench.problem(LOOP2)
-    run = BranchAndBound(ProbMu(), p, Clock(Budget(time_limit_s=600)), np.random.default_rng(0), None)
+    run = BranchAndBound(ProbMu(), p, Clock(Budget(time_limit_s=GUARD_S)), np.random.default_rng(0), None)
     prover = run.prover
     lo = np.array([800.0, 60.0, 40.0, 64.0, 6.58, 15.44, 28.32, 1.44807786])
     hi = np.array([1200.0, 90.0, 44.0, 96.0, 6.65, 23.16, 42.48, 1.47262156])
@@ -262,10 +220,10 @@ def test_a_declared_period_is_checked_before_the_range_is_folded():
     pi, docs/benchmark.md, section 2) is folded: 4 pieces of 45 degrees on [-pi, 0], each standing for
     itself and its image, their probabilities adding to 1."""
     toy = FeedbackToy(1.0, period=1.0)
-    r = ProbMu().run(toy, Budget(time_limit_s=60, max_evaluations=400, seed=0))
+    r = ProbMu().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=400, seed=0))
     assert any("k not folded" in m and "not confirmed" in m for m in r.messages)
     assert r.probability.lower <= toy.truth() <= r.probability.upper
-    run = BranchAndBound(ProbMu(), vvbench.problem(LOOP2), Clock(Budget(time_limit_s=60)),
+    run = BranchAndBound(ProbMu(), vvbench.problem(LOOP2), Clock(Budget(time_limit_s=GUARD_S)),
                          np.random.default_rng(0), None)
     assert list(run.folding.periods) == [7] and "theta folded" in run.fold_messages[0]
     roots = run.roots()
