@@ -2,7 +2,6 @@ import json
 import shutil
 from pathlib import Path
 
-import vvbench_testplugins
 from vvbench.harness import run
 from vvbench.harness.baselines import load_best_known, load_paper, update_best_known
 

@@ -12,8 +12,7 @@ from scipy import stats
 import vvbench
 from vvbench import LFR, Budget, Parameter, check_analyzer
 from vvbench.harness.verification import verify
-from vvbench_plugins.montecarlo import (MonteCarlo, MonteCarloLHS, MonteCarloNormal, Sampler,
-                                        clopper_pearson)
+from vvbench_plugins.montecarlo import (MonteCarlo, MonteCarloLHS, MonteCarloNormal, clopper_pearson)
 
 # The runs below are bounded by max_evaluations, and their assertions count on every sample being
 # drawn; the time limit only guards against a hang (the time limit itself: test_time_limit_is_honoured).
