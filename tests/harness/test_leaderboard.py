@@ -53,6 +53,12 @@ def test_a_guaranteed_interval_that_misses_the_monte_carlo_interval_is_flagged(t
     t = probability_table(_prob_rows(("prob-mu", 0.005, 0.02, None), ("montecarlo", 0.0212, 0.0261, 0.95)))
     flagged = t.set_index("analyzer")["agreement"]
     assert flagged["prob-mu"].startswith("DISAGREES with montecarlo") and flagged["montecarlo"].startswith("DISAGREES")
+    # a guaranteed interval whose certificate a checker rejected is compared with nothing
+    df = _prob_rows(("prob-mu", 0.005, 0.02, None), ("montecarlo", 0.0212, 0.0261, 0.95))
+    df.loc[df["analyzer"] == "prob-mu", "upper_bound_status"] = "rejected"
+    t = probability_table(df).set_index("analyzer")
+    assert t.loc["prob-mu", "checked"] == "rejected" and t.loc["prob-mu", "agreement"].startswith("certificate rejected")
+    assert t.loc["montecarlo", "agreement"] == ""
     # two confidence intervals alone are not compared (they may miss by chance)
     t = probability_table(_prob_rows(("montecarlo", 0.0, 0.01, 0.95), ("mc2", 0.02, 0.03, 0.95)))
     assert list(t["agreement"]) == ["", ""]

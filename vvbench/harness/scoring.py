@@ -198,11 +198,14 @@ def probability_table(df: pd.DataFrame) -> pd.DataFrame:
     (two confidence intervals may miss each other by chance: not flagged).
 
     Columns: ``problem``, ``analyzer``, ``repetition``, ``lower``, ``upper``,
-    ``width``, ``kind`` ("guaranteed" or "95 % CI"), ``wall_s``,
+    ``width``, ``kind`` ("guaranteed" or "95 % CI"), ``checked`` (what the
+    certificate checkers said of the row: ``upper_bound_status``), ``wall_s``,
     ``agreement`` ("" when there is nothing to compare with, "agrees", or
-    what it disagrees with).
+    what it disagrees with).  A row whose certificate was rejected is
+    shown with ``checked = "rejected"`` and is compared with nothing.
     """
-    cols = ["problem", "analyzer", "repetition", "lower", "upper", "width", "kind", "wall_s", "agreement"]
+    cols = ["problem", "analyzer", "repetition", "lower", "upper", "width", "kind", "checked", "wall_s",
+            "agreement"]
     ok = df[(df["status"] == "ok") & df["probability_lower"].notna() & df["probability_upper"].notna()]
     rows = []
     for _, r in ok.iterrows():
@@ -211,9 +214,13 @@ def probability_table(df: pd.DataFrame) -> pd.DataFrame:
                      "lower": float(r["probability_lower"]), "upper": float(r["probability_upper"]),
                      "width": float(r["probability_upper"] - r["probability_lower"]),
                      "kind": "guaranteed" if pd.isna(conf) else f"{float(conf):.0%} CI",
+                     "checked": str(r.get("upper_bound_status") or "") if pd.isna(conf) else "",
                      "wall_s": r["wall_s"], "_guaranteed": pd.isna(conf)})
     for a in rows:
-        others = [b for b in rows if b is not a and b["problem"] == a["problem"]
+        if a["checked"] == "rejected":
+            a["agreement"] = "certificate rejected: not compared"
+            continue
+        others = [b for b in rows if b is not a and b["problem"] == a["problem"] and b["checked"] != "rejected"
                   and (a["_guaranteed"] or b["_guaranteed"])]
         if not others:
             a["agreement"] = ""
