@@ -7,7 +7,7 @@ import scipy.sparse as sp
 import vvbench
 from vvbench.mu import (DGProblem, check_certificate, refine_certificate,
                         worst_case_gain_lower_bound)
-from vvbench.mu.dg_fast import _Svec
+from vvbench.mu.clarabel_sdp import _Svec
 
 from mu_helpers import blocks
 
@@ -106,7 +106,8 @@ def test_schur_complements_are_the_trace_formula(n_out, n_in):
     update; the D >= floor block's, gathered from its elementary matrices) equal the definition
     ``H_kj = Re tr(F_k Z F_j S^-1)`` on random positive definite Z and S, to rounding (1e-12
     relative; the entries are sums of ~10^3 products of O(1) numbers)."""
-    from vvbench.mu.dg_fast import LMIBasis, _ElementaryBlock, ipm_blocks
+    from vvbench.mu.ipm import _ElementaryBlock, ipm_blocks
+    from vvbench.mu.lmi_basis import LMIBasis
 
     # repeated real scalars (D and G), a scalar, a repeated complex scalar and a full block
     st = blocks(("real", 3), ("real", 1), ("complex", 2), ("full", 2))

@@ -10,8 +10,8 @@ from .certificate import Certificate, certificate_holds, certified_value, check_
 from .interval import FrequencyInterval, certified_interval, frequency_response
 from .lower import (LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound,
                     worst_case_gain_lower_bound)
-from .upper import (DGProblem, UpperBound, channel_scaling, osborne_scaling, refine_certificate, scaling_vectors,
-                    upper_bound, worst_case_gain_upper_bound)
+from .balance import channel_scaling, osborne_scaling, scaling_vectors
+from .upper import DGProblem, UpperBound, refine_certificate, upper_bound, worst_case_gain_upper_bound
 
 __all__ = [
     "FrequencyInterval", "certified_interval", "frequency_response",

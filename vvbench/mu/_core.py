@@ -53,6 +53,16 @@ def check_matrix(M, structure: BlockStructure, n_out: int = 0, n_in: int = 0,
     return M
 
 
+def herm(X) -> np.ndarray:
+    """The Hermitian part ``(X + X^H) / 2`` of a square matrix, as a complex array.
+
+    Solvers and rounding leave scalings and slack matrices Hermitian only to
+    working precision; eigenvalue tests and Cholesky factors need them exactly so.
+    """
+    X = np.asarray(X, complex)
+    return (X + X.conj().T) / 2
+
+
 def block_slices(structure: BlockStructure):
     """Per block: (block, slice of w = rows of Delta, slice of z = cols of Delta)."""
     return list(zip(structure, structure.slices("rows"), structure.slices("cols")))

@@ -3,39 +3,29 @@
 Two methods, both returning a :class:`~vvbench.mu.certificate.Certificate`
 whose value is recomputed from the scalings (never an SDP objective):
 
-- ``"osborne"``: per-block diagonal balancing (Osborne, J. ACM 7, 1960, in
-  the block form of e.g. Packard & Doyle, Automatica 29(1), 1993, sec. 9),
-  ``D = diag(d_i^2 I)``, ``G = 0``;
+- ``"osborne"``: per-block diagonal balancing (:mod:`vvbench.mu.balance`;
+  Osborne, J. ACM 7, 1960, in the block form of Packard & Doyle, Automatica
+  29(1), 1993, sec. 9), ``D = diag(d_i^2 I)``, ``G = 0``;
 - ``"dg"`` (and ``"d"``: the same with ``G = 0``): the LMI bound of Fan, Tits
   & Doyle (1991) / Young (1993) with full Hermitian ``D_i``, ``G_i`` on
-  repeated real scalars, solved by cvxpy.
-
-The SDP is written in a DPP form (Agrawal et al., "Differentiable convex
-optimization layers", 2019: parameters enter affinely, products of a
-parameter and a variable only): the LMI is linear in the scalings, its
-coefficient matrices (functions of the pre-scaled matrix ``N``) are cvxpy
-Parameters, and it is embedded in a real symmetric LMI through
-``X -> [[Re X, -Im X], [Im X, Re X]]``.  It is compiled once per structure and
-re-solved for every frequency.
+  repeated real scalars, solved by :class:`DGProblem` (by default with the
+  interior point method of :mod:`vvbench.mu.ipm` on the affine basis of
+  :mod:`vvbench.mu.lmi_basis`).
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
-import scipy.sparse as sp
 
-from vvbench.lft.structure import Block, BlockStructure
-
-from ._core import block_slices, check_matrix, check_structure
+from ._core import check_matrix, check_structure, herm
+from .balance import channel_scaling, osborne_certificate, scaling_vectors
 from .certificate import Certificate, certified_value, make_certificate
-from .dg_fast import ClarabelSDP, LMIBasis, ipm_blocks, sdp_ipm, single_thread_blas
-
-_PERF = "__performance__"
+from .clarabel_sdp import ClarabelSDP
+from .ipm import ipm_blocks, sdp_ipm, single_thread_blas
+from .lmi_basis import LMIBasis
 
 
 @dataclass(frozen=True)
@@ -60,231 +50,6 @@ class UpperBound:
     method: str
 
 
-# ---------------------------------------------------------------- Osborne ----
-
-def _augmented(structure: BlockStructure, n_out: int, n_in: int) -> BlockStructure:
-    if n_out or n_in:
-        return structure.append(Block(_PERF, "full", max(n_in, 1), max(n_out, 1)))
-    return structure
-
-
-def osborne_scaling(M, structure, n_out: int = 0, n_in: int = 0, sweeps: int = 100,
-                    tol: float = 1e-8) -> np.ndarray:
-    """Per-block Osborne balancing of ``M``: one positive scalar per block.
-
-    Minimizes ``sum_ij ||M_ij||_F^2 d_i^2 / d_j^2`` (the Frobenius norm of
-    ``S M S^-1`` with ``S = blkdiag(d_i I)``) by Osborne's coordinate
-    iteration (Osborne 1960), one block row/column at a time.  With
-    performance channels, the last scalar is the performance block's and the
-    result is normalized so that it equals one.
-
-    Returns
-    -------
-    d : (k,) or (k + 1,) ndarray
-    """
-    structure = check_structure(structure)
-    M = check_matrix(M, structure, n_out, n_in, stack=False)
-    aug = _augmented(structure, n_out, n_in)
-    zs = aug.slices("cols")
-    ws = aug.slices("rows")
-    if n_out or n_in:
-        zs[-1] = slice(structure.cols, structure.cols + n_out)
-        ws[-1] = slice(structure.rows, structure.rows + n_in)
-    k = len(aug)
-    # block sums of |M|^2 as one product with the blocks' indicator matrices
-    Pz = np.zeros((k, M.shape[0]))
-    Pw = np.zeros((k, M.shape[1]))
-    for i, (zi, wi) in enumerate(zip(zs, ws)):
-        Pz[i, zi] = 1.0
-        Pw[i, wi] = 1.0
-    B = Pz @ (np.abs(M) ** 2) @ Pw.T
-    np.fill_diagonal(B, 0.0)
-    floor = 1e-300 + 1e-30 * B.max()
-    x = np.ones(k)  # x_i = d_i^2
-    for _ in range(sweeps):
-        x_old = x.copy()
-        for i in range(k):
-            num = B[:, i] @ x + floor
-            den = B[i, :] @ (1.0 / x) + floor
-            x[i] = np.sqrt(num / den)
-        x /= x.max()
-        if np.max(np.abs(np.log(x / x_old))) < tol:
-            break
-    if n_out or n_in:
-        x = x / x[-1]
-    return np.sqrt(x)
-
-
-def channel_scaling(M, structure, n_out: int = 0, n_in: int = 0, **kwargs) -> list[np.ndarray]:
-    """Osborne balancing of ``M`` channel by channel inside repeated scalar blocks.
-
-    For a repeated scalar block ``delta I_r`` any invertible ``T_i`` commutes
-    with the block, so the balancing may give each of its ``r`` channels a
-    scale of its own (``T_i = diag(t)``); a full block keeps one scalar.  This
-    is :func:`osborne_scaling` on the structure with every repetition split
-    into a ``1 x 1`` block.  It matters where channels of one block differ by
-    decades (the rotation block ``sigma4 I16`` of the full set: the balanced
-    matrix has norm 0.2 channel-wise against 35 block-wise at 0.12 rad/s,
-    where the D-G solve then fails).
-
-    Returns
-    -------
-    list of ndarray
-        Per block: the ``r`` channel scales of a repeated scalar block, the
-        one scalar of a full block; normalized so that the performance
-        block's scale is one.
-    """
-    structure = check_structure(structure)
-    parts = []
-    for b in structure:
-        if b.is_scalar:
-            parts.extend(Block(f"{b.name}#{k}", b.kind, 1, 1) for k in range(b.rows))
-        else:
-            parts.append(b)
-    # Any positive scales give an exact similarity: balance matters for conditioning
-    # only, and 0.1 % in log is plenty (Gauss-Seidel needs ~50 sweeps for it here).
-    kwargs.setdefault("tol", 1e-3)
-    d = osborne_scaling(M, BlockStructure(parts), n_out, n_in, **kwargs)
-    out, k = [], 0
-    for b in structure:
-        n = b.rows if b.is_scalar else 1
-        out.append(np.asarray(d[k:k + n], float))
-        k += n
-    return out
-
-
-def scaling_vectors(structure, scaling, n_out: int = 0, n_in: int = 0):
-    """Row and column scale vectors of ``T_l M T_r^-1`` for per-block ``scaling``.
-
-    ``scaling[i]`` is a positive number (``d_i I``) or, for a repeated scalar
-    block, ``r`` positive numbers (``diag(t)``, see :func:`channel_scaling`).
-    The performance channels get one.
-    """
-    rows, cols = [], []
-    if len(scaling) != len(structure):
-        raise ValueError(f"expected one scaling per block ({len(structure)}), got {len(scaling)}")
-    for b, x in zip(structure, scaling):
-        x = np.atleast_1d(np.asarray(x, float))
-        if x.size == 1:
-            rows.append(np.full(b.cols, x[0]))
-            cols.append(np.full(b.rows, x[0]))
-        elif b.is_scalar and x.size == b.rows:
-            rows.append(x)
-            cols.append(x)
-        else:
-            raise ValueError(f"scaling of block {b.name!r} must be 1 number"
-                             + (f" or {b.rows}" if b.is_scalar else "") + f", got {x.size}")
-        if not np.all(np.isfinite(x)) or np.any(x <= 0):
-            raise ValueError(f"scaling of block {b.name!r} must be positive and finite, got {x}")
-    return (np.concatenate(rows + [np.ones(n_out)]), np.concatenate(cols + [np.ones(n_in)]))
-
-
-def _osborne_certificate(M, structure, n_out, n_in, kind):
-    # diag(t^2) on a repeated scalar block is an admissible D: the channel-wise balancing.
-    t = channel_scaling(M, structure, n_out, n_in)
-    D = [np.diag(ti**2).astype(complex) if b.is_scalar else np.array([[ti[0] ** 2]], complex)
-         for b, ti in zip(structure, t)]
-    G = [None] * len(structure)
-    return make_certificate(M, structure, D, G, kind, n_out, n_in, method="osborne")
-
-
-# --------------------------------------------------------------- D-G SDP ----
-
-def _herm(X):
-    X = np.asarray(X, complex)
-    return (X + X.conj().T) / 2
-
-
-def _emb_stack(Q):
-    """Columns vec_F(emb(Q_k)) of the real embeddings
-    X -> [[Re X, -Im X], [Im X, Re X]] of a stack of complex matrices."""
-    k, n, m = Q.shape
-    E = np.empty((k, 2 * n, 2 * m))
-    E[:, :n, :m] = E[:, n:, m:] = Q.real
-    E[:, :n, m:] = -Q.imag
-    E[:, n:, :m] = Q.imag
-    return E.transpose(0, 2, 1).reshape(k, -1).T
-
-
-class _Embedding:
-    """Sparse linear map from a variable vector to the real embedding of a
-    complex matrix, ``vec_F(emb(X)) = P @ x + c``."""
-
-    def __init__(self, n_rows: int, n_cols: int):
-        self.shape = (2 * n_rows, 2 * n_cols)
-        self.nr, self.nc = n_rows, n_cols
-        self.rows: list[int] = []
-        self.cols: list[int] = []
-        self.vals: list[float] = []
-        self.const = np.zeros(4 * n_rows * n_cols)
-
-    def _idx(self, r, c):
-        return r + c * self.shape[0]
-
-    def add(self, r, c, var, re=1.0, im=0.0):
-        """Entry (r, c) of X gets (re + j im) * x[var] (var None: a constant)."""
-        nr, nc = self.nr, self.nc
-        for rr, cc, v in ((r, c, re), (r + nr, c + nc, re), (r + nr, c, im), (r, c + nc, -im)):
-            if v == 0:
-                continue
-            if var is None:
-                self.const[self._idx(rr, cc)] += v
-            else:
-                self.rows.append(self._idx(rr, cc))
-                self.cols.append(var)
-                self.vals.append(v)
-
-    def expr(self, x: cp.Variable):
-        P = sp.csc_matrix((self.vals, (self.rows, self.cols)),
-                          shape=(self.shape[0] * self.shape[1], x.size))
-        return cp.reshape(P @ x + self.const, self.shape, order="F")
-
-
-class _Terms:
-    """Complex entries (r, c, coefficient, variable) of a scaling matrix that
-    is multiplied by the frequency-dependent N (variable -1: a constant)."""
-
-    def __init__(self):
-        self.e: list[tuple] = []
-
-    def add(self, r, c, var, re=1.0, im=0.0):
-        self.e.append((r, c, complex(re, im), -1 if var is None else var))
-
-    def arrays(self):
-        r, c, coef, v = zip(*self.e) if self.e else ((), (), (), ())
-        return np.array(r, int), np.array(c, int), np.array(coef, complex), np.array(v, int)
-
-
-def _hermitian_block(targets, offsets, r, counter):
-    """Declare the variables of an r x r Hermitian block in each target at
-    the given (row, col) offsets; return [(a, b, i_re, i_im)]."""
-    out = []
-    for a in range(r):
-        for b in range(a, r):
-            i_re = counter[0]
-            counter[0] += 1
-            i_im = None
-            if b > a:
-                i_im = counter[0]
-                counter[0] += 1
-            out.append((a, b, i_re, i_im))
-            for E, (ro, co) in zip(targets, offsets):
-                E.add(ro + a, co + b, i_re, 1.0)
-                if b > a:
-                    E.add(ro + b, co + a, i_re, 1.0)
-                    E.add(ro + a, co + b, i_im, 0.0, 1.0)
-                    E.add(ro + b, co + a, i_im, 0.0, -1.0)
-    return out
-
-
-def _read_hermitian(entries, r, x):
-    H = np.zeros((r, r), complex)
-    for a, b, i_re, i_im in entries:
-        H[a, b] = x[i_re] + (1j * x[i_im] if i_im is not None else 0)
-        H[b, a] = np.conj(H[a, b])
-    return H
-
-
 class DGProblem:
     """The D-G scaling SDP of one structure, set up once and solved per frequency.
 
@@ -297,14 +62,16 @@ class DGProblem:
         False gives the D-only bound (``G = 0``), cheaper and still certified.
     solver : str
         ``"ipm"`` (default): the primal-dual interior point method of
-        :mod:`vvbench.mu.dg_fast` on the complex Hermitian LMI, no cvxpy (tens
+        :mod:`vvbench.mu.ipm` on the complex Hermitian LMI, no cvxpy (tens
         of milliseconds on the 18-repetition benchmark structure);
         ``"clarabel-direct"``: the same SDP handed to Clarabel without cvxpy;
         ``"cvxpy-clarabel"`` or any cvxpy solver name (``"CLARABEL"``,
-        ``"SCS"``, ...): the reference cvxpy formulation below, compiled once
-        (DPP).  SCS's first-order answers are too coarse here (NOTES.md).
+        ``"SCS"``, ...): the reference formulation of
+        :mod:`vvbench.mu.reference`, compiled once (DPP), which the fast
+        solvers are tested against.  SCS's first-order answers are too
+        coarse for a tight certificate here.
     solver_opts : dict, optional
-        ``"ipm"``: ``tol`` (relative duality gap, default 1e-7) and
+        ``"ipm"``: ``tol`` (relative duality gap, default 1e-6) and
         ``max_iter``; ``"clarabel-direct"``: Clarabel settings; cvxpy: passed
         to ``Problem.solve``.
     fallback : bool
@@ -319,11 +86,8 @@ class DGProblem:
     Fan, Tits & Doyle (1991); Young (1993).  The LMI
     ``N^H Dl N + j(G N - N^H G^H) - Dr <= 0`` is linear in the scalings with
     coefficients ``N^H E_k N`` (``E_k`` a basis of the admissible ``Dl``) and
-    ``j(F_k N - N^H F_k^H)`` (a basis of ``G``).  In the cvxpy formulation
-    those coefficient matrices are Parameters (computed in numpy at each
-    frequency), so the problem is DPP and compiled once.  This keeps the PSD
-    cone at the size of the LMI (the Schur-complement form doubles it, and an
-    interior-point solver's work grows with the cube of the cone's entries).
+    ``j(F_k N - N^H F_k^H)`` (a basis of ``G``), computed in numpy at each
+    frequency (:class:`~vvbench.mu.lmi_basis.LMIBasis`).
     For mu the LMI is homogeneous in ``beta``: a feasibility problem in
     ``N = S M S^-1 / beta`` with ``D >= I``, bisected by :meth:`upper_bound`.
     For the worst-case gain the objective is ``gamma^2`` itself (one solve).
@@ -347,90 +111,16 @@ class DGProblem:
             if self.solver == "clarabel-direct":
                 self._clarabel = ClarabelSDP(self._basis, self._floor, self.solver_opts)
         else:
-            self._build()
+            # cvxpy is imported by the reference formulation only, off the analyzers' path
+            from .reference import ReferenceSDP
 
-    def _build(self):
-        s, p, m = self.structure, self.n_out, self.n_in
-        self._nw = nw = s.rows + m
-        El, Eg, Er = _Terms(), _Terms(), _Embedding(nw, nw)
-        cnt, gcnt = [0], [0]
-        self._dvars, self._gvars, block_embs = [], [], []
-        for b, rs, cs in block_slices(s):
-            if b.is_scalar:
-                Eb = _Embedding(b.rows, b.rows)
-                ent = _hermitian_block([El, Er, Eb], [(cs.start,) * 2, (rs.start,) * 2, (0, 0)],
-                                       b.rows, cnt)
-                self._dvars.append(ent)
-                if b.kind == "real" and self.use_g:
-                    self._gvars.append(_hermitian_block([Eg], [(rs.start, cs.start)], b.rows, gcnt))
-                else:
-                    self._gvars.append(None)
-            else:
-                i = cnt[0]
-                cnt[0] += 1
-                Eb = _Embedding(1, 1)
-                Eb.add(0, 0, i)
-                for j in range(b.cols):
-                    El.add(cs.start + j, cs.start + j, i)
-                for j in range(b.rows):
-                    Er.add(rs.start + j, rs.start + j, i)
-                self._dvars.append(i)
-                self._gvars.append(None)
-            block_embs.append(Eb)
-        if self.kind == "gain":
-            self._t = cnt[0]
-            cnt[0] += 1
-            for j in range(p):
-                El.add(s.cols + j, s.cols + j, None)
-            for j in range(m):
-                Er.add(s.rows + j, s.rows + j, self._t)
-        self._nx, self._ng = cnt[0], gcnt[0]
-        self._El, self._Eg = El.arrays(), Eg.arrays()
-        self._x = x = cp.Variable(self._nx)
-        nn = 4 * nw * nw
-        self.Px = cp.Parameter((nn, self._nx), name="NH_Dl_N")
-        Lvec = self.Px @ x
-        if self.kind == "gain":
-            self.Pc = cp.Parameter(nn, name="NH_I_N")
-            Lvec = Lvec + self.Pc
-        if self._ng:
-            self._g = cp.Variable(self._ng)
-            self.Pg = cp.Parameter((nn, self._ng), name="jGN")
-            Lvec = Lvec + self.Pg @ self._g
-        L = cp.reshape(Lvec, (2 * nw, 2 * nw), order="F") - Er.expr(x)
-        cons = [-(L + L.T) / 2 >> 0]
-        # D >= floor I per block: strict definiteness for the certificate and,
-        # for mu, the normalization that the homogeneous LMI leaves free.
-        floor = 1e-6 if self.kind == "gain" else 1.0
-        for Eb in block_embs:
-            X = Eb.expr(x)
-            if Eb.shape == (2, 2):
-                cons.append(X[0, 0] >= floor)
-            else:
-                cons.append((X + X.T) / 2 >> floor * np.eye(Eb.shape[0]))
-        if self.kind == "gain":
-            obj = x[self._t]
-        else:
-            obj = cp.sum([Eb.expr(x)[0, 0] if Eb.shape == (2, 2) else cp.trace(Eb.expr(x)) / 2
-                          for Eb in block_embs])
-        self.problem = cp.Problem(cp.Minimize(obj), cons)
-        assert self.problem.is_dpp()
-
-    def _set_parameters(self, N):
-        nw = self._nw
-        r, c, coef, v = self._El
-        Q = np.zeros((self._nx + 1, nw, nw), complex)
-        np.add.at(Q, v, coef[:, None, None] * N[r, :].conj()[:, :, None] * N[c, :][:, None, :])
-        self.Px.value = _emb_stack(Q[: self._nx])
-        if self.kind == "gain":
-            self.Pc.value = _emb_stack(Q[-1:])[:, 0]
-        if self._ng:
-            r, c, coef, v = self._Eg
-            Y = np.zeros((self._ng, nw, nw), complex)
-            np.add.at(Y, (v, r), coef[:, None] * N[c, :])
-            self.Pg.value = _emb_stack(1j * (Y - Y.conj().transpose(0, 2, 1)))
+            self._reference = ReferenceSDP(self.structure, self.n_out, self.n_in, self.use_g)
 
     def _solve(self, N, d=None):
+        """One SDP solve at the pre-scaled matrix ``N``: ``(D, G, status)``, ``D`` None on failure.
+
+        ``d`` (gain, IPM only): per-block size of the pre-scaling, see :meth:`_solve_ipm`.
+        """
         if self.solver == "ipm":
             return self._solve_ipm(N, d=d)
         if self.solver == "clarabel-direct":
@@ -439,26 +129,14 @@ class DGProblem:
                 return None, None, status
             D, G = self._basis.scalings(x)
             return D, G, status
-        self._set_parameters(N)
-        try:
-            with warnings.catch_warnings():
-                # the status says "optimal_inaccurate"; the certificate decides.
-                warnings.simplefilter("ignore", UserWarning)
-                self.problem.solve(solver=self.solver, **self.solver_opts)
-        except cp.error.SolverError as exc:
-            return None, None, f"solver_error: {exc}"
-        status = self.problem.status
-        if self._x.value is None:
-            return None, None, status
-        x = self._x.value
-        g = self._g.value if self._ng else None
-        D = [np.array([[x[e]]], complex) if isinstance(e, int) else _read_hermitian(e, b.rows, x)
-             for b, e in zip(self.structure, self._dvars)]
-        G = [None if e is None else _read_hermitian(e, b.rows, g)
-             for b, e in zip(self.structure, self._gvars)]
-        return D, G, status
+        return self._reference.solve(N, self.solver, self.solver_opts)
 
     def _solve_ipm(self, N, d=None):
+        """The SDP by the interior point method, from ``D = I`` shifted into the cone.
+
+        With ``d`` (gain), a small trace weight prefers, among near-optimal
+        scalings, a small ``D`` in the coordinates of ``M``.
+        """
         B = self._basis
         C, A = B.matrices(N)
         c = B.objective()
@@ -543,6 +221,132 @@ class DGProblem:
         except (ValueError, np.linalg.LinAlgError):
             return None, status
 
+    def _prescale(self, M):
+        """The channel-wise Osborne balancing of ``M`` and the balanced matrix.
+
+        Returns
+        -------
+        scaling : list of ndarray
+            Per block, the scales of :func:`~vvbench.mu.channel_scaling`.
+        N0 : ndarray
+            ``T M T^-1``: the matrix the SDP is solved for (better
+            conditioned; its scalings map back by :meth:`_unscale`).
+        d : ndarray
+            Per block the root-mean-square scale, then 1 for the performance
+            block: the IPM's preference of small D in M's coordinates.
+        """
+        scaling = channel_scaling(M, self.structure, self.n_out, self.n_in)
+        sz, sw = scaling_vectors(self.structure, scaling, self.n_out, self.n_in)
+        N0 = sz[:, None] * M / sw[None, :]
+        d = np.array([np.sqrt(np.mean(t**2)) for t in scaling] + [1.0])
+        return scaling, N0, d
+
+    def _direct(self) -> bool:
+        """Whether the gain scalings are certified as solved, without a common-factor search.
+
+        The IPM's gain scalings are optimal for the fixed performance scaling,
+        so they need no search for the best common factor of (D, G)
+        (:func:`~vvbench.mu.certificate.make_certificate`); the Osborne
+        candidate and that search are then only a fallback.
+        """
+        return self.kind == "gain" and self.solver == "ipm"
+
+    def _first_candidate(self, M, start):
+        """The best certificate before any solve: Osborne's (unless direct) or ``start``'s."""
+        best = None if self._direct() else osborne_certificate(M, self.structure, self.n_out,
+                                                               self.n_in, self.kind)
+        if start is not None:
+            c = refine_certificate(M, start)
+            if best is None or c.value < best.value:
+                best = c
+        return best
+
+    def _gain_certificate(self, M, N0, scaling, D, G):
+        """The certificate of ``M`` from gain scalings of the balanced ``N0``, or None.
+
+        Direct (IPM) scalings are certified as they are; when their value in
+        ``M``'s coordinates is far above the one in ``N0``'s (the checker's
+        rounding margin dominates there), the common-factor search of
+        :func:`~vvbench.mu.certificate.make_certificate` is tried as well and
+        the better of the two kept.
+        """
+        direct = self._direct()
+        vN = np.inf
+        if direct:  # the value in the well-scaled coordinates: what rounding may cost in M's
+            try:
+                vN = certified_value(N0, self.structure, [herm(x) for x in D],
+                                     [None if g is None else herm(g) for g in G],
+                                     self.kind, self.n_out, self.n_in)
+            except (ValueError, np.linalg.LinAlgError):
+                pass
+        D, G = self._unscale(D, G, scaling)
+        method = "dg" if self.use_g else "d"
+        try:
+            c = None
+            if direct:
+                D = tuple(herm(Di) for Di in D)
+                G = tuple(None if Gi is None else herm(Gi) for Gi in G)
+                v = certified_value(M, self.structure, D, G, self.kind, self.n_out, self.n_in)
+                if np.isfinite(v):
+                    c = Certificate(self.structure, D, G, v, self.kind, self.n_out, self.n_in,
+                                    {"method": method})
+            if c is None or c.value > vN * (1 + 1e-5):
+                c2 = make_certificate(M, self.structure, D, G, self.kind, self.n_out,
+                                      self.n_in, method=method)
+                c = c2 if c is None or c2.value < c.value else c
+        except (ValueError, np.linalg.LinAlgError):
+            return None
+        return c
+
+    def _gain_bound(self, M, N0, scaling, d, best, statuses):
+        """The worst-case gain: one solve, Clarabel if the IPM broke down, Osborne last.
+
+        Returns the best certificate among ``best`` and those found;
+        ``statuses`` gets each solve's status.
+        """
+        def keep(c):
+            return c if c is not None and (best is None or c.value < best.value) else best
+
+        D, G, status = self._solve(N0, d=d)
+        statuses.append(status)
+        if D is not None:
+            best = keep(self._gain_certificate(M, N0, scaling, D, G))
+        if self._direct() and self.fallback and (best is None or not np.isfinite(best.value)):
+            # the IPM broke down (seen on req1): the same SDP through Clarabel
+            if not hasattr(self, "_clarabel"):
+                self._clarabel = ClarabelSDP(self._basis, self._floor)
+            x, status, _ = self._clarabel.solve(N0)
+            statuses.append(f"clarabel-direct: {status}")
+            if x.size == self._basis.n and np.all(np.isfinite(x)):
+                best = keep(self._gain_certificate(M, N0, scaling, *self._basis.scalings(x)))
+        if best is None or not np.isfinite(best.value):
+            best = keep(osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind))
+        return best
+
+    def _mu_bisection(self, M, N0, scaling, best, lower, rtol, max_iter, statuses):
+        """Bisection on the level ``beta`` of the homogeneous mu LMI, from ``[lower, best.value]``.
+
+        Each level is one feasibility solve (:meth:`_at_level`); the upper end
+        moves to the best value certified so far, never to an uncertified
+        level.  Returns the best certificate; ``statuses`` gets each solve's
+        status.
+        """
+        lo, hi = max(float(lower), 0.0), best.value
+        for _ in range(max_iter):
+            if hi - lo <= rtol * hi:
+                break
+            beta = (lo + hi) / 2 if lo > 0 else hi / 2
+            c, status = self._at_level(M, N0, scaling, beta)
+            statuses.append(status)
+            v = float("inf") if c is None else c.value
+            if c is not None and c.value < best.value:
+                best = c
+            if v <= beta * (1 + rtol):
+                hi = min(hi, best.value)
+            else:
+                lo = beta
+        return best
+
     def upper_bound(self, M, lower: float = 0.0, rtol: float = 1e-4, max_iter: int = 30,
                     start: Certificate | None = None) -> UpperBound:
         """Certified D-G upper bound at one frequency.
@@ -561,95 +365,23 @@ class DGProblem:
             Scalings from a neighbouring frequency (or grid member): their
             certified value at ``M`` (:func:`refine_certificate`, no solver) is
             a candidate, kept when the solve does no better.
+
+        Notes
+        -----
+        The steps: a first candidate (:meth:`_first_candidate`), the
+        balancing (:meth:`_prescale`), then one gain solve
+        (:meth:`_gain_bound`) or the mu bisection (:meth:`_mu_bisection`).
         """
         M = check_matrix(M, self.structure, self.n_out, self.n_in, stack=False)
-        # The IPM's gain scalings need no common-factor search (they are optimal
-        # for the fixed performance scaling): the Osborne candidate and that
-        # search are only a fallback there.
-        direct = self.kind == "gain" and self.solver == "ipm"
-        best = None if direct else _osborne_certificate(M, self.structure, self.n_out, self.n_in,
-                                                        self.kind)
-        if start is not None:
-            c = refine_certificate(M, start)
-            if best is None or c.value < best.value:
-                best = c
-        scaling = channel_scaling(M, self.structure, self.n_out, self.n_in)
-        sz, sw = scaling_vectors(self.structure, scaling, self.n_out, self.n_in)
-        N0 = sz[:, None] * M / sw[None, :]
-        # per-block size of the scales, for the IPM's preference of small D in M's coordinates
-        d = np.array([np.sqrt(np.mean(t**2)) for t in scaling] + [1.0])
+        best = self._first_candidate(M, start)
+        scaling, N0, d = self._prescale(M)
         statuses = []
-
-        def consider(D, G):  # the gain problem's scalings (mu: _at_level)
-            nonlocal best
-            vN = np.inf
-            if direct:  # the value in the well-scaled coordinates: what rounding may cost in M's
-                try:
-                    vN = certified_value(N0, self.structure, [_herm(x) for x in D],
-                                         [None if g is None else _herm(g) for g in G],
-                                         self.kind, self.n_out, self.n_in)
-                except (ValueError, np.linalg.LinAlgError):
-                    pass
-            D, G = self._unscale(D, G, scaling)
-            method = "dg" if self.use_g else "d"
-            try:
-                c = None
-                if direct:
-                    D = tuple(_herm(Di) for Di in D)
-                    G = tuple(None if Gi is None else _herm(Gi) for Gi in G)
-                    v = certified_value(M, self.structure, D, G, self.kind, self.n_out, self.n_in)
-                    if np.isfinite(v):
-                        c = Certificate(self.structure, D, G, v, self.kind, self.n_out, self.n_in,
-                                        {"method": method})
-                if c is None or c.value > vN * (1 + 1e-5):
-                    # far above: the checker's rounding margin in M's coordinates
-                    # dominates; the common-factor search may recover it.
-                    c2 = make_certificate(M, self.structure, D, G, self.kind, self.n_out,
-                                          self.n_in, method=method)
-                    c = c2 if c is None or c2.value < c.value else c
-                if c is None:
-                    c = make_certificate(M, self.structure, D, G, self.kind, self.n_out, self.n_in,
-                                         method=method)
-            except (ValueError, np.linalg.LinAlgError):
-                return float("inf")
-            if best is None or c.value < best.value:
-                best = c
-            return c.value
-
         if self.kind == "gain":
-            D, G, status = self._solve(N0, d=d)
-            statuses.append(status)
-            if D is not None:
-                consider(D, G)
-            if direct and self.fallback and (best is None or not np.isfinite(best.value)):
-                # the IPM broke down (seen on req1): the same SDP through Clarabel
-                if not hasattr(self, "_clarabel"):
-                    self._clarabel = ClarabelSDP(self._basis, self._floor)
-                x, status, _ = self._clarabel.solve(N0)
-                statuses.append(f"clarabel-direct: {status}")
-                if x.size == self._basis.n and np.all(np.isfinite(x)):
-                    consider(*self._basis.scalings(x))
-            if best is None or not np.isfinite(best.value):
-                osb = _osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind)
-                if best is None or osb.value < best.value:
-                    best = osb
+            best = self._gain_bound(M, N0, scaling, d, best, statuses)
         else:
-            lo, hi = max(float(lower), 0.0), best.value
-            if hi == 0:
+            if best.value == 0:
                 return UpperBound(0.0, best, "osborne", "dg")
-            for _ in range(max_iter):
-                if hi - lo <= rtol * hi:
-                    break
-                beta = (lo + hi) / 2 if lo > 0 else hi / 2
-                c, status = self._at_level(M, N0, scaling, beta)
-                statuses.append(status)
-                v = float("inf") if c is None else c.value
-                if c is not None and c.value < best.value:
-                    best = c
-                if v <= beta * (1 + rtol):
-                    hi = min(hi, best.value)
-                else:
-                    lo = beta
+            best = self._mu_bisection(M, N0, scaling, best, lower, rtol, max_iter, statuses)
         status = statuses[-1] if statuses else "osborne"
         if best.info.get("method") == "osborne":
             status = f"osborne ({status})"
@@ -712,7 +444,7 @@ def upper_bound(M, structure, method: str = "dg", n_out: int = 0, n_in: int = 0,
     out = []
     if method == "osborne":
         for Mk in Ms:
-            c = _osborne_certificate(Mk, structure, n_out, n_in, kind)
+            c = osborne_certificate(Mk, structure, n_out, n_in, kind)
             out.append(UpperBound(c.value, c, "osborne", "osborne"))
     else:
         use_g = method == "dg"

@@ -1,0 +1,237 @@
+"""A primal-dual interior point method for the D-G scaling SDP.
+
+``min c^T x  s.t.  S_b(x) = F0_b + sum_k x_k F_bk >= 0`` over complex
+Hermitian blocks, with the HKM search direction (Helmberg, Rendl, Vanderbei &
+Wolkowicz, SIAM J. Optim. 6(2), 1996; Kojima, Shindoh & Hara, SIAM J. Optim.
+7(1), 1997; Monteiro, SIAM J. Optim. 7(3), 1997) and Mehrotra's
+predictor-corrector (SIAM J. Optim. 2(4), 1992), as in SDPT3 (Toh, Todd &
+Tutuncu, Optim. Methods Softw. 11, 1999).  The D-G problem is small (tens of
+rows) but solved at thousands of frequencies: the blocks are kept few and
+their Schur complements are formed from batched products
+(:func:`ipm_blocks`), with BLAS on one thread (:func:`single_thread_blas`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+from threadpoolctl import ThreadpoolController
+
+from ._core import herm
+from .lmi_basis import LMIBasis
+
+#: The process's BLAS libraries, found once: scanning the loaded libraries costs
+#: 1.5 ms a call (threadpool_limits), a solve's few percent; the libraries that
+#: numpy and scipy use are loaded when this module is imported.
+_BLAS: ThreadpoolController | None = None
+
+
+@contextlib.contextmanager
+def single_thread_blas():
+    """Run the block with one BLAS thread (threadpoolctl, on every BLAS loaded).
+
+    The interior point method works on matrices of tens of rows: OpenBLAS's
+    threads cost more than they bring there, by 4x and more on a loaded
+    2-core machine (measured on the 18-repetition benchmark matrices).
+    """
+    global _BLAS
+    if _BLAS is None:
+        _BLAS = ThreadpoolController()
+    with _BLAS.limit(limits=1, user_api="blas"):
+        yield
+
+
+class _Block:
+    """One Hermitian block ``S_b(x) = F0 + sum_k x[idx_k] F[k] >= 0`` of the SDP."""
+
+    __slots__ = ("idx", "F0", "F", "Ff")
+
+    def __init__(self, idx, F0, F):
+        self.idx = np.asarray(idx, int)
+        self.F0 = np.asarray(F0, complex)
+        self.F = np.asarray(F, complex)
+        self.Ff = self.F.reshape(len(self.F), -1)
+
+    def value(self, x):
+        return self.F0 + np.tensordot(x[self.idx], self.F, axes=1)
+
+    def apply(self, dx):
+        return np.tensordot(dx[self.idx], self.F, axes=1)
+
+    def adjoint(self, Y, n):
+        """``k -> Re tr(F_k Y)`` scattered into a length-n vector."""
+        out = np.zeros(n)
+        np.add.at(out, self.idx, np.real(self.Ff @ Y.T.ravel()))
+        return out
+
+    def schur(self, Z, Sinv, Lz, Li):
+        """``H_kj = Re tr(F_k Z F_j S^-1)`` (HKM) as ``Re(U^H U)``, ``U_k = Lz^H F_k Li^H``.
+
+        Symmetric positive semidefinite by construction.  ``U`` comes from two
+        matrix products over all ``k`` at once, and ``Re(U^H U)`` from the real
+        view of ``U`` (``[Re U, Im U]``, a symmetric rank-k update): half the
+        flops of the complex product, whose imaginary part is not needed.
+        """
+        n, m = len(self.F), len(self.F0)
+        W = (Lz.conj().T @ self.F.transpose(1, 0, 2).reshape(m, n * m)).reshape(m, n, m)
+        U = np.ascontiguousarray(W.transpose(1, 0, 2).reshape(n * m, m) @ Li.conj().T).reshape(n, m * m)
+        Uv = U.view(np.float64)
+        return Uv @ Uv.T
+
+
+class _ElementaryBlock(_Block):
+    """A block whose basis matrices have few nonzero entries (``D_i >= floor I``).
+
+    With ``F_k = sum_p B[p, k] e_{a_p} e_{b_p}^T`` over the index pairs ``p``
+    where some ``F_k`` is nonzero, ``tr(F_k Z F_j V) = sum_{p,q} B[p,k] B[q,j]
+    Z[b_p, a_q] V[b_q, a_p]``: the Schur complement is gathered from ``Z``
+    and ``V = S^-1`` in ``O(P^2)`` instead of formed from ``n`` products of
+    ``m x m`` matrices (the Kronecker form of the Schur complement of
+    structured SDPs; Vandenberghe, Balakrishnan, Wallin, Hansson & Roh,
+    "Interior-point algorithms for semidefinite programming problems derived
+    from the KYP lemma", LNCIS 312, 2005).  The same numbers as
+    :meth:`_Block.schur` (tested).
+    """
+
+    __slots__ = ("a", "b", "B")
+
+    def __init__(self, idx, F0, F):
+        super().__init__(idx, F0, F)
+        self.a, self.b, self.B = _pairs(self.F)
+
+    def schur(self, Z, Sinv, Lz, Li):
+        T = Z[np.ix_(self.b, self.a)] * Sinv[np.ix_(self.b, self.a)].T
+        return np.real(self.B.T @ (self.B.T @ T.T).T)
+
+
+def _pairs(E):
+    """``(a, b, B)``: the index pairs where any of the matrices ``E[k]`` is nonzero, and the
+    sparse ``(pairs, k)`` matrix of their entries."""
+    nz = np.any(E != 0, axis=0)
+    a, b = np.nonzero(nz)
+    return a, b, sp.csr_matrix(E[:, a, b].T)
+
+
+def _max_step(X, dX, Lx=None):
+    """Largest alpha <= 1e30 with X + alpha dX >= 0 (X > 0)."""
+    if Lx is None:
+        Lx = np.linalg.cholesky(X)
+    Li = np.linalg.inv(Lx)
+    lam = np.linalg.eigvalsh(herm(Li @ dX @ Li.conj().T))[0]
+    return 1e30 if lam >= 0 else -1.0 / lam
+
+
+def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
+    """Primal-dual path following (HKM direction, Mehrotra predictor-corrector)
+    for ``min c^T x  s.t.  S_b(x) >= 0`` over Hermitian blocks.
+
+    The Schur complement ``H_kj = sum_b Re tr(F_k Z F_j S^-1)`` is formed as
+    ``Re(U^H U)`` with ``U_k = Lz^H F_k Ls^-H`` (Cholesky factors of Z and S),
+    so it is symmetric positive semidefinite by construction.  An infeasible
+    primal start is allowed (the residual ``S_b(x) - S_b`` is driven to zero).
+
+    Returns
+    -------
+    x : ndarray
+    info : dict
+        ``status`` ("solved" or "max_iter" / "numerical"), ``iterations``,
+        ``gap`` (relative duality gap), ``primal_residual``.
+    """
+    n = len(c)
+    x = np.array(x0, float)
+    S = [b.value(x) if S0 is None else S0[i] for i, b in enumerate(blocks)]
+    Z = [np.eye(len(b.F0)) if Z0 is None else Z0[i] for i, b in enumerate(blocks)]
+    nu = sum(len(b.F0) for b in blocks)
+    status, it = "max_iter", 0
+    gap = np.inf
+    rp = np.inf
+    for it in range(1, max_iter + 1):
+        try:
+            Ls = [np.linalg.cholesky(s) for s in S]
+            Lz = [np.linalg.cholesky(z) for z in Z]
+        except np.linalg.LinAlgError:
+            status = "numerical"
+            break
+        Rp = [b.value(x) - s for b, s in zip(blocks, S)]
+        mu = sum(np.real(np.vdot(s, z)) for s, z in zip(S, Z)) / nu
+        pobj = c @ x
+        dobj = -sum(np.real(np.vdot(b.F0, z)) for b, z in zip(blocks, Z))
+        rd = c - sum(b.adjoint(z, n) for b, z in zip(blocks, Z))
+        rp = max(np.linalg.norm(r) for r in Rp) / (1 + max(np.linalg.norm(b.F0) for b in blocks))
+        gap = abs(pobj - dobj) / (1 + abs(pobj) + abs(dobj))
+        if gap < tol and rp < tol and np.linalg.norm(rd) / (1 + np.linalg.norm(c)) < tol:
+            status = "solved"
+            break
+        Sinv, H = [], np.zeros((n, n))
+        for b, ls, lz, z in zip(blocks, Ls, Lz, Z):
+            Li = np.linalg.inv(ls)
+            Sinv.append(Li.conj().T @ Li)
+            H[np.ix_(b.idx, b.idx)] += b.schur(z, Sinv[-1], lz, Li)
+        H = (H + H.T) / 2
+        H[np.diag_indices(n)] += 1e-14 * np.max(np.abs(np.diag(H)))
+        try:
+            cf = scipy.linalg.cho_factor(H, lower=True, check_finite=False)
+        except np.linalg.LinAlgError:
+            status = "numerical"
+            break
+
+        def direction(Rc):
+            r = -c.copy()
+            for b, z, si, rpb, rcb in zip(blocks, Z, Sinv, Rp, Rc):
+                r += b.adjoint((rcb - z @ rpb) @ si, n)
+            dx = scipy.linalg.cho_solve(cf, r, check_finite=False)
+            dS = [b.apply(dx) + rpb for b, rpb in zip(blocks, Rp)]
+            dZ = [herm((rcb - z @ ds) @ si) - z for z, ds, si, rcb in zip(Z, dS, Sinv, Rc)]
+            return dx, dS, dZ
+
+        def step_to(Rc):
+            """Direction and step lengths to the boundary, None if not finite."""
+            with np.errstate(all="ignore"):
+                dx, dS, dZ = direction(Rc)
+            if not (np.all(np.isfinite(dx)) and all(np.all(np.isfinite(d)) for d in dZ)):
+                return None
+            ap = min([1.0] + [_max_step(s, d, l) for s, d, l in zip(S, dS, Ls)])
+            ad = min([1.0] + [_max_step(z, d, l) for z, d, l in zip(Z, dZ, Lz)])
+            return dx, dS, dZ, ap, ad
+
+        pred = step_to([np.zeros_like(s) for s in S])
+        if pred is None:
+            status = "numerical"
+            break
+        _, dS, dZ, ap, ad = pred
+        mu_aff = sum(np.real(np.vdot(s + ap * ds, z + ad * dz))
+                     for s, ds, z, dz in zip(S, dS, Z, dZ)) / nu
+        sigma = min(1.0, (mu_aff / mu) ** 3)
+        corr = step_to([sigma * mu * np.eye(len(s)) - dz @ ds for s, ds, dz in zip(S, dS, dZ)])
+        if corr is None:
+            status = "numerical"
+            break
+        dx, dS, dZ, ap, ad = corr
+        ap, ad = min(1.0, step * ap), min(1.0, step * ad)
+        x = x + ap * dx
+        S = [herm(s + ap * ds) for s, ds in zip(S, dS)]
+        Z = [herm(z + ad * dz) for z, dz in zip(Z, dZ)]
+    return x, {"status": status, "iterations": it, "gap": gap, "primal_residual": rp, "S": S,
+               "Z": Z}
+
+
+def ipm_blocks(basis: LMIBasis, C, A, floor: float):
+    """The blocks of the D-G SDP: ``-L(x) >= 0``, and ``D_i >= floor I`` of all
+    uncertainty blocks as one block-diagonal matrix (fewer, larger matrix
+    operations: the interior point method's time is mostly Python overhead).
+    The second block's matrices are elementary (the entries of the D
+    blocks): its Schur complement is gathered (:class:`_ElementaryBlock`).
+    """
+    blocks = [_Block(np.arange(basis.n), -C, -A)]
+    sizes = [r for _, r in basis.blocks]
+    nd, k1 = sum(sizes), basis.blocks[-1][0].stop
+    F = np.zeros((k1, nd, nd), complex)
+    o = 0
+    for Bk, (sl, r) in zip(basis.block_matrices(), basis.blocks):
+        F[sl, o:o + r, o:o + r] = 1.0 if Bk is None else Bk
+        o += r
+    blocks.append(_ElementaryBlock(np.arange(k1), -floor * np.eye(nd), F))
+    return blocks
