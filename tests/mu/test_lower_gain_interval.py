@@ -121,3 +121,12 @@ def test_interval_rejects_value_below_certificate():
     ub = upper_bound(frequency_response(sys, [1.0])[0], s)
     with pytest.raises(ValueError, match="below the certified value"):
         certified_interval(sys, 1.0, ub.certificate, value=ub.value / 2)
+
+
+def test_interval_refuses_a_complex_realization():
+    s = blocks(("complex", 1))
+    A, B, C, D = _random_system(1, 3, 1, 1)
+    from vvbench.mu import upper_bound
+    ub = upper_bound(frequency_response((A, B, C, D), [1.0])[0], s)
+    with pytest.raises(ValueError, match="real realization; B has complex entries"):
+        certified_interval((A, B * 1j, C, D), 1.0, ub.certificate)

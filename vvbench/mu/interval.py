@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
+from vvbench.numerics import freqresp
+
 from ._core import check_matrix
 from .certificate import Certificate, _dr, _lmi_terms, _passes, scaling_matrices
 
@@ -33,7 +35,8 @@ class FrequencyInterval:
     certificate: Certificate
 
 
-def _state_space(sys):
+def _realization(sys):
+    """``(A, B, C, D)`` of a real realization: a ``control.StateSpace`` or a tuple."""
     if hasattr(sys, "A") and hasattr(sys, "B"):
         A, B, C, D = sys.A, sys.B, sys.C, sys.D
     else:
@@ -41,7 +44,11 @@ def _state_space(sys):
             A, B, C, D = sys
         except (TypeError, ValueError):
             raise ValueError("sys must be a control.StateSpace or a tuple (A, B, C, D)") from None
-    A, B, C, D = (np.atleast_2d(np.asarray(X, complex)) for X in (A, B, C, D))
+    A, B, C, D = (np.atleast_2d(np.asarray(X)) for X in (A, B, C, D))
+    for name, X in zip("ABCD", (A, B, C, D)):
+        if np.iscomplexobj(X) and np.any(X.imag != 0):
+            raise ValueError(f"sys must be a real realization; {name} has complex entries")
+    A, B, C, D = (X.real.astype(float) for X in (A, B, C, D))
     n = A.shape[0]
     if A.shape != (n, n) or B.shape[0] != n or C.shape[1] != n or D.shape != (C.shape[0], B.shape[1]):
         raise ValueError(
@@ -51,11 +58,13 @@ def _state_space(sys):
 
 
 def frequency_response(sys, w):
-    """``M(jw) = C (jw I - A)^-1 B + D`` for each ``w`` (shape ``(nw, p, m)``)."""
-    A, B, C, D = _state_space(sys)
-    w = np.atleast_1d(np.asarray(w, float))
-    n = A.shape[0]
-    return np.stack([C @ np.linalg.solve(1j * wk * np.eye(n) - A, B) + D for wk in w])
+    """``M(jw) = C (jw I - A)^-1 B + D`` for each ``w``, shape ``(len(w), p, m)``.
+
+    :func:`vvbench.numerics.freqresp` (which computes it) for a realization
+    given the way :func:`certified_interval` takes it: a ``control.StateSpace``
+    or a tuple ``(A, B, C, D)``; ``w`` a frequency or a 1-D array (rad/s).
+    """
+    return freqresp(*_realization(sys), np.atleast_1d(np.asarray(w, float)))
 
 
 def certified_interval(sys, w0: float, cert: Certificate, value: float | None = None,
@@ -65,7 +74,7 @@ def certified_interval(sys, w0: float, cert: Certificate, value: float | None = 
     Parameters
     ----------
     sys : control.StateSpace or tuple (A, B, C, D)
-        Realization of ``M(s)``; its output/input split is the one of
+        Real realization of ``M(s)``; its output/input split is the one of
         ``cert`` (block inputs then performance outputs; block outputs then
         performance inputs).
     w0 : float
@@ -93,13 +102,13 @@ def certified_interval(sys, w0: float, cert: Certificate, value: float | None = 
     0)``, ``Qc = C^H Dl C``, ``Sc = C^H (Dl D - j G^H)``, ``Rc = [D; I]^H Pi
     [D; I]``.  Poles of ``M`` on the imaginary axis also end an interval.
     """
-    A, B, C, D = _state_space(sys)
+    A, B, C, D = _realization(sys)
     if not np.isfinite(cert.value):
         raise ValueError("the certificate proves no finite bound (value inf)")
     v = cert.value if value is None else float(value)
     if not v >= cert.value:
         raise ValueError(f"value {v} is below the certified value {cert.value}")
-    M0 = frequency_response((A, B, C, D), [w0])[0]
+    M0 = freqresp(A, B, C, D, [float(w0)])[0]
     M0 = check_matrix(M0, cert.structure, cert.n_out, cert.n_in, stack=False)
     A0, Dr0, size, _ = _lmi_terms(M0, cert.structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
     Dr = _dr(Dr0, v, cert.kind, cert.n_in)
