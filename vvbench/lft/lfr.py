@@ -20,13 +20,14 @@ system built from one parameter twice holds that parameter once.
 
 from __future__ import annotations
 
-from typing import Iterable, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 import scipy.linalg as sla
 
 from .parameters import Parameter
 from .structure import Block, BlockStructure
+from .values import normalized_point, normalized_points
 
 #: Name of the integrator block ``1/s``, whose repetitions are the states.
 INTEGRATOR = "1/s"
@@ -276,7 +277,7 @@ class LFR:
     # ------------------------------------------------------------ operations
     def __matmul__(self, other) -> "LFR":
         """Series connection ``self @ other``: the output of ``other`` drives ``self``."""
-        other = _lift(other)
+        other = lift(other)
         if self.shape[1] != other.shape[0]:
             raise ValueError(
                 f"series connection of a {self.shape} system after a {other.shape} system: "
@@ -292,13 +293,13 @@ class LFR:
         return H._interconnect(Q, R, S, np.zeros((pa, mb)))
 
     def __rmatmul__(self, other) -> "LFR":
-        return _lift(other) @ self
+        return lift(other) @ self
 
     def __mul__(self, other) -> "LFR":
         """Multiplication by a scalar (or 1x1 system) on the outputs."""
         if np.isscalar(other):
             return self._map_outputs(other * np.eye(self.shape[0]))
-        other = _lift(other)
+        other = lift(other)
         if other.shape == (1, 1) and self.shape != (1, 1):
             return block_diag(*([other] * self.shape[0])) @ self
         return self @ other
@@ -306,10 +307,10 @@ class LFR:
     def __rmul__(self, other) -> "LFR":
         if np.isscalar(other):
             return self * other
-        return _lift(other) * self
+        return lift(other) * self
 
     def __add__(self, other) -> "LFR":
-        other = _lift(other, like=self)
+        other = lift(other, like=self)
         if self.shape != other.shape:
             raise ValueError(f"cannot add systems of shapes {self.shape} and {other.shape}")
         p, m = self.shape
@@ -328,7 +329,7 @@ class LFR:
         return self._map_outputs(-np.eye(self.shape[0]))
 
     def __sub__(self, other) -> "LFR":
-        return self + (-_lift(other, like=self))
+        return self + (-lift(other, like=self))
 
     def __rsub__(self, other) -> "LFR":
         return (-self) + other
@@ -336,7 +337,7 @@ class LFR:
     def __truediv__(self, other) -> "LFR":
         if np.isscalar(other):
             return self * (1.0 / other)
-        return self @ _lift(other).inv()
+        return self @ lift(other).inv()
 
     def _map_outputs(self, L) -> "LFR":
         A, B, C, D = self._split()
@@ -381,7 +382,7 @@ class LFR:
     def feedback(self, other=None, sign: float = -1.0) -> "LFR":
         """Closed loop ``y = self (r + sign * other y)``, i.e. ``(I - sign self other)^-1 self``."""
         p, m = self.shape
-        other = LFR.constant(np.eye(m, p)) if other is None else _lift(other)
+        other = LFR.constant(np.eye(m, p)) if other is None else lift(other)
         if other.shape != (m, p):
             raise ValueError(f"feedback of a {self.shape} system needs a {(m, p)} system, got {other.shape}")
         H = append(self, other)
@@ -395,7 +396,7 @@ class LFR:
     def lower_lft(self, K, n_meas: int, n_ctrl: int) -> "LFR":
         """Lower LFT ``F_l(self, K)``: the last ``n_meas`` outputs feed ``K``, whose outputs
         drive the last ``n_ctrl`` inputs."""
-        K = _lift(K)
+        K = lift(K)
         if K.shape != (n_ctrl, n_meas):
             raise ValueError(f"K must be {(n_ctrl, n_meas)}, got {K.shape}")
         p, m = self.shape
@@ -412,20 +413,13 @@ class LFR:
 
     # ------------------------------------------------------------ evaluation
     def normalize(self, values: Mapping[str, float] | None = None, *, strict: bool = True) -> dict[str, float]:
-        """Normalized values of the parameter blocks from physical ``values`` (missing: nominal)."""
-        values = dict(values or {})
-        names = [n for n, _ in self.parameter_blocks]
-        if strict:
-            unknown = [k for k in values if k not in names]
-            if unknown:
-                raise ValueError(f"unknown parameter(s) {unknown}; expected names among {names}")
-        out = {}
-        for n in names:
-            if n not in self._parameters:
-                raise ValueError(f"block {n!r} has no physical parameter; give normalized values")
-            p = self._parameters[n]
-            out[n] = p.normalize(values.get(n, p.nominal))
-        return out
+        """Normalized values of the parameter blocks from physical ``values`` (missing: nominal).
+
+        ``strict``: an unknown name is an error (else ignored); see
+        :func:`vvbench.lft.values.normalized_point`.
+        """
+        return normalized_point(self._parameters, [n for n, _ in self.parameter_blocks], values,
+                                strict=strict)
 
     def substitute(self, deltas: Mapping[str, complex]) -> "LFR":
         """Close some blocks at given normalized values (the integrator at a value of ``1/s``).
@@ -541,36 +535,8 @@ class LFR:
         return ABCD[:, :n, :n], ABCD[:, :n, n:], ABCD[:, n:, :n], ABCD[:, n:, n:]
 
     def _deltas_from(self, values) -> np.ndarray:
-        """(N, k) normalized values from physical values: a dict (of scalars or arrays),
-        a sequence of dicts, or a pandas DataFrame."""
-        names = [n for n, _ in self.parameter_blocks]
-        if hasattr(values, "to_dict") and hasattr(values, "columns"):
-            values = {c: values[c].to_numpy() for c in values.columns}
-        if values is None:
-            values = {}
-        if isinstance(values, Mapping):
-            unknown = [k for k in values if k not in names]
-            if unknown:
-                raise ValueError(f"unknown parameter(s) {unknown}; expected names among {names}")
-            arrs = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in values.items()}
-            sizes = {a.shape for a in arrs.values()}
-            if len(sizes) > 1 or any(len(s) != 1 for s in sizes):
-                raise ValueError(f"parameter values must be scalars or 1-D arrays of one length, got shapes {sizes}")
-            N = next(iter(sizes))[0] if sizes else 1
-            cols = []
-            for n in names:
-                p = self._parameters.get(n)
-                if p is None:
-                    raise ValueError(f"block {n!r} has no physical parameter")
-                v = arrs.get(n, np.full(N, p.nominal))
-                cols.append(np.atleast_1d(p.normalize(v)))
-            return np.stack(cols, axis=1) if cols else np.zeros((N, 0))
-        if isinstance(values, Iterable):
-            rows = [self._deltas_from(v) for v in values]
-            if not rows:
-                raise ValueError("an empty sequence of parameter points")
-            return np.vstack(rows)
-        raise ValueError(f"parameter values must be a dict, a sequence of dicts or a DataFrame, got {type(values).__name__}")
+        """(N, k) normalized values from physical values (:func:`vvbench.lft.values.normalized_points`)."""
+        return normalized_points(self._parameters, [n for n, _ in self.parameter_blocks], values)
 
     def statespace(self, values: Mapping[str, float] | None = None):
         """The LTI system at physical parameter values, as a ``control.StateSpace``."""
@@ -663,208 +629,6 @@ def _check_freqs(w) -> np.ndarray:
     return w
 
 
-def _lift(x, like: LFR | None = None) -> LFR:
-    """An LFR from an LFR, a matrix, a scalar or a ``control`` LTI system."""
-    if isinstance(x, LFR):
-        return x
-    if hasattr(x, "A") and hasattr(x, "B") and hasattr(x, "C") and hasattr(x, "D"):
-        return LFR.from_statespace(x)
-    if hasattr(x, "num") and hasattr(x, "den"):
-        import control
-
-        return LFR.from_statespace(control.ss(x))
-    a = np.asarray(x)
-    if a.ndim == 0 and like is not None:
-        return LFR.constant(a * np.eye(*like.shape))
-    return LFR.constant(a)
-
-
-def append(*systems) -> LFR:
-    """Block-diagonal union: inputs and outputs concatenated, blocks merged by name.
-
-    The blocks of the same name are merged into one block whose repetitions
-    are the sum; the order of blocks is that of their first appearance, the
-    integrator first.  Parameters of the same name must be the same parameter.
-    """
-    systems = [_lift(s) for s in systems]
-    params: dict[str, Parameter] = {}
-    for s in systems:
-        for n, p in s._parameters.items():
-            if n in params and params[n] != p:
-                raise ValueError(f"two different parameters are named {n!r}: {params[n]} and {p}")
-            params[n] = p
-    order: list[str] = []
-    for s in systems:
-        for n, _ in s._blocks:
-            if n not in order:
-                order.append(n)
-    if INTEGRATOR in order:
-        order.remove(INTEGRATOR)
-        order.insert(0, INTEGRATOR)
-    # internal channel indices of each system in the merged order
-    sizes = {n: 0 for n in order}
-    for s in systems:
-        for n, r in s._blocks:
-            sizes[n] += r
-    start, k = {}, 0
-    for n in order:
-        start[n] = k
-        k += sizes[n]
-    Rtot = k
-    ptot = sum(s.shape[0] for s in systems)
-    mtot = sum(s.shape[1] for s in systems)
-    dtype = complex if any(s.is_complex for s in systems) else float
-    M = np.zeros((Rtot + ptot, Rtot + mtot), dtype=dtype)
-    used = {n: 0 for n in order}
-    po = mo = 0
-    for s in systems:
-        idx = []
-        for n, r in s._blocks:
-            idx.extend(range(start[n] + used[n], start[n] + used[n] + r))
-            used[n] += r
-        p, m = s.shape
-        rows = np.array(idx + list(range(Rtot + po, Rtot + po + p)), dtype=int)
-        cols = np.array(idx + list(range(Rtot + mo, Rtot + mo + m)), dtype=int)
-        M[np.ix_(rows, cols)] = s._M
-        po += p
-        mo += m
-    return LFR(M, [(n, sizes[n]) for n in order], params)
-
-
-def block_diag(*systems) -> LFR:
-    """Block-diagonal system (alias of :func:`append`)."""
-    return append(*systems)
-
-
-def hstack(systems: Sequence) -> LFR:
-    """``[H1, H2, ...]``: the outputs add up, inputs are concatenated."""
-    systems = [_lift(s) for s in systems]
-    p = {s.shape[0] for s in systems}
-    if len(p) != 1:
-        raise ValueError(f"hstack needs systems with the same number of outputs, got {sorted(p)}")
-    (p,) = p
-    H = append(*systems)
-    return H._map_outputs(np.hstack([np.eye(p)] * len(systems)))
-
-
-def vstack(systems: Sequence) -> LFR:
-    """``[H1; H2; ...]``: the inputs are shared, outputs are concatenated."""
-    systems = [_lift(s) for s in systems]
-    m = {s.shape[1] for s in systems}
-    if len(m) != 1:
-        raise ValueError(f"vstack needs systems with the same number of inputs, got {sorted(m)}")
-    (m,) = m
-    H = append(*systems)
-    return H._map_inputs(np.vstack([np.eye(m)] * len(systems)))
-
-
-def interconnect(
-    systems: Sequence[tuple[object, Sequence[tuple[str, int]], Sequence[tuple[str, int]]]],
-    connections: Mapping[str, Sequence[tuple[str, object]]],
-    inputs: Sequence[tuple[str, int]],
-    outputs: Sequence[tuple[str, Sequence[tuple[str, object]]]],
-) -> LFR:
-    """Interconnect systems through named vector signals, each system used once.
-
-    Parameters
-    ----------
-    systems : sequence of (system, inputs, outputs)
-        ``inputs`` and ``outputs`` list ``(signal name, size)``; the sizes add
-        up to the system's shape.  Output signal names must be unique.
-    connections : mapping
-        For each input signal of a system, the list of ``(source, gain)``
-        whose sum drives it; a source is an output signal or an external
-        input, a gain a scalar or a matrix.
-    inputs : sequence of (str, int)
-        The external inputs, in order.
-    outputs : sequence of (str, sources)
-        The external outputs, each the sum of ``(source, gain)`` terms.
-
-    Returns
-    -------
-    LFR
-        The interconnection.  Each system appears once, so each of its
-        parameters keeps its repetitions (no duplication by the wiring).
-
-    Notes
-    -----
-    This is the ``append`` and connection-matrix form of ``connect`` in the
-    Robust Control Toolbox, done exactly on the LFR matrices.
-    """
-    lifted = []
-    out_sig: dict[str, tuple[int, int]] = {}
-    in_sig: list[tuple[str, int, int]] = []
-    po = mo = 0
-    for sys, ins, outs in systems:
-        s = _lift(sys)
-        if sum(k for _, k in ins) != s.shape[1] or sum(k for _, k in outs) != s.shape[0]:
-            raise ValueError(
-                f"signals {list(ins)} -> {list(outs)} do not match a system of shape {s.shape}"
-            )
-        for name, k in ins:
-            in_sig.append((name, mo, k))
-            mo += k
-        for name, k in outs:
-            if name in out_sig:
-                raise ValueError(f"output signal {name!r} is produced twice")
-            out_sig[name] = (po, k)
-            po += k
-        lifted.append(s)
-    ext: dict[str, tuple[int, int]] = {}
-    mr = 0
-    for name, k in inputs:
-        if name in out_sig or name in ext:
-            raise ValueError(f"external input {name!r} clashes with another signal")
-        ext[name] = (mr, k)
-        mr += k
-    H = append(*lifted)
-
-    def gain(g, rows, cols, what):
-        G = np.asarray(g, dtype=float)
-        if G.ndim == 0:
-            if rows != cols:
-                raise ValueError(f"a scalar gain on {what} needs equal sizes, got {rows} <- {cols}")
-            return G * np.eye(rows)
-        if G.shape != (rows, cols):
-            raise ValueError(f"gain on {what} must be {(rows, cols)}, got {G.shape}")
-        return G
-
-    def fill(Qm, Rm, row0, k, sources, what):
-        for src, g in sources:
-            if src in out_sig:
-                c0, kk = out_sig[src]
-                Qm[row0 : row0 + k, c0 : c0 + kk] += gain(g, k, kk, f"{what} <- {src}")
-            elif src in ext:
-                c0, kk = ext[src]
-                Rm[row0 : row0 + k, c0 : c0 + kk] += gain(g, k, kk, f"{what} <- {src}")
-            else:
-                raise ValueError(f"unknown signal {src!r} feeding {what}")
-
-    Q = np.zeros((mo, po))
-    R = np.zeros((mo, mr))
-    known_inputs = {name for name, _, _ in in_sig}
-    stray = [k for k in connections if k not in known_inputs]
-    if stray:
-        raise ValueError(f"connections name unknown system inputs {stray}")
-    for name, row0, k in in_sig:
-        fill(Q, R, row0, k, connections.get(name, ()), name)
-    pe = 0
-    S_rows, T_rows = [], []
-    for name, sources in outputs:
-        k = None
-        for src, g in sources:
-            kk = out_sig[src][1] if src in out_sig else ext[src][1] if src in ext else None
-            if kk is None:
-                raise ValueError(f"unknown signal {src!r} in output {name!r}")
-            G = np.asarray(g, dtype=float)
-            k = G.shape[0] if G.ndim == 2 else kk
-            break
-        if k is None:
-            raise ValueError(f"output {name!r} has no source")
-        S = np.zeros((k, po))
-        T = np.zeros((k, mr))
-        fill(S, T, 0, k, sources, name)
-        S_rows.append(S)
-        T_rows.append(T)
-        pe += k
-    return H._interconnect(Q, R, np.vstack(S_rows), np.vstack(T_rows))
+# The operations of LFR are written with the wiring functions, which build on
+# LFR: imported here, once LFR exists (this module is imported first, by vvbench.lft).
+from .wiring import append, block_diag, lift  # noqa: E402

@@ -1,0 +1,227 @@
+"""Wiring of uncertain systems: concatenation and named-signal interconnection.
+
+Each function builds one :class:`~vvbench.lft.LFR` from several: their
+inputs and outputs are stacked (:func:`append`, :func:`hstack`,
+:func:`vstack`) or wired through named vector signals (:func:`interconnect`),
+and their blocks are merged by name, so that a parameter that appears in
+several systems keeps one block whose repetitions add up.  Every connection is
+exact, a closed loop of constant matrices (the connection-matrix form of Zhou,
+Doyle and Glover, *Robust and Optimal Control*, 1996, sec. 10.2, and of
+``connect`` in the Robust Control Toolbox).
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .lfr import INTEGRATOR, LFR
+from .parameters import Parameter
+
+
+def lift(x, like: LFR | None = None) -> LFR:
+    """An LFR from an LFR, a matrix, a scalar or a ``control`` LTI system."""
+    if isinstance(x, LFR):
+        return x
+    if hasattr(x, "A") and hasattr(x, "B") and hasattr(x, "C") and hasattr(x, "D"):
+        return LFR.from_statespace(x)
+    if hasattr(x, "num") and hasattr(x, "den"):
+        import control
+
+        return LFR.from_statespace(control.ss(x))
+    a = np.asarray(x)
+    if a.ndim == 0 and like is not None:
+        return LFR.constant(a * np.eye(*like.shape))
+    return LFR.constant(a)
+
+
+def append(*systems) -> LFR:
+    """Block-diagonal union: inputs and outputs concatenated, blocks merged by name.
+
+    The blocks of the same name are merged into one block whose repetitions
+    are the sum; the order of blocks is that of their first appearance, the
+    integrator first.  Parameters of the same name must be the same parameter.
+    """
+    systems = [lift(s) for s in systems]
+    params: dict[str, Parameter] = {}
+    for s in systems:
+        for n, p in s._parameters.items():
+            if n in params and params[n] != p:
+                raise ValueError(f"two different parameters are named {n!r}: {params[n]} and {p}")
+            params[n] = p
+    order: list[str] = []
+    for s in systems:
+        for n, _ in s._blocks:
+            if n not in order:
+                order.append(n)
+    if INTEGRATOR in order:
+        order.remove(INTEGRATOR)
+        order.insert(0, INTEGRATOR)
+    # internal channel indices of each system in the merged order
+    sizes = {n: 0 for n in order}
+    for s in systems:
+        for n, r in s._blocks:
+            sizes[n] += r
+    start, k = {}, 0
+    for n in order:
+        start[n] = k
+        k += sizes[n]
+    Rtot = k
+    ptot = sum(s.shape[0] for s in systems)
+    mtot = sum(s.shape[1] for s in systems)
+    dtype = complex if any(s.is_complex for s in systems) else float
+    M = np.zeros((Rtot + ptot, Rtot + mtot), dtype=dtype)
+    used = {n: 0 for n in order}
+    po = mo = 0
+    for s in systems:
+        idx = []
+        for n, r in s._blocks:
+            idx.extend(range(start[n] + used[n], start[n] + used[n] + r))
+            used[n] += r
+        p, m = s.shape
+        rows = np.array(idx + list(range(Rtot + po, Rtot + po + p)), dtype=int)
+        cols = np.array(idx + list(range(Rtot + mo, Rtot + mo + m)), dtype=int)
+        M[np.ix_(rows, cols)] = s._M
+        po += p
+        mo += m
+    return LFR(M, [(n, sizes[n]) for n in order], params)
+
+
+def block_diag(*systems) -> LFR:
+    """Block-diagonal system (alias of :func:`append`)."""
+    return append(*systems)
+
+
+def hstack(systems: Sequence) -> LFR:
+    """``[H1, H2, ...]``: the outputs add up, inputs are concatenated."""
+    systems = [lift(s) for s in systems]
+    p = {s.shape[0] for s in systems}
+    if len(p) != 1:
+        raise ValueError(f"hstack needs systems with the same number of outputs, got {sorted(p)}")
+    (p,) = p
+    H = append(*systems)
+    return H._map_outputs(np.hstack([np.eye(p)] * len(systems)))
+
+
+def vstack(systems: Sequence) -> LFR:
+    """``[H1; H2; ...]``: the inputs are shared, outputs are concatenated."""
+    systems = [lift(s) for s in systems]
+    m = {s.shape[1] for s in systems}
+    if len(m) != 1:
+        raise ValueError(f"vstack needs systems with the same number of inputs, got {sorted(m)}")
+    (m,) = m
+    H = append(*systems)
+    return H._map_inputs(np.vstack([np.eye(m)] * len(systems)))
+
+
+def interconnect(
+    systems: Sequence[tuple[object, Sequence[tuple[str, int]], Sequence[tuple[str, int]]]],
+    connections: Mapping[str, Sequence[tuple[str, object]]],
+    inputs: Sequence[tuple[str, int]],
+    outputs: Sequence[tuple[str, Sequence[tuple[str, object]]]],
+) -> LFR:
+    """Interconnect systems through named vector signals, each system used once.
+
+    Parameters
+    ----------
+    systems : sequence of (system, inputs, outputs)
+        ``inputs`` and ``outputs`` list ``(signal name, size)``; the sizes add
+        up to the system's shape.  Output signal names must be unique.
+    connections : mapping
+        For each input signal of a system, the list of ``(source, gain)``
+        whose sum drives it; a source is an output signal or an external
+        input, a gain a scalar or a matrix.
+    inputs : sequence of (str, int)
+        The external inputs, in order.
+    outputs : sequence of (str, sources)
+        The external outputs, each the sum of ``(source, gain)`` terms.
+
+    Returns
+    -------
+    LFR
+        The interconnection.  Each system appears once, so each of its
+        parameters keeps its repetitions (no duplication by the wiring).
+
+    Notes
+    -----
+    This is the ``append`` and connection-matrix form of ``connect`` in the
+    Robust Control Toolbox, done exactly on the LFR matrices.
+    """
+    lifted = []
+    out_sig: dict[str, tuple[int, int]] = {}
+    in_sig: list[tuple[str, int, int]] = []
+    po = mo = 0
+    for sys, ins, outs in systems:
+        s = lift(sys)
+        if sum(k for _, k in ins) != s.shape[1] or sum(k for _, k in outs) != s.shape[0]:
+            raise ValueError(
+                f"signals {list(ins)} -> {list(outs)} do not match a system of shape {s.shape}"
+            )
+        for name, k in ins:
+            in_sig.append((name, mo, k))
+            mo += k
+        for name, k in outs:
+            if name in out_sig:
+                raise ValueError(f"output signal {name!r} is produced twice")
+            out_sig[name] = (po, k)
+            po += k
+        lifted.append(s)
+    ext: dict[str, tuple[int, int]] = {}
+    mr = 0
+    for name, k in inputs:
+        if name in out_sig or name in ext:
+            raise ValueError(f"external input {name!r} clashes with another signal")
+        ext[name] = (mr, k)
+        mr += k
+    H = append(*lifted)
+
+    def gain(g, rows, cols, what):
+        G = np.asarray(g, dtype=float)
+        if G.ndim == 0:
+            if rows != cols:
+                raise ValueError(f"a scalar gain on {what} needs equal sizes, got {rows} <- {cols}")
+            return G * np.eye(rows)
+        if G.shape != (rows, cols):
+            raise ValueError(f"gain on {what} must be {(rows, cols)}, got {G.shape}")
+        return G
+
+    def fill(Qm, Rm, row0, k, sources, what):
+        for src, g in sources:
+            if src in out_sig:
+                c0, kk = out_sig[src]
+                Qm[row0 : row0 + k, c0 : c0 + kk] += gain(g, k, kk, f"{what} <- {src}")
+            elif src in ext:
+                c0, kk = ext[src]
+                Rm[row0 : row0 + k, c0 : c0 + kk] += gain(g, k, kk, f"{what} <- {src}")
+            else:
+                raise ValueError(f"unknown signal {src!r} feeding {what}")
+
+    Q = np.zeros((mo, po))
+    R = np.zeros((mo, mr))
+    known_inputs = {name for name, _, _ in in_sig}
+    stray = [k for k in connections if k not in known_inputs]
+    if stray:
+        raise ValueError(f"connections name unknown system inputs {stray}")
+    for name, row0, k in in_sig:
+        fill(Q, R, row0, k, connections.get(name, ()), name)
+    pe = 0
+    S_rows, T_rows = [], []
+    for name, sources in outputs:
+        k = None
+        for src, g in sources:
+            kk = out_sig[src][1] if src in out_sig else ext[src][1] if src in ext else None
+            if kk is None:
+                raise ValueError(f"unknown signal {src!r} in output {name!r}")
+            G = np.asarray(g, dtype=float)
+            k = G.shape[0] if G.ndim == 2 else kk
+            break
+        if k is None:
+            raise ValueError(f"output {name!r} has no source")
+        S = np.zeros((k, po))
+        T = np.zeros((k, mr))
+        fill(S, T, 0, k, sources, name)
+        S_rows.append(S)
+        T_rows.append(T)
+        pe += k
+    return H._interconnect(Q, R, np.vstack(S_rows), np.vstack(T_rows))
