@@ -148,6 +148,34 @@ def interconnect(
     This is the ``append`` and connection-matrix form of ``connect`` in the
     Robust Control Toolbox, done exactly on the LFR matrices.
     """
+    lifted, in_sig, out_sig = _system_signals(systems)
+    ext = _external_inputs(inputs, out_sig)
+    po = sum(k for _, k in out_sig.values())
+    mo = sum(k for _, _, k in in_sig)
+    mr = sum(k for _, k in ext.values())
+    H = append(*lifted)
+    known_inputs = {name for name, _, _ in in_sig}
+    stray = [k for k in connections if k not in known_inputs]
+    if stray:
+        raise ValueError(f"connections name unknown system inputs {stray}")
+    Q = np.zeros((mo, po))
+    R = np.zeros((mo, mr))
+    for name, row0, k in in_sig:
+        _fill(Q, R, row0, k, connections.get(name, ()), name, out_sig, ext)
+    S_rows, T_rows = [], []
+    for name, sources in outputs:
+        k = _output_size(name, sources, out_sig, ext)
+        S = np.zeros((k, po))
+        T = np.zeros((k, mr))
+        _fill(S, T, 0, k, sources, name, out_sig, ext)
+        S_rows.append(S)
+        T_rows.append(T)
+    return H._interconnect(Q, R, np.vstack(S_rows), np.vstack(T_rows))
+
+
+def _system_signals(systems):
+    """The lifted systems, their input signals ``(name, column, size)`` in order, and their
+    output signals ``name -> (row, size)`` (unique names)."""
     lifted = []
     out_sig: dict[str, tuple[int, int]] = {}
     in_sig: list[tuple[str, int, int]] = []
@@ -167,6 +195,11 @@ def interconnect(
             out_sig[name] = (po, k)
             po += k
         lifted.append(s)
+    return lifted, in_sig, out_sig
+
+
+def _external_inputs(inputs, out_sig):
+    """External input signals ``name -> (column, size)``, distinct from every other signal."""
     ext: dict[str, tuple[int, int]] = {}
     mr = 0
     for name, k in inputs:
@@ -174,54 +207,41 @@ def interconnect(
             raise ValueError(f"external input {name!r} clashes with another signal")
         ext[name] = (mr, k)
         mr += k
-    H = append(*lifted)
+    return ext
 
-    def gain(g, rows, cols, what):
+
+def _gain(g, rows, cols, what):
+    """A connection gain as a ``rows x cols`` matrix (a scalar: times the identity)."""
+    G = np.asarray(g, dtype=float)
+    if G.ndim == 0:
+        if rows != cols:
+            raise ValueError(f"a scalar gain on {what} needs equal sizes, got {rows} <- {cols}")
+        return G * np.eye(rows)
+    if G.shape != (rows, cols):
+        raise ValueError(f"gain on {what} must be {(rows, cols)}, got {G.shape}")
+    return G
+
+
+def _fill(Qm, Rm, row0, k, sources, what, out_sig, ext):
+    """Add the ``(source, gain)`` terms driving rows ``row0 : row0 + k``: a system output's
+    into ``Qm``, an external input's into ``Rm``."""
+    for src, g in sources:
+        if src in out_sig:
+            c0, kk = out_sig[src]
+            Qm[row0 : row0 + k, c0 : c0 + kk] += _gain(g, k, kk, f"{what} <- {src}")
+        elif src in ext:
+            c0, kk = ext[src]
+            Rm[row0 : row0 + k, c0 : c0 + kk] += _gain(g, k, kk, f"{what} <- {src}")
+        else:
+            raise ValueError(f"unknown signal {src!r} feeding {what}")
+
+
+def _output_size(name, sources, out_sig, ext):
+    """Size of an external output, from its first source (its gain's rows if a matrix)."""
+    for src, g in sources:
+        kk = out_sig[src][1] if src in out_sig else ext[src][1] if src in ext else None
+        if kk is None:
+            raise ValueError(f"unknown signal {src!r} in output {name!r}")
         G = np.asarray(g, dtype=float)
-        if G.ndim == 0:
-            if rows != cols:
-                raise ValueError(f"a scalar gain on {what} needs equal sizes, got {rows} <- {cols}")
-            return G * np.eye(rows)
-        if G.shape != (rows, cols):
-            raise ValueError(f"gain on {what} must be {(rows, cols)}, got {G.shape}")
-        return G
-
-    def fill(Qm, Rm, row0, k, sources, what):
-        for src, g in sources:
-            if src in out_sig:
-                c0, kk = out_sig[src]
-                Qm[row0 : row0 + k, c0 : c0 + kk] += gain(g, k, kk, f"{what} <- {src}")
-            elif src in ext:
-                c0, kk = ext[src]
-                Rm[row0 : row0 + k, c0 : c0 + kk] += gain(g, k, kk, f"{what} <- {src}")
-            else:
-                raise ValueError(f"unknown signal {src!r} feeding {what}")
-
-    Q = np.zeros((mo, po))
-    R = np.zeros((mo, mr))
-    known_inputs = {name for name, _, _ in in_sig}
-    stray = [k for k in connections if k not in known_inputs]
-    if stray:
-        raise ValueError(f"connections name unknown system inputs {stray}")
-    for name, row0, k in in_sig:
-        fill(Q, R, row0, k, connections.get(name, ()), name)
-    pe = 0
-    S_rows, T_rows = [], []
-    for name, sources in outputs:
-        k = None
-        for src, g in sources:
-            kk = out_sig[src][1] if src in out_sig else ext[src][1] if src in ext else None
-            if kk is None:
-                raise ValueError(f"unknown signal {src!r} in output {name!r}")
-            G = np.asarray(g, dtype=float)
-            k = G.shape[0] if G.ndim == 2 else kk
-            break
-        if k is None:
-            raise ValueError(f"output {name!r} has no source")
-        S = np.zeros((k, po))
-        T = np.zeros((k, mr))
-        fill(S, T, 0, k, sources, name)
-        S_rows.append(S)
-        T_rows.append(T)
-        pe += k
-    return H._interconnect(Q, R, np.vstack(S_rows), np.vstack(T_rows))
+        return G.shape[0] if G.ndim == 2 else kk
+    raise ValueError(f"output {name!r} has no source")

@@ -8,8 +8,8 @@ interval.  Structures are :class:`vvbench.lft.BlockStructure`.
 
 from .certificate import Certificate, certificate_holds, certified_value, check_certificate, lmi_matrix
 from .interval import FrequencyInterval, certified_interval, frequency_response
-from .lower import (LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound,
-                    worst_case_gain_lower_bound)
+from .lower import LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound
+from .lower_gain import worst_case_gain_lower_bound
 from .balance import channel_scaling, osborne_scaling, scaling_vectors
 from .upper import DGProblem, UpperBound, refine_certificate, upper_bound, worst_case_gain_upper_bound
 

@@ -124,6 +124,36 @@ def _max_step(X, dX, Lx=None):
     return 1e30 if lam >= 0 else -1.0 / lam
 
 
+def _residuals(blocks, c, x, S, Z, nu):
+    """Primal residuals ``S_b(x) - S_b``, the duality measure ``mu``, and the relative
+    duality gap, primal and dual infeasibilities that the stopping test compares to ``tol``."""
+    n = len(c)
+    Rp = [b.value(x) - s for b, s in zip(blocks, S)]
+    mu = sum(np.real(np.vdot(s, z)) for s, z in zip(S, Z)) / nu
+    pobj = c @ x
+    dobj = -sum(np.real(np.vdot(b.F0, z)) for b, z in zip(blocks, Z))
+    rd = c - sum(b.adjoint(z, n) for b, z in zip(blocks, Z))
+    rp = max(np.linalg.norm(r) for r in Rp) / (1 + max(np.linalg.norm(b.F0) for b in blocks))
+    gap = abs(pobj - dobj) / (1 + abs(pobj) + abs(dobj))
+    return Rp, mu, gap, rp, np.linalg.norm(rd) / (1 + np.linalg.norm(c))
+
+
+def _newton_system(blocks, Ls, Lz, Z, n):
+    """``S_b^-1`` per block and the Cholesky factor of the Schur complement (None if it
+    is not numerically positive definite), from the Cholesky factors of ``S`` and ``Z``."""
+    Sinv, H = [], np.zeros((n, n))
+    for b, ls, lz, z in zip(blocks, Ls, Lz, Z):
+        Li = np.linalg.inv(ls)
+        Sinv.append(Li.conj().T @ Li)
+        H[np.ix_(b.idx, b.idx)] += b.schur(z, Sinv[-1], lz, Li)
+    H = (H + H.T) / 2
+    H[np.diag_indices(n)] += 1e-14 * np.max(np.abs(np.diag(H)))
+    try:
+        return Sinv, scipy.linalg.cho_factor(H, lower=True, check_finite=False)
+    except np.linalg.LinAlgError:
+        return Sinv, None
+
+
 def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
     """Primal-dual path following (HKM direction, Mehrotra predictor-corrector)
     for ``min c^T x  s.t.  S_b(x) >= 0`` over Hermitian blocks.
@@ -155,26 +185,12 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
         except np.linalg.LinAlgError:
             status = "numerical"
             break
-        Rp = [b.value(x) - s for b, s in zip(blocks, S)]
-        mu = sum(np.real(np.vdot(s, z)) for s, z in zip(S, Z)) / nu
-        pobj = c @ x
-        dobj = -sum(np.real(np.vdot(b.F0, z)) for b, z in zip(blocks, Z))
-        rd = c - sum(b.adjoint(z, n) for b, z in zip(blocks, Z))
-        rp = max(np.linalg.norm(r) for r in Rp) / (1 + max(np.linalg.norm(b.F0) for b in blocks))
-        gap = abs(pobj - dobj) / (1 + abs(pobj) + abs(dobj))
-        if gap < tol and rp < tol and np.linalg.norm(rd) / (1 + np.linalg.norm(c)) < tol:
+        Rp, mu, gap, rp, rd = _residuals(blocks, c, x, S, Z, nu)
+        if gap < tol and rp < tol and rd < tol:
             status = "solved"
             break
-        Sinv, H = [], np.zeros((n, n))
-        for b, ls, lz, z in zip(blocks, Ls, Lz, Z):
-            Li = np.linalg.inv(ls)
-            Sinv.append(Li.conj().T @ Li)
-            H[np.ix_(b.idx, b.idx)] += b.schur(z, Sinv[-1], lz, Li)
-        H = (H + H.T) / 2
-        H[np.diag_indices(n)] += 1e-14 * np.max(np.abs(np.diag(H)))
-        try:
-            cf = scipy.linalg.cho_factor(H, lower=True, check_finite=False)
-        except np.linalg.LinAlgError:
+        Sinv, cf = _newton_system(blocks, Ls, Lz, Z, n)
+        if cf is None:
             status = "numerical"
             break
 
