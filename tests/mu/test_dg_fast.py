@@ -126,3 +126,22 @@ def test_schur_complements_are_the_trace_formula(n_out, n_in):
         Lz, Ls = np.linalg.cholesky(Z), np.linalg.cholesky(S)
         got = blk.schur(Z, V, Lz, np.linalg.inv(Ls))[np.ix_(k, k)]
         assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+
+
+def test_single_thread_blas_limits_every_blas_and_restores_it():
+    """Inside the block every BLAS loaded in the process (numpy's and scipy's OpenBLAS
+    here) runs one thread; after it, each has its previous count again (two, set here so
+    that the test does not pass on a machine whose BLAS already runs one thread)."""
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    from vvbench.mu.ipm import single_thread_blas
+
+    def counts():
+        return {i["filepath"]: i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    with threadpool_limits(limits=2, user_api="blas"):
+        before = counts()
+        assert before and set(before.values()) == {2}
+        with single_thread_blas():
+            assert set(counts().values()) == {1}
+        assert counts() == before
