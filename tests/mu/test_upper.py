@@ -173,6 +173,8 @@ def test_bad_arguments_raise(ab13md_example):
         upper_bound(Z, [1, 1, 2, 1, 1])
     with pytest.raises(ValueError, match="n_out"):
         worst_case_gain_upper_bound(Z, s, 0, 1)
+    with pytest.raises(ValueError, match="installed cvxpy solver .*got 'clarabel'"):
+        DGProblem(s, solver="clarabel")
 
 
 def test_gain_rescaling_matches_a_dense_search_of_the_common_factor():

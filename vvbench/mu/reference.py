@@ -120,6 +120,11 @@ def _read_hermitian(entries, r, x):
     return H
 
 
+def installed_solvers() -> list[str]:
+    """Names of the cvxpy solvers installed here (``DGProblem``'s other ``solver`` values)."""
+    return list(cp.installed_solvers())
+
+
 class ReferenceSDP:
     """The D-G SDP of one structure as a compiled (DPP) cvxpy problem.
 

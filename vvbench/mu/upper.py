@@ -112,8 +112,11 @@ class DGProblem:
                 self._clarabel = ClarabelSDP(self._basis, self._floor, self.solver_opts)
         else:
             # cvxpy is imported by the reference formulation only, off the analyzers' path
-            from .reference import ReferenceSDP
+            from .reference import ReferenceSDP, installed_solvers
 
+            if self.solver not in installed_solvers():
+                raise ValueError(f"solver must be 'ipm', 'clarabel-direct', 'cvxpy-clarabel' or an "
+                                 f"installed cvxpy solver {installed_solvers()}, got {solver!r}")
             self._reference = ReferenceSDP(self.structure, self.n_out, self.n_in, self.use_g)
 
     def _solve(self, N, d=None):
