@@ -128,10 +128,11 @@ def test_schur_complements_are_the_trace_formula(n_out, n_in):
         assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
 
 
-def test_single_thread_blas_limits_every_blas_and_restores_it():
-    """Inside the block every BLAS loaded in the process (numpy's and scipy's OpenBLAS
-    here) runs one thread; after it, each has its previous count again (two, set here so
-    that the test does not pass on a machine whose BLAS already runs one thread)."""
+def test_single_thread_blas_limits_the_blas_and_restores_it():
+    """Inside the block the BLAS libraries of the process (numpy's and scipy's OpenBLAS
+    here) run one thread; after it, each has its previous count again.  The count is set
+    to two first, so that the test does not pass on a BLAS that already runs one thread;
+    a library built single-threaded (SCS's own OpenBLAS) stays at one and is left out."""
     from threadpoolctl import threadpool_info, threadpool_limits
 
     from vvbench.mu.ipm import single_thread_blas
@@ -141,7 +142,9 @@ def test_single_thread_blas_limits_every_blas_and_restores_it():
 
     with threadpool_limits(limits=2, user_api="blas"):
         before = counts()
-        assert before and set(before.values()) == {2}
+        raised = [k for k, v in before.items() if v == 2]
+        assert raised, f"no BLAS runs two threads: {before}"
         with single_thread_blas():
-            assert set(counts().values()) == {1}
+            inside = counts()
+            assert [inside[k] for k in raised] == [1] * len(raised)
         assert counts() == before

@@ -31,7 +31,8 @@ _BLAS: ThreadpoolController | None = None
 
 @contextlib.contextmanager
 def single_thread_blas():
-    """Run the block with one BLAS thread (threadpoolctl, on every BLAS loaded).
+    """Run the block with one BLAS thread (threadpoolctl, on the BLAS libraries
+    loaded at the first call: numpy's and scipy's among them).
 
     The interior point method works on matrices of tens of rows: OpenBLAS's
     threads cost more than they bring there, by 4x and more on a loaded
