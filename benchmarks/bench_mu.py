@@ -4,8 +4,9 @@ Run: python -m pytest benchmarks/bench_mu.py --benchmark-only -o addopts=""
 
 The benchmark's real matrices: ``req2/theta=-15deg`` (18 real repetitions +
 3x3 performance block) at 11.73 rad/s, and the full ``req2`` set (34
-repetitions, theta 16).  "from scratch" is what an analyzer paid before:
-``DGProblem(..., solver="cvxpy-clarabel")`` built and solved per frequency.
+repetitions, theta 16).  "from scratch": the reference formulation
+(:mod:`vvbench.mu.reference`, ``DGProblem(..., solver="cvxpy-clarabel")``)
+built and solved per frequency.
 """
 
 import numpy as np

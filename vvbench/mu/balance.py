@@ -22,6 +22,7 @@ _PERF = "__performance__"
 
 
 def _augmented(structure: BlockStructure, n_out: int, n_in: int) -> BlockStructure:
+    """The structure with the performance channels as one more full block (gain problems)."""
     if n_out or n_in:
         return structure.append(Block(_PERF, "full", max(n_in, 1), max(n_out, 1)))
     return structure
