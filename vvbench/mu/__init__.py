@@ -4,6 +4,14 @@ Lower bounds return the perturbation that achieves them; upper bounds return
 scalings that certify them (:func:`check_certificate` re-verifies them without
 a solver); :func:`certified_interval` extends a certificate to a frequency
 interval.  Structures are :class:`vvbench.lft.BlockStructure`.
+
+Modules: :mod:`~vvbench.mu.lower` and :mod:`~vvbench.mu.lower_gain` (lower
+bounds), :mod:`~vvbench.mu.balance` (Osborne balancing),
+:mod:`~vvbench.mu.upper` (:class:`DGProblem` and the upper bounds), on the
+affine LMI of :mod:`~vvbench.mu.lmi_basis` solved by :mod:`~vvbench.mu.ipm`
+or :mod:`~vvbench.mu.clarabel_sdp`, tested against the cvxpy formulation of
+:mod:`~vvbench.mu.reference`; :mod:`~vvbench.mu.certificate` and
+:mod:`~vvbench.mu.interval` (certificates at a frequency and on an interval).
 """
 
 from .certificate import Certificate, certificate_holds, certified_value, check_certificate, lmi_matrix
