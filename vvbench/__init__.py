@@ -1,5 +1,11 @@
 """vvbench: a benchmark harness for V&V algorithms of robust control.
 
+The top level holds the benchmark (:func:`problem`), the analyzer contract
+(:class:`Analyzer`, :class:`Budget`, :class:`Result`) and campaigns
+(:func:`run`).  The kernels an analyzer is written with are public in the
+subpackages: :mod:`vvbench.analysis` (the toolkit), :mod:`vvbench.mu`,
+:mod:`vvbench.numerics`, :mod:`vvbench.lft` and :mod:`vvbench.certificates`.
+
 >>> import vvbench
 >>> p = vvbench.problem("req2")
 >>> p.bound, p.norm, p.band
@@ -22,3 +28,8 @@ from vvbench.harness import (  # noqa: E402
     load_results,
     run,
 )
+
+__all__ = [
+    "LFR", "PAPER_PROBLEMS", "PROBABILISTIC_PROBLEMS", "Analyzer", "Budget", "Parameter", "ProbabilityBounds",
+    "Problem", "Result", "check_analyzer", "hookimpl", "load_results", "problem", "problem_ids", "run",
+]

@@ -28,7 +28,8 @@ import numpy as np
 
 from vvbench import hookimpl
 from vvbench.certificates import CertificateError, DGBoxes, DGIntervals
-from vvbench.mu import certified_interval, check_certificate, frequency_response, scaling_vectors
+from vvbench.mu import certified_interval, check_certificate, scaling_vectors
+from vvbench.numerics import freqresp
 
 KIND = DGIntervals.kind
 #: Interior points checked by the eigenvalue test, as fractions of each interval.
@@ -61,7 +62,7 @@ def _check_interval(problem, structure, iv, k):
     mid = 0.5 * (lo + hi)
     for w in [mid] + [lo + t * (hi - lo) for t in INTERIOR]:
         try:
-            ok, _ = check_certificate(frequency_response(ss, [w])[0], structure, cert)
+            ok, _ = check_certificate(freqresp(*ss, [w])[0], structure, cert)
         except ValueError as exc:
             raise Rejected(f"interval {k}: {exc}") from None
         if not ok:

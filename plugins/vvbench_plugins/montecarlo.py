@@ -44,8 +44,6 @@ in which every member drew a full chunk.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy import stats
 from scipy.stats import qmc

@@ -7,7 +7,7 @@ import scipy.sparse as sp
 import vvbench
 from vvbench.mu import (DGProblem, check_certificate, refine_certificate,
                         worst_case_gain_lower_bound)
-from vvbench.mu.dg_fast import _Svec
+from vvbench.mu.clarabel_sdp import _Svec
 
 from .mu_helpers import blocks
 
@@ -105,7 +105,8 @@ def test_schur_complements_are_the_trace_formula(n_out, n_in):
     update; the D >= floor block's, gathered from its elementary matrices) equal the definition
     ``H_kj = Re tr(F_k Z F_j S^-1)`` on random positive definite Z and S, to rounding (1e-12
     relative; the entries are sums of ~10^3 products of O(1) numbers)."""
-    from vvbench.mu.dg_fast import LMIBasis, _ElementaryBlock, ipm_blocks
+    from vvbench.mu.ipm import _ElementaryBlock, ipm_blocks
+    from vvbench.mu.lmi_basis import LMIBasis
 
     # repeated real scalars (D and G), a scalar, a repeated complex scalar and a full block
     st = blocks(("real", 3), ("real", 1), ("complex", 2), ("full", 2))
@@ -124,3 +125,25 @@ def test_schur_complements_are_the_trace_formula(n_out, n_in):
         Lz, Ls = np.linalg.cholesky(Z), np.linalg.cholesky(S)
         got = blk.schur(Z, V, Lz, np.linalg.inv(Ls))[np.ix_(k, k)]
         assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+
+
+def test_single_thread_blas_limits_the_blas_and_restores_it():
+    """Inside the block the BLAS libraries of the process (numpy's and scipy's OpenBLAS
+    here) run one thread; after it, each has its previous count again.  The count is set
+    to two first, so that the test does not pass on a BLAS that already runs one thread;
+    a library built single-threaded (SCS's own OpenBLAS) stays at one and is left out."""
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    from vvbench.mu.ipm import single_thread_blas
+
+    def counts():
+        return {i["filepath"]: i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    with threadpool_limits(limits=2, user_api="blas"):
+        before = counts()
+        raised = [k for k, v in before.items() if v == 2]
+        assert raised, f"no BLAS runs two threads: {before}"
+        with single_thread_blas():
+            inside = counts()
+            assert [inside[k] for k in raised] == [1] * len(raised)
+        assert counts() == before

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from vvbench.mu import (certified_interval, check_certificate, frequency_response, lmi_matrix,
+from vvbench.numerics import freqresp
+from vvbench.mu import (certified_interval, check_certificate, lmi_matrix,
                         lower_bound, mu_from_delta, power_iteration, worst_case_gain_lower_bound,
                         worst_case_gain_upper_bound)
 
@@ -104,20 +105,20 @@ def test_certified_interval_against_dense_grid(kind):
         D[:3, :3] *= 0.1
     sys = (A, B, C, D)
     w0 = 1.3
-    M0 = frequency_response(sys, [w0])[0]
+    M0 = freqresp(*sys, [w0])[0]
     ub = upper_bound(M0, s, n_out=n_out, n_in=n_in)
     iv = certified_interval(sys, w0, ub.certificate, value=ub.value * 1.01)
     assert iv.lo < w0 < iv.hi
     lo, hi = max(iv.lo, w0 - 50), min(iv.hi, w0 + 50)
     ws = np.linspace(lo, hi, 4001)[1:-1]
     worst = max(np.linalg.eigvalsh(lmi_matrix(Mk, ub.certificate, iv.value))[-1]
-                for Mk in frequency_response(sys, ws))
+                for Mk in freqresp(*sys, ws))
     assert worst < 0  # negative definite everywhere inside
     # and the interval is the largest one: definiteness is lost just outside
     # a finite end (1e-6 relative beyond it; the crossing is simple).
     for end, out in ((iv.lo, iv.lo - 1e-6 * (1 + abs(iv.lo))), (iv.hi, iv.hi + 1e-6 * (1 + abs(iv.hi)))):
         if np.isfinite(end):
-            L = lmi_matrix(frequency_response(sys, [out])[0], ub.certificate, iv.value)
+            L = lmi_matrix(freqresp(*sys, [out])[0], ub.certificate, iv.value)
             assert np.linalg.eigvalsh(L)[-1] > 0
 
 
@@ -125,6 +126,15 @@ def test_interval_rejects_value_below_certificate():
     s = blocks(("complex", 1))
     sys = _random_system(1, 3, 1, 1)
     from vvbench.mu import upper_bound
-    ub = upper_bound(frequency_response(sys, [1.0])[0], s)
+    ub = upper_bound(freqresp(*sys, [1.0])[0], s)
     with pytest.raises(ValueError, match="below the certified value"):
         certified_interval(sys, 1.0, ub.certificate, value=ub.value / 2)
+
+
+def test_interval_refuses_a_complex_realization():
+    s = blocks(("complex", 1))
+    A, B, C, D = _random_system(1, 3, 1, 1)
+    from vvbench.mu import upper_bound
+    ub = upper_bound(freqresp(A, B, C, D, [1.0])[0], s)
+    with pytest.raises(ValueError, match="real realization; B has complex entries"):
+        certified_interval((A, B * 1j, C, D), 1.0, ub.certificate)

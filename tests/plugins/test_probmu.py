@@ -65,11 +65,12 @@ def test_stability_cover_proves_exactly_the_robustly_stable_boxes(high, stable):
         assert cover.intervals[-1].hi == np.inf and min(iv.lo for iv in cover.intervals) == 0.0
         assert cover.value < 1.0 and all(iv.certificate.kind == "mu" for iv in cover.intervals)
         # the certificates re-check at frequencies of every interval, from their own scalings
-        from vvbench.mu import certificate_holds, frequency_response
+        from vvbench.mu import certificate_holds
+        from vvbench.numerics import freqresp
         for iv in cover.intervals:
             w = iv.lo + 0.5 * (min(iv.hi, iv.lo + 100.0) - iv.lo)
             ss = sweeper.scaled_ss(iv.certificate.info["scaling"])
-            assert certificate_holds(frequency_response(ss, [w])[0], sweeper.structure, iv.certificate)
+            assert certificate_holds(freqresp(*ss, [w])[0], sweeper.structure, iv.certificate)
 
 
 @pytest.mark.slow

@@ -4,21 +4,31 @@ Lower bounds return the perturbation that achieves them; upper bounds return
 scalings that certify them (:func:`check_certificate` re-verifies them without
 a solver); :func:`certified_interval` extends a certificate to a frequency
 interval, and :func:`cover_band` covers a whole band with such intervals,
-without gaps (the kernel of every certified bound).  Structures are :class:`vvbench.lft.BlockStructure`.
+without gaps (the kernel of every certified bound).  Structures are
+:class:`vvbench.lft.BlockStructure`.
+
+Modules: :mod:`~vvbench.mu.lower` and :mod:`~vvbench.mu.lower_gain` (lower
+bounds), :mod:`~vvbench.mu.balance` (Osborne balancing),
+:mod:`~vvbench.mu.upper` (:class:`DGProblem` and the upper bounds), on the
+affine LMI of :mod:`~vvbench.mu.lmi_basis` solved by :mod:`~vvbench.mu.ipm`
+or :mod:`~vvbench.mu.clarabel_sdp`, tested against the cvxpy formulation of
+:mod:`~vvbench.mu.reference`; :mod:`~vvbench.mu.certificate` and
+:mod:`~vvbench.mu.interval` (certificates at a frequency and on an interval);
+:mod:`~vvbench.mu.cover` (band covers).
 """
 
 from .certificate import (Certificate, certificate_holds, certified_value, check_certificate, lmi_matrix,
                           make_certificate)
-from .interval import FrequencyInterval, certified_interval, frequency_response
-from .lower import (LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound,
-                    worst_case_gain_lower_bound)
-from .upper import (DGProblem, UpperBound, channel_scaling, osborne_scaling, refine_certificate, scaling_vectors,
-                    upper_bound, worst_case_gain_upper_bound)
+from .interval import FrequencyInterval, certified_interval
+from .lower import LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound
+from .lower_gain import worst_case_gain_lower_bound
+from .balance import channel_scaling, osborne_scaling, scaling_vectors
+from .upper import DGProblem, UpperBound, refine_certificate, upper_bound, worst_case_gain_upper_bound
 # last: the cover kernel is built on the names above
 from .cover import Cover, Sweeper, cover_band, cover_certificate  # noqa: E402
 
 __all__ = [
-    "FrequencyInterval", "certified_interval", "frequency_response",
+    "FrequencyInterval", "certified_interval",
     "LowerBound", "lower_bound", "mu_from_delta", "power_iteration", "real_lower_bound",
     "worst_case_gain_lower_bound",
     "Certificate", "certificate_holds", "certified_value", "check_certificate", "lmi_matrix", "make_certificate",

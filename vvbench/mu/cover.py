@@ -41,7 +41,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certificate_holds, certified_interval,
-                        channel_scaling, frequency_response, make_certificate, osborne_scaling, scaling_vectors)
+                        channel_scaling, make_certificate, osborne_scaling, scaling_vectors)
+from vvbench.numerics import freqresp
 
 #: Smallest step, relative to the band width, that a reused certificate must win before a solve.
 MIN_REUSE_STEP = 0.02
@@ -217,11 +218,11 @@ class Sweeper:
             if math.isinf(hi):  # up to infinity: decades above w, and M(j inf) = D itself
                 xs = [lo + t * (w - lo) for t in SAMPLES] + ends + list(
                     np.geomspace(max(w, 1e-3), 1e8 * max(w, 1.0), 17))
-                Ms = list(frequency_response(ss, xs)) + [np.asarray(ss[3], complex)]
+                Ms = list(freqresp(*ss, xs)) + [np.asarray(ss[3], complex)]
                 xs = xs + [math.inf]
             else:
                 xs = [0.5 * (lo + hi)] + [lo + t * (hi - lo) for t in SAMPLES] + ends
-                Ms = frequency_response(ss, xs)
+                Ms = freqresp(*ss, xs)
             bad = [x for x, Mx in zip(xs, Ms) if not certificate_holds(Mx, self.structure, at)]
             if not bad:
                 return FrequencyInterval(lo, hi, iv.value, cert)
