@@ -16,6 +16,15 @@ and Glover (*Robust and Optimal Control*, 1996, ch. 10).
 Every operation is exact: no approximation and no sampling.  Blocks that
 belong to the same parameter are merged (their repetitions add up), so a
 system built from one parameter twice holds that parameter once.
+
+:class:`LFR` is the one long unit of the package (about 570 lines, some 50
+methods, none over 40 lines): it is the algebra itself, its operators
+(``+``, ``-``, ``@``, :meth:`~LFR.inv`, :meth:`~LFR.feedback`,
+:meth:`~LFR.restrict`, ...) and its evaluations (:meth:`~LFR.freqresp`,
+:meth:`~LFR.statespace_batch`) acting on one representation, as the methods
+of ``numpy.ndarray`` or ``control.StateSpace`` do.  What is not the algebra
+lives beside it: the wiring of several systems (:mod:`.wiring`), the parsing
+of parameter values (:mod:`.values`).
 """
 
 from __future__ import annotations
