@@ -19,7 +19,7 @@ from ..toys import BiproperToy, FeedbackToy
 # Runs are bounded by evaluations (exact points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
 GUARD_S = 3600.0
-#: The loop-2 run: 12 000 evaluations (exact points and D-G solves), about 300 s on one core.
+#: The loop-2 run: 12 000 evaluations (exact points and D-G solves), about 330 s on one loaded core.
 LOOP2_EVALUATIONS = 12_000
 
 
@@ -134,9 +134,8 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
 def test_req2_loop2_inside_the_paper_interval(loop2_run):
     """docs/benchmark.md, section 8 (STOWAT): loop 2 of the initial gains on [11, 12] rad/s in [0.5 %, 3.7 %].
 
-    Measured on 2 workers (theta folded): the upper bound below 3.7 % after 66 s, the lower above
-    0.5 % after 97 s, [1.07 %, 2.90 %] at 300 s; [0.89 %, 3.03 %] at 180 s.  Here one worker,
-    300 s (the same worker-seconds as 2 workers and 180 s)."""
+    Measured at 12 000 evaluations (one process, theta folded): [0.916 %, 3.088 %] (11 726 exact
+    points, 283 D-G solves; 333 s on a loaded 2-core machine); at 6 000: [0.525 %, 3.223 %]."""
     _, r = loop2_run
     assert 0.005 <= r.probability.lower and r.probability.upper <= 0.037, r.messages
 
