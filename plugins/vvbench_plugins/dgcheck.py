@@ -32,8 +32,6 @@ from vvbench.mu import certified_interval, check_certificate, scaling_vectors
 from vvbench.numerics import freqresp
 
 KIND = DGIntervals.kind
-#: Interior points checked by the eigenvalue test, as fractions of each interval.
-INTERIOR = (0.02, 0.25, 0.5, 0.75, 0.98)
 
 
 class Rejected(Exception):
@@ -60,7 +58,7 @@ def _check_interval(problem, structure, iv, k):
     cert = iv.certificate(structure, n_out, n_in)
     ss = _scaled(problem, iv.scaling, structure)
     mid = 0.5 * (lo + hi)
-    for w in [mid] + [lo + t * (hi - lo) for t in INTERIOR]:
+    for w in [mid] + [lo + t * (hi - lo) for t in DGIntervals.samples]:
         try:
             ok, _ = check_certificate(freqresp(*ss, [w])[0], structure, cert)
         except ValueError as exc:

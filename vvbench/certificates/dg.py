@@ -124,6 +124,10 @@ class DGIntervals(CertificateRecord):
     """
 
     kind: ClassVar[str] = "dg-intervals"
+    #: Points of each interval (fractions of it), besides its middle and the band's ends, at which
+    #: the LMI passes an eigenvalue test with a rounding margin: what the writer makes sure of
+    #: (:meth:`vvbench.mu.Sweeper.interval`) and a checker re-tests.
+    samples: ClassVar[tuple[float, ...]] = (0.02, 0.25, 0.5, 0.75, 0.98)
 
     value: float
     band: tuple

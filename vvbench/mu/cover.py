@@ -43,6 +43,7 @@ import numpy as np
 from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certificate_holds, certified_interval,
                         channel_scaling, make_certificate, osborne_scaling, scaling_vectors)
 from vvbench.numerics import freqresp
+from vvbench.certificates import DGIntervals
 
 #: Smallest step, relative to the band width, that a reused certificate must win before a solve.
 MIN_REUSE_STEP = 0.02
@@ -50,8 +51,6 @@ MIN_REUSE_STEP = 0.02
 INFLATION_START, INFLATION_MIN, INFLATION_MAX = 1.1, 1.01, 1.2
 #: Inflations of the box tried by a stability cover (mu of ``M11`` at the level ``1/k``), largest first.
 STABILITY_INFLATIONS = (2.0, 1.25, 1.05)
-#: Points of each interval (fractions) where the LMI must pass an eigenvalue test with margin.
-SAMPLES = (0.02, 0.25, 0.5, 0.75, 0.98)
 #: Channel-wise balancing is used where it shrinks the balanced matrix's norm this many times.
 CHANNEL_GAIN = 2.0
 #: Hints (scalings of a neighbouring problem) tried per frequency before a solve, the nearest first.
@@ -216,12 +215,12 @@ class Sweeper:
             # whose G term vanishes there) leaves that end uncovered, so the ends are checked too.
             ends = [x for x in (lo, hi) if x in (band[0], band[1]) and math.isfinite(x)]
             if math.isinf(hi):  # up to infinity: decades above w, and M(j inf) = D itself
-                xs = [lo + t * (w - lo) for t in SAMPLES] + ends + list(
+                xs = [lo + t * (w - lo) for t in DGIntervals.samples] + ends + list(
                     np.geomspace(max(w, 1e-3), 1e8 * max(w, 1.0), 17))
                 Ms = list(freqresp(*ss, xs)) + [np.asarray(ss[3], complex)]
                 xs = xs + [math.inf]
             else:
-                xs = [0.5 * (lo + hi)] + [lo + t * (hi - lo) for t in SAMPLES] + ends
+                xs = [0.5 * (lo + hi)] + [lo + t * (hi - lo) for t in DGIntervals.samples] + ends
                 Ms = freqresp(*ss, xs)
             bad = [x for x, Mx in zip(xs, Ms) if not certificate_holds(Mx, self.structure, at)]
             if not bad:
@@ -470,8 +469,6 @@ def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band, d):
 def cover_certificate(cover: Cover, structure, n_out: int, n_in: int) -> dict:
     """The ``"dg-intervals"`` certificate (:class:`vvbench.certificates.DGIntervals`) of a complete
     cover, as JSON, its intervals clipped to the band."""
-    from vvbench.certificates import DGIntervals
-
     if not cover.complete:
         raise ValueError(f"the cover of [{cover.band[0]:.6g}, {cover.band[1]:.6g}] rad/s is incomplete "
                          f"({cover.message or 'stopped'}): it certifies nothing")
