@@ -7,7 +7,7 @@ programs with quadratic objectives", arXiv:2405.12762, 2024) takes
 through ``X -> [[Re X, -Im X], [Im X, Re X]]`` and passed in Clarabel's scaled
 upper-triangular ``svec`` (column-major upper triangle, off-diagonal entries
 times ``sqrt 2``: the convention is tested on a small SDP with a known answer
-in ``tests/mu/test_dg_fast.py``).  :class:`~vvbench.mu.DGProblem` uses it with
+in ``tests/mu/test_dg_solvers.py``).  :class:`~vvbench.mu.DGProblem` uses it with
 ``solver="clarabel-direct"``, and where its interior point method breaks down
 on a gain problem.
 """

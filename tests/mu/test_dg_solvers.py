@@ -1,4 +1,4 @@
-"""The fast D-G path (direct IPM, direct Clarabel) against the cvxpy reference."""
+"""The D-G solvers (interior point, Clarabel) against the cvxpy reference formulation and known SDPs."""
 
 import numpy as np
 import pytest
