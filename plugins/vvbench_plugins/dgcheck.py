@@ -28,7 +28,7 @@ import numpy as np
 
 from vvbench import hookimpl
 from vvbench.certificates import CertificateError, DGBoxes, DGIntervals
-from vvbench.mu import certified_interval, check_certificate, scaling_vectors
+from vvbench.mu import Certificate, certified_interval, check_certificate, scaling_vectors
 from vvbench.numerics import freqresp
 
 KIND = DGIntervals.kind
@@ -55,7 +55,7 @@ def _scaled(problem, d, structure):
 def _check_interval(problem, structure, iv, k):
     lo, hi, value = iv.lo, iv.hi, iv.value
     n_out, n_in = problem.lft.shape
-    cert = iv.certificate(structure, n_out, n_in)
+    cert = Certificate(structure, iv.D, iv.G, iv.value, "gain", n_out, n_in, {"w0": iv.w0, "scaling": list(iv.scaling)})
     ss = _scaled(problem, iv.scaling, structure)
     mid = 0.5 * (lo + hi)
     for w in [mid] + [lo + t * (hi - lo) for t in DGIntervals.samples]:

@@ -42,8 +42,9 @@ dispatches on ``obj["kind"]``.  The formats are version 1:
          "history": [[seconds, lower, upper, boxes], ...]}
 
 The single-frequency scalings of :class:`vvbench.mu.Certificate` are the
-solver's object; :meth:`DGInterval.certificate` and
-:meth:`DGInterval.from_interval` convert between the two.
+solver's object; :meth:`DGInterval.from_interval` reads one into a record; a checker rebuilds
+the solver's object from a record's fields (``D``, ``G``, ``value``,
+``scaling``).
 """
 from .base import BOX_STATUSES, CertificateError, CertificateRecord, _field
 from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit

@@ -100,13 +100,6 @@ class DGInterval:
                    tuple(_frozen(np.asarray(d, complex)) for d in c.D),
                    tuple(None if g is None else _frozen(np.asarray(g, complex)) for g in c.G))
 
-    def certificate(self, structure: BlockStructure, n_out: int, n_in: int):
-        """The scalings as a :class:`vvbench.mu.Certificate` of kind ``"gain"`` (in the balanced coordinates)."""
-        from vvbench.mu import Certificate
-
-        return Certificate(structure, self.D, self.G, self.value, "gain", n_out, n_in,
-                           info={"w0": self.w0, "scaling": list(self.scaling)})
-
 
 @dataclass(frozen=True, eq=False)
 class DGIntervals(CertificateRecord):

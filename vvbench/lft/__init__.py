@@ -11,8 +11,8 @@
 
 from .boxes import Box
 from .distributions import Distribution, Marginal
-from .lfr import INTEGRATOR, LFR  # before .wiring, which builds on LFR
-from .wiring import append, block_diag, hstack, interconnect, vstack
+from .lfr import INTEGRATOR, LFR, append, block_diag
+from .wiring import hstack, interconnect, vstack
 from .parameters import Parameter
 from .sensitivity import GainGradient, gain_gradient
 from .structure import Block, BlockStructure

@@ -23,8 +23,10 @@ methods, none over 40 lines): it is the algebra itself, its operators
 :meth:`~LFR.restrict`, ...) and its evaluations (:meth:`~LFR.freqresp`,
 :meth:`~LFR.statespace_batch`) acting on one representation, as the methods
 of ``numpy.ndarray`` or ``control.StateSpace`` do.  What is not the algebra
-lives beside it: the wiring of several systems (:mod:`.wiring`), the parsing
-of parameter values (:mod:`.values`).
+lives beside it: the wiring of several systems (:mod:`.wiring`: ``hstack``,
+``vstack``, ``interconnect``), the parsing of parameter values
+(:mod:`.values`).  :func:`append`, :func:`block_diag` and :func:`lift` stay
+here: the operators are built on them.
 """
 
 from __future__ import annotations
@@ -640,4 +642,78 @@ def _check_freqs(w) -> np.ndarray:
 
 # The operations of LFR are written with the wiring functions, which build on
 # LFR: imported here, once LFR exists (this module is imported first, by vvbench.lft).
-from .wiring import append, block_diag, lift  # noqa: E402
+
+
+# ------------------------------------------------ the operators' building blocks ----
+
+def lift(x, like: LFR | None = None) -> LFR:
+    """An LFR from an LFR, a matrix, a scalar or a ``control`` LTI system."""
+    if isinstance(x, LFR):
+        return x
+    if hasattr(x, "A") and hasattr(x, "B") and hasattr(x, "C") and hasattr(x, "D"):
+        return LFR.from_statespace(x)
+    if hasattr(x, "num") and hasattr(x, "den"):
+        import control
+
+        return LFR.from_statespace(control.ss(x))
+    a = np.asarray(x)
+    if a.ndim == 0 and like is not None:
+        return LFR.constant(a * np.eye(*like.shape))
+    return LFR.constant(a)
+
+
+def append(*systems) -> LFR:
+    """Block-diagonal union: inputs and outputs concatenated, blocks merged by name.
+
+    The blocks of the same name are merged into one block whose repetitions
+    are the sum; the order of blocks is that of their first appearance, the
+    integrator first.  Parameters of the same name must be the same parameter.
+    """
+    systems = [lift(s) for s in systems]
+    params: dict[str, Parameter] = {}
+    for s in systems:
+        for n, p in s._parameters.items():
+            if n in params and params[n] != p:
+                raise ValueError(f"two different parameters are named {n!r}: {params[n]} and {p}")
+            params[n] = p
+    order: list[str] = []
+    for s in systems:
+        for n, _ in s._blocks:
+            if n not in order:
+                order.append(n)
+    if INTEGRATOR in order:
+        order.remove(INTEGRATOR)
+        order.insert(0, INTEGRATOR)
+    # internal channel indices of each system in the merged order
+    sizes = {n: 0 for n in order}
+    for s in systems:
+        for n, r in s._blocks:
+            sizes[n] += r
+    start, k = {}, 0
+    for n in order:
+        start[n] = k
+        k += sizes[n]
+    Rtot = k
+    ptot = sum(s.shape[0] for s in systems)
+    mtot = sum(s.shape[1] for s in systems)
+    dtype = complex if any(s.is_complex for s in systems) else float
+    M = np.zeros((Rtot + ptot, Rtot + mtot), dtype=dtype)
+    used = {n: 0 for n in order}
+    po = mo = 0
+    for s in systems:
+        idx = []
+        for n, r in s._blocks:
+            idx.extend(range(start[n] + used[n], start[n] + used[n] + r))
+            used[n] += r
+        p, m = s.shape
+        rows = np.array(idx + list(range(Rtot + po, Rtot + po + p)), dtype=int)
+        cols = np.array(idx + list(range(Rtot + mo, Rtot + mo + m)), dtype=int)
+        M[np.ix_(rows, cols)] = s._M
+        po += p
+        mo += m
+    return LFR(M, [(n, sizes[n]) for n in order], params)
+
+
+def block_diag(*systems) -> LFR:
+    """Block-diagonal system (alias of :func:`append`)."""
+    return append(*systems)

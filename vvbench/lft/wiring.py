@@ -1,8 +1,8 @@
 """Wiring of uncertain systems: concatenation and named-signal interconnection.
 
 Each function builds one :class:`~vvbench.lft.LFR` from several: their
-inputs and outputs are stacked (:func:`append`, :func:`hstack`,
-:func:`vstack`) or wired through named vector signals (:func:`interconnect`),
+inputs and outputs are stacked (:func:`hstack`, :func:`vstack`, on
+:func:`~vvbench.lft.lfr.append`, which the operators of ``LFR`` use too) or wired through named vector signals (:func:`interconnect`),
 and their blocks are merged by name, so that a parameter that appears in
 several systems keeps one block whose repetitions add up.  Every connection is
 exact, a closed loop of constant matrices (the connection-matrix form of Zhou,
@@ -16,81 +16,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .lfr import INTEGRATOR, LFR
-from .parameters import Parameter
-
-
-def lift(x, like: LFR | None = None) -> LFR:
-    """An LFR from an LFR, a matrix, a scalar or a ``control`` LTI system."""
-    if isinstance(x, LFR):
-        return x
-    if hasattr(x, "A") and hasattr(x, "B") and hasattr(x, "C") and hasattr(x, "D"):
-        return LFR.from_statespace(x)
-    if hasattr(x, "num") and hasattr(x, "den"):
-        import control
-
-        return LFR.from_statespace(control.ss(x))
-    a = np.asarray(x)
-    if a.ndim == 0 and like is not None:
-        return LFR.constant(a * np.eye(*like.shape))
-    return LFR.constant(a)
-
-
-def append(*systems) -> LFR:
-    """Block-diagonal union: inputs and outputs concatenated, blocks merged by name.
-
-    The blocks of the same name are merged into one block whose repetitions
-    are the sum; the order of blocks is that of their first appearance, the
-    integrator first.  Parameters of the same name must be the same parameter.
-    """
-    systems = [lift(s) for s in systems]
-    params: dict[str, Parameter] = {}
-    for s in systems:
-        for n, p in s._parameters.items():
-            if n in params and params[n] != p:
-                raise ValueError(f"two different parameters are named {n!r}: {params[n]} and {p}")
-            params[n] = p
-    order: list[str] = []
-    for s in systems:
-        for n, _ in s._blocks:
-            if n not in order:
-                order.append(n)
-    if INTEGRATOR in order:
-        order.remove(INTEGRATOR)
-        order.insert(0, INTEGRATOR)
-    # internal channel indices of each system in the merged order
-    sizes = {n: 0 for n in order}
-    for s in systems:
-        for n, r in s._blocks:
-            sizes[n] += r
-    start, k = {}, 0
-    for n in order:
-        start[n] = k
-        k += sizes[n]
-    Rtot = k
-    ptot = sum(s.shape[0] for s in systems)
-    mtot = sum(s.shape[1] for s in systems)
-    dtype = complex if any(s.is_complex for s in systems) else float
-    M = np.zeros((Rtot + ptot, Rtot + mtot), dtype=dtype)
-    used = {n: 0 for n in order}
-    po = mo = 0
-    for s in systems:
-        idx = []
-        for n, r in s._blocks:
-            idx.extend(range(start[n] + used[n], start[n] + used[n] + r))
-            used[n] += r
-        p, m = s.shape
-        rows = np.array(idx + list(range(Rtot + po, Rtot + po + p)), dtype=int)
-        cols = np.array(idx + list(range(Rtot + mo, Rtot + mo + m)), dtype=int)
-        M[np.ix_(rows, cols)] = s._M
-        po += p
-        mo += m
-    return LFR(M, [(n, sizes[n]) for n in order], params)
-
-
-def block_diag(*systems) -> LFR:
-    """Block-diagonal system (alias of :func:`append`)."""
-    return append(*systems)
+from .lfr import LFR, append, lift
 
 
 def hstack(systems: Sequence) -> LFR:
