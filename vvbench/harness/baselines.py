@@ -91,9 +91,7 @@ def update_best_known(df: pd.DataFrame, path=None, resolve=None, source: str = "
     from vvbench.harness.verification import evaluate_witness, reproduces
 
     if resolve is None:
-        import vvbench
-
-        resolve = vvbench.problem
+        from vvbench.benchmark import problem as resolve
     best = load_best_known(path)
     changes = []
     ok = df[(df["status"] == "ok") & df["lower_bound_verified"].fillna(False).astype(bool)]

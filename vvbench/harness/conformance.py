@@ -114,9 +114,9 @@ def _checks(cls, problems, time_limit_s, max_evaluations, check):
     _check_settings(cls, check)
     registry = load_registry(entry_points=False)
     if problems is None:
-        import vvbench
+        from vvbench.benchmark import problem_ids
 
-        catalog = set(vvbench.problem_ids()) if hasattr(vvbench, "problem_ids") else set()
+        catalog = set(problem_ids())
         problems = [p for p in DEFAULT_PROBLEMS if p in catalog]
     budget = Budget(time_limit_s=time_limit_s, max_evaluations=max_evaluations)
     supported = []

@@ -52,9 +52,9 @@ def problems_of(df: pd.DataFrame, problems=None) -> dict:
             out[pid] = given[pid]
             continue
         try:
-            import vvbench
+            from vvbench.benchmark import problem
 
-            out[pid] = vvbench.problem(pid)
+            out[pid] = problem(pid)
         except Exception:  # noqa: BLE001 - not a catalog id: the figures go without metadata
             out[pid] = None
     return out

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import pluggy
 
-from vvbench import hookspecs
+import vvbench.hookspecs as hookspecs
 from vvbench.harness.analyzer import Analyzer
 
 ENV_PLUGINS = "VVBENCH_PLUGINS"

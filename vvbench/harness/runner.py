@@ -117,11 +117,9 @@ def resolve_problem(ref):
     """A problem object from an id (through :func:`vvbench.problem`) or a problem object."""
     if not isinstance(ref, str):
         return ref
-    import vvbench
+    from vvbench.benchmark import problem
 
-    if not hasattr(vvbench, "problem"):
-        raise CampaignError("vvbench.problem is not available: the benchmark core is not installed")
-    return vvbench.problem(ref)
+    return problem(ref)
 
 
 def plan(problems, analyzers, repetitions: int = 1, budget: Budget = Budget(), registry=None):

@@ -10,6 +10,6 @@ def default_suite() -> list[str]:
     1001-point grids and on the full Delta; Req3.  The benchmark core owns
     the list, so the suite follows the catalog.
     """
-    import vvbench
+    from vvbench.benchmark import PAPER_PROBLEMS
 
-    return list(getattr(vvbench, "PAPER_PROBLEMS", ()))
+    return list(PAPER_PROBLEMS)
