@@ -14,6 +14,8 @@ from vvbench.certificates import CertificateError, DGBoxes, DGIntervals, DGSplit
 from vvbench_plugins.dgcheck import vvbench_check_certificate as check
 from vvbench_plugins.mugrid import MuGrid
 
+from .validation import assert_refused
+
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 
 
@@ -83,12 +85,7 @@ def _set(path, value):
 ])
 def test_dg_intervals_validation_names_the_field(grid_run, edit, field):
     _, r = grid_run
-    c = copy.deepcopy(r.certificate)
-    edit(c)
-    with pytest.raises(CertificateError) as err:
-        DGIntervals.from_json(c)
-    msg = str(err.value)
-    assert field in msg and "\n" not in msg, msg
+    assert_refused(DGIntervals, r.certificate, edit, field)
 
 
 def test_a_non_hermitian_D_is_malformed(grid_run):

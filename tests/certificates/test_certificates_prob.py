@@ -9,13 +9,14 @@ import pytest
 
 import vvbench
 from vvbench import Budget, ProbabilityBounds, Result
-from vvbench.certificates import CertificateError, ProbBoxes, load_certificate
+from vvbench.certificates import ProbBoxes, load_certificate
 from vvbench.harness import certificates as harness_certificates
 from vvbench.harness.registry import load_registry
 from vvbench_plugins.probcheck import check
 from vvbench_plugins.probmu import ProbMu
 
 from ..toys import BiproperToy
+from .validation import assert_refused
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 
@@ -83,11 +84,7 @@ def test_checker_passes_the_toy_partially_and_the_boxes_give_the_claim(toy_run):
 ])
 def test_validation_names_the_field(toy_run, edit, field):
     _, r = toy_run
-    c = copy.deepcopy(r.certificate)
-    edit(c)
-    with pytest.raises(CertificateError) as err:
-        ProbBoxes.from_json(c)
-    assert field in str(err.value) and "\n" not in str(err.value), str(err.value)
+    assert_refused(ProbBoxes, r.certificate, edit, field)
 
 
 def _inner_edge(c):
