@@ -13,13 +13,15 @@ result is a :class:`vvbench.Result` whose upper bound carries its
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from vvbench.harness.analyzer import Budget
 from vvbench.harness.result import Result
 from vvbench.mu import Sweeper, cover_band, cover_certificate, worst_case_gain_lower_bound
+
+from .evaluation import Clock
+from .search import worst_case_search
 
 __all__ = ["DEFAULT_TOL", "certify", "local_witness", "search_first", "solves_left"]
 
@@ -112,7 +114,7 @@ def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=No
 
 
 def search_first(problem, budget, share):
-    """The worst-case search on ``share`` of the budget, and the run's deadline (85 % of the limit).
+    """The worst-case search on ``share`` of the budget, and the run's deadline (:class:`Clock`'s).
 
     Every mu analyzer starts from its verified lower bound
     (:func:`vvbench.analysis.worst_case_search`): the target of the band
@@ -120,9 +122,7 @@ def search_first(problem, budget, share):
     the time and to ``max_evaluations`` alike; what the search leaves of the
     evaluations is the covers' (:func:`solves_left`).
     """
-    from vvbench.analysis import worst_case_search
-
-    deadline = time.monotonic() + 0.85 * budget.time_limit_s
+    deadline = Clock(budget).deadline
     cap = None if budget.max_evaluations is None else max(1, int(share * budget.max_evaluations))
     search = worst_case_search(problem, Budget(time_limit_s=share * budget.time_limit_s,
                                                max_evaluations=cap, seed=budget.seed))
