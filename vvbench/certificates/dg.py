@@ -232,21 +232,12 @@ class DGBoxes(CertificateRecord):
 
     @classmethod
     def from_split_tree(cls, value: float, node) -> "DGBoxes":
-        """From a split tree: a :class:`vvbench.lft.Box` tree whose leaves hold
-        ``data["certificate"]``, or a tree of dicts (a split node has ``"split"``, ``"at"`` and two
-        ``"children"``, a leaf ``"certificate"``); a leaf's certificate is a :class:`DGIntervals`
-        or its JSON."""
-        from vvbench.lft import Box
-
+        """From a :class:`vvbench.lft.Box` split tree whose leaves hold ``data["certificate"]``
+        (a :class:`DGIntervals` or its JSON)."""
         def build(n):
-            if isinstance(n, Box):
-                if n.children:
-                    return DGSplit(n.names[n.split], float(n.at), tuple(build(c) for c in n.children))
-                c = n.data["certificate"]
-                return c if isinstance(c, DGIntervals) else DGIntervals.from_json(c)
-            if "children" in n:
-                return DGSplit(str(n["split"]), float(n["at"]), tuple(build(c) for c in n["children"]))
-            c = n["certificate"]
+            if n.children:
+                return DGSplit(n.names[n.split], float(n.at), tuple(build(c) for c in n.children))
+            c = n.data["certificate"]
             return c if isinstance(c, DGIntervals) else DGIntervals.from_json(c)
 
         return cls(float(value), build(node))
