@@ -116,7 +116,7 @@ from vvbench.analysis import Best, Clock, run_in_workers
 from vvbench.certificates import ProbBoxes
 
 from .boxes import BAD, GOOD, UNDECIDED, ProbBox
-from .search import BranchAndBound, run_json
+from .search import BranchAndBound
 from .splitting import RULES
 
 __all__ = ["BAD", "GOOD", "UNDECIDED", "BranchAndBound", "ProbBox", "ProbMu", "vvbench_plot_result"]
@@ -195,11 +195,16 @@ class ProbMu(Analyzer):
         # Round-robin: each worker gets pieces from all around the circle (a similar mix of easy
         # and hard ones); the workers fork with the problem built and run on their own seeds.
         chunks = [roots[i::k] for i in range(k)]
+
+        def work(i, chunk):  # this process runs the first chunk on the run already built
+            seed = budget.seed + 7919 * i
+            bnb = run if i == 0 else BranchAndBound(self, problem, clock, np.random.default_rng(seed), cap)
+            bnb.go(chunk)
+            return bnb.state()
+
         # A worker stops at the deadline by itself; the slack covers its last solve and the parent's
         # (a worker whose answer outgrows the pipe waits for the parent to read it).
-        outcomes = run_in_workers(run_json, [(self, problem, clock, budget.seed + 7919 * i, cap, chunk)
-                                             for i, chunk in enumerate(chunks)],
-                                  clock.deadline - time.monotonic() + 120)
+        outcomes = run_in_workers(work, list(enumerate(chunks)), clock.deadline - time.monotonic() + 120)
         parts, msgs = [], []
         for i, outcome in enumerate(outcomes):
             if outcome.kind == "ok":

@@ -69,7 +69,7 @@ class ProbBox(Box):
         c.hints, c.stab_hints = list(self.hints), list(self.stab_hints)
         c.excess_good, c.excess_bad = self.shrunk(self.excess_good), self.shrunk(self.excess_bad)
         if self.X is not None:
-            inside = np.all((self.X >= lo) & (self.X <= hi), axis=1)
+            inside = c.contains(self.X)
             c.X, c.vals, c.freqs = self.X[inside], self.vals[inside], self.freqs[inside]
         return c
 

@@ -185,10 +185,3 @@ class BranchAndBound:
         return {"boxes": self.leaf_rows(roots, UNDECIDED),
                 "history": [[clock.t0, 0.0, 0.0, len(roots)]], "counts": {}, "points": 0, "solves": 0,
                 "best": None}
-
-
-def run_json(cfg, problem, clock, seed, cap, roots) -> dict:
-    """One worker's branch and bound (forked: the problem and the pieces are inherited), as JSON."""
-    run = BranchAndBound(cfg, problem, clock, np.random.default_rng(seed), cap)
-    run.go(roots)
-    return run.state()
