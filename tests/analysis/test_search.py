@@ -65,3 +65,15 @@ def test_the_wcsearch_analyzer_is_the_search():
                                                                      b.messages)
     # systune's worst-case variance 0.1223 at theta = 180 deg (the vertex baseline's 0.12232)
     assert a.lower_bound >= 0.1223 and verify(p, a).lower_bound_verified
+
+
+def test_two_workers_find_the_same_worst_corner_within_the_evaluations():
+    """The screening and the local starts shared by two forked workers: the same worst case,
+    every worker's evaluations counted, the cap kept."""
+    toy = Toy()
+    one = worst_case_search(toy, Budget(time_limit_s=30, max_evaluations=400, seed=0))
+    two = worst_case_search(toy, Budget(time_limit_s=30, max_evaluations=400, seed=0, workers=2))
+    assert two.lower_bound == pytest.approx(one.lower_bound, rel=1e-8)
+    assert two.witness["parameters"] == {"k": pytest.approx(2.0), "zeta": pytest.approx(0.05)}
+    # the screening is half the cap (200 candidates), half of them in the forked worker
+    assert 200 < two.evaluations <= 400

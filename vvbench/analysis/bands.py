@@ -125,7 +125,7 @@ def search_first(problem, budget, share):
     deadline = Clock(budget).deadline
     cap = None if budget.max_evaluations is None else max(1, int(share * budget.max_evaluations))
     search = worst_case_search(problem, Budget(time_limit_s=share * budget.time_limit_s,
-                                               max_evaluations=cap, seed=budget.seed))
+                                               max_evaluations=cap, seed=budget.seed, workers=budget.workers))
     return deadline, search
 
 

@@ -37,6 +37,7 @@ from ..lft import gain_gradient
 from ..numerics import freqresp_batch, h2_norm, is_stable
 from .evaluation import Evaluator
 from .grids import vertex_points
+from .workers import run_in_workers
 
 H2_STEP = 1e-6  # central-difference step of the H2 gradient, in normalized units
 SCREEN_CHUNK = 256  # points per batched screening sweep
@@ -181,6 +182,63 @@ def _witness(problem, obj: _Objective) -> tuple[float, dict]:
     return val, {"parameters": {**params, **problem.fixed}, "frequency": w}
 
 
+def _screen_members(objs, D, members, until):
+    """Screening values of ``members`` (indices into ``objs``), in order, until ``until``."""
+    out = {}
+    for i in members:
+        if time.monotonic() > until:
+            break
+        out[i] = objs[i].screen(D, until).tolist()
+    return out
+
+
+def _screen_points(obj, D, j, k, until):
+    """Screening values of the points ``D[j::k]``: share ``j`` of ``k``."""
+    return {j: obj.screen(D[j::k], until).tolist()}
+
+
+def _search_members(objs, members, starts, deadline, left):
+    """Local searches of ``members`` from their ``starts``, each with ``left`` more evaluations."""
+    for i in members:
+        if time.monotonic() > deadline or left == 0:
+            break
+        o = objs[i]
+        _local(o, starts[i], deadline, None if left is None else o.evaluations + left)
+    return {}
+
+
+def _in_workers(fn, objs, tasks, deadline):
+    """``fn(*task)`` for each task in :func:`vvbench.analysis.run_in_workers`, merged.
+
+    Each task's ``fn`` returns a dict; what it changed in ``objs`` (their
+    best points and evaluation counts) is carried back from the forked
+    workers with it.  A worker that failed costs only its members' results.
+    """
+    def job(*task):
+        before = [o.evaluations for o in objs]
+        answer = fn(*task)
+        changed = {i: [o.evaluations - n, o.best[0], None if o.best[1] is None else o.best[1].tolist(), o.best[2]]
+                   for i, (o, n) in enumerate(zip(objs, before)) if o.evaluations != n}
+        return {"answer": {str(i): v for i, v in answer.items()}, "objs": changed}
+
+    if len(tasks) == 1:
+        return fn(*tasks[0])
+    out = {}
+    outcomes = run_in_workers(job, tasks, max(1.0, deadline - time.monotonic()) + 30)
+    for k, outcome in enumerate(outcomes):
+        if outcome.kind != "ok":
+            continue
+        out.update({int(i): v for i, v in outcome.value["answer"].items()})
+        if k == 0:  # the first task ran here: the objectives are up to date
+            continue
+        for i, (n, val, d, w) in outcome.value["objs"].items():
+            o = objs[int(i)]
+            o.evaluations += n
+            if d is not None and val > o.best[0]:
+                o.best = (val, np.array(d, float), w)
+    return out
+
+
 def _check_count(name: str, value, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f"worst_case_search: {name} must be an integer >= {minimum}, got {value!r}")
@@ -233,8 +291,16 @@ def worst_case_search(problem, budget, *, angles: int = 36, random_points: int =
         return _search_family(problem, budget, rng, deadline, cfg)
     obj = _Objective(problem, cfg.screen_frequencies)
     D = _cap(_candidates(problem, rng, cfg), budget.max_evaluations)
-    vals = obj.screen(D, deadline)
-    _local(obj, _distinct_best(D, vals, cfg.local_starts), deadline, budget.max_evaluations)
+    k = max(1, budget.workers)
+    # interleaved shares of the candidates (corners first in each), one per worker
+    parts = _in_workers(_screen_points, [obj], [(obj, D, j, k, deadline) for j in range(k)], deadline)
+    vals = np.full(len(D), -np.inf)
+    for j, v in parts.items():
+        vals[j::k] = v
+    starts = _distinct_best(D, vals, cfg.local_starts)
+    left = None if budget.max_evaluations is None else max(0, budget.max_evaluations - obj.evaluations) // k
+    _in_workers(_search_members, [obj], [([obj], [0], {0: starts[j::k]}, deadline, left) for j in range(k)],
+                deadline)
     if obj.best[1] is None:
         return Result(evaluations=obj.evaluations, messages=["no stable point found"])
     val, wit = _witness(problem, obj)
@@ -251,23 +317,23 @@ def _search_family(problem, budget, rng, deadline, cfg: _Settings) -> Result:
         D = D[: max(1, cfg.family_screen_points // len(members))]  # vertices first
     t0 = time.monotonic()
     screen_until = t0 + 0.6 * (deadline - t0)  # leave time for the exact values and the local searches
-    screened = {}
-    for i in _coarse_to_fine(len(members)):
-        if time.monotonic() > screen_until:
-            break
-        screened[i] = objs[i].screen(D, screen_until)
+    k = max(1, min(budget.workers, len(members)))
+    # each worker a coarse-to-fine share of the grid, so that a screening cut short still covers it
+    order = _coarse_to_fine(len(members))
+    screened = _in_workers(_screen_members, objs, [(objs, D, order[j::k], screen_until) for j in range(k)],
+                           screen_until)
+    screened = {i: np.asarray(v, float) for i, v in screened.items()}
     # exact value of every screened member at its best candidate: a lower bound per member
     for i, v in screened.items():
         objs[i].exact(D[int(np.argmax(v))])
-    order = sorted(screened, key=lambda i: -objs[i].best[0])
+    order = sorted(screened, key=lambda i: -objs[i].best[0])[:cfg.local_starts]
     per_member = max(1, cfg.local_starts // 2)
-    for i in order[:cfg.local_starts]:
-        spent = sum(o.evaluations for o in objs)
-        if time.monotonic() > deadline or (budget.max_evaluations and spent >= budget.max_evaluations):
-            break
-        o = objs[i]
-        cap = None if budget.max_evaluations is None else o.evaluations + budget.max_evaluations - spent
-        _local(o, _distinct_best(D, screened[i], per_member), deadline, cap)
+    # the evaluations left for the local searches, shared evenly by the members searched
+    left = None
+    if budget.max_evaluations is not None:
+        left = max(0, budget.max_evaluations - sum(o.evaluations for o in objs)) // max(1, len(order))
+    starts = {i: _distinct_best(D, screened[i], per_member) for i in order}
+    _in_workers(_search_members, objs, [(objs, order[j::k], starts, deadline, left) for j in range(k)], deadline)
     results = {}
     for m, o in zip(members, objs):
         if o.best[1] is None:
