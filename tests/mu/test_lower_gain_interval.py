@@ -138,3 +138,47 @@ def test_interval_refuses_a_complex_realization():
     ub = upper_bound(freqresp(A, B, C, D, [1.0])[0], s)
     with pytest.raises(ValueError, match="real realization; B has complex entries"):
         certified_interval((A, B * 1j, C, D), 1.0, ub.certificate)
+
+
+@pytest.mark.parametrize("kind", ["mu", "gain"])
+def test_hamiltonian_and_pencil_find_the_same_crossings(kind):
+    """The 2n Hamiltonian (algebraic part eliminated) and the (2n + m) QZ pencil are two
+    computations of the same crossings: they agree to the accuracy of a double eigenvalue
+    (about sqrt(eps) relative)."""
+    from vvbench.mu import upper_bound
+    s = blocks(("real", 2), ("real", 1))
+    n_out = n_in = 2 if kind == "gain" else 0
+    for seed in range(4):
+        A, B, C, D = _random_system(seed, 6, 3 + n_out, 3 + n_in)
+        if kind == "gain":
+            B[:, :3] *= 0.3
+            C[:3] *= 0.3
+            D[:3, :3] *= 0.1
+        ub = upper_bound(freqresp(A, B, C, D, [1.3])[0], s, n_out=n_out, n_in=n_in)
+        a = certified_interval((A, B, C, D), 1.3, ub.certificate, value=ub.value * 1.01)
+        b = certified_interval((A, B, C, D), 1.3, ub.certificate, value=ub.value * 1.01, method="hamiltonian")
+        for x, y in ((a.lo, b.lo), (a.hi, b.hi)):
+            assert x == y or abs(x - y) <= 1e-7 * (1 + abs(x))
+
+
+def test_interval_method_is_checked():
+    s = blocks(("complex", 1))
+    sys = _random_system(1, 3, 1, 1)
+    from vvbench.mu import upper_bound
+    ub = upper_bound(freqresp(*sys, [1.0])[0], s)
+    with pytest.raises(ValueError, match="method must be 'pencil' or 'hamiltonian', got 'qr'"):
+        certified_interval(sys, 1.0, ub.certificate, method="qr")
+
+
+def test_batched_holds_agrees_with_the_test_at_each_frequency():
+    from vvbench.mu import certificate_holds, certificate_holds_at, upper_bound
+    s = blocks(("real", 2), ("real", 1))
+    A, B, C, D = _random_system(4, 6, 5, 5)
+    B[:, :3] *= 0.3
+    C[:3] *= 0.3
+    D[:3, :3] *= 0.1
+    ub = upper_bound(freqresp(A, B, C, D, [1.3])[0], s, n_out=2, n_in=2)
+    Ms = freqresp(A, B, C, D, np.linspace(0.0, 5.0, 41))
+    one = [certificate_holds(M, s, ub.certificate) for M in Ms]
+    assert list(certificate_holds_at(Ms, s, ub.certificate)) == one
+    assert any(one) and not all(one)  # the test distinguishes frequencies here

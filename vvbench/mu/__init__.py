@@ -17,8 +17,8 @@ or :mod:`~vvbench.mu.clarabel_sdp`, tested against the cvxpy formulation of
 :mod:`~vvbench.mu.cover` (band covers).
 """
 
-from .certificate import (Certificate, certificate_holds, certified_value, check_certificate, lmi_matrix,
-                          make_certificate)
+from .certificate import (Certificate, certificate_holds, certificate_holds_at, certified_value,
+                          check_certificate, lmi_matrix, make_certificate)
 from .interval import FrequencyInterval, certified_interval
 from .lower import LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound
 from .lower_gain import worst_case_gain_lower_bound
@@ -31,7 +31,8 @@ __all__ = [
     "FrequencyInterval", "certified_interval",
     "LowerBound", "lower_bound", "mu_from_delta", "power_iteration", "real_lower_bound",
     "worst_case_gain_lower_bound",
-    "Certificate", "certificate_holds", "certified_value", "check_certificate", "lmi_matrix", "make_certificate",
+    "Certificate", "certificate_holds", "certificate_holds_at", "certified_value", "check_certificate",
+    "lmi_matrix", "make_certificate",
     "Cover", "Sweeper", "cover_band", "cover_certificate",
     "DGProblem", "UpperBound", "channel_scaling", "osborne_scaling", "refine_certificate", "scaling_vectors",
     "upper_bound", "worst_case_gain_upper_bound",

@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-import scipy.linalg as sla
 
 from vvbench.lft.structure import BlockStructure
 
@@ -120,16 +119,27 @@ def _check_scalings(structure: BlockStructure, D, G) -> str | None:
     return None
 
 
+def _lmi_scalings(structure, D, G, kind: Kind, n_out: int, n_in: int):
+    """``(Dl, Dr0, Ghat)`` of the LMI, with the performance channels for a gain."""
+    Dz, Dw, Gh = scaling_matrices(structure, D, G)
+    if kind != "gain":
+        return Dz, Dw, Gh
+    nz, nw = structure.cols, structure.rows
+    Dl = np.zeros((nz + n_out, nz + n_out), complex)
+    Dl[:nz, :nz] = Dz
+    Dl[nz:, nz:] = np.eye(n_out)
+    Dr0 = np.zeros((nw + n_in, nw + n_in), complex)
+    Dr0[:nw, :nw] = Dw
+    Ghat = np.zeros((nw + n_in, nz + n_out), complex)
+    Ghat[:nw, :nz] = Gh
+    return Dl, Dr0, Ghat
+
+
 def _lmi_terms(M: np.ndarray, structure, D, G, kind: Kind, n_out: int, n_in: int):
     """``A = M^H Dl M + j(G M - M^H G^H)``, the ``Dr`` without the bound, and
     the size of the terms (for the rounding margin)."""
-    Dz, Dw, Gh = scaling_matrices(structure, D, G)
-    if kind == "gain":
-        Dl = sla.block_diag(Dz, np.eye(n_out))
-        Dr0 = sla.block_diag(Dw, np.zeros((n_in, n_in)))
-        Gh = sla.block_diag(Gh, np.zeros((n_in, n_out)))
-    else:
-        Dl, Dr0 = Dz, Dw
+    Dl, Dr0, Gh = _lmi_scalings(structure, D, G, kind, n_out, n_in)
+    Dw = Dr0[:structure.rows, :structure.rows]
     GM = Gh @ M
     A = M.conj().T @ Dl @ M + 1j * (GM - GM.conj().T)
     A = (A + A.conj().T) / 2
@@ -247,6 +257,40 @@ def certificate_holds(M, structure, cert: Certificate) -> bool:
     return _check_scalings(cert.structure, cert.D, cert.G) is None and _holds(M, cert)
 
 
+def certificate_holds_at(Ms, structure, cert: Certificate) -> np.ndarray:
+    """:func:`certificate_holds` at each matrix of a stack ``Ms`` (one per frequency), at once.
+
+    The same eigenvalue test with the same rounding margin, the scaling
+    matrices formed once and the eigenvalues of the whole stack computed in
+    one batched call: what a frequency sweep checks at an interval's sample
+    points.
+
+    Returns
+    -------
+    ndarray of bool
+        One verdict per matrix; all False if the scalings are not admissible.
+    """
+    structure = check_structure(structure)
+    if structure != cert.structure:
+        raise ValueError(f"structure {structure!r} is not the certificate's {cert.structure!r}")
+    Ms = check_matrix(Ms, structure, cert.n_out, cert.n_in)
+    Ms = Ms if Ms.ndim == 3 else Ms[None]
+    if not np.isfinite(cert.value) or _check_scalings(cert.structure, cert.D, cert.G) is not None:
+        return np.zeros(len(Ms), bool)
+    Dl, Dr0, Gh = _lmi_scalings(cert.structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
+    Dr = _dr(Dr0, cert.value, cert.kind, cert.n_in)
+    MH = np.conj(np.swapaxes(Ms, 1, 2))
+    GM = Gh @ Ms
+    A = MH @ Dl @ Ms + 1j * (GM - np.conj(np.swapaxes(GM, 1, 2)))
+    L = (A + np.conj(np.swapaxes(A, 1, 2))) / 2 - Dr
+    size = (np.linalg.norm(Ms, 2, axis=(1, 2)) ** 2 * np.linalg.norm(Dl, 2)
+            + 2 * np.linalg.norm(GM, 2, axis=(1, 2)))
+    tol = _MARGIN * _EPS * L.shape[1] * (size + np.linalg.norm(Dr, 2))
+    with np.errstate(invalid="ignore"):
+        top = np.linalg.eigvalsh(L)[:, -1]
+    return top < -tol
+
+
 def _checked(M, structure, cert: Certificate) -> np.ndarray:
     structure = check_structure(structure)
     if structure != cert.structure:
@@ -334,14 +378,23 @@ def _rescale_for_gain(M, structure, D, G, n_out, n_in):
         lam = np.linalg.eigvalsh((Q + Q.conj().T) / 2)[-1]
         return float(np.sqrt(max(lam, 0.0))) if np.isfinite(lam) else 1e300 * (1 + abs(logc))
 
-    grid = np.linspace(-8, 8, 33)
+    # gamma(c) is quasi-convex in c (for each gamma the feasible c form an interval: the LMI is
+    # affine in c), so a bracket of the minimum is found on a grid and refined by golden section.
+    # Scalings reused from a neighbouring frequency or box are near their best factor, c ~ 1:
+    # a local grid first, the full range only when the minimum is not inside it.
+    grid = np.linspace(-1.5, 1.5, 7)
     vals = [raw(x) for x in grid]
     k = int(np.argmin(vals))
+    if not (0 < k < len(grid) - 1 and vals[k] < 1e300):
+        grid = np.linspace(-8, 8, 33)
+        vals = [raw(x) for x in grid]
+        k = int(np.argmin(vals))
     a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
     r = (np.sqrt(5) - 1) / 2
     x1, x2 = b - r * (b - a), a + r * (b - a)
     f1, f2 = raw(x1), raw(x2)
-    for _ in range(40):
+    # 26 steps shrink the bracket (1 decade at most) below 1e-5 decades: c to 3e-5 relative
+    for _ in range(26):
         if f1 <= f2:
             b, x2, f2 = x2, x1, f1
             x1 = b - r * (b - a)

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certificate_holds, certified_interval,
+from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certificate_holds_at, certified_interval,
                         channel_scaling, make_certificate, osborne_scaling, scaling_vectors)
 from vvbench.numerics import freqresp
 from vvbench.certificates import DGIntervals
@@ -55,6 +55,8 @@ STABILITY_INFLATIONS = (2.0, 1.25, 1.05)
 CHANNEL_GAIN = 2.0
 #: Hints (scalings of a neighbouring problem) tried per frequency before a solve, the nearest first.
 MAX_HINTS = 3
+#: Share of its length by which an interval's end is kept inside the crossing that ends it.
+CROSSING_MARGIN = 1e-4
 #: Maximum number of intervals of one cover (a guard against stalling at a crossing).
 MAX_INTERVALS = 2000
 
@@ -117,6 +119,8 @@ class Sweeper:
             # M11 is (structure.cols x structure.rows), as check_matrix expects
             r, c, (A, B, C, D) = self.structure.rows, self.structure.cols, self.ss
             self.ss = (A, B[:, :r], C[:c], D[:c, :r])
+        #: the poles of M(s), which end every interval (computed once for all of them)
+        self.poles = np.linalg.eigvals(self.ss[0]) if self.ss[0].size else np.zeros(0)
         if dg is None or (dg.structure, dg.n_out, dg.n_in) != (self.structure, self.n_out, self.n_in):
             dg = DGProblem(self.structure, self.n_out, self.n_in)
         self.dg = dg
@@ -207,13 +211,18 @@ class Sweeper:
         its sample points.
         """
         ss = self.scaled_ss(cert.info["scaling"])
-        iv = certified_interval(ss, w, cert, max(target, cert.value))
-        lo, hi = max(iv.lo, band[0]), min(iv.hi, band[1])
+        iv = certified_interval(ss, w, cert, max(target, cert.value), method="hamiltonian", poles=self.poles)
+        # At a crossing the LMI is singular, and a crossing is a double eigenvalue of the pencil,
+        # located only to about sqrt(eps) times its norm (measured: 2e-6 rad/s at 10 rad/s between
+        # the Hamiltonian and the QZ computation): the ends are kept inside it and tested, so that
+        # a checker computing the crossings another way (dgcheck: QZ) finds the interval in its own.
+        lo = max(iv.lo + CROSSING_MARGIN * (w - iv.lo) if math.isfinite(iv.lo) else iv.lo, band[0])
+        hi = min(iv.hi - CROSSING_MARGIN * (iv.hi - w) if math.isfinite(iv.hi) else iv.hi, band[1])
         at = Certificate(cert.structure, cert.D, cert.G, iv.value, self.kind, self.n_out, self.n_in)
         for _ in range(30):
-            # An interval is open: a crossing at an end of the band (w = 0 for a real parameter
-            # whose G term vanishes there) leaves that end uncovered, so the ends are checked too.
-            ends = [x for x in (lo, hi) if x in (band[0], band[1]) and math.isfinite(x)]
+            # The ends are tested too: an end of the band may itself be a crossing (w = 0 for a
+            # real parameter whose G term vanishes there), and the other ends are near one.
+            ends = [x for x in (lo, hi) if math.isfinite(x)]
             if math.isinf(hi):  # up to infinity: decades above w, and M(j inf) = D itself
                 xs = [lo + t * (w - lo) for t in DGIntervals.samples] + ends + list(
                     np.geomspace(max(w, 1e-3), 1e8 * max(w, 1.0), 17))
@@ -222,14 +231,16 @@ class Sweeper:
             else:
                 xs = [0.5 * (lo + hi)] + [lo + t * (hi - lo) for t in DGIntervals.samples] + ends
                 Ms = freqresp(*ss, xs)
-            bad = [x for x, Mx in zip(xs, Ms) if not certificate_holds(Mx, self.structure, at)]
+            holds = certificate_holds_at(np.asarray(Ms), self.structure, at)
+            bad = [x for x, ok in zip(xs, holds) if not ok]
             if not bad:
                 return FrequencyInterval(lo, hi, iv.value, cert)
-            above = [x for x in bad if x > w]
+            # an end alone too close to its crossing moves in by 1 %, a failure inside halves the side
+            above, below = [x for x in bad if x > w], [x for x in bad if x <= w]
             if above:
-                hi = w + 0.5 * ((hi if math.isfinite(hi) else min(above)) - w)
-            if any(x <= w for x in bad):
-                lo = w - 0.5 * (w - lo)
+                hi = w + (0.99 if above == [hi] else 0.5) * ((hi if math.isfinite(hi) else min(above)) - w)
+            if below:
+                lo = w - (0.99 if below == [lo] else 0.5) * (w - lo)
         raise ValueError(f"the LMI has no margin near {w:.9g} rad/s")
 
 
