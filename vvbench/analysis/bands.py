@@ -39,7 +39,7 @@ def local_witness(problem, lfr, w, M, seed=0):
     value is recomputed exactly on ``problem`` (stability included).
     """
     n_out, n_in = lfr.shape
-    lb = worst_case_gain_lower_bound(M, lfr.structure, n_out, n_in, n_random=4, max_vertices=16, seed=seed)
+    lb = worst_case_gain_lower_bound(M, lfr.structure, n_out, n_in, n_random=2, max_vertices=6, iters=40, seed=seed)
     by = {p.name: p for p in lfr.parameters}
     params = {b.name: float(by[b.name].denormalize(float(np.real(v)))) for b, v in zip(lfr.structure, lb.values)}
     try:

@@ -55,6 +55,10 @@ STABILITY_INFLATIONS = (2.0, 1.25, 1.05)
 CHANNEL_GAIN = 2.0
 #: Hints (scalings of a neighbouring problem) tried per frequency before a solve, the nearest first.
 MAX_HINTS = 3
+#: Share of the last interval's reach above its frequency by which the next one is computed beyond
+#: the covered part: the first, and the largest after successes (x 1.5 each; a miss divides it by 4).
+#: Measured on three req2 grid members: 57 -> 41 D-G solves (1.0), 39 (1.5).
+LOOK_AHEAD, MAX_LOOK_AHEAD = 1.0, 1.5
 #: Share of its length by which an interval's end is kept inside the crossing that ends it.
 CROSSING_MARGIN = 1e-4
 #: Maximum number of intervals of one cover (a guard against stalling at a crossing).
@@ -371,21 +375,58 @@ def _walk(out, step, wmin, wmax, width, state, deadline):
     for up in (True, False):
         state["prev"] = iv.certificate
         last = iv
-        while (last.hi < wmax) if up else (last.lo > wmin):
-            w = last.hi if up else last.lo
+        reach = iv.hi if up else iv.lo  # the band is covered from the first interval to here
+        ahead = LOOK_AHEAD
+        while (reach < wmax) if up else (reach > wmin):
             if time.monotonic() > deadline or len(out.intervals) >= MAX_INTERVALS:
-                out.message = f"deadline or {MAX_INTERVALS} intervals: stopped at {w:.6g} rad/s"
+                out.message = f"deadline or {MAX_INTERVALS} intervals: stopped at {reach:.6g} rad/s"
                 return out
-            nxt = _advance(step, w, up, width)
-            if not isinstance(nxt, FrequencyInterval):
-                out.message = nxt
-                return out
+            nxt = None
+            if up and ahead > 0:
+                # Scalings are best near the frequency they are computed at, and an interval
+                # reaches about as far below it as above: computed beyond the covered part (by a
+                # share of the last interval's reach above its own frequency), the next interval
+                # overlaps the covered part less.  It must still reach back to it.
+                x = min(reach + ahead * max(last.hi - _w0(last), 0.0), wmax)
+                if x > reach:
+                    got = step(x)
+                    if isinstance(got, FrequencyInterval) and got.lo <= reach < got.hi:
+                        nxt, ahead = got, min(MAX_LOOK_AHEAD, 1.5 * ahead)
+                    else:
+                        if isinstance(got, FrequencyInterval):
+                            out.intervals.append(got)  # certified all the same: it may close the gap later
+                        ahead = ahead / 4 if ahead > LOOK_AHEAD / 16 else 0.0
+            if nxt is None:
+                nxt = _advance(step, reach, up, width)
+                if not isinstance(nxt, FrequencyInterval):
+                    out.message = nxt
+                    return out
             out.intervals.append(nxt)
             state["prev"] = nxt.certificate
             last = nxt
+            reach = _reach(out.intervals, reach, up)
     out.intervals.sort(key=lambda iv: iv.lo)
     out.complete = True
     return out
+
+
+def _w0(iv):
+    """The frequency an interval's certificate was computed at (its middle if unknown)."""
+    w0 = iv.certificate.info.get("w0")
+    return 0.5 * (iv.lo + iv.hi) if w0 is None or not math.isfinite(w0) else float(w0)
+
+
+def _reach(intervals, reach, up):
+    """How far the intervals cover the band contiguously from ``reach`` (upwards if ``up``)."""
+    moved = True
+    while moved:
+        moved = False
+        for iv in intervals:
+            if up and iv.lo <= reach < iv.hi:
+                reach, moved = iv.hi, True
+            elif not up and iv.lo < reach <= iv.hi:
+                reach, moved = iv.lo, True
+    return reach
 
 
 def _advance(step, w, up, width):

@@ -30,7 +30,8 @@ _REFINE_WITHIN = 0.99
 
 def _modal_sigma(CV, lam, ViB, D, w):
     """``sigma_max`` of the modal form at ``w[k]`` for system ``k`` of the stacks (-inf if not finite)."""
-    H = np.einsum("kpi,ki,kim->kpm", CV, 1.0 / (1j * w[:, None] - lam), ViB) + D
+    # a batched matmul, 2 to 3 times faster than the three-operand einsum on this problem's sizes
+    H = (CV * (1.0 / (1j * w[:, None] - lam))[:, None, :]) @ ViB + D
     if H.shape[1] > H.shape[2]:
         H = np.swapaxes(H, 1, 2)
     # the top eigenvalue of H H^* (the smaller side) costs less than an SVD
@@ -45,8 +46,8 @@ def _modal_slope(CV, lam, ViB, D, w):
     top singular vectors (the derivative of a simple singular value).
     """
     r = 1.0 / (1j * w[:, None] - lam)
-    H = np.einsum("kpi,ki,kim->kpm", CV, r, ViB) + D
-    dH = np.einsum("kpi,ki,kim->kpm", CV, -1j * r * r, ViB)
+    H = (CV * r[:, None, :]) @ ViB + D
+    dH = (CV * (-1j * r * r)[:, None, :]) @ ViB
     U, sv, Vh = np.linalg.svd(H)
     slope = np.einsum("kp,kpm,km->k", U[:, :, 0].conj(), dH, Vh[:, 0, :].conj()).real
     ok = np.isfinite(sv[:, 0]) & np.isfinite(slope)
