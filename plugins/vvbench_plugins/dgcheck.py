@@ -16,7 +16,14 @@ checks that:
 3. the whole interval is certified: :func:`vvbench.mu.certified_interval`,
    recomputed from the scalings at the centre, contains it (the LMI matrix
    is a Popov function of ``w``; it cannot become singular inside without a
-   crossing of the Hamiltonian pencil).
+   crossing of the Hamiltonian pencil).  The crossings are computed from the
+   ``2n`` Hamiltonian matrix (``method="hamiltonian"``; the QZ pencil where
+   the LMI at infinity is ill conditioned): on the full set of Req1 the
+   ``(2n + m)`` QZ pencil was measured to miss a crossing (no crossing found
+   between 0.034 and 309 rad/s where the LMI's largest eigenvalue is 2.7e3
+   at 154 rad/s) and to misplace another (0.254469 rad/s where the LMI is
+   still negative definite up to the Hamiltonian's 0.254490), so the
+   Hamiltonian form is the more reliable one here.
 
 Fan, Tits & Doyle (IEEE TAC 36(1), 1991) for the bound; Ferreres & Biannic
 (IJRNC 11, 2001) for the frequency intervals.
@@ -65,7 +72,7 @@ def _check_interval(problem, structure, iv, k):
             raise Rejected(f"interval {k}: {exc}") from None
         if not ok:
             raise Rejected(f"interval {k} [{lo:.9g}, {hi:.9g}]: the LMI fails at {w:.9g} rad/s for value {value:.12g}")
-    got = certified_interval(ss, mid, cert, value)
+    got = certified_interval(ss, mid, cert, value, method="hamiltonian")
     if not (got.lo <= lo and got.hi >= hi):
         raise Rejected(f"interval {k}: claimed [{lo:.9g}, {hi:.9g}] but the scalings certify {value:.12g} "
                        f"only on [{got.lo:.9g}, {got.hi:.9g}]")

@@ -216,10 +216,9 @@ class Sweeper:
         """
         ss = self.scaled_ss(cert.info["scaling"])
         iv = certified_interval(ss, w, cert, max(target, cert.value), method="hamiltonian", poles=self.poles)
-        # At a crossing the LMI is singular, and a crossing is a double eigenvalue of the pencil,
-        # located only to about sqrt(eps) times its norm (measured: 2e-6 rad/s at 10 rad/s between
-        # the Hamiltonian and the QZ computation): the ends are kept inside it and tested, so that
-        # a checker computing the crossings another way (dgcheck: QZ) finds the interval in its own.
+        # At a crossing the LMI is singular, and a crossing is located only to the accuracy of an
+        # eigenvalue (measured: 2e-6 rad/s at 10 rad/s between the Hamiltonian and the QZ pencil):
+        # the ends are kept inside the crossings and tested.
         lo = max(iv.lo + CROSSING_MARGIN * (w - iv.lo) if math.isfinite(iv.lo) else iv.lo, band[0])
         hi = min(iv.hi - CROSSING_MARGIN * (iv.hi - w) if math.isfinite(iv.hi) else iv.hi, band[1])
         at = Certificate(cert.structure, cert.D, cert.G, iv.value, self.kind, self.n_out, self.n_in)
@@ -397,7 +396,7 @@ def _walk(out, step, wmin, wmax, width, state, deadline):
                             out.intervals.append(got)  # certified all the same: it may close the gap later
                         ahead = ahead / 4 if ahead > LOOK_AHEAD / 16 else 0.0
             if nxt is None:
-                nxt = _advance(step, reach, up, width)
+                nxt = _advance(step, reach, up, width, wmax if up else wmin)
                 if not isinstance(nxt, FrequencyInterval):
                     out.message = nxt
                     return out
@@ -429,16 +428,24 @@ def _reach(intervals, reach, up):
     return reach
 
 
-def _advance(step, w, up, width):
+def _advance(step, w, up, width, end):
     """An interval that contains ``w`` and goes beyond it (upwards if ``up``).
 
     Solved at ``w`` first; where the D-G kernel finds no usable scalings
     there (near a lightly damped mode, say), at points a little inside the
-    part already covered, whose intervals may reach past ``w``.
+    part already covered, whose intervals may reach past ``w``; last, when
+    ``w`` is near the band's ``end`` in that direction, at the end itself.
+    Near ``w = 0`` the intervals of scalings computed above it can shrink
+    without reaching it (the LMI of a real parameter's G term tends to
+    singular there: measured on the full set of Req1 at a 0.5 % target,
+    intervals down to 2e-8 rad/s); scalings computed at 0 itself cover a
+    neighbourhood of it (the LMI is even in ``w``).
     """
     why = []
-    for shift in (0.0, 1e-4, 1e-3, 1e-2):
-        x = w - shift * width if up else w + shift * width
+    xs = [w - shift * width if up else w + shift * width for shift in (0.0, 1e-4, 1e-3, 1e-2)]
+    if math.isfinite(end) and 0 < abs(end - w) <= 1e-2 * width:
+        xs.append(end)
+    for x in xs:
         iv = step(x)
         if not isinstance(iv, FrequencyInterval):
             why.append(iv)

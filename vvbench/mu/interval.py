@@ -86,8 +86,10 @@ def certified_interval(sys, w0: float, cert: Certificate, value: float | None = 
         H-infinity norm), about 2.5 times faster on the benchmark.  The
         elimination needs ``Rc`` (the LMI at ``w = inf``) well conditioned;
         where it is not (reciprocal condition number below 1e-8) the pencil
-        is used.  The cover engine uses the Hamiltonian form, the checker
-        (``dgcheck``) the pencil: two computations of the same crossings.
+        is used.  The two are computations of the same crossings; on this
+        benchmark's full set the pencil was measured to miss one that the
+        Hamiltonian form finds (``dgcheck``'s docstring), so the cover engine
+        and the checker use the Hamiltonian form.
     poles : array_like, optional
         The eigenvalues of ``A``, when the caller has them (a sweep calls
         this many times with one ``A``).
