@@ -18,6 +18,10 @@ own; the union of the boxes is the full set, so the largest of their bounds
 bounds the worst case on it, without a gap in the angle either.  That is a
 fixed partition, not a branch and bound (:mod:`.mubnb` refines adaptively).
 
+With ``budget.workers > 1`` the boxes are cut into that many contiguous
+runs (neighbouring angles: a box's scalings are the hints of the next), each
+covered in a forked worker (:func:`vvbench.analysis.run_in_workers`).
+
 Certificate: kind ``"dg-boxes"`` (the split tree of :class:`vvbench.lft.Box`, checked by
 ``dgcheck``) when the angle is partitioned, ``"dg-intervals"`` otherwise.
 """
@@ -28,7 +32,7 @@ import math
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import certify, search_first, solves_left
+from vvbench.analysis import certify, run_in_workers, search_first, solves_left
 from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
@@ -69,26 +73,31 @@ class MuLMI(Analyzer):
         angles = [p.name for p in problem.parameters if p.map != "affine"]
         root = Box.from_parameters(problem.parameters).partition(angles, int(math.log2(self.angle_boxes)))
         boxes = list(root.leaves())
-        dg = DGProblem(problem.structure, *problem.shape)
-        best, hints, evaluations, solves, done = search, [], search.evaluations, 0, 0
-        for k, leaf in enumerate(boxes):
-            if time.monotonic() > deadline or solves_left(budget, evaluations) == 0:
-                break
-            lfr = leaf.restrict(problem.lft) if leaf is not root else problem.lft
-            # The best point anywhere sets the level to certify: a bound of every box at
-            # max(level, local bound) bounds the whole set, whichever box holds the point.
-            res, cover = certify(problem, best, deadline, self.tol, dg, hints, lfr=lfr, seed=budget.seed,
-                                 max_solves=solves_left(budget, evaluations))
-            hints = [iv.certificate for iv in cover.intervals]
-            evaluations += cover.solves + cover.reused
-            solves += cover.solves
-            if res.lower_bound is not None and (best.lower_bound is None or res.lower_bound > best.lower_bound):
-                best = Result(lower_bound=res.lower_bound, witness=res.witness)
-            leaf.data["upper"], leaf.data["certificate"] = res.upper_bound, res.certificate
-            done += res.upper_bound is not None
-            if res.upper_bound is None:
-                search.messages.append(f"box {k + 1}: {cover.message}")
-                break
+        # contiguous runs of boxes, one per worker: a box's scalings are the hints of the next
+        k = max(1, min(budget.workers, len(boxes)))
+        chunks = [list(range(len(boxes)))[i * len(boxes) // k:(i + 1) * len(boxes) // k] for i in range(k)]
+        left = solves_left(budget, search.evaluations)
+        caps = [None if left is None else left * len(c) // len(boxes) for c in chunks]
+        whole = boxes == [root]  # no cut: the problem's own LFR
+        outcomes = run_in_workers(_cover_boxes, [(self, problem, [boxes[i] for i in c], whole, search, deadline,
+                                                  budget.seed, cap) for c, cap in zip(chunks, caps)],
+                                  deadline - time.monotonic() + 30)
+        best, evaluations, solves, done = search, search.evaluations, 0, 0
+        for chunk, outcome in zip(chunks, outcomes):
+            if outcome.kind != "ok":
+                search.messages.append(f"worker for boxes {chunk[0] + 1} .. {chunk[-1] + 1}: {outcome.kind} "
+                                       f"{outcome.message[:300]}")
+                continue
+            for i, got in zip(chunk, outcome.value):
+                evaluations += got["evaluations"]
+                solves += got["solves"]
+                if got["message"]:
+                    search.messages.append(f"box {i + 1}: {got['message']}")
+                res = Result.from_dict(got["result"])
+                if res.lower_bound is not None and (best.lower_bound is None or res.lower_bound > best.lower_bound):
+                    best = Result(lower_bound=res.lower_bound, witness=res.witness)
+                boxes[i].data["upper"], boxes[i].data["certificate"] = res.upper_bound, res.certificate
+                done += res.upper_bound is not None
         msgs = search.messages + [f"{done} of {len(boxes)} boxes certified ({len(angles)} angle(s) cut in "
                                   f"{self.angle_boxes}), {solves} D-G solves"]
         out = Result(lower_bound=best.lower_bound, witness=best.witness, evaluations=evaluations, messages=msgs)
@@ -99,6 +108,35 @@ class MuLMI(Analyzer):
             else:
                 out.certificate = DGBoxes.from_split_tree(out.upper_bound, root).to_json()
         return out
+
+
+def _cover_boxes(analyzer, problem, boxes, whole, lower, deadline, seed, cap):
+    """Certified bounds of ``boxes`` in order (each starting from the previous box's scalings), as JSON.
+
+    Run in a worker process (forked: it inherits the problem built) or in
+    the run's own; it stops at the first box it cannot certify, since the
+    set's bound then needs no more of them.  ``whole``: the one box is the
+    problem's (its own LFR).  ``cap``: D-G solves in all.
+    """
+    dg = DGProblem(problem.structure, *problem.shape)
+    out, hints, best, spent = [], [], lower, 0
+    for leaf in boxes:
+        if time.monotonic() > deadline or (cap is not None and spent >= cap):
+            break
+        lfr = problem.lft if whole else leaf.restrict(problem.lft)
+        # The best point anywhere sets the level to certify: a bound of every box at
+        # max(level, local bound) bounds the whole set, whichever box holds the point.
+        res, cover = certify(problem, best, deadline, analyzer.tol, dg, hints, lfr=lfr, seed=seed,
+                             max_solves=None if cap is None else cap - spent)
+        hints = [iv.certificate for iv in cover.intervals]
+        spent += cover.solves + cover.reused
+        if res.lower_bound is not None and (best.lower_bound is None or res.lower_bound > best.lower_bound):
+            best = Result(lower_bound=res.lower_bound, witness=res.witness)
+        out.append({"result": res.to_dict(), "solves": cover.solves, "evaluations": cover.solves + cover.reused,
+                    "message": "" if res.upper_bound is not None else cover.message})
+        if res.upper_bound is None:
+            break
+    return out
 
 
 @hookimpl

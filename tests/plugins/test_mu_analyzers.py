@@ -22,9 +22,10 @@ REQ1_90_WORST = 1.000197
 GUARD_S = 1800.0
 
 
-def bounds(cls, pid, max_evaluations=20_000, **settings):
+def bounds(cls, pid, max_evaluations=20_000, workers=1, **settings):
     p = vvbench.problem(pid)
-    r = cls(**settings).run(p, Budget(time_limit_s=GUARD_S, max_evaluations=max_evaluations, seed=5))
+    r = cls(**settings).run(p, Budget(time_limit_s=GUARD_S, max_evaluations=max_evaluations, seed=5,
+                                      workers=workers))
     v = verify(p, r)
     assert v.lower_bound_verified and not v.refuted, v
     assert r.upper_bound is not None, r.messages
@@ -90,9 +91,11 @@ def test_bnb_splits_and_its_tree_certificate_checks():
 @pytest.mark.slow
 def test_lmi_full_set_req1_below_smac():
     """Req1 on the full set (theta included): an upper bound <= 1.05, far below SMAC's
-    1.2092 (docs/benchmark.md, section 8), certified on every box of the angle partition."""
-    r = bounds(MuLMI, "req1")
+    1.2092 (docs/benchmark.md, section 8), certified on every box of the angle partition,
+    the boxes shared by two workers (the second half covered in a forked process)."""
+    r = bounds(MuLMI, "req1", workers=2)
     assert r.certificate["kind"] == "dg-boxes"
+    assert any(m.startswith("8 of 8 boxes certified") for m in r.messages), r.messages
     assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound <= r.upper_bound <= 1.05
 
 
