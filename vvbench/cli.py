@@ -68,8 +68,9 @@ def _build_parser() -> argparse.ArgumentParser:
                         "repeatable, also one analyzer with several settings (default: every installed "
                         "one that supports the problem, default settings)")
     s.add_argument("-r", "--repetitions", type=_positive(int), default=1, metavar="N")
-    s.add_argument("-t", "--time-limit", type=_positive(float), default=60.0, metavar="SECONDS",
-                   help="time limit of each run (default 60)")
+    s.add_argument("-t", "--time-limit", type=_positive(float), default=None, metavar="SECONDS",
+                   help="time limit of each run (default: the default suite's time per analyzer and "
+                        "problem, see vvbench.harness.suite; 60 for the problems named)")
     s.add_argument("-n", "--max-evaluations", type=_positive(int), default=None, metavar="N")
     s.add_argument("-j", "--jobs", type=_positive(int), default=None, metavar="N",
                    help="runs at a time on this machine (default: one per core)")

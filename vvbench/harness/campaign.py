@@ -13,10 +13,10 @@ from vvbench.harness.baselines import load_best_known
 from vvbench.harness.registry import default_registry
 from vvbench.harness.runner import CampaignError, execute_dask, execute_local, make_row, plan, progress_bar
 from vvbench.harness.scoring import flag_unsound
-from vvbench.harness.suite import default_suite
+from vvbench.harness.suite import DEFAULT_TIME_LIMIT_S, default_suite, suite_time_limit
 
 
-def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: float = 60.0,
+def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: float | None = None,
         max_evaluations: int | None = None, jobs: int | None = None, scheduler=None, out=None,
         resume: bool = False, force: bool = False, progress: bool = False, baselines=None,
         registry=None, on_row=None, log=None) -> pd.DataFrame:
@@ -35,7 +35,11 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     repetitions : int
         Runs per problem x analyzer, with seeds derived from the names and the repetition.
     time_limit_s, max_evaluations : float, int or None
-        The :class:`~vvbench.harness.analyzer.Budget` of each run.
+        The :class:`~vvbench.harness.analyzer.Budget` of each run.  Without
+        ``time_limit_s``: the default suite's time of each analyzer on each
+        problem (:func:`~vvbench.harness.suite.suite_time_limit`) when
+        ``problems`` is None, else :data:`~vvbench.harness.suite.DEFAULT_TIME_LIMIT_S`.
+        The runs start longest first (a shorter campaign on several cores).
     jobs : int, optional
         Runs at a time on this machine (default: the number of cores).
     scheduler : str, distributed.Client or cluster, optional
@@ -74,17 +78,24 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     """
     log = log or (lambda msg: None)
     registry = registry or default_registry()
+    suite_times = problems is None and time_limit_s is None
     if problems is None:
         problems = default_suite()
         if not problems:
             raise CampaignError("the default suite is empty: no benchmark problems are installed")
     try:
-        budget = Budget(time_limit_s=time_limit_s, max_evaluations=max_evaluations)
+        budget = Budget(time_limit_s=DEFAULT_TIME_LIMIT_S if time_limit_s is None else time_limit_s,
+                        max_evaluations=max_evaluations)
     except ValueError as exc:
         raise CampaignError(str(exc)) from None
     if jobs is not None and jobs < 1:
         raise CampaignError(f"jobs must be >= 1, got {jobs}")
     runs, skipped = plan(problems, analyzers, repetitions, budget, registry)
+    if suite_times:
+        runs = [replace(r, budget=replace(r.budget, time_limit_s=suite_time_limit(r.problem_id, r.analyzer.name)))
+                for r in runs]
+    # longest first: the short runs fill the cores at the end
+    runs.sort(key=lambda r: -r.budget.time_limit_s)
     for line in skipped:
         log(f"skipped {line}")
     if not runs:
@@ -111,7 +122,7 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
             "analyzers": sorted({r.analyzer.name for r in runs} | {k[1] for k in done}),
             "settings": {name: sorted(texts) for name, texts in sorted(settings.items())},
             "repetitions": repetitions,
-            "time_limit_s": time_limit_s,
+            "time_limit_s": "suite" if suite_times else budget.time_limit_s,
             "max_evaluations": max_evaluations,
         })
 

@@ -1,6 +1,43 @@
-"""The default suite: the paper's analysis problems (docs/benchmark.md, section 7)."""
+"""The default suite: the paper's analysis problems (docs/benchmark.md, section 7) and each run's time.
+
+The suite is data: the problems (the benchmark core's list) and, per
+analyzer, the seconds a run gets (:data:`TIME_LIMITS`), by problem where
+the need differs.  ``vvbench run`` without problems and without ``-t`` runs
+it; an analyzer the table does not name (a third-party one) gets
+:data:`DEFAULT_TIME_LIMIT_S` on every problem it supports.
+
+The times are what each result needs on the project's 2-core machine, the
+suite run two at a time (``vvbench run --force``, README): the certified
+bounds their covers (measured, with the commands, in the README), the
+searches what they use before they stop by themselves, the Monte Carlo
+variants enough samples for their estimates, so that the whole suite ends in
+about 15 minutes.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Mapping
+
+#: Seconds per run of an analyzer that :data:`TIME_LIMITS` does not name.
+DEFAULT_TIME_LIMIT_S = 60.0
+
+#: Seconds per run: an analyzer's time on every problem, or a mapping problem id -> seconds
+#: (with ``"*"`` for the problems it does not list).
+TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
+    # stop by themselves well before (req1: 9 s, the 72-member grids: 27 s, measured)
+    "wcsearch": 40.0,
+    "vertex": 30.0,
+    # sampling only: their intervals narrow as 1/sqrt(n), 10 s give about 4000 samples
+    "montecarlo": 10.0,
+    "montecarlo-lhs": 10.0,
+    "montecarlo-normal": 10.0,
+    # the certified bounds: a grid's covers, the full set's covers of its angle boxes
+    "mu-grid": {"req1/grid72@optimal": 60.0, "req2/grid72@optimal": 120.0, "req2/grid1001@optimal": 120.0,
+                "*": 120.0},
+    "mu-lmi": {"req1@optimal": 240.0, "req2@optimal": 600.0, "*": 240.0},
+    "mu-bnb": 60.0,
+    "prob-mu": 60.0,
+}
 
 
 def default_suite() -> list[str]:
@@ -13,3 +50,25 @@ def default_suite() -> list[str]:
     from vvbench.benchmark import PAPER_PROBLEMS
 
     return list(PAPER_PROBLEMS)
+
+
+def suite_time_limit(problem_id: str, analyzer: str, table: Mapping | None = None) -> float:
+    """Seconds a run of ``analyzer`` on ``problem_id`` gets in the default suite.
+
+    Parameters
+    ----------
+    problem_id : str
+        The problem's canonical id (``"req2/grid72@optimal"``).
+    analyzer : str
+        The analyzer's name.
+    table : mapping, optional
+        A table of the form of :data:`TIME_LIMITS` (default: that one).
+    """
+    table = TIME_LIMITS if table is None else table
+    entry = table.get(analyzer, DEFAULT_TIME_LIMIT_S)
+    if isinstance(entry, Mapping):
+        entry = entry.get(problem_id, entry.get("*", DEFAULT_TIME_LIMIT_S))
+    seconds = float(entry)
+    if not seconds > 0:
+        raise ValueError(f"the suite's time limit of {analyzer} on {problem_id} must be > 0 s, got {entry!r}")
+    return seconds
