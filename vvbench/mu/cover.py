@@ -396,7 +396,7 @@ def _walk(out, step, wmin, wmax, width, state, deadline):
                             out.intervals.append(got)  # certified all the same: it may close the gap later
                         ahead = ahead / 4 if ahead > LOOK_AHEAD / 16 else 0.0
             if nxt is None:
-                nxt = _advance(step, reach, up, width, wmax if up else wmin)
+                nxt = _advance(step, reach, up, width)
                 if not isinstance(nxt, FrequencyInterval):
                     out.message = nxt
                     return out
@@ -428,23 +428,15 @@ def _reach(intervals, reach, up):
     return reach
 
 
-def _advance(step, w, up, width, end):
+def _advance(step, w, up, width):
     """An interval that contains ``w`` and goes beyond it (upwards if ``up``).
 
     Solved at ``w`` first; where the D-G kernel finds no usable scalings
     there (near a lightly damped mode, say), at points a little inside the
-    part already covered, whose intervals may reach past ``w``; last, when
-    ``w`` is near the band's ``end`` in that direction, at the end itself.
-    Near ``w = 0`` the intervals of scalings computed above it can shrink
-    without reaching it (the LMI of a real parameter's G term tends to
-    singular there: measured on the full set of Req1 at a 0.5 % target,
-    intervals down to 2e-8 rad/s); scalings computed at 0 itself cover a
-    neighbourhood of it (the LMI is even in ``w``).
+    part already covered, whose intervals may reach past ``w``.
     """
     why = []
     xs = [w - shift * width if up else w + shift * width for shift in (0.0, 1e-4, 1e-3, 1e-2)]
-    if math.isfinite(end) and 0 < abs(end - w) <= 1e-2 * width:
-        xs.append(end)
     for x in xs:
         iv = step(x)
         if not isinstance(iv, FrequencyInterval):
