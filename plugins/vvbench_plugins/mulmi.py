@@ -48,18 +48,20 @@ class MuLMI(Analyzer):
     ----------
     tol : float
         Relative slack of the certified level over the lower bound: wider
-        means fewer D-G solves.  2 % is the target for Req2 on the full set
-        (measured: 8 boxes, about 20 min on one core).
+        means fewer D-G solves.  0.9 % keeps the bound within 1 % of the
+        lower bound (measured, -j 1: Req1 1.009199 in 28 s, Req2 1.514000 in
+        590 s, 16 boxes); at 0.5 % the covers of Req1 do not reach w = 0.
     angle_boxes : int
         Number of equal sub-ranges of each angle parameter (a power of two:
-        a binary split tree).
+        a binary split tree).  Smaller boxes, smaller D-G bounds: on Req1 at
+        0.9 %, 8 boxes fail near w = 0 where 16 are certified.
     """
 
     name = "mu-lmi"
     description = ("D-G scalings (full D, G on repeated reals) covering the band without gaps on the full set, "
                    "the angle cut in equal sub-ranges: certified upper bound, worst-case search lower bound")
 
-    def __init__(self, tol=0.02, angle_boxes=8):
+    def __init__(self, tol=0.009, angle_boxes=16):
         self.tol = tol
         self.angle_boxes = angle_boxes
 

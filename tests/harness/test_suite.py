@@ -28,8 +28,11 @@ def test_the_shipped_table_names_the_paper_problems_and_fits_the_readme():
             assert set(entry) - {"*"} <= set(PAPER_PROBLEMS), name
         for pid in PAPER_PROBLEMS:
             assert suite_time_limit(pid, name) > 0
-    # the longest run must fit the README's 15 minutes with its certificate check
-    assert max(suite_time_limit(p, a) for p in PAPER_PROBLEMS for a in TIME_LIMITS) <= 600
+    # the longest run is killed, at the latest, within the README's 15 minutes
+    from vvbench import Budget
+
+    longest = max(suite_time_limit(p, a) for p in PAPER_PROBLEMS for a in TIME_LIMITS)
+    assert Budget(time_limit_s=longest).kill_after_s <= 15 * 60
 
 
 def test_the_default_suite_runs_with_its_times_longest_first(monkeypatch, problems, registry):
@@ -46,3 +49,13 @@ def test_the_default_suite_runs_with_its_times_longest_first(monkeypatch, proble
     # named problems, no time given: every run the default time, not the suite's
     df = run(problems, ["test-sampler"], registry=registry, jobs=1)
     assert set(df["time_limit_s"]) == {DEFAULT_TIME_LIMIT_S}
+
+
+def test_the_longest_run_is_lent_more_workers_than_its_share():
+    from vvbench.harness.suite import WORKERS, suite_workers
+
+    (analyzer, by_problem), = WORKERS.items()
+    (pid, n), = by_problem.items()
+    assert suite_workers(pid, analyzer, 1) == n
+    assert suite_workers(pid, analyzer, n + 1) == n + 1  # never fewer than the campaign's share
+    assert suite_workers("req3@optimal", analyzer, 1) == 1

@@ -13,7 +13,7 @@ from vvbench.harness.baselines import load_best_known
 from vvbench.harness.registry import default_registry
 from vvbench.harness.runner import CampaignError, execute_dask, execute_local, make_row, plan, progress_bar
 from vvbench.harness.scoring import flag_unsound
-from vvbench.harness.suite import DEFAULT_TIME_LIMIT_S, default_suite, suite_time_limit
+from vvbench.harness.suite import DEFAULT_TIME_LIMIT_S, default_suite, suite_time_limit, suite_workers
 
 
 def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: float | None = None,
@@ -144,7 +144,8 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
         else:
             jobs = jobs or os.cpu_count() or 1
             workers = max(1, (os.cpu_count() or 1) // max(1, min(jobs, len(runs))))
-            runs = [replace(r, budget=replace(r.budget, workers=workers)) for r in runs]
+            runs = [replace(r, budget=replace(r.budget, workers=suite_workers(r.problem_id, r.analyzer.name, workers)
+                                              if suite_times else workers)) for r in runs]
             execute_local(runs, jobs, record)
     finally:
         bar.close()

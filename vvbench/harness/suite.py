@@ -24,19 +24,28 @@ DEFAULT_TIME_LIMIT_S = 60.0
 #: Seconds per run: an analyzer's time on every problem, or a mapping problem id -> seconds
 #: (with ``"*"`` for the problems it does not list).
 TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
-    # stop by themselves well before (req1: 9 s, the 72-member grids: 27 s, measured)
+    # stop by themselves before (one core: req1 9 s, the 72-member grids 27 s)
     "wcsearch": 40.0,
     "vertex": 30.0,
-    # sampling only: their intervals narrow as 1/sqrt(n), 10 s give about 4000 samples
-    "montecarlo": 10.0,
-    "montecarlo-lhs": 10.0,
-    "montecarlo-normal": 10.0,
-    # the certified bounds: a grid's covers, the full set's covers of its angle boxes
-    "mu-grid": {"req1/grid72@optimal": 60.0, "req2/grid72@optimal": 120.0, "req2/grid1001@optimal": 120.0,
-                "*": 120.0},
-    "mu-lmi": {"req1@optimal": 240.0, "req2@optimal": 600.0, "*": 240.0},
-    "mu-bnb": 60.0,
-    "prob-mu": 60.0,
+    # sampling only: an interval narrows as 1/sqrt(n); 6 s give about 2000 samples
+    "montecarlo": 6.0,
+    "montecarlo-lhs": 6.0,
+    "montecarlo-normal": 6.0,
+    # the certified bounds: a grid's covers (one core: req1/grid72 29 s, req2/grid72 70 s; the
+    # 1001 members do not fit: that run shows how many it certifies), the full set's angle boxes
+    # (two cores: req1 28 s, req2 590 s)
+    "mu-grid": {"req1/grid72@optimal": 60.0, "req2/grid72@optimal": 120.0, "*": 60.0},
+    "mu-lmi": {"req1@optimal": 120.0, "req2@optimal": 810.0, "*": 120.0},
+    # no certified bound within minutes on the full sets: their lower bounds and what they reach
+    "mu-bnb": 30.0,
+    "prob-mu": 20.0,
+}
+
+#: Processes a run may keep busy (``Budget.workers``) where the campaign's share of the cores
+#: (``cores // jobs``) is not enough: the longest run, started first, shares the cores with the
+#: others and has both to itself once they are done.
+WORKERS: dict[str, Mapping[str, int]] = {
+    "mu-lmi": {"req2@optimal": 2},
 }
 
 
@@ -50,6 +59,11 @@ def default_suite() -> list[str]:
     from vvbench.benchmark import PAPER_PROBLEMS
 
     return list(PAPER_PROBLEMS)
+
+
+def suite_workers(problem_id: str, analyzer: str, share: int) -> int:
+    """Workers a run of the default suite is lent: :data:`WORKERS`' number, else ``share``."""
+    return max(int(share), int(WORKERS.get(analyzer, {}).get(problem_id, 1)))
 
 
 def suite_time_limit(problem_id: str, analyzer: str, table: Mapping | None = None) -> float:
