@@ -115,3 +115,10 @@ def test_grid_with_two_workers_certifies_every_member():
         m = r.members[key]
         ok, why = vvbench_check_certificate(problem=vvbench.problem(key), result=m)
         assert ok, why
+
+
+@pytest.mark.parametrize("tol", [-0.1, float("nan"), float("inf")])
+def test_a_tolerance_that_certifies_nothing_is_a_one_line_error(tol):
+    """A negative, NaN or infinite slack: refused before any solve, naming the value."""
+    with pytest.raises(ValueError, match=r"tol must be a finite number >= 0 .*got"):
+        MuGrid(tol=tol).run(vvbench.problem("req1/theta=90deg"), Budget(time_limit_s=GUARD_S, max_evaluations=50))

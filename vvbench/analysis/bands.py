@@ -85,6 +85,9 @@ def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=No
         certificate.
     cover : vvbench.mu.Cover
     """
+    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol >= 0):
+        raise ValueError(f"tol must be a finite number >= 0 (the slack of the certified level over the "
+                         f"lower bound), got {tol!r}")
     lfr = problem.lft if lfr is None else lfr
     best = {"value": lower.lower_bound if lower.lower_bound is not None else 0.0, "witness": lower.witness}
     if lower.lower_bound is None:  # at least the centre of the box, exactly
