@@ -130,3 +130,9 @@ def test_family_result_takes_the_best_member():
     assert r.lower_bound == 3.0 and r.witness["member"] == "b" and r.evaluations == 8
     none = family_result(None, {"c": Result(evaluations=1)}, ["m"])
     assert none.lower_bound is None and none.messages == ["m", "no stable point: no lower bound"]
+
+
+@pytest.mark.parametrize("limit, work", [(60.0, 51.0), (200.0, 170.0), (810.0, 780.0)])
+def test_clock_keeps_15_percent_but_at_most_30_s(limit, work):
+    c = Clock(Budget(time_limit_s=limit))
+    assert c.deadline - c.t0 == pytest.approx(work)

@@ -127,7 +127,7 @@ class Best:
 
 
 class Clock:
-    """The budget of a run: 85 % of the time limit (15 % margin) and the evaluation cap.
+    """The budget of a run: 85 % of the time limit (15 % margin, at most 30 s) and the evaluation cap.
 
     Parameters
     ----------
@@ -137,14 +137,18 @@ class Clock:
     Notes
     -----
     The margin leaves time to assemble and return the result before the
-    harness's limit, after the last batch started before the deadline.
+    harness's limit, after the last batch started before the deadline; what
+    that takes does not grow with the limit, so a long run keeps 30 s, not
+    15 % (of a 810 s run: 780 s of work instead of 688 s).
     """
 
     MARGIN = 0.85
+    MAX_RESERVE_S = 30.0
 
     def __init__(self, budget):
         self.t0 = time.monotonic()
-        self.deadline = self.t0 + self.MARGIN * budget.time_limit_s
+        limit = budget.time_limit_s
+        self.deadline = self.t0 + max(self.MARGIN * limit, limit - self.MAX_RESERVE_S)
         self.max_evaluations = budget.max_evaluations
 
     def elapsed(self) -> float:
