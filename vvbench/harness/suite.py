@@ -44,9 +44,11 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
 
 #: Processes a run may keep busy (``Budget.workers``) where the campaign's share of the cores
 #: (``cores // jobs``) is not enough: the longest run, started first, shares the cores with the
-#: others and has both to itself once they are done.
+#: others and has them to itself once they are done.  Four for two cores: its 16 angle boxes in
+#: four runs of four, so that a run of hard boxes does not finish alone (with two runs of eight,
+#: measured: 15 of 16 boxes in 770 s, one worker idle at the end).
 WORKERS: dict[str, Mapping[str, int]] = {
-    "mu-lmi": {"req2@optimal": 2},
+    "mu-lmi": {"req2@optimal": 4},
 }
 
 
