@@ -4,36 +4,11 @@ import numpy as np
 import pytest
 
 import vvbench
-from vvbench import LFR, Budget, Parameter
+from vvbench import Budget
 from vvbench.analysis import worst_case_search
 from vvbench.harness.verification import verify
 
-
-class Toy:
-    """``k / (s^2 + 2 zeta wn s + wn^2)`` with ``k`` in [1, 2], ``zeta`` in [0.05, 0.2], ``wn = 2``.
-
-    Resonant peak ``k / (wn^2 2 zeta sqrt(1 - zeta^2))`` at ``wn sqrt(1 - 2 zeta^2)``
-    (Ogata, *Modern Control Engineering*, 5th ed., sec. 8-2): the worst case is the
-    corner ``k = 2``, ``zeta = 0.05``, inside the band [0, 12].
-    """
-
-    norm, band, fixed, is_family, members, id, bound = "hinf", (0.0, 12.0), {}, False, (), "toy", None
-
-    def __init__(self):
-        k, z = Parameter("k", 1.5, 1.0, 2.0), Parameter("zeta", 0.1, 0.05, 0.2)
-        s = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])  # integrator 1/s
-        # x'' = -4 x - 4 zeta x' + k u as two integrators closed through the parameters
-        inner = s.feedback(LFR.parameter(z) * 4.0)
-        self.lft = LFR.parameter(k) @ (s @ inner).feedback(LFR.from_statespace(A=np.zeros((0, 0)),
-                                                                              B=np.zeros((0, 1)),
-                                                                              C=np.zeros((1, 0)),
-                                                                              D=[[4.0]]))
-        self.parameters = (k, z)
-        self.parameter_names = ("k", "zeta")
-
-    def denormalize(self, d):
-        return [{p.name: float(p.denormalize(x)) for p, x in zip(self.parameters, row)}
-                for row in np.atleast_2d(d)]
+from ..toys import ResonantToy as Toy
 
 
 def test_finds_the_known_worst_corner():

@@ -1,0 +1,50 @@
+"""Band covers on a resonance with a closed-form worst case: complete, gapless, each interval proved."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vvbench.mu import Sweeper, certificate_holds_at, certified_interval, cover_band
+from vvbench.numerics import freqresp
+
+from ..toys import ResonantToy
+
+
+def _truth():
+    zeta = 0.05  # ResonantToy's worst corner: k = 2, zeta = 0.05, wn = 2
+    return 2.0 / (4.0 * 2 * zeta * math.sqrt(1 - zeta ** 2))
+
+
+@pytest.mark.parametrize("slack", [1.01, 1.1])
+def test_cover_of_a_resonance_is_complete_gapless_and_proved_interval_by_interval(slack):
+    toy = ResonantToy()
+    sweeper = Sweeper(toy.lft)
+    cover = cover_band(sweeper, toy.band, slack * _truth(), max_solves=200)
+    assert cover.complete, cover.message
+    # a bound of the worst case (5.0063), within the target or the local D-G bound
+    assert _truth() <= cover.value <= slack * _truth() * (1 + 1e-9)
+    reach = toy.band[0]
+    for iv in sorted(cover.intervals, key=lambda iv: iv.lo):
+        assert iv.lo <= reach, f"gap [{reach}, {iv.lo}]"
+        reach = max(reach, iv.hi)
+        c = iv.certificate
+        ss = sweeper.scaled_ss(c.info["scaling"])
+        mid = 0.5 * (iv.lo + iv.hi)
+        # the interval lies inside what both crossing computations allow from its middle
+        for method in ("pencil", "hamiltonian"):
+            got = certified_interval(ss, mid, c, iv.value, method=method)
+            assert got.lo <= iv.lo and iv.hi <= got.hi, (method, got, iv)
+        # and the LMI holds with its rounding margin on a fine grid of it, ends included
+        ws = np.linspace(iv.lo, iv.hi, 41)
+        at = type(c)(c.structure, c.D, c.G, iv.value, c.kind, c.n_out, c.n_in)
+        assert certificate_holds_at(freqresp(*ss, ws), sweeper.structure, at).all()
+    assert reach >= toy.band[1]
+
+
+def test_a_tight_target_needs_more_solves_than_a_loose_one():
+    toy = ResonantToy()
+    tight = cover_band(Sweeper(toy.lft), toy.band, 1.001 * _truth(), max_solves=300)
+    loose = cover_band(Sweeper(toy.lft), toy.band, 1.2 * _truth(), max_solves=300)
+    assert tight.complete and loose.complete
+    assert loose.solves + loose.reused < tight.solves + tight.reused
