@@ -18,9 +18,10 @@ own; the union of the boxes is the full set, so the largest of their bounds
 bounds the worst case on it, without a gap in the angle either.  That is a
 fixed partition, not a branch and bound (:mod:`.mubnb` refines adaptively).
 
-With ``budget.workers > 1`` the boxes are cut into that many contiguous
-runs (neighbouring angles: a box's scalings are the hints of the next), each
-covered in a forked worker (:func:`vvbench.analysis.run_in_workers`).
+With ``budget.workers > 1`` that many forked workers
+(:func:`vvbench.analysis.run_in_workers`) take the boxes one at a time, in
+the order of the angle, from a shared counter (a worker's previous box, a
+neighbour, gives its hints).
 
 Certificate: kind ``"dg-boxes"`` (the split tree of :class:`vvbench.lft.Box`, checked by
 ``dgcheck``) when the angle is partitioned, ``"dg-intervals"`` otherwise.
@@ -29,6 +30,7 @@ Certificate: kind ``"dg-boxes"`` (the split tree of :class:`vvbench.lft.Box`, ch
 from __future__ import annotations
 
 import math
+import multiprocessing
 import time
 
 from vvbench import Analyzer, Result, hookimpl
@@ -75,22 +77,24 @@ class MuLMI(Analyzer):
         angles = [p.name for p in problem.parameters if p.map != "affine"]
         root = Box.from_parameters(problem.parameters).partition(angles, int(math.log2(self.angle_boxes)))
         boxes = list(root.leaves())
-        # contiguous runs of boxes, one per worker: a box's scalings are the hints of the next
+        # The boxes are handed out one at a time, in the order of the angle, from a counter the
+        # forked workers share: a worker's next box is near its last one (whose scalings are its
+        # hints), and no worker idles while boxes are left (with fixed runs of boxes, measured on
+        # req2: one worker done early, the other 1 box short at the deadline).
         k = max(1, min(budget.workers, len(boxes)))
-        chunks = [list(range(len(boxes)))[i * len(boxes) // k:(i + 1) * len(boxes) // k] for i in range(k)]
+        queue = multiprocessing.get_context("fork").Value("i", 0)
         left = solves_left(budget, search.evaluations)
-        caps = [None if left is None else left * len(c) // len(boxes) for c in chunks]
+        cap = None if left is None else left // k
         whole = boxes == [root]  # no cut: the problem's own LFR
-        outcomes = run_in_workers(_cover_boxes, [(self, problem, [boxes[i] for i in c], whole, search, deadline,
-                                                  budget.seed, cap) for c, cap in zip(chunks, caps)],
-                                  deadline - time.monotonic() + 30)
+        outcomes = run_in_workers(_cover_boxes, [(self, problem, boxes, whole, queue, search, deadline,
+                                                  budget.seed, cap)] * k, deadline - time.monotonic() + 30)
         best, evaluations, solves, done = search, search.evaluations, 0, 0
-        for chunk, outcome in zip(chunks, outcomes):
-            if outcome.kind != "ok":
-                search.messages.append(f"worker for boxes {chunk[0] + 1} .. {chunk[-1] + 1}: {outcome.kind} "
-                                       f"{outcome.message[:300]}")
+        for j, outcome in enumerate(outcomes):
+            if outcome.kind != "ok":  # the box it was covering is left without a bound
+                search.messages.append(f"worker {j + 1}: {outcome.kind} {outcome.message[:300]}")
                 continue
-            for i, got in zip(chunk, outcome.value):
+            for got in outcome.value:
+                i = got["index"]
                 evaluations += got["evaluations"]
                 solves += got["solves"]
                 if got["message"]:
@@ -112,20 +116,25 @@ class MuLMI(Analyzer):
         return out
 
 
-def _cover_boxes(analyzer, problem, boxes, whole, lower, deadline, seed, cap):
-    """Certified bounds of ``boxes`` in order (each starting from the previous box's scalings), as JSON.
+def _cover_boxes(analyzer, problem, boxes, whole, queue, lower, deadline, seed, cap):
+    """Certified bounds of the boxes this worker takes from ``queue``, as JSON.
 
     Run in a worker process (forked: it inherits the problem built) or in
-    the run's own; it stops at the first box it cannot certify, since the
-    set's bound then needs no more of them.  ``whole``: the one box is the
-    problem's (its own LFR).  ``cap``: D-G solves in all.
+    the run's own.  ``queue`` is the shared index of the next box not taken;
+    each box's cover starts from the scalings of this worker's previous box.
+    A worker stops at the first box it cannot certify (the set's bound then
+    needs no more of them), at the deadline, or after ``cap`` D-G solves.
+    ``whole``: the one box is the problem's (its own LFR).
     """
     dg = DGProblem(problem.structure, *problem.shape)
     out, hints, best, spent = [], [], lower, 0
-    for leaf in boxes:
-        if time.monotonic() > deadline or (cap is not None and spent >= cap):
-            break
-        lfr = problem.lft if whole else leaf.restrict(problem.lft)
+    while time.monotonic() <= deadline and (cap is None or spent < cap):
+        with queue.get_lock():
+            i = queue.value
+            if i >= len(boxes):
+                break
+            queue.value = i + 1
+        lfr = problem.lft if whole else boxes[i].restrict(problem.lft)
         # The best point anywhere sets the level to certify: a bound of every box at
         # max(level, local bound) bounds the whole set, whichever box holds the point.
         res, cover = certify(problem, best, deadline, analyzer.tol, dg, hints, lfr=lfr, seed=seed,
@@ -134,7 +143,8 @@ def _cover_boxes(analyzer, problem, boxes, whole, lower, deadline, seed, cap):
         spent += cover.solves + cover.reused
         if res.lower_bound is not None and (best.lower_bound is None or res.lower_bound > best.lower_bound):
             best = Result(lower_bound=res.lower_bound, witness=res.witness)
-        out.append({"result": res.to_dict(), "solves": cover.solves, "evaluations": cover.solves + cover.reused,
+        out.append({"index": i, "result": res.to_dict(), "solves": cover.solves,
+                    "evaluations": cover.solves + cover.reused,
                     "message": "" if res.upper_bound is not None else cover.message})
         if res.upper_bound is None:
             break

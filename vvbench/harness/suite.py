@@ -27,10 +27,10 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
     # stop by themselves before (one core: req1 9 s, the 72-member grids 27 s)
     "wcsearch": 40.0,
     "vertex": 40.0,
-    # sampling only: an interval narrows as 1/sqrt(n); 6 s give about 2000 samples
-    "montecarlo": 6.0,
-    "montecarlo-lhs": 6.0,
-    "montecarlo-normal": 6.0,
+    # sampling only: an interval narrows as 1/sqrt(n); 5 s give about 1500 samples
+    "montecarlo": 5.0,
+    "montecarlo-lhs": 5.0,
+    "montecarlo-normal": 5.0,
     # the certified bounds: a grid's covers (one core, alone: req1/grid72 29 s, req2/grid72 70 s;
     # in the suite, beside the req2 run's two workers, about 0.6 core each; the 1001 members do
     # not fit: that run shows how many it certifies), the full set's angle boxes (two cores:
@@ -44,11 +44,10 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
 
 #: Processes a run may keep busy (``Budget.workers``) where the campaign's share of the cores
 #: (``cores // jobs``) is not enough: the longest run, started first, shares the cores with the
-#: others and has them to itself once they are done.  Four for two cores: its 16 angle boxes in
-#: four runs of four, so that a run of hard boxes does not finish alone (with two runs of eight,
-#: measured: 15 of 16 boxes in 770 s, one worker idle at the end).
+#: others and has both to itself once they are done.  Not more than the cores: with four
+#: workers the runs beside it got a third of a core and did not finish (measured).
 WORKERS: dict[str, Mapping[str, int]] = {
-    "mu-lmi": {"req2@optimal": 4},
+    "mu-lmi": {"req2@optimal": 2},
 }
 
 
