@@ -26,7 +26,7 @@ DEFAULT_TIME_LIMIT_S = 60.0
 TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
     # stop by themselves before (one core: req1 9 s, the 72-member grids 27 s)
     "wcsearch": 40.0,
-    "vertex": 40.0,
+    "vertex": 30.0,
     # sampling only: an interval narrows as 1/sqrt(n); 5 s give about 1500 samples
     "montecarlo": 5.0,
     "montecarlo-lhs": 5.0,
@@ -35,11 +35,11 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
     # in the suite, beside the req2 run's two workers, about 0.6 core each; the 1001 members do
     # not fit: that run shows how many it certifies), the full set's angle boxes (two cores:
     # req1 28 s, req2 590 s)
-    "mu-grid": {"req1/grid72@optimal": 60.0, "req2/grid72@optimal": 180.0, "*": 60.0},
-    "mu-lmi": {"req1@optimal": 120.0, "req2@optimal": 810.0, "*": 120.0},
+    "mu-grid": {"req1/grid72@optimal": 60.0, "req2/grid72@optimal": 180.0, "*": 30.0},
+    "mu-lmi": {"req1@optimal": 120.0, "req2@optimal": 817.0, "*": 120.0},
     # no certified bound within minutes on the full sets: their lower bounds and what they reach
-    "mu-bnb": 30.0,
-    "prob-mu": 20.0,
+    "mu-bnb": 15.0,
+    "prob-mu": 15.0,
 }
 
 #: Processes a run may keep busy (``Budget.workers``) where the campaign's share of the cores
