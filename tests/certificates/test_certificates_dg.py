@@ -30,9 +30,9 @@ def grid_run():
 
 @pytest.fixture(scope="module")
 def stored_boxes():
-    """The dg-boxes certificate of mu-lmi on Req1, full set, as stored in results/mu."""
+    """The newest dg-boxes certificate of mu-lmi on Req1, full set, as stored in results/mu."""
     df = pd.read_parquet(RESULTS / "mu" / "results.parquet")
-    row = df[(df["analyzer"] == "mu-lmi") & (df["problem"] == "req1@optimal")].iloc[0]
+    row = df[(df["analyzer"] == "mu-lmi") & (df["problem"] == "req1@optimal")].iloc[-1]
     return vvbench.problem(row["problem"]), float(row["upper_bound"]), json.loads(row["certificate"])
 
 
@@ -150,12 +150,12 @@ def test_dg_boxes_malformed_splits(stored_boxes):
 
 
 def test_dg_boxes_rebuilt_boxes_tile_the_box(stored_boxes):
-    """The stored tree cuts theta in 8 equal pieces: the rebuilt boxes are those pieces, in order."""
+    """The stored tree cuts theta in 16 equal pieces: the rebuilt boxes are those pieces, in order."""
     p, _, c = stored_boxes
     full = {q.name: (q.low, q.high) for q in p.parameters}
     boxes = [b for b, _ in DGBoxes.from_json(c).boxes(full)]
     edges = [b["theta"] for b in boxes]
-    assert len(boxes) == 8 and edges[0][0] == -np.pi and edges[-1][1] == np.pi
+    assert len(boxes) == 16 and edges[0][0] == -np.pi and edges[-1][1] == np.pi
     assert all(a[1] == b[0] for a, b in zip(edges, edges[1:]))
     assert all(b[n] == full[n] for b in boxes for n in full if n != "theta")
 
