@@ -13,6 +13,19 @@ from pathlib import Path
 HERE = Path(__file__).parent
 
 
+@pytest.fixture(autouse=True)
+def ctrl_c_raises():
+    """Ctrl-C as at a terminal, whatever this process inherited: a job started in the
+    background by a non-interactive shell has SIGINT ignored, and so would its children."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def _default_sigint():  # in the child, before exec: Python then installs its own handler
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 def test_sigint_then_resume(tmp_path):
     log = tmp_path / "started.txt"
@@ -21,7 +34,7 @@ def test_sigint_then_resume(tmp_path):
     out = tmp_path / "c"
     cmd = [sys.executable, "-m", "vvbench.cli", "run", "req1", "-a", "test-slow", "-r", "4", "-j", "1",
            "-o", str(out), "--no-progress"]
-    proc = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
     rows = out / "runs.jsonl"
     deadline = time.time() + 60
     while time.time() < deadline and not (rows.exists() and rows.read_text().count("\n") >= 1):
