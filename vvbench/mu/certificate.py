@@ -241,7 +241,7 @@ def check_certificate(M, structure, cert: Certificate) -> tuple[bool, float]:
     M = _checked(M, structure, cert)
     if _check_scalings(cert.structure, cert.D, cert.G) is not None:
         return False, float("inf")
-    ok = _holds(M, cert)
+    ok = bool(certificate_holds_at(M, structure, cert)[0])
     value = certified_value(M, cert.structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
     return ok, value
 
@@ -251,10 +251,10 @@ def certificate_holds(M, structure, cert: Certificate) -> bool:
 
     Cheaper than :func:`check_certificate` (which also recomputes the
     smallest value the scalings prove), for callers that test the same
-    certificate at many frequencies.
+    certificate at many frequencies (:func:`certificate_holds_at` tests a
+    whole stack at once).
     """
-    M = _checked(M, structure, cert)
-    return _check_scalings(cert.structure, cert.D, cert.G) is None and _holds(M, cert)
+    return bool(certificate_holds_at(M, structure, cert)[0])
 
 
 def certificate_holds_at(Ms, structure, cert: Certificate) -> np.ndarray:
@@ -296,14 +296,6 @@ def _checked(M, structure, cert: Certificate) -> np.ndarray:
     if structure != cert.structure:
         raise ValueError(f"structure {structure!r} is not the certificate's {cert.structure!r}")
     return check_matrix(M, structure, cert.n_out, cert.n_in, stack=False)
-
-
-def _holds(M, cert: Certificate) -> bool:
-    """The eigenvalue test at ``cert.value``, on a checked matrix and admissible scalings."""
-    if not np.isfinite(cert.value):
-        return False
-    A, Dr0, size, _ = _lmi_terms(M, cert.structure, cert.D, cert.G, cert.kind, cert.n_out, cert.n_in)
-    return _passes(A, _dr(Dr0, cert.value, cert.kind, cert.n_in), size)
 
 
 def make_certificate(M, structure, D, G, kind: Kind = "mu", n_out: int = 0, n_in: int = 0,

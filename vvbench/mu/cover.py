@@ -436,8 +436,8 @@ def _advance(step, w, up, width):
     part already covered, whose intervals may reach past ``w``.
     """
     why = []
-    xs = [w - shift * width if up else w + shift * width for shift in (0.0, 1e-4, 1e-3, 1e-2)]
-    for x in xs:
+    for shift in (0.0, 1e-4, 1e-3, 1e-2):
+        x = w - shift * width if up else w + shift * width
         iv = step(x)
         if not isinstance(iv, FrequencyInterval):
             why.append(iv)
