@@ -51,8 +51,8 @@ class MuLMI(Analyzer):
     tol : float
         Relative slack of the certified level over the lower bound: wider
         means fewer D-G solves.  0.9 % keeps the bound within 1 % of the
-        lower bound (measured, -j 1: Req1 1.009199 in 28 s, Req2 1.514000 in
-        590 s, 16 boxes); at 0.5 % the covers of Req1 do not reach w = 0.
+        lower bound (measured, -j 1: Req1 1.009199 in 13 s, Req2 1.514000 in
+        164 s, 16 boxes); at 0.5 % Req1 gets 1.004935 in 55 s (one core).
     angle_boxes : int
         Number of equal sub-ranges of each angle parameter (a power of two:
         a binary split tree).  Smaller boxes, smaller D-G bounds: on Req1 at

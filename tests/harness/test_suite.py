@@ -51,11 +51,12 @@ def test_the_default_suite_runs_with_its_times_longest_first(monkeypatch, proble
     assert set(df["time_limit_s"]) == {DEFAULT_TIME_LIMIT_S}
 
 
-def test_the_longest_run_is_lent_more_workers_than_its_share():
+def test_the_longest_runs_are_lent_more_workers_than_their_share():
     from vvbench.harness.suite import WORKERS, suite_workers
 
-    (analyzer, by_problem), = WORKERS.items()
-    (pid, n), = by_problem.items()
-    assert suite_workers(pid, analyzer, 1) == n
-    assert suite_workers(pid, analyzer, n + 1) == n + 1  # never fewer than the campaign's share
-    assert suite_workers("req3@optimal", analyzer, 1) == 1
+    assert WORKERS
+    for analyzer, by_problem in WORKERS.items():
+        for pid, n in by_problem.items():
+            assert suite_workers(pid, analyzer, 1) == n
+            assert suite_workers(pid, analyzer, n + 1) == n + 1  # never fewer than the campaign's share
+        assert suite_workers("req3@optimal", analyzer, 1) == 1

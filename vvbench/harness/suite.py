@@ -31,22 +31,24 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
     "montecarlo": 5.0,
     "montecarlo-lhs": 5.0,
     "montecarlo-normal": 5.0,
-    # the certified bounds: a grid's covers (one core, alone: req1/grid72 29 s, req2/grid72 70 s;
-    # in the suite, beside the req2 run's two workers, about 0.6 core each; the 1001 members do
-    # not fit: that run shows how many it certifies), the full set's angle boxes (two cores:
-    # req1 28 s, req2 590 s)
-    "mu-grid": {"req1/grid72@optimal": 60.0, "req2/grid72@optimal": 180.0, "*": 30.0},
-    "mu-lmi": {"req1@optimal": 120.0, "req2@optimal": 817.0, "*": 120.0},
+    # the certified bounds, about twice what each needs in the suite (two cores, -j 1, alone:
+    # req1/grid72 11 s, req2/grid72 23 s, req2/grid1001 228 s, req1 13 s, req2 164 s; in the suite
+    # a run has about one core, req2/grid72 less: it runs beside req2/grid1001's two workers, and
+    # at 120 s it certified 63 of its 72 members)
+    "mu-grid": {"req1/grid72@optimal": 60.0, "req2/grid72@optimal": 240.0, "req2/grid1001@optimal": 720.0,
+                "*": 30.0},
+    "mu-lmi": {"req1@optimal": 90.0, "req2@optimal": 480.0, "*": 120.0},
     # no certified bound within minutes on the full sets: their lower bounds and what they reach
     "mu-bnb": 15.0,
     "prob-mu": 15.0,
 }
 
 #: Processes a run may keep busy (``Budget.workers``) where the campaign's share of the cores
-#: (``cores // jobs``) is not enough: the longest run, started first, shares the cores with the
-#: others and has both to itself once they are done.  Not more than the cores: with four
-#: workers the runs beside it got a third of a core and did not finish (measured).
+#: (``cores // jobs``) is not enough: the longest runs, started first, share the cores with the
+#: others and have them to themselves once those are done.  Not more than the cores: with four
+#: workers in one run the runs beside it got a third of a core and did not finish (measured).
 WORKERS: dict[str, Mapping[str, int]] = {
+    "mu-grid": {"req2/grid1001@optimal": 2},
     "mu-lmi": {"req2@optimal": 2},
 }
 

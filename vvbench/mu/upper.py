@@ -71,8 +71,8 @@ class DGProblem:
         solvers are tested against.  SCS's first-order answers are too
         coarse for a tight certificate here.
     solver_opts : dict, optional
-        ``"ipm"``: ``tol`` (relative duality gap, default 1e-6) and
-        ``max_iter``; ``"clarabel-direct"``: Clarabel settings; cvxpy: passed
+        ``"ipm"``: ``tol`` (relative duality gap and infeasibilities, default
+        1e-4) and ``max_iter``; ``"clarabel-direct"``: Clarabel settings; cvxpy: passed
         to ``Problem.solve``.
     fallback : bool
         Where the IPM breaks down on a gain problem, solve the same SDP with
@@ -158,7 +158,13 @@ class DGProblem:
             scale = 1.0 if k else max(1.0, np.linalg.norm(Sk, 2) * 1e-2)
             if lam < 1e-2 * scale:
                 S0[k] = Sk + (1e-2 * scale - lam) * np.eye(len(Sk))
-        opts = {"tol": 1e-6, "max_iter": 60}
+        # 1e-4 and not tighter: the scalings only need to certify a value, which the certificate
+        # step then computes exactly from them; the bound is about 5e-5 (relative) above the optimum at
+        # most, while the IPM's last iterations to 1e-6 cost a third of a solve and often end
+        # "numerical" on the full sets (then Clarabel, 10x slower).  Less centred than the optimum,
+        # the scalings also hold on longer frequency intervals: on three Req2 angle boxes
+        # 28-31 -> 10-16 solves a cover, 40-81 s -> 8-10 s (tol 1e-6 -> 1e-4, measured).
+        opts = {"tol": 1e-4, "max_iter": 60}
         opts.update({k: v for k, v in self.solver_opts.items() if k != "d_weight"})
         with single_thread_blas():
             x, info = sdp_ipm(blocks, c, x0, S0=S0, **opts)
