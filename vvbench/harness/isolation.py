@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 #: Characters of a child's stderr kept in a row's message.
 TAIL_CHARS = 2000
+#: Seconds the answer's pipe is read after the child has exited (see :meth:`Child._drain`).
+DRAIN_S = 1.0
 
 
 @dataclass
@@ -68,6 +70,10 @@ class Child:
             os.close(read_fd)
             _child_main(fn, args, write_fd, self._log.fileno())
         self.pid = pid
+        try:  # as the child does first thing: its group exists whichever of the two runs first
+            os.setpgid(pid, pid)
+        except (PermissionError, ProcessLookupError):
+            pass
         os.close(write_fd)
         self.fd = read_fd
         os.set_blocking(read_fd, False)
@@ -97,24 +103,34 @@ class Child:
             if not chunk:
                 self._eof = True
             self._chunks.append(chunk)
-        pid, status, usage = os.wait4(self.pid, os.WNOHANG)
+        ended = self._ended()
         for _ in range(20 if self._eof else 0):
             # The pipe closes when the child exits: reaping it is a matter of
             # microseconds, not worth another trip round the caller's loop.
-            if pid:
+            if ended:
                 break
             time.sleep(0.002)
-            pid, status, usage = os.wait4(self.pid, os.WNOHANG)
-        if pid == 0:
+            ended = self._ended()
+        if not ended:
             if time.monotonic() < self.deadline:
                 return None
             self.kill()
-            pid, status, usage = os.wait4(self.pid, 0)
+            _, _, usage = os.wait4(self.pid, 0)
             self._finish(Outcome("timeout", message=f"killed after {self.kill_after_s:.3g} s"), usage)
             return self.outcome
+        # The child has exited but is not reaped yet, so its process group still exists: whatever
+        # it started and left behind (a solver's server, a pool not closed) is killed with it,
+        # and cannot keep the answer's pipe open.
+        self.kill()
+        _, status, usage = os.wait4(self.pid, 0)
         self._drain()
         self._finish(self._decode(status), usage)
         return self.outcome
+
+    def _ended(self) -> bool:
+        """Whether the child has exited, without reaping it (``WNOWAIT``)."""
+        info = os.waitid(os.P_PID, self.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT)
+        return info is not None and info.si_pid == self.pid
 
     def wait(self) -> Outcome:
         """Block until the child ends or overruns; return its outcome."""
@@ -143,9 +159,18 @@ class Child:
             self._cleanup()
 
     def _drain(self):
-        os.set_blocking(self.fd, True)
+        """Read the rest of the answer, for at most :data:`DRAIN_S` seconds: a process that
+        escaped the child's group (``setsid``) may hold the pipe open for ever, and what the
+        child wrote before it exited is in the pipe already."""
+        end = time.monotonic() + DRAIN_S
         while not self._eof:
-            chunk = os.read(self.fd, 1 << 16)
+            left = end - time.monotonic()
+            if left <= 0 or not select.select([self.fd], [], [], left)[0]:
+                break
+            try:
+                chunk = os.read(self.fd, 1 << 16)
+            except BlockingIOError:
+                continue
             self._eof = not chunk
             self._chunks.append(chunk)
 
@@ -169,6 +194,13 @@ class Child:
     def _tail(self) -> str:
         self._log.seek(0)
         text = self._log.read().decode(errors="replace").strip()
+        fatal = text.rfind("Fatal Python error")
+        if fatal >= 0:
+            # faulthandler's report: its head, the innermost frames first ("most recent call
+            # first"), without the list of extension modules that ends it
+            report = text[fatal:].split("\nExtension modules:", 1)[0].rstrip()
+            cut = "\n  ..." if len(report) > TAIL_CHARS else ""
+            return f"\n--- stderr (faulthandler) ---\n{report[:TAIL_CHARS]}{cut}"
         return f"\n--- stderr ---\n{text[-TAIL_CHARS:]}" if text else ""
 
     def _finish(self, outcome: Outcome, usage):
