@@ -72,6 +72,8 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="time limit of each run (default: the default suite's time per analyzer and "
                         "problem, see vvbench.harness.suite; 60 for the problems named)")
     s.add_argument("-n", "--max-evaluations", type=_positive(int), default=None, metavar="N")
+    s.add_argument("--memory-limit", type=_positive(float), default=None, metavar="MB",
+                   help="memory a run may allocate (default: half the machine's); past it the run is an error")
     s.add_argument("-j", "--jobs", type=_positive(int), default=None, metavar="N",
                    help="runs at a time on this machine (default: one per core)")
     s.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed cluster")
@@ -80,6 +82,8 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--resume", action="store_true", help="continue the campaign in --out")
     s.add_argument("--force", action="store_true", help="discard the rows in --out and start over")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.add_argument("--require-certificates", action="store_true",
+                   help="an upper bound counts only with a certificate a checker verified (others count as none)")
     s.set_defaults(func=cmd_run)
 
     s = sub.add_parser("leaderboard", help="markdown and HTML report of stored results")
@@ -174,7 +178,8 @@ def cmd_run(args):
         df = run(args.problems or None, args.analyzer, repetitions=args.repetitions,
                  time_limit_s=args.time_limit, max_evaluations=args.max_evaluations, jobs=args.jobs,
                  scheduler=args.scheduler, out=args.out, resume=args.resume, force=args.force,
-                 progress=not args.no_progress, registry=registry, log=log)
+                 progress=not args.no_progress, registry=registry, log=log,
+                 require_certificates=args.require_certificates, memory_limit_mb=args.memory_limit)
     except KeyboardInterrupt:
         from vvbench.harness.store import RunStore
 

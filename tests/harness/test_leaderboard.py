@@ -2,6 +2,7 @@
 
 import json
 
+import pandas as pd
 import pytest
 
 from vvbench.harness import run
@@ -31,6 +32,32 @@ def test_upper_bound_below_best_known_is_unsound(problems, registry, tmp_path):
     assert "below the best verified lower bound" in scored["message"].iloc[0]
     assert flag_unsound(df, {"fake@optimal": {"value": ub * 0.99}})["upper_bound_status"].iloc[0] == "certified"
     json.loads(df["certificate"].iloc[0])
+
+
+def test_a_bound_nobody_checked_is_shown_apart_and_never_ranked(tmp_path, problems, registry):
+    from vvbench.harness.scoring import ranking
+
+    df = run(problems[:1], ["test-sampler", "test-bounder", "test-claims"], registry=registry)
+    status = dict(zip(df["analyzer"], df["upper_bound_status"]))
+    assert status["test-claims"] == "claimed" and status["test-bounder"] == "certified"
+    table = ranking(df).set_index("analyzer")
+    # tighter than the certified bound (1.00007 against 1.01 of the worst case), yet not ranked
+    assert table.loc["test-claims", "claimed_upper_bound"] < table.loc["test-bounder", "upper_bound"]
+    assert table["upper_bound"].isna()["test-claims"] and table.loc["test-claims", "claimed_why"] == "no certificate"
+    assert table.loc["test-bounder", "rank"] < table.loc["test-claims", "rank"]
+    paths = write_leaderboard(df, tmp_path)
+    claimed = f"{df.set_index('analyzer').loc['test-claims', 'upper_bound']:.6g} (no certificate)"
+    for text in (paths["markdown"].read_text(), paths["html"].read_text()):
+        assert "claimed ub (not checked)" in text and "certified ub" in text
+        assert claimed in text
+
+
+def test_required_certificates_drop_a_claimed_bound(problems, registry):
+    df = run(problems[:1], ["test-bounder", "test-claims"], registry=registry, require_certificates=True)
+    rows = df.set_index("analyzer")
+    assert rows.loc["test-claims", "upper_bound_status"] == "none" and pd.isna(rows.loc["test-claims", "upper_bound"])
+    assert "not counted" in rows.loc["test-claims", "message"]
+    assert rows.loc["test-bounder", "upper_bound_status"] == "certified"
 
 
 def _prob_rows(*claims):

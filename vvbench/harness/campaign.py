@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import pandas as pd
 
+from vvbench.harness import certificates
 from vvbench.harness import store as _store
 from vvbench.harness.analyzer import Budget
 from vvbench.harness.baselines import load_best_known
@@ -19,7 +20,8 @@ from vvbench.harness.suite import DEFAULT_TIME_LIMIT_S, default_suite, suite_tim
 def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: float | None = None,
         max_evaluations: int | None = None, jobs: int | None = None, scheduler=None, out=None,
         resume: bool = False, force: bool = False, progress: bool = False, baselines=None,
-        registry=None, on_row=None, log=None) -> pd.DataFrame:
+        registry=None, on_row=None, log=None, require_certificates: bool = False,
+        memory_limit_mb: float | None = None) -> pd.DataFrame:
     """Run a campaign and return its tidy result rows.
 
     Parameters
@@ -62,6 +64,14 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
         Called with each new row as it is recorded.
     log : callable, optional
         Called with one-line notices (runs skipped, resumed).
+    memory_limit_mb : float, optional
+        Memory each run may allocate (:attr:`~vvbench.harness.analyzer.Budget.memory_limit_mb`;
+        default: half the machine's).
+    require_certificates : bool
+        An upper bound that no checker verified (``claimed``,
+        ``checked-partially``) counts as none: its row keeps it only in the
+        message.  Without it such a bound is kept, shown apart and never
+        ranked (:func:`vvbench.harness.scoring.ranking`).
 
     Returns
     -------
@@ -85,7 +95,7 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
             raise CampaignError("the default suite is empty: no benchmark problems are installed")
     try:
         budget = Budget(time_limit_s=DEFAULT_TIME_LIMIT_S if time_limit_s is None else time_limit_s,
-                        max_evaluations=max_evaluations)
+                        max_evaluations=max_evaluations, memory_limit_mb=memory_limit_mb)
     except ValueError as exc:
         raise CampaignError(str(exc)) from None
     if jobs is not None and jobs < 1:
@@ -130,6 +140,8 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
 
     def record(run, outcome, host):
         row = make_row(run, outcome, registry.hook, host)
+        if require_certificates:
+            _require_certificate(row)
         if store is not None:
             store.append(row)
         rows.append(row)
@@ -154,6 +166,16 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
         if store is not None:
             store.export(df)
     return df
+
+
+def _require_certificate(row: dict) -> None:
+    """Drop an upper bound of ``row`` that no checker verified, saying so in its message."""
+    if row.get("upper_bound_status") not in (certificates.CLAIMED, certificates.PARTIAL):
+        return
+    why = (f"upper bound {row['upper_bound']!r} not counted: {row['upper_bound_status']}, "
+           f"and certificates are required (--require-certificates)")
+    row["message"] = f"{row['message']}\n{why}" if row.get("message") else why
+    row["upper_bound"], row["upper_bound_status"] = None, certificates.NONE
 
 
 def _done(run, done: set) -> bool:

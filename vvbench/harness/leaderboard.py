@@ -25,7 +25,8 @@ HTML = "leaderboard.html"
 FIGURES = "figures"
 
 _SHOWN = {"rank": "rank", "analyzer": "analyzer", "statuses": "runs", "lower_bound": "lower bound",
-          "gap": "gap to best", "upper_bound": "upper bound", "tightness": "ub / best lb",
+          "gap": "gap to best", "upper_bound": "certified ub", "tightness": "ub / best lb",
+          "claimed": "claimed ub (not checked)",
           "wall_s": "wall s", "cpu_s": "cpu s", "evaluations": "evaluations"}
 
 
@@ -69,8 +70,10 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
     blocks = [("h1", "vvbench leaderboard"), ("p", _provenance(df))]
     blocks.append(("p", "Per problem, best first. *gap to best*: how far the best verified lower bound "
                         "of the method is below the best verified worst case known (0 = the best known). "
-                        "*ub / best lb*: its best sound upper bound over that worst case (1 = exact). "
-                        "Refuted lower bounds and unsound or rejected upper bounds score nothing. "
+                        "*certified ub*: its best upper bound whose certificate a checker verified; "
+                        "*ub / best lb*: that bound over the worst case (1 = exact). An upper bound "
+                        "that no checker verified is shown apart, as *claimed*, with the reason, and "
+                        "never ranked. Refuted lower bounds and unsound or rejected upper bounds score nothing. "
                         "Times are medians over repetitions."))
     for pid in sorted(set(df["problem"])):
         blocks.append(("h2", pid))
@@ -79,7 +82,10 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
             # Within the verification tolerance, the same worst case: credit the baseline.
             src = "baselines" if entry and entry["value"] >= best[pid] * (1 - 1e-9) else "this campaign"
             blocks.append(("p", f"Best verified worst case known: **{best[pid]:.6g}** ({src})."))
-        rows = table[table["problem"] == pid][list(_SHOWN)].rename(columns=_SHOWN)
+        rows = table[table["problem"] == pid]
+        rows = rows.assign(claimed=[_claimed(v, why) for v, why in zip(rows["claimed_upper_bound"],
+                                                                        rows["claimed_why"])])
+        rows = rows[list(_SHOWN)].rename(columns=_SHOWN)
         blocks.append(("table", rows))
         published = paper[paper["problem"] == pid] if "problem" in paper else paper.iloc[:0]
         if len(published):
@@ -119,6 +125,11 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
     if benchmark_json:
         blocks += [("h2", "Timing runs (pytest-benchmark)"), ("table", benchmark_table(benchmark_json))]
     return blocks
+
+
+def _claimed(value, why) -> str:
+    """The cell of a bound that no checker verified: its value and why, never a bare number."""
+    return "" if pd.isna(value) else f"{_cell(value)} ({why})"
 
 
 def _installed_defaults(registry) -> dict:

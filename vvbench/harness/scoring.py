@@ -83,9 +83,35 @@ def _members(row) -> dict:
 
 
 def sound_upper_bound(df: pd.DataFrame) -> pd.Series:
-    """Upper bounds that count: from ``ok`` rows, not rejected nor unsound."""
-    counts = (df["status"] == "ok") & df["upper_bound_status"].isin([certificates.CLAIMED, certificates.CERTIFIED])
+    """Upper bounds that count: from ``ok`` rows whose certificates were checked and held.
+
+    A bound that no checker verified (``claimed``, ``checked-partially``)
+    is not among them: see :func:`claimed_upper_bound`.
+    """
+    counts = (df["status"] == "ok") & (df["upper_bound_status"] == certificates.CERTIFIED)
     return df["upper_bound"].where(counts)
+
+
+def claimed_upper_bound(df: pd.DataFrame) -> pd.Series:
+    """Upper bounds of ``ok`` rows that nobody proved nor refuted (``claimed``, ``checked-partially``)."""
+    claimed = (df["status"] == "ok") & df["upper_bound_status"].isin([certificates.CLAIMED, certificates.PARTIAL])
+    return df["upper_bound"].where(claimed)
+
+
+def unchecked_reason(row) -> str:
+    """Why the upper bound of ``row`` is not certified, in a few words."""
+    status = row["upper_bound_status"]
+    message = row["message"] if isinstance(row["message"], str) else ""
+    if status == certificates.PARTIAL:
+        return "checked partially"
+    cert = row.get("certificate")
+    if not isinstance(cert, str) or not cert:
+        return "no certificate"
+    if "certificate check timeout" in message:
+        return "checker timed out"
+    if "certificate check" in message:
+        return "checker failed"
+    return "no checker for its kind"
 
 
 def method_labels(df: pd.DataFrame, defaults: dict | None = None) -> pd.Series:
@@ -146,8 +172,9 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None, defaults: dict | N
     ``defaults``).  Columns: ``runs``, ``ok`` (runs with status ok), ``statuses``,
     ``lower_bound`` (best verified), ``gap`` (relative distance of that lower
     bound to the best known worst case: 0 is the best known),
-    ``upper_bound`` (best sound), ``tightness`` (upper bound over the best
-    verified lower bound known: 1 is exact), ``wall_s`` and ``cpu_s``
+    ``upper_bound`` (best certified), ``tightness`` (upper bound over the best
+    verified lower bound known: 1 is exact), ``claimed_upper_bound`` (best
+    bound that no checker verified: not ranked) and ``claimed_why`` (why not), ``wall_s`` and ``cpu_s``
     (medians), ``evaluations`` (median), ``rank``.
     """
     df = flag_unsound(df, best_known)
@@ -156,11 +183,14 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None, defaults: dict | N
         analyzer=method_labels(df, defaults),
         _lb=df["lower_bound"].where((df["status"] == "ok") & df["lower_bound_verified"].fillna(False).astype(bool)),
         _ub=sound_upper_bound(df),
+        _claimed=claimed_upper_bound(df),
     )
     lines = []
     for (pid, name), g in df.groupby(["problem", "analyzer"], sort=True):
         lb = g["_lb"].max()
         ub = g["_ub"].min()
+        claimed = g["_claimed"].min()
+        why = ", ".join(sorted({unchecked_reason(r) for _, r in g[g["_claimed"].notna()].iterrows()}))
         ref = best.get(pid)
         lines.append({
             "problem": pid,
@@ -172,13 +202,16 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None, defaults: dict | N
             "gap": (ref - lb) / abs(ref) if ref and not pd.isna(lb) else np.nan,
             "upper_bound": ub,
             "tightness": ub / ref if ref and not pd.isna(ub) else np.nan,
+            "claimed_upper_bound": claimed,
+            "claimed_why": why,
             "best_known": ref if ref is not None else np.nan,
             "wall_s": g["wall_s"].median(),
             "cpu_s": g["cpu_s"].median(),
             "evaluations": g["evaluations"].median(),
         })
     table = pd.DataFrame(lines, columns=["problem", "analyzer", "runs", "ok", "statuses", "lower_bound",
-                                         "gap", "upper_bound", "tightness", "best_known", "wall_s",
+                                         "gap", "upper_bound", "tightness", "claimed_upper_bound",
+                                         "claimed_why", "best_known", "wall_s",
                                          "cpu_s", "evaluations"])
     # Best first: the smallest gap, then the tightest upper bound, then the fastest.
     table = table.sort_values(["problem", "gap", "tightness", "wall_s"], na_position="last")
