@@ -9,6 +9,7 @@ from __future__ import annotations
 import inspect
 import json
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import ClassVar
@@ -39,12 +40,19 @@ class Budget:
         campaign gives each run the cores that its parallel runs leave
         (``cpu_count // min(jobs, runs)``), so ``-j 1`` lends a lone run
         the whole machine; an analyzer may ignore it.
+    memory_limit_mb : float or None
+        Memory (address space, MB) the run's process may allocate beyond
+        what it inherits when it starts; an allocation past it fails
+        (``MemoryError``) and the row is an ``error`` saying so.  ``None``:
+        half the machine's memory (:func:`default_memory_limit_mb`).  Each
+        process the run forks gets the same limit of its own.
     """
 
     time_limit_s: float = 60.0
     max_evaluations: int | None = None
     seed: int = 0
     workers: int = 1
+    memory_limit_mb: float | None = None
 
     def __post_init__(self):
         if not self.time_limit_s > 0:
@@ -53,6 +61,8 @@ class Budget:
             raise ValueError(f"max evaluations must be >= 1, got {self.max_evaluations}")
         if not (isinstance(self.workers, int) and self.workers >= 1):
             raise ValueError(f"workers must be an integer >= 1, got {self.workers!r}")
+        if self.memory_limit_mb is not None and not self.memory_limit_mb > 0:
+            raise ValueError(f"memory limit must be > 0 MB, got {self.memory_limit_mb}")
 
     @property
     def kill_after_s(self) -> float:
@@ -62,6 +72,14 @@ class Budget:
         analyzer that stops at ``time_limit_s`` is never killed.
         """
         return 1.1 * self.time_limit_s + 1.0
+
+
+def default_memory_limit_mb() -> float:
+    """Half the machine's physical memory, in MB (a run's default :attr:`Budget.memory_limit_mb`)."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**20 / 2
+    except (ValueError, OSError, AttributeError):
+        return 8192.0
 
 
 class Analyzer:

@@ -17,6 +17,7 @@ import os
 import platform
 import random
 import re
+import resource
 import select
 import sys
 import time
@@ -26,7 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from vvbench.harness import certificates
-from vvbench.harness.analyzer import Budget
+from vvbench.harness.analyzer import Budget, default_memory_limit_mb
 from vvbench.harness.isolation import Outcome, run_isolated, start
 from vvbench.harness.provenance import provenance
 from vvbench.harness.registry import AnalyzerInfo, default_registry
@@ -249,6 +250,7 @@ def analyze(cls, problem_ref, budget: Budget, settings: Mapping | None = None) -
     """
     random.seed(budget.seed)
     np.random.seed(budget.seed)
+    limit_memory(budget.memory_limit_mb)
     problem = resolve_problem(problem_ref)
     result = cls(**(settings or {})).run(problem, budget)
     if not isinstance(result, Result):
@@ -259,6 +261,37 @@ def analyze(cls, problem_ref, budget: Budget, settings: Mapping | None = None) -
     except (TypeError, ValueError) as exc:
         raise MalformedResult(f"result is not JSON-able: {exc}") from None
     return data
+
+
+#: Characters of a row's message kept (the rest is cut, and the cut said).
+MAX_MESSAGE_CHARS = 64_000
+
+
+def cap_message(text: str) -> str:
+    """``text`` cut to :data:`MAX_MESSAGE_CHARS`, with a note of how much was cut: the head is
+    kept (the harness's own lines come first: verification, certificates)."""
+    if len(text) <= MAX_MESSAGE_CHARS:
+        return text
+    return f"{text[:MAX_MESSAGE_CHARS]}\n[... {len(text) - MAX_MESSAGE_CHARS} more characters cut]"
+
+
+def limit_memory(limit_mb: float | None) -> None:
+    """Cap this process's address space at what it has now plus ``limit_mb`` (default: half
+    the machine's memory): a run that allocates past it gets a ``MemoryError`` of its own
+    instead of taking the machine down.  Address space, not resident memory (POSIX
+    ``RLIMIT_AS``, what a process can set for itself): the libraries already mapped count
+    in what it has now."""
+    limit = default_memory_limit_mb() if limit_mb is None else float(limit_mb)
+    try:
+        with open("/proc/self/statm") as fh:
+            now = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError):
+        return
+    cap = now + int(limit * 2**20)
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    if hard != resource.RLIM_INFINITY:
+        cap = min(cap, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
 
 
 def remote_run(cls, problem_ref, budget: Budget, settings: Mapping | None = None) -> tuple[Outcome, str]:
@@ -291,7 +324,11 @@ def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
     }
     if outcome.kind != "ok":
         row["status"] = "timeout" if outcome.kind == "timeout" else "error"
-        row["message"] = outcome.message
+        row["message"] = cap_message(outcome.message)
+        if outcome.kind == "error" and outcome.message.startswith("MemoryError"):
+            limit = run.budget.memory_limit_mb or default_memory_limit_mb()
+            row["message"] = cap_message(f"memory limit: the run allocated past its {limit:.0f} MB "
+                                         f"(Budget.memory_limit_mb, --memory-limit)\n{outcome.message}")
         return row
     try:
         result = Result.from_dict(outcome.value)
@@ -306,7 +343,7 @@ def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
     probability = result.probability
     row.update({
         "status": "refuted" if verdict.refuted else "ok",
-        "message": "\n".join(verdict.messages + cert_messages + result.messages),
+        "message": cap_message("\n".join(verdict.messages + cert_messages + result.messages)),
         "lower_bound": verdict.lower_bound,
         "lower_bound_verified": verdict.lower_bound_verified,
         "lower_bound_value": verdict.lower_bound_value,

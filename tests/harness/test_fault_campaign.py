@@ -1,0 +1,41 @@
+"""A campaign of faulty analyzers on the real benchmark: every row gets its status, in bounded time."""
+
+import time
+
+import pytest
+
+import vvbench_testplugins
+from vvbench.harness import load_registry, run
+
+#: analyzer -> (status, upper_bound_status) it must get on req2 with -t 6
+EXPECTED = {
+    "test-sampler": ("ok", "none"),
+    "fault-false-lb": ("refuted", "none"),
+    "fault-raise": ("error", "none"),
+    "fault-hang": ("timeout", "none"),
+    "fault-sigterm": ("timeout", "none"),
+    "fault-garbage": ("error", "none"),
+    "fault-exit": ("error", "none"),
+    "fault-segfault": ("error", "none"),
+    "fault-grandchild": ("ok", "none"),
+    "fault-memory": ("error", "none"),
+    "fault-flood": ("ok", "none"),
+    "fault-nan": ("error", "none"),
+    "fault-outside": ("refuted", "none"),
+    "fault-low-ub": ("ok", "unsound"),
+    "fault-forged": ("ok", "rejected"),
+}
+
+
+@pytest.mark.slow
+def test_fifteen_faulty_runs_on_req2_end_in_a_minute_with_their_statuses(tmp_path):
+    registry = load_registry(extra=[vvbench_testplugins])  # dgcheck among the installed checkers
+    t0 = time.monotonic()
+    df = run(["req2"], list(EXPECTED), time_limit_s=6, jobs=2, registry=registry, memory_limit_mb=1024,
+             out=tmp_path / "faults")
+    wall = time.monotonic() - t0
+    got = {a: (s, u) for a, s, u in zip(df["analyzer"], df["status"], df["upper_bound_status"])}
+    assert got == EXPECTED
+    # two hangs of 6 s killed at 1.1 x 6 + 1 s, the other runs in a few seconds: far below a minute
+    assert wall < 60.0
+    assert len(df) == len(EXPECTED) and df["message"].str.len().max() < 70_000
