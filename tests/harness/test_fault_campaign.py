@@ -39,3 +39,8 @@ def test_fifteen_faulty_runs_on_req2_end_in_a_minute_with_their_statuses(tmp_pat
     # two hangs of 6 s killed at 1.1 x 6 + 1 s, the other runs in a few seconds: far below a minute
     assert wall < 60.0
     assert len(df) == len(EXPECTED) and df["message"].str.len().max() < 70_000
+    # resumed, the campaign redoes nothing and loses nothing: every finished row once
+    again = run(["req2"], list(EXPECTED), time_limit_s=6, jobs=2, registry=registry, memory_limit_mb=1024,
+                out=tmp_path / "faults", resume=True)
+    assert sorted(again["analyzer"]) == sorted(EXPECTED) and len(again) == len(EXPECTED)
+    assert list(again.sort_values("analyzer")["finished_at"]) == list(df.sort_values("analyzer")["finished_at"])
