@@ -44,3 +44,24 @@ def test_fifteen_faulty_runs_on_req2_end_in_a_minute_with_their_statuses(tmp_pat
                 out=tmp_path / "faults", resume=True)
     assert sorted(again["analyzer"]) == sorted(EXPECTED) and len(again) == len(EXPECTED)
     assert list(again.sort_values("analyzer")["finished_at"]) == list(df.sort_values("analyzer")["finished_at"])
+
+
+@pytest.mark.slow
+def test_a_fault_campaign_interrupted_and_resumed_has_every_row_once(tmp_path):
+    registry = load_registry(extra=[vvbench_testplugins])
+    out = tmp_path / "faults"
+    seen = []
+
+    def interrupt_after_five(row):  # Ctrl-C arrives while the sixth row is recorded
+        seen.append(row["analyzer"])
+        if len(seen) == 6:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run(["req2"], list(EXPECTED), time_limit_s=6, jobs=2, registry=registry, memory_limit_mb=1024,
+            out=out, on_row=interrupt_after_five)
+    df = run(["req2"], list(EXPECTED), time_limit_s=6, jobs=2, registry=registry, memory_limit_mb=1024,
+             out=out, resume=True)
+    assert sorted(df["analyzer"]) == sorted(EXPECTED)  # each once: none lost, none twice
+    got = {a: (s, u) for a, s, u in zip(df["analyzer"], df["status"], df["upper_bound_status"])}
+    assert got == EXPECTED
