@@ -69,8 +69,8 @@ def test_a_flood_of_messages_is_cut_and_says_so(campaign):
 
     message = campaign.set_index("analyzer").loc["fault-flood", "message"]
     assert len(message) < MAX_MESSAGE_CHARS + 100
-    assert "message 0:" in message  # the head kept
-    assert "more characters cut" in message.splitlines()[-1]
+    assert "message 0:" in message and "message 9999:" in message  # the head and the tail kept
+    assert "characters cut ...]" in message
 
 
 def test_refuted_claims_score_nothing(campaign):

@@ -268,11 +268,13 @@ MAX_MESSAGE_CHARS = 64_000
 
 
 def cap_message(text: str) -> str:
-    """``text`` cut to :data:`MAX_MESSAGE_CHARS`, with a note of how much was cut: the head is
-    kept (the harness's own lines come first: verification, certificates)."""
+    """``text`` cut to :data:`MAX_MESSAGE_CHARS`, with a note of how much was cut in the middle:
+    the head (the harness's own lines come first: verification, certificates) and the tail (an
+    analyzer's summary comes last) are kept."""
     if len(text) <= MAX_MESSAGE_CHARS:
         return text
-    return f"{text[:MAX_MESSAGE_CHARS]}\n[... {len(text) - MAX_MESSAGE_CHARS} more characters cut]"
+    head, tail = MAX_MESSAGE_CHARS * 3 // 4, MAX_MESSAGE_CHARS // 4
+    return f"{text[:head]}\n[... {len(text) - head - tail} characters cut ...]\n{text[-tail:]}"
 
 
 def limit_memory(limit_mb: float | None) -> None:
