@@ -47,7 +47,10 @@ def test_list_shows_plugins_and_load_errors(capsys, monkeypatch):
     monkeypatch.setenv("VVBENCH_PLUGINS", "vvbench_testplugins,no_such_plugin_module")
     assert main(["list"]) == 0
     out = capsys.readouterr().out
-    assert "test-sampler" in out and "vvbench_testplugins: 9 analyzers" in out
+    import vvbench_testplugins
+
+    n = len(vvbench_testplugins.vvbench_analyzers())
+    assert "test-sampler" in out and f"vvbench_testplugins: {n} analyzers" in out
     assert "no_such_plugin_module: ERROR failed to load: ModuleNotFoundError" in out
 
 
