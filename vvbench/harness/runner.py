@@ -326,11 +326,12 @@ def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
     }
     if outcome.kind != "ok":
         row["status"] = "timeout" if outcome.kind == "timeout" else "error"
-        row["message"] = cap_message(outcome.message)
-        if outcome.kind == "error" and outcome.message.startswith("MemoryError"):
+        message = outcome.message
+        if outcome.kind == "error" and message.startswith("MemoryError"):
             limit = run.budget.memory_limit_mb or default_memory_limit_mb()
-            row["message"] = cap_message(f"memory limit: the run allocated past its {limit:.0f} MB "
-                                         f"(Budget.memory_limit_mb, --memory-limit)\n{outcome.message}")
+            message = (f"memory limit: the run allocated past its {limit:.0f} MB "
+                       f"(Budget.memory_limit_mb, --memory-limit)\n{message}")
+        row["message"] = cap_message(message)
         return row
     try:
         result = Result.from_dict(outcome.value)
