@@ -94,6 +94,13 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--baselines", type=Path, metavar="DIR")
     s.set_defaults(func=cmd_leaderboard)
 
+    s = sub.add_parser("recheck", help="re-check stored certificates with the checkers installed now")
+    s.add_argument("results", nargs="?", type=Path, default=DEFAULT_RESULTS, metavar="DIR",
+                   help=f"a campaign directory (default {DEFAULT_RESULTS})")
+    s.add_argument("--kill-after", type=float, default=1800.0, metavar="S",
+                   help="seconds after which a checker is stopped (default 1800)")
+    s.set_defaults(func=cmd_recheck)
+
     s = sub.add_parser("show", help="print stored result rows")
     s.add_argument("results", nargs="?", type=Path, default=DEFAULT_RESULTS, metavar="RESULTS")
     s.add_argument("--problem", help="only this problem")
@@ -206,6 +213,17 @@ def cmd_leaderboard(args):
     _warn_plugin_errors(registry)
     paths = write_leaderboard(df, args.out, args.baselines, args.benchmark_json, registry=registry)
     print(f"wrote {paths['markdown']} and {paths['html']}")
+
+
+def cmd_recheck(args):
+    from vvbench.harness.recheck import recheck
+
+    if not (args.results / "runs.jsonl").exists():
+        raise UsageError(f"{args.results} is not a campaign directory (no runs.jsonl)")
+    registry = _registry(args)
+    _warn_plugin_errors(registry)
+    changes = recheck(args.results, registry.hook, args.kill_after)
+    print(f"{len(changes)} row(s) changed" + "".join(f"\n  {p} {a}: {o} -> {n}" for p, a, o, n in changes))
 
 
 def cmd_show(args):

@@ -44,14 +44,18 @@ def vvbench_analyzers():
 def vvbench_check_certificate(problem, result):
     """Check the certificate of an upper bound; the extension point for checkers.
 
-    Called by the harness, in an isolated process of its own, for every
-    result (and every per-member result) that carries both an
+    Called by the harness, in an isolated process for each checker, for
+    every result (and every per-member result) that carries both an
     ``upper_bound`` and a ``certificate``.  A checker recognises the
     certificates it knows, typically by ``result.certificate["kind"]`` (for
     instance D-G scalings of a mu upper bound, checked by an LMI feasibility
-    test at each frequency), and returns ``None`` for the others so that the
-    next checker is asked.  Checkers should be independent of the analyzer
-    that produced the certificate: a method does not certify itself.
+    test at each frequency), and returns ``None`` for the others.  Every
+    checker is asked, and a certificate counts as certified only when every
+    checker that knows its kind accepts it; two checkers written apart (for
+    the D-G kinds ``dgcheck`` and ``dg-validate``) must agree.  Checkers
+    should be independent of the analyzer that produced the certificate: a
+    method does not certify itself.  (``firstresult`` applies only to a
+    direct call of the hook: the harness calls each implementation.)
 
     Parameters
     ----------

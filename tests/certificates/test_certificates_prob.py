@@ -139,8 +139,8 @@ def test_a_good_box_holding_a_violating_point_is_rejected(toy_run):
 def test_the_harness_records_a_partial_check_and_a_rejection(toy_run):
     toy, r = toy_run
     hook = load_registry(extra=["vvbench_plugins.probcheck"], entry_points=False).hook
-    status, msgs = harness_certificates.check_certificates(hook, toy, r, 60.0)
+    status, msgs, _, _ = harness_certificates.check_certificates(hook, toy, r, 60.0)
     assert status == harness_certificates.PARTIAL and status != harness_certificates.CERTIFIED, msgs
     bad = tampered(r, lambda c: None, ProbabilityBounds(r.probability.upper, r.probability.upper, None))
-    status, msgs = harness_certificates.check_certificates(hook, toy, bad, 60.0)
+    status, msgs, _, _ = harness_certificates.check_certificates(hook, toy, bad, 60.0)
     assert status == harness_certificates.REJECTED, msgs

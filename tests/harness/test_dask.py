@@ -6,7 +6,7 @@ from vvbench.harness import run
 
 distributed = pytest.importorskip("distributed")
 
-TIMES = ["wall_s", "cpu_s", "finished_at", "host", "message"]
+TIMES = ["wall_s", "cpu_s", "check_s", "finished_at", "host", "message"]
 # the test analyzers' work is bounded by evaluations; a run killed under load would differ
 HANG_GUARD_S = 60
 

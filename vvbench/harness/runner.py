@@ -314,7 +314,8 @@ def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
         "repetition": run.repetition,
         "seed": run.budget.seed, "status": None, "message": "",
         "lower_bound": None, "lower_bound_verified": None, "lower_bound_value": None,
-        "witness": None, "upper_bound": None, "upper_bound_status": certificates.NONE,
+        "witness": None, "upper_bound": None, "upper_bound_status": certificates.NONE, "checks": None,
+        "check_s": None,
         "certificate": None, "probability_lower": None, "probability_upper": None,
         "probability_confidence": None, "members": None, "evaluations": 0,
         "wall_s": outcome.wall_s, "cpu_s": outcome.cpu_s,
@@ -339,8 +340,8 @@ def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
     except MalformedResult as exc:
         row["status"], row["message"] = "error", f"MalformedResult: {exc}"
         return row
-    ub_status, cert_messages = certificates.check_certificates(hook, run.problem, result,
-                                                               run.budget.kill_after_s)
+    ub_status, cert_messages, checks, check_s = certificates.check_certificates(hook, run.problem, result,
+                                                                                run.budget.kill_after_s)
     if verdict.upper_bound is not None and ub_status == certificates.NONE:
         ub_status = certificates.CLAIMED
     probability = result.probability
@@ -353,6 +354,8 @@ def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
         "witness": None if verdict.witness is None else json.dumps(verdict.witness),
         "upper_bound": verdict.upper_bound,
         "upper_bound_status": ub_status,
+        "checks": json.dumps(checks, sort_keys=True) if checks else None,
+        "check_s": json.dumps(check_s, sort_keys=True) if check_s else None,
         "certificate": None if result.certificate is None else json.dumps(result.certificate),
         "probability_lower": probability.lower if probability else None,
         "probability_upper": probability.upper if probability else None,

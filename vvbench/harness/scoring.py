@@ -99,14 +99,26 @@ def claimed_upper_bound(df: pd.DataFrame) -> pd.Series:
 
 
 def unchecked_reason(row) -> str:
-    """Why the upper bound of ``row`` is not certified, in a few words."""
+    """Why the upper bound of ``row`` is not certified, in a few words.
+
+    From the row's ``checks`` (each checker's verdict); rows stored before
+    that column existed are read from the message the harness wrote.
+    """
     status = row["upper_bound_status"]
-    message = row["message"] if isinstance(row["message"], str) else ""
+    cert = row.get("certificate")
+    checks = row.get("checks")
+    if isinstance(checks, str) and checks:
+        verdicts = {name: c.get("verdict") for name, c in json.loads(checks).items()}
+        for what, why in (("timeout", "checker timed out"), ("error", "checker failed"),
+                          ("partial", "checked partially")):
+            names = [n for n, v in verdicts.items() if v == what]
+            if names:
+                return f"{why}: {', '.join(sorted(names))}"
     if status == certificates.PARTIAL:
         return "checked partially"
-    cert = row.get("certificate")
     if not isinstance(cert, str) or not cert:
         return "no certificate"
+    message = row["message"] if isinstance(row["message"], str) else ""
     if "certificate check timeout" in message:
         return "checker timed out"
     if "certificate check" in message:

@@ -42,6 +42,7 @@ COLUMNS = {
     "witness": "string",             # JSON
     "upper_bound": "float64",
     "upper_bound_status": "string",  # none | claimed | certified | checked-partially | rejected | unsound
+    "checks": "string",              # JSON: checker -> its verdict and counts (certificates.check_certificates)
     "certificate": "string",         # JSON
     "probability_lower": "float64",
     "probability_upper": "float64",
@@ -50,6 +51,7 @@ COLUMNS = {
     "evaluations": "int64",
     "wall_s": "float64",
     "cpu_s": "float64",
+    "check_s": "string",             # JSON: checker -> wall-clock seconds it took
     "time_limit_s": "float64",
     "max_evaluations": "float64",    # NaN for no limit
     "host": "string",

@@ -1,0 +1,589 @@
+"""``dg-validate``: a second checker of the D-G certificates, sharing no numerical routine with their producers.
+
+``dgcheck`` re-verifies ``"dg-intervals"`` and ``"dg-boxes"`` certificates
+with :mod:`vvbench.mu`'s routines, the ones the analyzers build them with.
+This checker imports nothing from :mod:`vvbench.mu` (nor the certificate
+classes of :mod:`vvbench.certificates`): it reads the certificate's JSON
+itself, rebuilds ``N(jw) = D + C (jwI - A)^-1 B`` from the problem's LFR
+state space (:meth:`vvbench.LFR.interconnection`), forms the scalings and
+the LMI with its own code, and proves the LMI on each frequency interval
+without the producers' Hamiltonian test (no eigenvalue of a Hamiltonian
+matrix or pencil is computed): by enclosures of the LMI's largest
+eigenvalue on sub-intervals, refined by bisection.
+
+The LMI (Fan, Tits & Doyle, IEEE TAC 36(1), 1991; with the performance
+channels for a gain bound ``gamma``, Young, "Robustness analysis with real
+parametric and dynamic uncertainty", Caltech PhD thesis, 1993) at the
+balanced ``N = T_l M T_r^-1`` is::
+
+    L(N) = N^H Dl N + j (Gh N - N^H Gh^H) - Dr,   Dl = diag(Dz, I),  Dr = diag(Dw, gamma^2 I)
+
+and ``L(N(jw)) < 0`` proves that the worst-case gain at ``w`` is below ``gamma``.
+
+Why an enclosure is a proof
+---------------------------
+On a sub-interval ``w = c + t``, ``|t| <= h``, with ``R0 = (jcI - A)^-1``
+and ``h ||R0|| < 1``, the resolvent's Neumann series (valid for any, also
+non-normal, ``A``) gives the Taylor polynomial and its exact remainder::
+
+    N(c + t) = P(t) + E(t),   P(t) = sum_{i <= K} t^i N_i,   N_i = (-j)^i C R0^(i+1) B,
+    E(t) = (-jt)^(K+1) (C R0) (I + jt R0)^-1 R0^(K+1) B,
+    ||E(t)|| <= h^(K+1) ||C R0|| ||R0^(K+1) B|| / (1 - h ||R0||).
+
+``L(P(t))`` is a matrix polynomial in ``t``; its part ``L(N_0 + t N_1)``
+is matrix-convex in ``t`` (its ``t^2`` coefficient ``N_1^H Dl N_1`` is
+positive semidefinite), so its largest eigenvalue, a convex and monotone
+function of the matrix (Horn & Johnson, *Matrix Analysis*, 2nd ed., 2013,
+section 4.3), is largest at ``t = -h`` or ``t = h``.  Each further term
+``t^m Q_m`` (``m = 2 .. 2K``) adds at most ``h^2 max(lambda_max(Q_2), 0)``
+or ``h^m ||Q_m||_F`` to it (Weyl's inequality), and the remainder adds at
+most ``2 ||P^H Dl E|| + 2 ||Gh E|| + ||Dl|| ||E||^2``, the first two bounded
+through the factors ``P^H Dl (C R0)`` and ``Gh (C R0)`` (large G scalings
+meet ``C R0`` where it is small).  So::
+
+    max over |t| <= h of lambda_max(L(c + t)) <= max(lambda_max(L(N_0 -+ h N_1)))
+                                                  + sum_m (term of Q_m) + (remainder's)
+
+and the LMI holds on the sub-interval when the right side is negative with
+a rounding margin.  A sub-interval that fails is halved (the remainder is
+``O(h^(K+1))``); one whose centre violates the LMI by more than the
+rounding is a counterexample: the certificate is rejected there.
+``[lo, inf)`` is bounded by ``||R(w)|| <= 1 / (w - ||A||)`` around
+``N(inf) = D``.
+
+Which parts of the intervals are proved.  A producer ends an interval where
+its LMI becomes singular (only semidefinite there: no margin is left), and
+starts the next one before that end.  The checker takes the greedy chain of
+intervals that covers the band and proves each on its part of it,
+consecutive ones meeting at the middle of their overlap: that proves the
+gain bound on the whole band, away from the ends.  Every interval's claim is
+also tested at points (``SAMPLES`` of it, and ``END = 1e-6`` of its length
+inside each end): an interval claimed past the frequency where its LMI
+fails is rejected there, as are scalings that fail anywhere they are tested.
+
+Rounding.  The eigenvalues and norms are computed in floating point by
+backward-stable routines (LAPACK), so a margin covers their errors: the
+eigenvalue tests ask for ``-1e3 m eps`` times the size of the LMI's terms
+(``m`` its order), ``||R0||`` is bounded as ``||R0~|| / (1 - ||I - R0~ Z||)``
+for the computed inverse ``R0~`` (a Neumann series), and the errors of the
+``R0^i B`` and ``C R0`` are bounded from their residuals and added to the
+Taylor coefficients'.  This is not interval arithmetic: it is a proof in
+exact arithmetic with margins for backward-stable rounding, as the
+eigenvalue tests of the producers are.
+
+Shared with the producers, unavoidably: the problem's LFR (the benchmark
+itself, including its exact restriction to a sub-box,
+:meth:`vvbench.LFR.restrict`, for ``"dg-boxes"``) and the theorem that a
+negative definite LMI proves the bound.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from vvbench import hookimpl
+
+KINDS = ("dg-intervals", "dg-boxes")
+_EPS = np.finfo(float).eps
+#: Relative margin, per row of the LMI, over the size of its terms (as backward-stable
+#: eigenvalue routines need: Golub & Van Loan, Matrix Computations, 4th ed., 8.1.2).
+ROUNDING = 1e3
+#: Sub-intervals an interval is cut into before any test, and the most evaluated per certificate.
+FIRST_PIECES, MAX_EVALUATIONS, BATCH = 8, 400_000, 256
+#: Smallest state weight, relative to the largest, in the scaling of the resolvent (see _LMI.enclose).
+TRIM = 1e-4
+#: Order of the Taylor polynomial of N(jw) on a sub-interval (the remainder is O(h^(ORDER+1))).
+ORDER = 5
+#: How close to an interval's ends its claim is tested, relative to its length, and the other points
+#: of it tested (fractions), besides the parts of the band it is proved on.
+END, SAMPLES = 1e-6, (0.02, 0.25, 0.5, 0.75, 0.98)
+#: Narrowest sub-interval, relative to its centre frequency (below it the test says "cannot decide").
+MIN_WIDTH = 1e-12
+#: Relative tolerance of a Hermitian D or G as read from JSON (the writers' floats).
+HERMITIAN_RTOL = 1e-9
+
+
+class Invalid(Exception):
+    """The certificate is wrong (a verdict)."""
+
+
+class Undecided(Exception):
+    """The certificate could not be proved within the limits (no verdict)."""
+
+
+# ------------------------------------------------------------------ reading ----
+
+def _get(obj, key, where):
+    if not isinstance(obj, Mapping):
+        raise Invalid(f"malformed certificate: {where or 'the certificate'} is not a JSON object")
+    if key not in obj:
+        raise Invalid(f"malformed certificate: {where + '.' if where else ''}{key} is missing")
+    return obj[key]
+
+
+def _float(x, where, finite=True):
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise Invalid(f"malformed certificate: {where} is {x!r}, expected a number")
+    x = float(x)
+    if math.isnan(x) or (finite and math.isinf(x)):
+        raise Invalid(f"malformed certificate: {where} is {x!r}, expected a finite number")
+    return x
+
+
+def _matrix(x, shape, where):
+    try:
+        m = np.asarray(_get(x, "re", where), float) + 1j * np.asarray(_get(x, "im", where), float)
+    except (TypeError, ValueError):
+        raise Invalid(f"malformed certificate: {where} is not a matrix of numbers") from None
+    if m.shape != shape or not np.all(np.isfinite(m)):
+        raise Invalid(f"malformed certificate: {where} has shape {m.shape}, expected finite {shape}")
+    if np.abs(m - m.conj().T).max(initial=0.0) > HERMITIAN_RTOL * max(np.abs(m).max(initial=0.0), 1e-300):
+        raise Invalid(f"{where} is not Hermitian")
+    return (m + m.conj().T) / 2
+
+
+def _blocks(problem):
+    """``(name, kind, rows, cols)`` of the problem's uncertainty blocks, in order."""
+    return [(b.name, b.kind, b.rows, b.cols) for b in problem.lft.structure]
+
+
+def _read_intervals(obj, problem):
+    """The intervals of a ``"dg-intervals"`` JSON record, checked against the problem."""
+    if _get(obj, "kind", "") != "dg-intervals":
+        raise Invalid(f"kind {obj.get('kind')!r} is not 'dg-intervals'")
+    blocks = _blocks(problem)
+    got = _get(obj, "structure", "")
+    try:
+        theirs = [(b["name"], b["kind"], int(b["rows"]), int(b.get("cols") or b["rows"])) for b in got]
+    except (TypeError, KeyError, ValueError):
+        raise Invalid("malformed certificate: structure is not a list of blocks") from None
+    if theirs != blocks:
+        raise Invalid(f"structure {theirs} is not the problem's {blocks}")
+    n_out, n_in = problem.lft.shape
+    if (_get(obj, "n_out", ""), _get(obj, "n_in", "")) != (n_out, n_in):
+        raise Invalid(f"channels {(obj['n_out'], obj['n_in'])} are not the problem's {(n_out, n_in)}")
+    ivs = _get(obj, "intervals", "")
+    if not isinstance(ivs, list) or not ivs:
+        raise Invalid("malformed certificate: intervals is not a non-empty list")
+    out = []
+    for k, iv in enumerate(ivs):
+        at = f"intervals[{k}]"
+        lo, hi = _float(_get(iv, "lo", at), at + ".lo"), _float(_get(iv, "hi", at), at + ".hi", finite=False)
+        value = _float(_get(iv, "value", at), at + ".value")
+        if not 0 <= lo <= hi or value <= 0:
+            raise Invalid(f"{at}: expected 0 <= lo <= hi and a positive value, got [{lo}, {hi}], {value}")
+        scal, D, G = (_get(iv, key, at) for key in ("scaling", "D", "G"))
+        if not all(isinstance(x, list) and len(x) == len(blocks) for x in (scal, D, G)):
+            raise Invalid(f"malformed certificate: {at}: expected scaling, D and G per block ({len(blocks)})")
+        t, Ds, Gs = [], [], []
+        for i, (name, kind, rows, cols) in enumerate(blocks):
+            x = np.atleast_1d(np.asarray(scal[i], float)) if isinstance(scal[i], (list, int, float)) else None
+            if x is None or not (x.size == 1 or (kind != "full" and x.size == rows)) or not np.all(x > 0) \
+                    or not np.all(np.isfinite(x)):
+                raise Invalid(f"{at}.scaling[{i}] ({name}): expected positive numbers, one or {rows}")
+            t.append(x)
+            r = rows if kind != "full" else 1
+            Ds.append(_matrix(D[i], (r, r), f"{at}.D[{i}]"))
+            if G[i] is None:
+                Gs.append(None)
+            elif kind == "real":
+                Gs.append(_matrix(G[i], (rows, rows), f"{at}.G[{i}]"))
+            else:
+                raise Invalid(f"{at}.G[{i}]: a G scaling on the {kind} block {name!r} (G is for real blocks only)")
+        out.append((lo, hi, value, t, Ds, Gs))
+    return out
+
+
+# ------------------------------------------------------------------ the LMI ----
+
+def _gamma(k):
+    """``gamma_k``, the relative error bound of ``k`` sums or products (Higham 2002, 3.1)."""
+    return 1.01 * k * _EPS
+
+
+def _fro(x):
+    return np.linalg.norm(x, axis=(-2, -1))
+
+
+def _norm2(x):
+    """Upper bounds of the spectral norms of a stack: ``sqrt(lambda_max(x^H x))`` of the smaller
+    Gram matrix, raised by the rounding of its product and eigenvalues (``gamma_k ||x||_F^2``;
+    Higham 2002, section 3.5): a third of the cost of the singular values."""
+    xh = np.conj(np.swapaxes(x, -1, -2))
+    gram = xh @ x if x.shape[-1] <= x.shape[-2] else x @ xh
+    k = max(x.shape[-2:])
+    top = np.linalg.eigvalsh(gram)[..., -1]
+    return np.sqrt(np.maximum(top, 0.0) + 1.01 * (k + 2) * ROUNDING * _EPS * _fro(x) ** 2)
+
+
+class _LMI:
+    """The LMI of one interval's scalings along the frequency axis of one LFR."""
+
+    def __init__(self, lfr, blocks, t, Ds, Gs, value):
+        A, B, C, D = (np.asarray(x, float) for x in lfr.interconnection())
+        n_out, n_in = lfr.shape
+        rows = np.concatenate([np.full(c, x[0]) if x.size == 1 else x for (_, _, r, c), x in zip(blocks, t)]
+                              + [np.ones(n_out)])
+        cols = np.concatenate([np.full(r, x[0]) if x.size == 1 else x for (_, _, r, c), x in zip(blocks, t)]
+                              + [np.ones(n_in)])
+        self.A, self.B = A, B / cols[None, :]
+        self.C, self.D = rows[:, None] * C, rows[:, None] * D / cols[None, :]
+        nz, nw = sum(c for *_, c in blocks), sum(r for _, _, r, _ in blocks)
+        self.Dl = np.zeros((nz + n_out,) * 2, complex)
+        self.Dr = np.zeros((nw + n_in,) * 2, complex)
+        self.Gh = np.zeros((nw + n_in, nz + n_out), complex)
+        oz = ow = 0
+        for (name, kind, r, c), Di, Gi in zip(blocks, Ds, Gs):
+            lam = np.linalg.eigvalsh(Di)
+            if not lam[0] > ROUNDING * _EPS * Di.shape[0] * abs(lam[-1]):
+                raise Invalid(f"D of block {name!r} is not positive definite (eigenvalues {lam[0]:.3g} ..)")
+            if kind == "full":
+                self.Dl[oz:oz + c, oz:oz + c] = Di[0, 0] * np.eye(c)
+                self.Dr[ow:ow + r, ow:ow + r] = Di[0, 0] * np.eye(r)
+            else:
+                self.Dl[oz:oz + c, oz:oz + c] = Di
+                self.Dr[ow:ow + r, ow:ow + r] = Di
+                if Gi is not None:
+                    self.Gh[ow:ow + r, oz:oz + c] = Gi
+            oz, ow = oz + c, ow + r
+        self.Dl[nz:, nz:] = np.eye(n_out)
+        self.Dr[nw:, nw:] = value ** 2 * np.eye(n_in)
+        # The congruence S L S, S = diag(s) ~ Dr^-1/2 in powers of two (exact), has the sign of L
+        # and eigenvalues of the same relative size on every block: the margin of a block with
+        # a small D (down to the producers' floor 1e-6) is then not lost below the others'.
+        sr = np.exp2(np.round(-0.5 * np.log2(np.real(np.diag(self.Dr)))))
+        self.B, self.D = self.B * sr[None, :], self.D * sr[None, :]
+        self.Gh, self.Dr = sr[:, None] * self.Gh, sr[:, None] * self.Dr * sr[None, :]
+        self.nDl, self.nGh, self.nDr = (np.linalg.norm(x, 2) for x in (self.Dl, self.Gh, self.Dr))
+        self.aDl, self.aGh, self.fDr = np.abs(self.Dl), np.abs(self.Gh), np.linalg.norm(self.Dr)
+        self.nA = np.linalg.norm(self.A, 2) if self.A.size else 0.0
+        self.nC = np.linalg.norm(self.C, 2) if self.C.size else 0.0
+        self.fC, self.fD = np.linalg.norm(self.C), np.linalg.norm(self.D)
+        self.m = len(self.Dr)
+
+    def top(self, N):
+        """``lambda_max(L(N))`` for a stack of ``N``, and the size of the LMI's terms."""
+        NH = np.conj(np.swapaxes(N, 1, 2))
+        GN = self.Gh @ N
+        L = NH @ self.Dl @ N + 1j * (GN - np.conj(np.swapaxes(GN, 1, 2))) - self.Dr
+        L = (L + np.conj(np.swapaxes(L, 1, 2))) / 2
+        # the size of the terms entry by entry (Higham's bound of a product's rounding, |N|^H |Dl| |N|
+        # ...): with the columns of N scaled by S, a norm-wise size would be dominated by columns
+        # that Dl weights little
+        aN = np.abs(N)
+        size = (_fro(np.swapaxes(aN, 1, 2) @ self.aDl @ aN) + 2 * _fro(self.aGh @ aN) + self.fDr)
+        return np.linalg.eigvalsh(L)[:, -1], size
+
+    def enclose(self, c, h):
+        """Upper bounds of ``lambda_max(L(w))`` on ``[c - h, c + h]`` (stacks ``c``, ``h``), and
+        lower bounds of it at ``c`` (a counterexample where positive), both with their rounding
+        margins (module docstring); ``inf`` where ``h ||R0|| >= 1``."""
+        n = len(self.A)
+        k = len(c)
+        if n == 0:
+            N0 = np.broadcast_to(self.D.astype(complex), (k,) + self.D.shape)
+            lam, size = self.top(N0)
+            tol = ROUNDING * _EPS * self.m * size
+            return lam + tol, lam - tol
+        K = ORDER
+        Z = 1j * c[:, None, None] * np.eye(n)[None] - self.A[None]
+        g = _gamma(n + 2)
+        H = h[:, None, None]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            B = np.broadcast_to(self.B, (k,) + self.B.shape)
+            C = np.broadcast_to(self.C, (k,) + self.C.shape)
+            R0 = np.linalg.inv(Z)
+            X1, Y = R0 @ B, C @ R0
+            # The same M(jw) in the states scaled by T = diag(t), powers of two (exact): t_i
+            # equalizes state i's column of C R0 with its row of R0 B, so that the norms in the
+            # remainder bound, ||C R0 T^-1|| ||T R0^k T^-1|| ||T R0 B||, are close to the norm of
+            # their product (measured on the benchmark: 2e6 -> 80, for a true 27).
+            ny, nx = np.linalg.norm(Y, axis=1), np.linalg.norm(X1, axis=2)
+            ny = np.maximum(ny, TRIM * ny.max(axis=1, keepdims=True) + 1e-300)
+            nx = np.maximum(nx, TRIM * nx.max(axis=1, keepdims=True) + 1e-300)
+            t = np.exp2(np.round(0.5 * np.log2(ny / nx)))
+            Z, R0 = t[:, :, None] * Z / t[:, None, :], t[:, :, None] * R0 / t[:, None, :]
+            B, C, Y = t[:, :, None] * B, C / t[:, None, :], Y / t[:, None, :]
+            # ||Z^-1|| <= ||R0|| / (1 - ||I - R0 Z||) for any R0 (a Neumann series), inf where not proved
+            aZ = np.abs(Z)
+            eta = _fro(np.eye(n)[None] - R0 @ Z) + g * _fro(np.abs(R0) @ aZ + np.eye(n)[None])
+            r0 = np.where(eta < 1, _fro(R0) / (1 - eta), np.inf)
+            # X_i = R0^i B, their errors d_i from the residuals: X_i - X~_i = Z^-1 (X~_{i-1} - Z X~_i)
+            # + Z^-1 (X_{i-1} - X~_{i-1}) (Higham, Accuracy and Stability, 2nd ed., 2002, 3.5)
+            Xs, ds, prev, dprev = [], [], B, 0.0
+            for _ in range(K + 1):
+                Xi = R0 @ prev
+                res = _fro(prev - Z @ Xi) + g * _fro(np.abs(prev) + aZ @ np.abs(Xi))
+                dprev = r0 * (res + dprev)
+                Xs.append(Xi)
+                ds.append(dprev)
+                prev = Xi
+            dY = r0 * (_fro(C - Y @ Z) + g * _fro(np.abs(C) + np.abs(Y) @ aZ))
+            # the Taylor coefficients N_i = (-j)^i C R0^(i+1) B of N(c + t), and their errors
+            fC = _fro(C)
+            # (each error is C dX_i, dX_i the error of R0^(i+1) B, plus the product's own rounding rho_i)
+            Ns, rho = [], []
+            for i in range(K + 1):
+                Ni = (-1j) ** i * (C @ Xs[i])
+                err = g * fC * _fro(Xs[i])
+                if i == 0:
+                    Ni = self.D[None] + Ni
+                    err = err + g * (self.fD + _fro(Ni))
+                Ns.append(Ni)
+                rho.append(err)
+            eN = [fC * ds[i] + rho[i] for i in range(K + 1)]
+            NH = [np.conj(np.swapaxes(x, 1, 2)) for x in Ns]
+            DlN = [self.Dl[None] @ x for x in Ns]
+            hp = [h ** i for i in range(2 * K + 1)]
+            errP = sum(hp[i] * eN[i] for i in range(K + 1))
+            nDlN = np.stack([_fro(x) for x in DlN])
+            DlP = sum(hp[i] * nDlN[i] for i in range(K + 1)) + self.nDl * errP
+            # the errors' effect through the factors they meet, P^H Dl C and Gh C (as the remainder's)
+            dXP = sum(hp[i] * ds[i] for i in range(K + 1))
+            rhoP = sum(hp[i] * rho[i] for i in range(K + 1))
+            DlC = self.Dl[None] @ C
+            PDlC = sum(hp[i] * _fro(NH[i] @ DlC) for i in range(K + 1)) + self.nDl * errP * fC
+            GC = _fro(self.Gh[None] @ C)
+            ePi = 2 * (PDlC * dXP + DlP * rhoP) + 2 * (GC * dXP + self.nGh * rhoP) + self.nDl * errP ** 2
+            # the convex part, L(N0 + t N1), at the ends (its largest eigenvalue is largest there)
+            lams, sizes = self.top(np.concatenate([Ns[0], Ns[0] - H * Ns[1], Ns[0] + H * Ns[1]]))
+            lam0, lo_, hi_ = lams.reshape(3, k)
+            size0, size_lo, size_hi = sizes.reshape(3, k)
+            poly = np.maximum(lo_, hi_)
+            size = np.maximum(size_lo, size_hi)
+            # the coefficients of t^m, m >= 2, of L(P(t)) - L(N0 + t N1), P the Taylor polynomial:
+            # t^m Q_m has largest eigenvalue at most h^m max(lambda_max(Q_m), 0) for even m and
+            # h^m ||Q_m|| for odd m (Weyl's inequality sums them)
+            Qs, szs = [], []
+            for m in range(2, 2 * K + 1):
+                Q = np.zeros((k, self.m, self.m), complex)
+                sz = np.zeros(k)
+                for i in range(max(0, m - K), min(m, K) + 1):
+                    j = m - i
+                    if i <= 1 and j <= 1:
+                        continue
+                    Q = Q + NH[i] @ DlN[j]
+                    sz = sz + _fro(NH[i]) * _fro(DlN[j])
+                if m <= K:
+                    GN = self.Gh[None] @ Ns[m]
+                    Q = Q + 1j * (GN - np.conj(np.swapaxes(GN, 1, 2)))
+                    sz = sz + 2 * _fro(GN)
+                Qs.append((Q + np.conj(np.swapaxes(Q, 1, 2))) / 2)
+                szs.append(sz)
+            # m = 2 by its eigenvalues (its sign counts), the smaller higher terms by Frobenius norms
+            lm = np.linalg.eigvalsh(Qs[0])
+            poly = poly + hp[2] * (np.maximum(lm[:, -1], 0.0) + ROUNDING * _EPS * self.m * szs[0])
+            for m in range(3, 2 * K + 1):
+                poly = poly + hp[m] * (_fro(Qs[m - 2]) + ROUNDING * _EPS * self.m * szs[m - 2])
+            # the remainder E(t) = (-jt)^(K+1) (C R0) (I + jt R0)^-1 R0^(K+1) B, through the factors
+            # it meets (P^H Dl (C R0) and Gh (C R0)), not the product of their norms: G scalings of
+            # 1e4 meet C R0 in directions where it is small (measured on Req2's members)
+            q = h * r0
+            XK = _fro(Xs[K]) + ds[K]
+            core = np.where(q < 1, h ** (K + 1) * XK / (1 - q), np.inf)
+            nY = _fro(Y) + dY
+            DlY = self.Dl[None] @ Y
+            nl = _norm2(np.concatenate([NH[i] @ DlY for i in range(K + 1)] + [self.Gh[None] @ Y])).reshape(K + 2, k)
+            left = (sum(hp[i] * nl[i] for i in range(K + 1)) + nl[K + 1]
+                    + (DlP + self.nGh) * dY + self.nDl * errP * nY)
+            e = nY * core
+            rest = 2 * left * core + self.nDl * e ** 2 + 2 * e * self.nDl * errP + ePi
+            bound = poly + rest + ROUNDING * _EPS * self.m * size
+            # a counterexample needs the LMI's eigenvalue above zero by more than its rounding
+            e0 = eN[0]
+            e0 = 2 * ((_fro(NH[0] @ DlC) + self.nDl * e0 * fC + GC) * ds[0] + (nDlN[0] + self.nGh) * rho[0]) + self.nDl * e0 ** 2
+            at_c = lam0 - ROUNDING * _EPS * self.m * size0 - e0
+        bound = np.where(np.isfinite(bound), bound, np.inf)
+        return bound, np.where(np.isfinite(r0), at_c, -np.inf)
+
+    def tail(self, w):
+        """An upper bound of ``lambda_max(L(v))`` for every ``v >= w > ||A||``."""
+        N = self.D.astype(complex)[None]
+        lam, size = self.top(N)
+        e = np.linalg.norm(self.C, 2) * np.linalg.norm(self.B, 2) / (w - self.nA) if len(self.A) else 0.0
+        DlN = np.linalg.norm(self.Dl @ N[0], 2)
+        return lam[0] + 2 * DlN * e + self.nDl * e ** 2 + 2 * self.nGh * e + ROUNDING * _EPS * self.m * (size[0] + e)
+
+
+def _prove(lmi, lo, hi, budget):
+    """Prove ``L(w) < 0`` on ``[lo, hi]``; returns the evaluations used.  Raises
+    :class:`Invalid` at a frequency where it fails, :class:`Undecided` past the budget."""
+    used = 0
+    if math.isinf(hi):
+        w = max(lo, 2 * lmi.nA + 1.0)
+        while lmi.tail(w) >= 0:
+            w *= 4
+            if w > 1e15:
+                raise Invalid(f"the LMI is not proved negative definite as w -> inf (interval [{lo:.9g}, inf))")
+        hi = w
+    edges = np.linspace(lo, hi, FIRST_PIECES + 1)
+    c, h = (edges[:-1] + edges[1:]) / 2, np.full(FIRST_PIECES, (hi - lo) / (2 * FIRST_PIECES))
+    if hi == lo:
+        c, h = np.array([lo]), np.array([0.0])
+    while len(c):
+        # the sub-intervals left, at most BATCH at a time (the leftmost first), so that memory
+        # stays bounded however many a hard interval needs
+        cb, hb, c, h = c[:BATCH], h[:BATCH], c[BATCH:], h[BATCH:]
+        used += len(cb)
+        if used > budget:
+            raise Undecided(f"not proved on [{lo:.9g}, {hi:.9g}] within {budget} evaluations")
+        bound, at_c = lmi.enclose(cb, hb)
+        bad = at_c >= 0
+        if np.any(bad):
+            i = int(np.argmax(bad))
+            raise Invalid(f"the LMI fails at {cb[i]:.12g} rad/s (largest eigenvalue {at_c[i]:.3g} >= 0)")
+        left = bound >= 0
+        cb, hb = cb[left], hb[left]
+        tiny = hb <= MIN_WIDTH * np.maximum(np.abs(cb), 1.0)
+        if np.any(tiny):
+            raise Undecided(f"cannot decide the LMI near {cb[np.argmax(tiny)]:.12g} rad/s (margin below rounding)")
+        c = np.concatenate([cb - hb / 2, cb + hb / 2, c])
+        h = np.concatenate([hb / 2, hb / 2, h])
+    return used
+
+
+# ------------------------------------------------------------------ checking ----
+
+def _chain(ivs, band):
+    """``(k, a, b)``: the intervals a cover of ``band`` needs, in order, each with the part
+    ``[a, b]`` of the band its LMI must be proved on.
+
+    The chain is the greedy one (from the band's start, the interval that
+    reaches farthest); consecutive intervals meet at the middle of their
+    overlap, away from both ends.
+    """
+    wmin, wmax = band
+    order = sorted(range(len(ivs)), key=lambda k: ivs[k][0])
+    chain, reach, i = [], wmin, 0
+    while not chain or reach < wmax:
+        best = None
+        while i < len(order) and ivs[order[i]][0] <= reach:
+            if best is None or ivs[order[i]][1] > ivs[best][1]:
+                best = order[i]
+            i += 1
+        if best is None or (chain and ivs[best][1] <= reach):
+            nxt = min((ivs[k][0] for k in order if ivs[k][0] > reach), default=None)
+            if nxt is None:
+                raise Invalid(f"the band is covered only up to {reach:.9g} of {wmax:.9g} rad/s")
+            raise Invalid(f"gap in the band: [{reach:.9g}, {nxt:.9g}] rad/s is not covered")
+        chain.append(best)
+        reach = ivs[best][1]
+    parts = []
+    for j, k in enumerate(chain):
+        a = wmin if j == 0 else 0.5 * (ivs[k][0] + ivs[chain[j - 1]][1])
+        b = wmax if j == len(chain) - 1 else 0.5 * (ivs[chain[j + 1]][0] + ivs[k][1])
+        parts.append((k, a, b))
+    return parts
+
+
+def _claims(lmi, lo, hi, band):
+    """Test the interval's claim at its sample points and just inside its ends: a point where its
+    LMI fails by more than the rounding is a counterexample (raises :class:`Invalid`)."""
+    wmin, wmax = band
+    a, b = max(lo, wmin), min(hi, wmax)
+    if not math.isfinite(b):
+        return 0
+    cut = END * (b - a)
+    w = np.array([a + cut, b - cut] + [a + f * (b - a) for f in SAMPLES])
+    _, at_c = lmi.enclose(w, np.zeros_like(w))
+    if np.any(at_c >= 0):
+        i = int(np.argmax(at_c >= 0))
+        raise Invalid(f"the LMI fails at {w[i]:.12g} rad/s (largest eigenvalue {at_c[i]:.3g} >= 0)")
+    return len(w)
+
+
+def _check_leaf(problem, lfr, obj, upper, budget):
+    """``(value, intervals, evaluations)`` of a ``"dg-intervals"`` record proved on ``lfr``."""
+    if problem.norm != "hinf" or problem.band is None:
+        raise Invalid(f"{problem.id} is not an H-infinity problem on a band")
+    blocks = _blocks(_View(lfr))
+    ivs = _read_intervals(obj, _View(lfr))
+    top = max(v for _, _, v, *_ in ivs)
+    if upper is None or not upper >= top:
+        raise Invalid(f"upper bound {upper} is below the certified value {top:.12g}")
+    used = 0
+    needed = {k: (a, b) for k, a, b in _chain(ivs, problem.band)}
+    for k, (lo, hi, value, t, Ds, Gs) in enumerate(ivs):
+        try:
+            lmi = _LMI(lfr, blocks, t, Ds, Gs, value)
+            used += _claims(lmi, lo, hi, problem.band)
+            if k in needed:
+                used += _prove(lmi, *needed[k], budget - used)
+        except (Invalid, Undecided) as exc:
+            where = f", on [{needed[k][0]:.9g}, {needed[k][1]:.9g}]" if k in needed else ""
+            raise type(exc)(f"interval {k} [{lo:.9g}, {hi:.9g}] at value {value:.12g}{where}: {exc}") from None
+    return top, len(ivs), used
+
+
+class _View:
+    """What :func:`_read_intervals` reads of a problem: its (possibly restricted) LFR."""
+
+    def __init__(self, lfr):
+        self.lft = lfr
+
+
+def _leaves(tree, box, where="tree"):
+    """``(ranges, leaf JSON)`` of a ``"dg-boxes"`` split tree, the boxes rebuilt from ``box``."""
+    stack = [(tree, dict(box), where)]
+    while stack:
+        node, rng, at = stack.pop()
+        if not isinstance(node, Mapping):
+            raise Invalid(f"malformed certificate: {at} is not a JSON object")
+        if "leaf" in node:
+            yield rng, node["leaf"]
+            continue
+        name, cut = _get(node, "split", at), _float(_get(node, "at", at), at + ".at")
+        kids = _get(node, "children", at)
+        if name not in rng:
+            raise Invalid(f"{at}.split: {name!r} is not a parameter of the box {sorted(rng)}")
+        lo, hi = rng[name]
+        if not lo < cut < hi or not isinstance(kids, list) or len(kids) != 2:
+            raise Invalid(f"{at}: a cut of {name} at {cut!r} strictly inside [{lo!r}, {hi!r}] into two children expected")
+        stack += [(kids[1], dict(rng, **{name: (cut, hi)}), f"{at}.children[1]"),
+                  (kids[0], dict(rng, **{name: (lo, cut)}), f"{at}.children[0]")]
+
+
+def check(problem, result, budget: int = MAX_EVALUATIONS) -> tuple:
+    """``(verdict, why)`` for a D-G certificate of ``result.upper_bound`` on ``problem``.
+
+    ``verdict`` is True (proved), False (wrong: a frequency where the LMI
+    fails, a gap, a malformed record, ...) or ``"partial"`` (nothing found
+    wrong, but not proved within ``budget`` evaluations of the enclosure).
+    """
+    cert = result.certificate
+    cert = cert.to_json() if hasattr(cert, "to_json") else cert
+    try:
+        kind = _get(cert, "kind", "")
+        if kind == "dg-intervals":
+            top, n, used = _check_leaf(problem, problem.lft, cert, result.upper_bound, budget)
+            return True, (f"proved independently: the LMI is negative definite on {n} intervals "
+                          f"({used} enclosures), value {top:.9g}")
+        if kind != "dg-boxes":
+            raise Invalid(f"kind {kind!r} is not one of {KINDS}")
+        full = {p.name: (p.low, p.high) for p in problem.parameters}
+        leaves = used = 0
+        for ranges, leaf in _leaves(_get(cert, "tree", ""), full):
+            lfr = problem.lft.restrict(ranges) if ranges != full else problem.lft
+            try:
+                _, _, u = _check_leaf(problem, lfr, leaf, result.upper_bound, budget - used)
+            except (Invalid, Undecided) as exc:
+                raise type(exc)(f"box {ranges}: {exc}") from None
+            used += u
+            leaves += 1
+        return True, f"proved independently on {leaves} boxes ({used} enclosures), value {result.upper_bound:.9g}"
+    except Invalid as exc:
+        return False, str(exc)
+    except Undecided as exc:
+        return "partial", str(exc)
+    except (ValueError, TypeError, np.linalg.LinAlgError) as exc:
+        return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+
+
+@hookimpl
+def vvbench_check_certificate(problem, result):
+    cert = result.certificate
+    kind = cert.get("kind") if isinstance(cert, Mapping) else getattr(cert, "kind", None)
+    return check(problem, result) if kind in KINDS else None

@@ -1,0 +1,204 @@
+"""dg-validate and dgcheck: two checkers written apart accept the same real certificates and reject
+the same small corruptions of them; the harness asks both and certifies only what both accept."""
+
+import copy
+import json
+import types
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import vvbench
+from vvbench import Budget, Result, hookimpl
+from vvbench.harness import certificates as harness_certificates
+from vvbench.harness import load_registry
+from vvbench_plugins import dgcheck, dgvalidate
+from vvbench_plugins.mugrid import MuGrid
+
+RESULTS = Path(__file__).resolve().parents[2] / "results"
+CHECKERS = {"dgcheck": dgcheck.vvbench_check_certificate, "dg-validate": dgvalidate.vvbench_check_certificate}
+
+
+def _grid_member(pid):
+    p = vvbench.problem(pid)
+    r = MuGrid().run(p, Budget(time_limit_s=1800.0, max_evaluations=20_000, seed=1))  # bounded by evaluations
+    assert r.certificate["kind"] == "dg-intervals" and r.upper_bound is not None
+    return p, r
+
+
+@pytest.fixture(scope="module", params=["req1/theta=90deg", "req2/theta=-150deg"])
+def member(request):
+    """mu-grid's own dg-intervals certificate (the real writer) on one member of Req1 and of Req2."""
+    return _grid_member(request.param)
+
+
+def _tampered(r, edit):
+    cert = copy.deepcopy(r.certificate)
+    ub = edit(cert)
+    return Result(upper_bound=r.upper_bound if ub is None else ub, certificate=cert)
+
+
+def _verdicts(p, result):
+    return {name: check(problem=p, result=result) for name, check in CHECKERS.items()}
+
+
+def test_both_accept_the_analyzers_certificate(member):
+    p, r = member
+    for name, (ok, why) in _verdicts(p, r).items():
+        assert ok is True, f"{name}: {why}"
+
+
+def _end_past_failure(cert):
+    """Interval 0's scalings certify its value up to where its LMI becomes singular;
+    stretched to the band's end, they claim more than they prove."""
+    assert len(cert["intervals"]) > 1
+    cert["intervals"][0]["hi"] = cert["band"][1]
+
+
+def _scale_D(cert):
+    for iv in cert["intervals"]:
+        iv["D"] = [{k: ((1 + 1e-3) * np.asarray(v)).tolist() for k, v in d.items()} for d in iv["D"]]
+
+
+def _flip_G(cert):
+    for iv in cert["intervals"]:
+        iv["G"] = [None if g is None else {k: (-np.asarray(v)).tolist() for k, v in g.items()} for g in iv["G"]]
+
+
+def _lower_value(cert):
+    low = cert["value"] * (1 - 1e-4)
+    cert["value"] = low
+    for iv in cert["intervals"]:
+        iv["value"] = min(iv["value"], low)
+    return low
+
+
+def _shorten_band(cert):
+    """The certificate stops 1 % short of the band's end (its band and last intervals cut there)."""
+    end = cert["band"][1] * 0.99
+    cert["band"][1] = end
+    cert["intervals"] = [dict(iv, hi=min(iv["hi"], end)) for iv in cert["intervals"] if iv["lo"] < end]
+
+
+MUTATIONS = {"interval end past its failure point": _end_past_failure, "D scaled by 1 + 1e-3": _scale_D,
+             "G sign flipped": _flip_G, "value lowered by 1e-4": _lower_value, "band shortened": _shorten_band}
+
+
+@pytest.mark.parametrize("mutation", list(MUTATIONS))
+def test_both_reject_a_small_corruption(member, mutation):
+    p, r = member
+    if mutation == "G sign flipped" and all(g is None for iv in r.certificate["intervals"] for g in iv["G"]):
+        pytest.skip(f"the certificate of {p.id} uses no G scaling: nothing to flip")
+    for name, (ok, why) in _verdicts(p, _tampered(r, MUTATIONS[mutation])).items():
+        assert ok is False, f"{name} did not reject '{mutation}': {ok} {why}"
+        assert "\n" not in why and why, why
+
+
+def test_dg_validate_names_where_the_stretched_interval_fails(member):
+    p, r = member
+    ok, why = dgvalidate.check(p, _tampered(r, _end_past_failure))
+    assert ok is False and "interval 0" in why and ("fails at" in why or "not proved" in why), why
+
+
+def test_dg_validate_shares_no_code_with_the_producers():
+    """It imports neither vvbench.mu nor the certificate classes (what the analyzers build with)."""
+    src = Path(dgvalidate.__file__).read_text()
+    assert "vvbench.mu" not in src.replace("``vvbench.mu``", "").replace(":mod:`vvbench.mu`", "")
+    assert "from vvbench.certificates" not in src and "import vvbench.certificates" not in src
+    assert "eigvals(" not in src  # no eigenvalues of a Hamiltonian (nor any non-Hermitian matrix)
+
+
+def test_unknown_malformed_and_foreign_certificates_get_a_verdict(member):
+    p, r = member
+    assert dgvalidate.vvbench_check_certificate(p, Result(upper_bound=1.0, certificate={"kind": "other"})) is None
+    bad = copy.deepcopy(r.certificate)
+    del bad["intervals"][0]["D"]
+    ok, why = dgvalidate.check(p, Result(upper_bound=r.upper_bound, certificate=bad))
+    assert ok is False and "malformed" in why and "D" in why, why
+    bad = copy.deepcopy(r.certificate)
+    bad["intervals"][0]["lo"] = "zero"
+    ok, why = dgvalidate.check(p, Result(upper_bound=r.upper_bound, certificate=bad))
+    assert ok is False and "intervals[0].lo" in why, why
+    # the certificate of one member checked on the other member's problem
+    other = vvbench.problem("req2/theta=-150deg" if p.id.startswith("req1") else "req1/theta=90deg")
+    for name, (ok, why) in _verdicts(other, r).items():
+        assert ok is False and why, f"{name}: {ok} {why}"
+
+
+def _committed(directory):
+    """The D-G certificates stored in a committed campaign (its parquet holds every row, also where
+    its JSON rows were dropped for their size): ``(problem id, upper bound, status, JSON)``."""
+    df = pd.read_parquet(RESULTS / directory / "results.parquet")
+    out = []
+    for _, row in df.iterrows():
+        cert = row["certificate"]
+        if isinstance(cert, str) and json.loads(cert).get("kind") in dgvalidate.KINDS:
+            out.append((row["problem"], float(row["upper_bound"]), row["upper_bound_status"], json.loads(cert)))
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("directory", ["latest", "mu"])
+def test_both_checkers_agree_on_every_committed_certificate(directory):
+    """Both accept what the campaign shows as certified; where one does not accept a certificate
+    (results/mu's rows of an earlier engine, re-checked with ``vvbench recheck``), neither does,
+    and the row says rejected."""
+    certs = _committed(directory)
+    assert certs, f"no D-G certificate in results/{directory}"
+    for pid, ub, status, cert in certs:
+        p = vvbench.problem(pid)
+        got = _verdicts(p, Result(upper_bound=ub, certificate=cert))
+        accepted = {name: v[0] is True for name, v in got.items()}
+        assert len(set(accepted.values())) == 1, f"{pid}: the checkers disagree: {got}"
+        assert accepted["dgcheck"] == (status == "certified"), f"{pid} stored as {status}: {got}"
+
+
+def _accept_all():
+    @hookimpl
+    def vvbench_check_certificate(problem, result):
+        cert = result.certificate
+        return (True, "accepted without looking") if cert.get("kind") == "dg-intervals" else None
+
+    return types.SimpleNamespace(vvbench_check_certificate=vvbench_check_certificate)
+
+
+def test_the_harness_asks_both_and_reports_a_disagreement(member):
+    p, r = member
+    hook = load_registry(extra=["vvbench_plugins.dgcheck", "vvbench_plugins.dgvalidate"], entry_points=False).hook
+    status, messages, checks, seconds = harness_certificates.check_certificates(hook, p, r, 600.0)
+    assert status == harness_certificates.CERTIFIED, messages
+    assert {c["verdict"] for c in checks.values()} == {"accepted"} and len(checks) == 2, checks
+    assert set(seconds) == set(checks) and all(s >= 0 for s in seconds.values())
+    # a careless checker accepts a corrupted certificate; the other two reject it
+    hook = load_registry(extra=["vvbench_plugins.dgcheck", "vvbench_plugins.dgvalidate", _accept_all()],
+                         entry_points=False).hook
+    bad = _tampered(r, _lower_value)
+    status, messages, checks, _ = harness_certificates.check_certificates(hook, p, bad, 600.0)
+    assert status == harness_certificates.REJECTED, messages
+    assert messages[0].startswith("CHECKERS DISAGREE"), messages
+    assert sorted(c["verdict"] for c in checks.values()) == ["accepted", "rejected", "rejected"], checks
+
+
+def test_recheck_marks_a_stored_bound_the_checkers_no_longer_accept(member, tmp_path):
+    """A campaign stored two rows as certified; one certificate was corrupted since: the re-check
+    with both checkers keeps the first certified and marks the second rejected, in the rows on disk."""
+    from vvbench.harness.recheck import recheck
+    from vvbench.harness.store import RunStore
+    from vvbench import load_results
+
+    p, r = member
+    store = RunStore(tmp_path)
+    for rep, res in enumerate([r, _tampered(r, _lower_value)]):
+        store.append({"problem": p.id, "analyzer": "mu-grid", "settings": "{}", "repetition": rep, "seed": 1,
+                      "status": "ok", "message": "", "upper_bound": res.upper_bound, "evaluations": 0,
+                      "upper_bound_status": "certified", "certificate": json.dumps(res.certificate)})
+    hook = load_registry(extra=["vvbench_plugins.dgcheck", "vvbench_plugins.dgvalidate"], entry_points=False).hook
+    changes = recheck(tmp_path, hook, 600.0, log=lambda line: None)
+    assert [(c[2], c[3]) for c in changes] == [("certified", "certified"), ("certified", "rejected")], changes
+    df = load_results(tmp_path).sort_values("repetition")
+    assert list(df["upper_bound_status"]) == ["certified", "rejected"]
+    checks = json.loads(df["checks"].iloc[1])
+    assert "re-checked" in df["message"].iloc[1] and len(checks) == 2, checks
+    assert {c["verdict"] for c in checks.values()} == {"rejected"}, checks
