@@ -202,3 +202,47 @@ def test_recheck_marks_a_stored_bound_the_checkers_no_longer_accept(member, tmp_
     checks = json.loads(df["checks"].iloc[1])
     assert "re-checked" in df["message"].iloc[1] and len(checks) == 2, checks
     assert {c["verdict"] for c in checks.values()} == {"rejected"}, checks
+
+
+@pytest.fixture(scope="module")
+def stored_boxes():
+    """The dg-boxes certificate of mu-lmi on Req1, full set, as the main job stored it."""
+    (pid, ub, status, cert), = [c for c in _committed("latest") if c[0] == "req1@optimal"]
+    return vvbench.problem(pid), ub, cert
+
+
+def _move_split(cert):
+    """Moving a split moves the edges of the boxes beside it: their leaves were computed on the
+    LFR restricted to the old boxes."""
+    cert["tree"]["children"][0]["at"] += 0.05
+
+
+def _first_leaf(cert):
+    node = cert["tree"]
+    while "leaf" not in node:
+        node = node["children"][0]
+    return node["leaf"]
+
+
+def _scale_leaf_D(cert):
+    _scale_D(_first_leaf(cert))
+
+
+def _lower_leaf_value(cert):
+    _lower_value(_first_leaf(cert))
+    cert["value"] *= 1 - 1e-4
+    return cert["value"]
+
+
+BOX_MUTATIONS = {"split point moved": _move_split, "a leaf's D scaled by 1 + 1e-3": _scale_leaf_D,
+                 "value lowered by 1e-4": _lower_leaf_value}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mutation", list(BOX_MUTATIONS))
+def test_both_reject_a_small_corruption_of_a_box_tree(stored_boxes, mutation):
+    p, ub, cert = stored_boxes
+    cert = copy.deepcopy(cert)
+    new = BOX_MUTATIONS[mutation](cert)
+    for name, (ok, why) in _verdicts(p, Result(upper_bound=ub if new is None else new, certificate=cert)).items():
+        assert ok is False and "box" in why, f"{name} did not reject '{mutation}': {ok} {why}"
