@@ -386,7 +386,7 @@ class _LMI:
             core = np.where(q < 1, h ** (K + 1) * XK / (1 - q), np.inf)
             nY = _fro(Y) + dY
             DlY = self.Dl[None] @ Y
-            nl = _norm2(np.concatenate([NH[i] @ DlY for i in range(K + 1)] + [self.Gh[None] @ Y])).reshape(K + 2, k)
+            nl = _fro(np.concatenate([NH[i] @ DlY for i in range(K + 1)] + [self.Gh[None] @ Y])).reshape(K + 2, k)
             left = (sum(hp[i] * nl[i] for i in range(K + 1)) + nl[K + 1]
                     + (DlP + self.nGh) * dY + self.nDl * errP * nY)
             e = nY * core
@@ -398,6 +398,34 @@ class _LMI:
             at_c = lam0 - ROUNDING * _EPS * self.m * size0 - e0
         bound = np.where(np.isfinite(bound), bound, np.inf)
         return bound, np.where(np.isfinite(r0), at_c, -np.inf)
+
+    def violation(self, w):
+        """Lower bounds of ``lambda_max(L(w))`` at the frequencies ``w`` (a counterexample where
+        ``>= 0``), with the rounding margins of :meth:`enclose` at ``h = 0``: one solve a point."""
+        k, n = len(w), len(self.A)
+        D = np.broadcast_to(self.D.astype(complex), (k,) + self.D.shape)
+        if n == 0:
+            lam, size = self.top(D)
+            return lam - ROUNDING * _EPS * self.m * size
+        g = _gamma(n + 2)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            Z = 1j * w[:, None, None] * np.eye(n)[None] - self.A[None]
+            R0 = np.linalg.inv(Z)
+            aZ = np.abs(Z)
+            eta = _fro(np.eye(n)[None] - R0 @ Z) + g * _fro(np.abs(R0) @ aZ + np.eye(n)[None])
+            r0 = np.where(eta < 1, _fro(R0) / (1 - eta), np.inf)
+            B = np.broadcast_to(self.B, (k,) + self.B.shape)
+            X = R0 @ B
+            d = r0 * (_fro(B - Z @ X) + g * _fro(np.abs(B) + aZ @ np.abs(X)))
+            N0 = D + self.C[None] @ X
+            rho = g * (self.fC * _fro(X) + self.fD + _fro(N0))
+            e = self.fC * d + rho
+            lam0, size0 = self.top(N0)
+            NH = np.conj(np.swapaxes(N0, 1, 2))
+            err = (2 * ((_fro(NH @ (self.Dl @ self.C)[None]) + self.nDl * e * self.fC + _fro(self.Gh @ self.C)) * d
+                        + (_fro(self.Dl[None] @ N0) + self.nGh) * rho) + self.nDl * e ** 2)
+            out = lam0 - ROUNDING * _EPS * self.m * size0 - err
+        return np.where(np.isfinite(out), out, -np.inf)
 
     def tail(self, w):
         """An upper bound of ``lambda_max(L(v))`` for every ``v >= w > ||A||``."""
@@ -488,7 +516,7 @@ def _claims(lmi, lo, hi, band):
         return 0
     cut = END * (b - a)
     w = np.array([a + cut, b - cut] + [a + f * (b - a) for f in SAMPLES])
-    _, at_c = lmi.enclose(w, np.zeros_like(w))
+    at_c = lmi.violation(w)
     if np.any(at_c >= 0):
         i = int(np.argmax(at_c >= 0))
         raise Invalid(f"the LMI fails at {w[i]:.12g} rad/s (largest eigenvalue {at_c[i]:.3g} >= 0)")
