@@ -105,3 +105,26 @@ def test_a_grandchild_neither_stalls_the_campaign_nor_outlives_its_run(campaign)
     assert state in ("gone", "Z", "X")
     row = campaign.set_index("analyzer").loc["fault-grandchild"]
     assert row["status"] == "ok" and row["lower_bound_verified"]
+
+
+def _big_answer():
+    return "x" * 3_000_000  # far more than a pipe holds (64 KB)
+
+
+def _slow_checker():
+    time.sleep(4.0)
+    return "checked"
+
+
+def test_a_finished_run_is_not_killed_while_the_harness_waits_on_a_checker():
+    """A run that finished writes its answer into a pipe of 64 KB; while the harness waits on a
+    slow certificate checker (another child), that pipe is drained, so the run ends on time and
+    its answer is whole, not a timeout."""
+    from vvbench.harness.isolation import start
+
+    run = start(_big_answer, (), kill_after_s=2.0)
+    checker = start(_slow_checker, (), kill_after_s=30.0)
+    assert checker.wait().kind == "ok"
+    outcome = run.wait()
+    assert outcome.kind == "ok" and len(outcome.value) == 3_000_000, outcome.kind
+    assert outcome.wall_s < 2.0

@@ -25,6 +25,7 @@ import tempfile
 import threading
 import time
 import traceback
+import weakref
 from dataclasses import dataclass
 
 #: Characters of a child's stderr kept in a row's message.
@@ -47,6 +48,10 @@ class Outcome:
     message: str = ""
     wall_s: float = float("nan")
     cpu_s: float = float("nan")
+
+
+#: The children started and not yet finished (see :meth:`Child.wait`).
+_LIVE: "weakref.WeakSet[Child]" = weakref.WeakSet()
 
 
 class Child:
@@ -81,6 +86,7 @@ class Child:
         self._eof = False
         self._t_end = None  # the child's own end stamp, from its answer
         self.outcome: Outcome | None = None
+        _LIVE.add(self)
         try:
             deferred.release()
         except BaseException:
@@ -95,14 +101,7 @@ class Child:
         """Read what the child wrote; reap it if it has ended or overrun its time."""
         if self.outcome is not None:
             return self.outcome
-        while not self._eof:
-            try:
-                chunk = os.read(self.fd, 1 << 16)
-            except BlockingIOError:
-                break
-            if not chunk:
-                self._eof = True
-            self._chunks.append(chunk)
+        self._read()
         ended = self._ended()
         for _ in range(20 if self._eof else 0):
             # The pipe closes when the child exits: reaping it is a matter of
@@ -127,16 +126,37 @@ class Child:
         self._finish(self._decode(status), usage)
         return self.outcome
 
+    def _read(self):
+        """Read what the pipe holds now, without blocking."""
+        while not self._eof:
+            try:
+                chunk = os.read(self.fd, 1 << 16)
+            except BlockingIOError:
+                break
+            if not chunk:
+                self._eof = True
+            self._chunks.append(chunk)
+
     def _ended(self) -> bool:
         """Whether the child has exited, without reaping it (``WNOWAIT``)."""
         info = os.waitid(os.P_PID, self.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT)
         return info is not None and info.si_pid == self.pid
 
     def wait(self) -> Outcome:
-        """Block until the child ends or overruns; return its outcome."""
+        """Block until the child ends or overruns; return its outcome.
+
+        Meanwhile the pipes of the other live children are drained: a run that
+        has finished writes its answer (megabytes of certificates) into a pipe
+        of 64 KB, and would wait on it, past its deadline, while the harness
+        waits here on a certificate checker.  Reaping them is left to whoever
+        polls them.
+        """
         while self.poll() is None:
-            select.select([self.fd] if not self._eof else [], [], [],
-                          max(0.0, min(0.2, self.deadline - time.monotonic())))
+            others = [c for c in list(_LIVE) if c is not self and c.outcome is None and not c._eof]
+            fds = ([self.fd] if not self._eof else []) + [c.fd for c in others]
+            select.select(fds, [], [], max(0.0, min(0.2, self.deadline - time.monotonic())))
+            for c in others:
+                c._read()
         return self.outcome
 
     def kill(self):
@@ -212,6 +232,7 @@ class Child:
         self._cleanup()
 
     def _cleanup(self):
+        _LIVE.discard(self)
         os.close(self.fd)
         self._log.close()
 
