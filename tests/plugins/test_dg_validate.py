@@ -246,3 +246,18 @@ def test_both_reject_a_small_corruption_of_a_box_tree(stored_boxes, mutation):
     new = BOX_MUTATIONS[mutation](cert)
     for name, (ok, why) in _verdicts(p, Result(upper_bound=ub if new is None else new, certificate=cert)).items():
         assert ok is False and "box" in why, f"{name} did not reject '{mutation}': {ok} {why}"
+
+
+@pytest.mark.slow
+def test_a_whole_req2_grid72_campaign_is_certified_by_both():
+    """mu-grid on the 72 members of Req2 through the harness (bounded by evaluations, not seconds):
+    every member's certificate accepted by both checkers, the row certified, both times recorded."""
+    from vvbench.harness import run
+
+    hook_names = {"dgcheck", "dg-validate"}
+    df = run(["req2/grid72"], ["mu-grid"], time_limit_s=1800.0, max_evaluations=200_000, jobs=1)
+    row = df.iloc[0]
+    assert row["status"] == "ok" and row["upper_bound_status"] == "certified", row["message"]
+    checks, seconds = json.loads(row["checks"]), json.loads(row["check_s"])
+    assert {n: (c["verdict"], c["accepted"]) for n, c in checks.items()} == {n: ("accepted", 72) for n in hook_names}
+    assert set(seconds) == hook_names
