@@ -218,8 +218,8 @@ def cmd_leaderboard(args):
 def cmd_recheck(args):
     from vvbench.harness.recheck import recheck
 
-    if not (args.results / "runs.jsonl").exists():
-        raise UsageError(f"{args.results} is not a campaign directory (no runs.jsonl)")
+    if not any((args.results / name).exists() for name in ("runs.jsonl", "results.parquet")):
+        raise UsageError(f"{args.results} is not a campaign directory (no runs.jsonl nor results.parquet)")
     registry = _registry(args)
     _warn_plugin_errors(registry)
     changes = recheck(args.results, registry.hook, args.kill_after)

@@ -208,15 +208,13 @@ def _fro(x):
     return np.linalg.norm(x, axis=(-2, -1))
 
 
-def _norm2(x):
-    """Upper bounds of the spectral norms of a stack: ``sqrt(lambda_max(x^H x))`` of the smaller
-    Gram matrix, raised by the rounding of its product and eigenvalues (``gamma_k ||x||_F^2``;
-    Higham 2002, section 3.5): a third of the cost of the singular values."""
-    xh = np.conj(np.swapaxes(x, -1, -2))
-    gram = xh @ x if x.shape[-1] <= x.shape[-2] else x @ xh
-    k = max(x.shape[-2:])
-    top = np.linalg.eigvalsh(gram)[..., -1]
-    return np.sqrt(np.maximum(top, 0.0) + 1.01 * (k + 2) * ROUNDING * _EPS * _fro(x) ** 2)
+def _inverse_bound(Z, R0, g):
+    """``(|Z|, r0)``: ``r0 >= ||Z^-1||`` from any ``R0`` (a computed inverse), as
+    ``||R0|| / (1 - ||I - R0 Z||)`` (a Neumann series), ``inf`` where not proved."""
+    n = Z.shape[-1]
+    aZ = np.abs(Z)
+    eta = _fro(np.eye(n)[None] - R0 @ Z) + g * _fro(np.abs(R0) @ aZ + np.eye(n)[None])
+    return aZ, np.where(eta < 1, _fro(R0) / (1 - eta), np.inf)
 
 
 class _LMI:
@@ -257,12 +255,17 @@ class _LMI:
         sr = np.exp2(np.round(-0.5 * np.log2(np.real(np.diag(self.Dr)))))
         self.B, self.D = self.B * sr[None, :], self.D * sr[None, :]
         self.Gh, self.Dr = sr[:, None] * self.Gh, sr[:, None] * self.Dr * sr[None, :]
-        self.nDl, self.nGh, self.nDr = (np.linalg.norm(x, 2) for x in (self.Dl, self.Gh, self.Dr))
+        self.nDl, self.nGh = (np.linalg.norm(x, 2) for x in (self.Dl, self.Gh))
         self.aDl, self.aGh, self.fDr = np.abs(self.Dl), np.abs(self.Gh), np.linalg.norm(self.Dr)
         self.nA = np.linalg.norm(self.A, 2) if self.A.size else 0.0
-        self.nC = np.linalg.norm(self.C, 2) if self.C.size else 0.0
         self.fC, self.fD = np.linalg.norm(self.C), np.linalg.norm(self.D)
         self.m = len(self.Dr)
+
+    def _point_error(self, nNDlC, nDlN0, nGC, fC, d, rho):
+        """Bound of ``||L(N0) - L(N0~)||`` at a point: ``N0 - N0~ = C dX + (rounding rho)``,
+        ``||dX|| <= d``, met through ``N0^H Dl C`` and ``Gh C`` (norms ``nNDlC``, ``nGC``)."""
+        e = fC * d + rho
+        return 2 * ((nNDlC + self.nDl * e * fC + nGC) * d + (nDlN0 + self.nGh) * rho) + self.nDl * e ** 2
 
     def top(self, N):
         """``lambda_max(L(N))`` for a stack of ``N``, and the size of the LMI's terms."""
@@ -307,10 +310,7 @@ class _LMI:
             t = np.exp2(np.round(0.5 * np.log2(ny / nx)))
             Z, R0 = t[:, :, None] * Z / t[:, None, :], t[:, :, None] * R0 / t[:, None, :]
             B, C, Y = t[:, :, None] * B, C / t[:, None, :], Y / t[:, None, :]
-            # ||Z^-1|| <= ||R0|| / (1 - ||I - R0 Z||) for any R0 (a Neumann series), inf where not proved
-            aZ = np.abs(Z)
-            eta = _fro(np.eye(n)[None] - R0 @ Z) + g * _fro(np.abs(R0) @ aZ + np.eye(n)[None])
-            r0 = np.where(eta < 1, _fro(R0) / (1 - eta), np.inf)
+            aZ, r0 = _inverse_bound(Z, R0, g)
             # X_i = R0^i B, their errors d_i from the residuals: X_i - X~_i = Z^-1 (X~_{i-1} - Z X~_i)
             # + Z^-1 (X_{i-1} - X~_{i-1}) (Higham, Accuracy and Stability, 2nd ed., 2002, 3.5)
             Xs, ds, prev, dprev = [], [], B, 0.0
@@ -393,8 +393,7 @@ class _LMI:
             rest = 2 * left * core + self.nDl * e ** 2 + 2 * e * self.nDl * errP + ePi
             bound = poly + rest + ROUNDING * _EPS * self.m * size
             # a counterexample needs the LMI's eigenvalue above zero by more than its rounding
-            e0 = eN[0]
-            e0 = 2 * ((_fro(NH[0] @ DlC) + self.nDl * e0 * fC + GC) * ds[0] + (nDlN[0] + self.nGh) * rho[0]) + self.nDl * e0 ** 2
+            e0 = self._point_error(_fro(NH[0] @ DlC), nDlN[0], GC, fC, ds[0], rho[0])
             at_c = lam0 - ROUNDING * _EPS * self.m * size0 - e0
         bound = np.where(np.isfinite(bound), bound, np.inf)
         return bound, np.where(np.isfinite(r0), at_c, -np.inf)
@@ -411,19 +410,16 @@ class _LMI:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             Z = 1j * w[:, None, None] * np.eye(n)[None] - self.A[None]
             R0 = np.linalg.inv(Z)
-            aZ = np.abs(Z)
-            eta = _fro(np.eye(n)[None] - R0 @ Z) + g * _fro(np.abs(R0) @ aZ + np.eye(n)[None])
-            r0 = np.where(eta < 1, _fro(R0) / (1 - eta), np.inf)
+            aZ, r0 = _inverse_bound(Z, R0, g)
             B = np.broadcast_to(self.B, (k,) + self.B.shape)
             X = R0 @ B
             d = r0 * (_fro(B - Z @ X) + g * _fro(np.abs(B) + aZ @ np.abs(X)))
             N0 = D + self.C[None] @ X
             rho = g * (self.fC * _fro(X) + self.fD + _fro(N0))
-            e = self.fC * d + rho
             lam0, size0 = self.top(N0)
             NH = np.conj(np.swapaxes(N0, 1, 2))
-            err = (2 * ((_fro(NH @ (self.Dl @ self.C)[None]) + self.nDl * e * self.fC + _fro(self.Gh @ self.C)) * d
-                        + (_fro(self.Dl[None] @ N0) + self.nGh) * rho) + self.nDl * e ** 2)
+            err = self._point_error(_fro(NH @ (self.Dl @ self.C)[None]), _fro(self.Dl[None] @ N0),
+                                    _fro(self.Gh @ self.C), self.fC, d, rho)
             out = lam0 - ROUNDING * _EPS * self.m * size0 - err
         return np.where(np.isfinite(out), out, -np.inf)
 
@@ -434,6 +430,15 @@ class _LMI:
         e = np.linalg.norm(self.C, 2) * np.linalg.norm(self.B, 2) / (w - self.nA) if len(self.A) else 0.0
         DlN = np.linalg.norm(self.Dl @ N[0], 2)
         return lam[0] + 2 * DlN * e + self.nDl * e ** 2 + 2 * self.nGh * e + ROUNDING * _EPS * self.m * (size[0] + e)
+
+
+def _refute(w, at):
+    """Raise :class:`Invalid` at the first frequency of ``w`` where the lower bound ``at`` of the
+    LMI's largest eigenvalue is not negative: a counterexample."""
+    bad = at >= 0
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise Invalid(f"the LMI fails at {w[i]:.12g} rad/s (largest eigenvalue {at[i]:.3g} >= 0)")
 
 
 def _prove(lmi, lo, hi, budget):
@@ -459,10 +464,7 @@ def _prove(lmi, lo, hi, budget):
         if used > budget:
             raise Undecided(f"not proved on [{lo:.9g}, {hi:.9g}] within {budget} evaluations")
         bound, at_c = lmi.enclose(cb, hb)
-        bad = at_c >= 0
-        if np.any(bad):
-            i = int(np.argmax(bad))
-            raise Invalid(f"the LMI fails at {cb[i]:.12g} rad/s (largest eigenvalue {at_c[i]:.3g} >= 0)")
+        _refute(cb, at_c)
         left = bound >= 0
         cb, hb = cb[left], hb[left]
         tiny = hb <= MIN_WIDTH * np.maximum(np.abs(cb), 1.0)
@@ -516,10 +518,7 @@ def _claims(lmi, lo, hi, band):
         return 0
     cut = END * (b - a)
     w = np.array([a + cut, b - cut] + [a + f * (b - a) for f in SAMPLES])
-    at_c = lmi.violation(w)
-    if np.any(at_c >= 0):
-        i = int(np.argmax(at_c >= 0))
-        raise Invalid(f"the LMI fails at {w[i]:.12g} rad/s (largest eigenvalue {at_c[i]:.3g} >= 0)")
+    _refute(w, lmi.violation(w))
     return len(w)
 
 
@@ -527,8 +526,9 @@ def _check_leaf(problem, lfr, obj, upper, budget):
     """``(value, intervals, evaluations)`` of a ``"dg-intervals"`` record proved on ``lfr``."""
     if problem.norm != "hinf" or problem.band is None:
         raise Invalid(f"{problem.id} is not an H-infinity problem on a band")
-    blocks = _blocks(_View(lfr))
-    ivs = _read_intervals(obj, _View(lfr))
+    view = _View(lfr)
+    blocks = _blocks(view)
+    ivs = _read_intervals(obj, view)
     top = max(v for _, _, v, *_ in ivs)
     if upper is None or not upper >= top:
         raise Invalid(f"upper bound {upper} is below the certified value {top:.12g}")

@@ -53,12 +53,11 @@ def check_certificates(hook, problem, result: Result, kill_after_s: float) -> tu
         return NONE, [], {}, {}
     if not tasks:
         return CLAIMED, [], {}, {}
-    members = None
+    from vvbench.harness.verification import members_by_id
+
+    members = members_by_id(problem)
     children = {}
     for impl in reversed(hook.vvbench_check_certificate.get_hookimpls()):  # registration order
-        if members is None:
-            from vvbench.harness.verification import members_by_id
-            members = members_by_id(problem)
         name = impl.plugin_name.split("#")[0].rsplit(".", 1)[-1]
         children[name] = (start(_check_all, (impl.function, problem, members, tasks), kill_after_s), time.monotonic())
     answers, checks, messages, seconds = {}, {}, [], {}
@@ -82,14 +81,15 @@ def check_certificates(hook, problem, result: Result, kill_after_s: float) -> tu
                         "partial": count[PARTIAL_ANSWER]}
         odd = [(key, a) for key, a in known.items() if a[0] is not True]
         if odd:
-            checks[name]["reason"] = f"{_of(odd[0][0])}{odd[0][1][1]}"
+            key, answer = odd[0]
+            checks[name]["reason"] = f"{key}: {answer[1]}" if key else answer[1]
         messages += _summary(name, known, odd)
     verdicts = {key: [a[key][0] for a in answers.values() if key in a] for key in tasks}
     for key, v in verdicts.items():
         if True in v and False in v:
             said = ", ".join(f"{n} {'accepts' if a[key][0] is True else 'rejects' if a[key][0] is False else 'checks partially'}"
                              for n, a in answers.items() if key in a)
-            messages.insert(0, f"CHECKERS DISAGREE on the certificate{' of ' + key if key else ''}: {said}")
+            messages.insert(0, f"CHECKERS DISAGREE on the {_label(key)}: {said}")
     if any(False in v for v in verdicts.values()):
         return REJECTED, messages, checks, seconds
     if any(c["verdict"] in ("timeout", "error") for c in checks.values()):
@@ -105,18 +105,18 @@ PARTIAL_ANSWER = "partial"
 LISTED = 5
 
 
-def _of(key: str) -> str:
-    return f"{key}: " if key else ""
+def _label(key: str) -> str:
+    """``certificate`` of the result itself, ``certificate of KEY`` of a member."""
+    return f"certificate of {key}" if key else "certificate"
 
 
 def _summary(name, known, odd) -> list[str]:
     """The message lines of one checker: every rejection or partial answer, the acceptances
     listed for a few certificates and counted for many."""
-    lines = [f"certificate{' of ' + key if key else ''} ({name}): {a[1]}" for key, a in odd]
     accepted = [(key, a) for key, a in known.items() if a[0] is True]
-    if len(known) <= LISTED:
-        lines += [f"certificate{' of ' + key if key else ''} ({name}): {a[1]}" for key, a in accepted]
-    elif accepted:
+    listed = odd + (accepted if len(known) <= LISTED else [])
+    lines = [f"{_label(key)} ({name}): {a[1]}" for key, a in listed]
+    if len(known) > LISTED and accepted:
         key, a = accepted[0]
         lines.append(f"certificates ({name}): {len(accepted)} of {len(known)} accepted (e.g. {key}: {a[1]})")
     return lines

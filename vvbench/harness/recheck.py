@@ -34,15 +34,17 @@ def recheck(directory, hook, kill_after_s: float = 1800.0, log=print) -> list[tu
     list of (problem, analyzer, old status, new status)
     """
     import pandas as pd
+    import pyarrow.parquet as pq
 
     store = RunStore(directory)
     rows = store.rows()
     parquet = Path(directory) / PARQUET
-    # a campaign kept as its parquet alone (its JSON rows dropped for their size) may hold more rows
-    stored = pd.read_parquet(parquet).to_dict("records") if parquet.exists() else []
-    whole = len(stored) <= len(rows)
+    # a campaign kept as its parquet alone (its JSON rows dropped for their size) may hold more rows;
+    # its row count is in the file's footer, so the table is read only when it does
+    whole = not parquet.exists() or pq.read_metadata(parquet).num_rows <= len(rows)
     if not whole:
-        rows = [{k: (None if _missing(v) else v) for k, v in r.items()} for r in stored]
+        rows = [{k: (None if _missing(v) else v) for k, v in r.items()}
+                for r in pd.read_parquet(parquet).to_dict("records")]
     if not rows:
         raise ValueError(f"no result rows in {directory}")
     import vvbench
@@ -72,7 +74,7 @@ def recheck(directory, hook, kill_after_s: float = 1800.0, log=print) -> list[tu
     if changes:
         if whole:
             path = Path(directory) / ROWS
-            _atomic_write(path, lambda p: p.write_text("".join(json.dumps(r, default=_plain) + "\n" for r in rows)))
+            _atomic_write(path, lambda p: p.write_text("".join(json.dumps(r) + "\n" for r in rows)))
         store.export(frame(rows))
     return changes
 
@@ -83,7 +85,3 @@ def _missing(v) -> bool:
     except (TypeError, ValueError):
         return False
 
-
-def _plain(v):
-    """numpy and pandas scalars as JSON numbers."""
-    return v.item() if hasattr(v, "item") else str(v)
