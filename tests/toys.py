@@ -80,3 +80,28 @@ class ResonantToy:
     def denormalize(self, d):
         return [{p.name: float(p.denormalize(x)) for p, x in zip(self.parameters, row)}
                 for row in np.atleast_2d(d)]
+
+
+class DampedModeToy:
+    """``1 / (s^2 + 2 zeta wn s + wn^2)``, ``zeta = 0.005``, the mode's frequency ``wn`` in [1.8, 2.2].
+
+    A lightly damped mode whose frequency moves with the parameter, as the
+    benchmark's solar-array modes: the resonant peak ``1 / (wn^2 2 zeta
+    sqrt(1 - zeta^2))`` (Ogata, *Modern Control Engineering*, 5th ed., sec.
+    8-2) is largest at ``wn = 1.8``: the worst-case gain on [0, 12] is
+    ``1 / (3.24 * 0.01 * sqrt(1 - 0.005^2)) = 30.8646``.
+    """
+
+    norm, band, fixed, is_family, members, id, bound = "hinf", (0.0, 12.0), {}, False, (), "damped-toy", None
+    zeta = 0.005
+
+    def __init__(self):
+        wn = Parameter("wn", 2.0, 1.8, 2.2)
+        s = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])  # integrator 1/s
+        W = LFR.parameter(wn)
+        self.lft = (s @ s.feedback(W * (2 * self.zeta))).feedback(W @ W)
+        self.parameters = (wn,)
+        self.parameter_names = ("wn",)
+
+    def truth(self):
+        return 1 / (1.8 ** 2 * 2 * self.zeta * np.sqrt(1 - self.zeta ** 2))

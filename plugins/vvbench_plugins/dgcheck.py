@@ -25,6 +25,15 @@ checks that:
    still negative definite up to the Hamiltonian's 0.254490), so the
    Hamiltonian form is the more reliable one here.
 
+An interval whose frequency is a repeated real parameter (its record has
+``frequency``: Ferreres & Biannic, ACC 1998) is checked instead by one
+eigenvalue test of a constant matrix: from ``A, B, C, D``, the interval's
+middle ``w0`` and half-width ``h`` and the record's state basis ``T``, this
+checker builds ``M_w = [[-jh T^-1 R T, T^-1 R B], [-jh C R T, D + C R B]]``,
+``R = (j w0 I - A)^-1`` (whose upper LFT with ``delta I``, ``delta`` in
+``[-1, 1]``, is ``M(j(w0 + h delta))``), and tests the scalings of the
+augmented structure (the frequency blocks first) at it.
+
 Fan, Tits & Doyle (IEEE TAC 36(1), 1991) for the bound; Ferreres & Biannic
 (IJRNC 11, 2001) for the frequency intervals.
 """
@@ -59,9 +68,47 @@ def _scaled(problem, d, structure):
     return A, B / cols[None, :], rows[:, None] * C, rows[:, None] * D / cols[None, :]
 
 
+#: Largest condition number of a frequency interval's state basis that the check accepts.
+MAX_BASIS_COND = 1e10
+
+
+def _frequency_matrix(problem, iv, k):
+    """The constant ``M_w`` of a frequency-parameter interval (module docstring), built here."""
+    A, B, C, D = problem.lft.interconnection()
+    n = A.shape[0]
+    T = np.asarray(iv.frequency.basis, complex)
+    if T.shape != (n, n):
+        raise Rejected(f"interval {k}: its state basis is {T.shape}, the problem has {n} states")
+    if not np.linalg.cond(T) < MAX_BASIS_COND:
+        raise Rejected(f"interval {k}: its state basis is singular or nearly (condition {np.linalg.cond(T):.3g})")
+    w0, h = 0.5 * (iv.lo + iv.hi), 0.5 * (iv.hi - iv.lo)
+    X = np.linalg.solve(1j * w0 * np.eye(n) - A, np.hstack([T, B]))
+    top = np.linalg.solve(T, X)
+    return np.vstack([np.hstack([-1j * h * top[:, :n], top[:, n:]]),
+                      np.hstack([-1j * h * (C @ X[:, :n]), D + C @ X[:, n:]])])
+
+
+def _check_frequency_interval(problem, structure, iv, k):
+    n_out, n_in = problem.lft.shape
+    aug = iv.frequency.structure(structure)
+    rows, cols = scaling_vectors(aug, iv.scaling, n_out, n_in)
+    M = rows[:, None] * _frequency_matrix(problem, iv, k) / cols[None, :]
+    cert = Certificate(aug, iv.D, iv.G, iv.value, "gain", n_out, n_in)
+    try:
+        ok, _ = check_certificate(M, aug, cert)
+    except ValueError as exc:
+        raise Rejected(f"interval {k}: {exc}") from None
+    if not ok:
+        raise Rejected(f"interval {k} [{iv.lo:.9g}, {iv.hi:.9g}] (frequency as a parameter): the LMI fails "
+                       f"for value {iv.value:.12g}")
+    return iv.lo, iv.hi, iv.value
+
+
 def _check_interval(problem, structure, iv, k):
     lo, hi, value = iv.lo, iv.hi, iv.value
     n_out, n_in = problem.lft.shape
+    if iv.frequency is not None:
+        return _check_frequency_interval(problem, structure, iv, k)
     cert = Certificate(structure, iv.D, iv.G, iv.value, "gain", n_out, n_in, {"w0": iv.w0, "scaling": list(iv.scaling)})
     ss = _scaled(problem, iv.scaling, structure)
     mid = 0.5 * (lo + hi)

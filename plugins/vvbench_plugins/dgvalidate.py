@@ -71,6 +71,19 @@ Taylor coefficients'.  This is not interval arithmetic: it is a proof in
 exact arithmetic with margins for backward-stable rounding, as the
 eigenvalue tests of the producers are.
 
+Frequency-parameter intervals.  An interval whose record has ``frequency``
+(the frequency a repeated real parameter of the interval: Ferreres &
+Biannic, ACC 1998) holds scalings of the augmented structure at one
+constant matrix, so it is proved by one enclosure: this checker builds
+``M_w = [[-jh T^-1 R T, T^-1 R B], [-jh C R T, D + C R B]]`` from the
+interval's middle ``w0``, half-width ``h`` and state basis ``T``, with
+``R = (j w0 I - A)^-1``: its upper LFT with ``delta I`` is ``M(j(w0 + h
+delta))`` for ``delta`` in ``[-1, 1]`` (solve ``(jw - A) x = B u`` with
+``jw = j w0 + j h delta``, in the states ``x = T xi``).  The errors of the two
+solves are bounded from their residuals and verified inverses as above, and
+their effect on the LMI as at a point; the LMI's largest eigenvalue must be
+negative by more than that and the rounding margin.
+
 Shared with the producers, unavoidably: the problem's LFR (the benchmark
 itself, including its exact restriction to a sub-box,
 :meth:`vvbench.LFR.restrict`, for ``"dg-boxes"``) and the theorem that a
@@ -169,17 +182,24 @@ def _read_intervals(obj, problem):
     if not isinstance(ivs, list) or not ivs:
         raise Invalid("malformed certificate: intervals is not a non-empty list")
     out = []
+    n = problem.lft.nstates
     for k, iv in enumerate(ivs):
         at = f"intervals[{k}]"
         lo, hi = _float(_get(iv, "lo", at), at + ".lo"), _float(_get(iv, "hi", at), at + ".hi", finite=False)
         value = _float(_get(iv, "value", at), at + ".value")
         if not 0 <= lo <= hi or value <= 0:
             raise Invalid(f"{at}: expected 0 <= lo <= hi and a positive value, got [{lo}, {hi}], {value}")
+        ivb, basis = blocks, None
+        if isinstance(iv, Mapping) and iv.get("frequency") is not None:
+            basis, groups = _frequency_blocks(iv["frequency"], n, at + ".frequency")
+            if not (math.isfinite(hi) and lo < hi):
+                raise Invalid(f"{at}: a frequency-parameter interval must be finite with lo < hi, got [{lo}, {hi}]")
+            ivb = [(f"frequency#{j}", "real", g, g) for j, g in enumerate(groups)] + blocks
         scal, D, G = (_get(iv, key, at) for key in ("scaling", "D", "G"))
-        if not all(isinstance(x, list) and len(x) == len(blocks) for x in (scal, D, G)):
-            raise Invalid(f"malformed certificate: {at}: expected scaling, D and G per block ({len(blocks)})")
+        if not all(isinstance(x, list) and len(x) == len(ivb) for x in (scal, D, G)):
+            raise Invalid(f"malformed certificate: {at}: expected scaling, D and G per block ({len(ivb)})")
         t, Ds, Gs = [], [], []
-        for i, (name, kind, rows, cols) in enumerate(blocks):
+        for i, (name, kind, rows, cols) in enumerate(ivb):
             x = np.atleast_1d(np.asarray(scal[i], float)) if isinstance(scal[i], (list, int, float)) else None
             if x is None or not (x.size == 1 or (kind != "full" and x.size == rows)) or not np.all(x > 0) \
                     or not np.all(np.isfinite(x)):
@@ -193,8 +213,26 @@ def _read_intervals(obj, problem):
                 Gs.append(_matrix(G[i], (rows, rows), f"{at}.G[{i}]"))
             else:
                 raise Invalid(f"{at}.G[{i}]: a G scaling on the {kind} block {name!r} (G is for real blocks only)")
-        out.append((lo, hi, value, t, Ds, Gs))
+        out.append((lo, hi, value, t, Ds, Gs, ivb, basis))
     return out
+
+
+def _frequency_blocks(obj, n, where):
+    """``(T, groups)`` of a frequency-parameter interval: an invertible ``n x n`` basis, block sizes summing to n."""
+    groups = _get(obj, "groups", where)
+    if not isinstance(groups, list) or not groups or not all(
+            isinstance(g, int) and not isinstance(g, bool) and g >= 1 for g in groups):
+        raise Invalid(f"malformed certificate: {where}.groups is {groups!r}, expected positive block sizes")
+    if sum(groups) != n:
+        raise Invalid(f"{where}.groups: the blocks hold {sum(groups)} states, the problem has {n}")
+    b = _get(obj, "basis", where)
+    try:
+        T = np.asarray(_get(b, "re", where + ".basis"), float) + 1j * np.asarray(_get(b, "im", where + ".basis"), float)
+    except (TypeError, ValueError):
+        raise Invalid(f"malformed certificate: {where}.basis is not a matrix of numbers") from None
+    if T.shape != (n, n) or not np.all(np.isfinite(T)):
+        raise Invalid(f"malformed certificate: {where}.basis has shape {T.shape}, expected finite {(n, n)}")
+    return T, groups
 
 
 # ------------------------------------------------------------------ the LMI ----
@@ -217,11 +255,126 @@ def _inverse_bound(Z, R0, g):
     return aZ, np.where(eta < 1, _fro(R0) / (1 - eta), np.inf)
 
 
+def _frequency_matrix(lfr, lo, hi, T, r, s):
+    """``(N, e)``: the balanced constant matrix ``N = diag(r) M_w diag(s)`` of a frequency-parameter
+    interval (module docstring) and, per row ``i``, ``e[i] >= ||N[i] - N~[i]||``, the error of the
+    computed one.
+
+    The balancing is folded into the solves (``T diag(s_f)`` and ``T diag(1/r_f)`` for the
+    basis, ``B diag(s_o)``, ``diag(r_o) C``), so that the errors, bounded from the residuals
+    and verified inverses (Higham, 2002, 3.5), are those of the balanced matrix itself: the
+    scales span decades, and an error of ``M_w`` carried through them would not be.  Row by
+    row, because the LMI meets them through block-diagonal scalings of very different sizes
+    (G scalings of 1e4 on blocks whose rows are accurate to 1e-9).
+    """
+    A, B, C, D = (np.asarray(x, float) for x in lfr.interconnection())
+    n = len(A)
+    w0, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    g = _gamma(n + 2)
+    # the same M_w in the states scaled by a balancing of A (powers of two, so exact): the raw
+    # states span decades (|A| ~ 1e5 on the benchmark), and the residual bounds grow with |Z|
+    p2 = _balancing(A)
+    A, B, C, T = A * (p2[None, :] / p2[:, None]), B / p2[:, None], C * p2[None, :], T / p2[:, None]
+    Tr, Tl = T * s[None, :n], T / r[None, :n]
+    Bs, Cs, Ds = B * s[None, n:], r[n:, None] * C, r[n:, None] * D * s[None, n:]
+    Z = 1j * w0 * np.eye(n) - A
+    rhs = np.hstack([Tr, Bs.astype(complex)])
+    aZ, rZ = _inverse_bound(Z, np.linalg.inv(Z), g)
+    rZ = float(np.max(rZ))
+    if not math.isfinite(rZ):
+        raise Undecided(f"j w0 I - A is not proved invertible (interval [{lo:.9g}, {hi:.9g}])")
+    X = np.linalg.solve(Z, rhs)
+    dX = rZ * (_fro(rhs - Z @ X) + g * _fro(np.abs(rhs) + aZ @ np.abs(X)))
+    # Y = (Z Tl)^-1 rhs in one solve, row i of its error through row i of W^-1, W = Z Tl: a state
+    # far from w0 has a small row there (1 / |j w0 - lambda_i|), which a bound through ||Z^-1||
+    # and then Tl^-1 would lose.  W~ = fl(Z Tl) has |W~ - W| <= g |Z| |Tl|.
+    W = Z @ Tl
+    F = g * (aZ @ np.abs(Tl))
+    Wi = np.linalg.inv(W)
+    Y = np.linalg.solve(W, rhs)
+    aWi = np.abs(Wi)
+    res = (_fro(rhs - W @ Y) + g * _fro(np.abs(rhs) + np.abs(W) @ np.abs(Y)) + _fro(F @ np.abs(Y)))
+    # ||row_i(W^-1)|| <= ||row_i(Wi)|| + ||row_i(I - Wi W)|| ||W^-1||  (W^-1 - Wi = (I - Wi W) W^-1)
+    E = np.linalg.norm(np.eye(n) - Wi @ W, axis=1) + g * np.linalg.norm(aWi @ np.abs(W) + np.eye(n), axis=1) \
+        + np.linalg.norm(aWi @ F, axis=1)
+    eta = float(np.sqrt(E @ E))
+    if not eta < 1:
+        raise Undecided(f"the state basis is not proved invertible (interval [{lo:.9g}, {hi:.9g}])")
+    nWi = _fro(Wi) / (1 - eta)
+    eY = (np.linalg.norm(Wi, axis=1) + E * nWi) * res
+    CX = Cs @ X
+    eCX = np.linalg.norm(Cs, axis=1) * dX + g * np.linalg.norm(np.abs(Cs) @ np.abs(X), axis=1)
+    N = np.block([[-1j * h * Y[:, :n], Y[:, n:]], [-1j * h * CX[:, :n], Ds + CX[:, n:]]])
+    top = max(h, 1.0)
+    e = np.concatenate([top * eY, top * eCX + g * np.linalg.norm(np.abs(Ds) + np.abs(CX[:, n:]), axis=1)])
+    return N, e
+
+
+def _balancing(A):
+    """Powers of two ``p`` such that ``diag(p)^-1 A diag(p)`` has rows and columns of similar norms
+    (Osborne's iteration, as LAPACK's gebal without permutations: Parlett & Reinsch, Numer. Math. 13, 1969)."""
+    n = len(A)
+    p = np.ones(n)
+    off = np.abs(A) * (1 - np.eye(n))
+    for _ in range(100):
+        done = True
+        for i in range(n):
+            # column i and row i of diag(p)^-1 A diag(p), off the diagonal
+            c, rr = np.sum(off[:, i] * p[i] / p), np.sum(off[i, :] * p / p[i])
+            if c == 0 or rr == 0:
+                continue
+            f = np.exp2(np.round(0.5 * np.log2(rr / c)))
+            if f != 1 and (c * f + rr / f) < 0.95 * (c + rr):
+                p[i] *= f
+                done = False
+        if done:
+            break
+    return p
+
+
+def _unbalanced(lfr, lo, hi, T):
+    """``M_w`` itself, for the scalings' balancing (its errors do not matter: see _frequency_matrix)."""
+    A, B, C, D = (np.asarray(x, float) for x in lfr.interconnection())
+    n = len(A)
+    w0, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    X = np.linalg.solve(1j * w0 * np.eye(n) - A, np.hstack([T, B.astype(complex)]))
+    Y = np.linalg.solve(T, X)
+    return np.block([[-1j * h * Y[:, :n], Y[:, n:]], [-1j * h * (C @ X[:, :n]), D + C @ X[:, n:]]])
+
+
+class _Constant:
+    """An LFR without states whose matrix is ``M``: what :class:`_LMI` reads of one."""
+
+    def __init__(self, M, shape):
+        self.M, self.shape = M, shape
+
+    def interconnection(self):
+        return np.zeros((0, 0)), np.zeros((0, self.M.shape[1])), np.zeros((self.M.shape[0], 0)), self.M
+
+
+def _prove_frequency_interval(lfr, blocks, t, Ds, Gs, value, lo, hi, T):
+    """Prove the LMI of a frequency-parameter interval at its constant matrix (one enclosure)."""
+    lmi = _LMI(_Constant(_unbalanced(lfr, lo, hi, T), lfr.shape), blocks, t, Ds, Gs, value)
+    N, e = _frequency_matrix(lfr, lo, hi, T, lmi.r, lmi.s)
+    lam, size = lmi.top(N[None])
+    # L(N) - L(N~) = N~^H Dl dN + dN^H Dl N~ + dN^H Dl dN + j (Gh dN - dN^H Gh^H), dN = sum of its rows
+    # e_i^T dN_i: each product through the column of N~^H Dl, of Gh, that meets row i
+    cols = np.linalg.norm(np.conj(N.T) @ lmi.Dl, axis=0) + np.linalg.norm(lmi.Gh, axis=0)
+    err = 2 * float(cols @ e) + lmi.nDl * float(e @ e)
+    tol = ROUNDING * _EPS * lmi.m * size[0]
+    if lam[0] - tol - err >= 0:
+        raise Invalid(f"the LMI fails at its frequency-parameter matrix (largest eigenvalue {lam[0]:.3g} >= 0)")
+    if not lam[0] + tol + err < 0:
+        raise Undecided(f"cannot decide the frequency-parameter LMI (largest eigenvalue {lam[0]:.3g}, "
+                        f"margin {tol + err:.3g})")
+    return 1
+
+
 class _LMI:
     """The LMI of one interval's scalings along the frequency axis of one LFR."""
 
     def __init__(self, lfr, blocks, t, Ds, Gs, value):
-        A, B, C, D = (np.asarray(x, float) for x in lfr.interconnection())
+        A, B, C, D = (np.asarray(x, complex if np.iscomplexobj(x) else float) for x in lfr.interconnection())
         n_out, n_in = lfr.shape
         rows = np.concatenate([np.full(c, x[0]) if x.size == 1 else x for (_, _, r, c), x in zip(blocks, t)]
                               + [np.ones(n_out)])
@@ -253,6 +406,8 @@ class _LMI:
         # and eigenvalues of the same relative size on every block: the margin of a block with
         # a small D (down to the producers' floor 1e-6) is then not lost below the others'.
         sr = np.exp2(np.round(-0.5 * np.log2(np.real(np.diag(self.Dr)))))
+        #: the balanced matrix is diag(r) M diag(s)
+        self.r, self.s = rows, sr / cols
         self.B, self.D = self.B * sr[None, :], self.D * sr[None, :]
         self.Gh, self.Dr = sr[:, None] * self.Gh, sr[:, None] * self.Dr * sr[None, :]
         self.nDl, self.nGh = (np.linalg.norm(x, 2) for x in (self.Dl, self.Gh))
@@ -534,8 +689,11 @@ def _check_leaf(problem, lfr, obj, upper, budget):
         raise Invalid(f"upper bound {upper} is below the certified value {top:.12g}")
     used = 0
     needed = {k: (a, b) for k, a, b in _chain(ivs, problem.band)}
-    for k, (lo, hi, value, t, Ds, Gs) in enumerate(ivs):
+    for k, (lo, hi, value, t, Ds, Gs, ivb, basis) in enumerate(ivs):
         try:
+            if basis is not None:  # the whole interval at once, whatever part of the band it is needed on
+                used += _prove_frequency_interval(lfr, ivb, t, Ds, Gs, value, lo, hi, basis)
+                continue
             lmi = _LMI(lfr, blocks, t, Ds, Gs, value)
             used += _claims(lmi, lo, hi, problem.band)
             if k in needed:

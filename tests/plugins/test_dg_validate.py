@@ -261,3 +261,105 @@ def test_a_whole_req2_grid72_campaign_is_certified_by_both():
     checks, seconds = json.loads(row["checks"]), json.loads(row["check_s"])
     assert {n: (c["verdict"], c["accepted"]) for n, c in checks.items()} == {n: ("accepted", 72) for n in hook_names}
     assert set(seconds) == hook_names
+
+
+# ------------------------------------------------- frequency-parameter intervals ----
+
+def _frequency_cover(p, band, target, ranges=None):
+    """A dg-intervals certificate of frequency-parameter intervals (the core's writer) on ``p``."""
+    from vvbench.mu import Sweeper, cover_band, cover_certificate
+
+    sweeper = Sweeper(p.lft)
+    cover = cover_band(sweeper, band, target, frequency=True)
+    assert cover.complete, cover.message
+    cert = cover_certificate(cover, sweeper.structure, sweeper.n_out, sweeper.n_in)
+    assert any(iv.get("frequency") for iv in cert["intervals"])
+    return Result(upper_bound=cover.value, certificate=cert)
+
+
+@pytest.fixture(scope="module")
+def damped():
+    from ..toys import DampedModeToy
+
+    toy = DampedModeToy()
+    return toy, _frequency_cover(toy, toy.band, 1.1 * toy.truth())
+
+
+def _freq_intervals(cert):
+    return [iv for iv in cert["intervals"] if iv.get("frequency")]
+
+
+def _stretch_frequency_interval(cert):
+    """Its matrix is built from the interval's middle and half-width: a moved end is another matrix."""
+    iv = _freq_intervals(cert)[0]
+    iv["hi"] = iv["lo"] + 1.02 * (iv["hi"] - iv["lo"])
+
+
+def _scale_frequency_D(cert, factor=1.1):
+    """Beyond the scalings' slack (measured on the toy: D x 1.01 and x 0.99 still certify the value,
+    a true certificate both checkers accept; x 1.1 and x 0.9 do not)."""
+    for iv in _freq_intervals(cert):
+        iv["D"] = [{k: (factor * np.asarray(v)).tolist() for k, v in d.items()} for d in iv["D"]]
+
+
+def _drop_frequency_G(cert):
+    """Without G the frequency is treated as complex: the mode's peak is then reached off the axis."""
+    iv = max(_freq_intervals(cert), key=lambda iv: iv["value"])
+    iv["G"][0] = None
+
+
+def _lower_frequency_value(cert):
+    iv = max(_freq_intervals(cert), key=lambda iv: iv["value"])
+    iv["value"] *= 1 - 1e-2
+    cert["value"] = max(x["value"] for x in cert["intervals"])
+    return cert["value"]
+
+
+def _perturb_basis(cert):
+    b = _freq_intervals(cert)[0]["frequency"]["basis"]
+    re = np.asarray(b["re"])
+    re[0, -1] += 0.05 * np.abs(re).max()
+    b["re"] = re.tolist()
+
+
+def _drop_frequency(cert):
+    """Without its basis the record is read as scalings of M(jw): the lists no longer match the structure."""
+    del _freq_intervals(cert)[0]["frequency"]
+
+
+FREQUENCY_MUTATIONS = {"interval end moved by 2 %": _stretch_frequency_interval,
+                       "D scaled by 1.1": _scale_frequency_D, "G of the frequency block removed": _drop_frequency_G,
+                       "value lowered by 1e-2": _lower_frequency_value,
+                       "basis perturbed": _perturb_basis, "frequency record removed": _drop_frequency}
+
+
+def test_both_accept_a_frequency_parameter_certificate(damped):
+    toy, r = damped
+    for name, (ok, why) in _verdicts(toy, r).items():
+        assert ok is True, f"{name}: {why}"
+
+
+@pytest.mark.parametrize("mutation", list(FREQUENCY_MUTATIONS))
+def test_both_reject_a_corrupted_frequency_parameter_certificate(damped, mutation):
+    toy, r = damped
+    for name, (ok, why) in _verdicts(toy, _tampered(r, FREQUENCY_MUTATIONS[mutation])).items():
+        assert ok is False, f"{name} did not reject '{mutation}': {ok} {why}"
+
+
+@pytest.mark.slow
+def test_both_accept_the_frequency_cover_of_the_lightly_damped_box():
+    """The engine's acceptance box: Req2, loop 1, optimal gains, 1/16 of every range around the
+    nominal values, theta within 22.5 degrees of 0, the band [0, 12] at the bound 1.5."""
+    import math
+
+    p = vvbench.problem("req2:loop1@optimal")
+    ranges = {q.name: ((-math.pi / 8, math.pi / 8) if q.name == "theta" else
+                       (q.nominal - (q.high - q.low) / 32, q.nominal + (q.high - q.low) / 32)) for q in p.parameters}
+    sub = types.SimpleNamespace(id="box", norm=p.norm, band=p.band, lft=p.lft.restrict(ranges),
+                                parameters=p.parameters)
+    r = _frequency_cover(sub, p.band, p.bound)
+    for name, (ok, why) in _verdicts(sub, r).items():
+        assert ok is True, f"{name}: {why}"
+    for mutation in ("value lowered by 1e-2", "G of the frequency block removed"):
+        for name, (ok, why) in _verdicts(sub, _tampered(r, FREQUENCY_MUTATIONS[mutation])).items():
+            assert ok is False, f"{name} did not reject '{mutation}': {ok} {why}"

@@ -18,10 +18,18 @@ dispatches on ``obj["kind"]``.  The formats are version 1:
          "intervals": [{"lo": .., "hi": .., "w0": .., "value": ..,
                         "scaling": [per block: d_i, or the r channel scales of a repeated scalar],
                         "D": [{"re": [[..]], "im": [[..]]} per block],
-                        "G": [{"re": .., "im": ..} or null per block]}, ...]}
+                        "G": [{"re": .., "im": ..} or null per block],
+                        "frequency": null or {"groups": [sizes], "basis": {"re": .., "im": ..}}}, ...]}
 
     ``D`` and ``G`` are given in the balanced coordinates ``T_l M T_r^-1``,
-    ``T = blkdiag(d_i I or diag(t_i))`` named by ``scaling``.
+    ``T = blkdiag(d_i I or diag(t_i))`` named by ``scaling``.  An interval
+    without ``frequency`` holds scalings of ``M(jw)``, extended to the
+    interval through the Hamiltonian test; one with it treats the frequency
+    as a repeated real parameter of the interval (:mod:`vvbench.mu.frequency`):
+    its ``scaling``, ``D`` and ``G`` list the frequency blocks first (real,
+    sizes ``groups``, on the states in the basis ``basis``), then the
+    structure's blocks, and they make the LMI of the constant matrix ``M_w``
+    negative definite (:class:`FrequencyBlocks`).
 
 ``"dg-boxes"`` (:class:`DGBoxes`)
     A split tree of the parameter box with a ``"dg-intervals"`` certificate
@@ -47,11 +55,11 @@ the solver's object from a record's fields (``D``, ``G``, ``value``,
 ``scaling``).
 """
 from .base import BOX_STATUSES, CertificateError, CertificateRecord, _field
-from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit
+from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit, FrequencyBlocks
 from .prob import ProbBox, ProbBoxes
 
 __all__ = [
-    "CertificateError", "CertificateRecord", "DGInterval", "DGIntervals", "DGSplit", "DGBoxes",
+    "CertificateError", "CertificateRecord", "DGInterval", "DGIntervals", "DGSplit", "DGBoxes", "FrequencyBlocks",
     "ProbBox", "ProbBoxes", "load_certificate", "KINDS", "BOX_STATUSES",
 ]
 

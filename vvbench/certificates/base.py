@@ -81,7 +81,7 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _complex_matrix(x, where, shape) -> np.ndarray:
+def _complex_matrix(x, where, shape, hermitian: bool = True) -> np.ndarray:
     re, im = _field(x, "re", where), _field(x, "im", where)
     try:
         m = np.asarray(re, float) + 1j * np.asarray(im, float)
@@ -91,7 +91,7 @@ def _complex_matrix(x, where, shape) -> np.ndarray:
         raise CertificateError(f"{where}: expected a {shape[0]}x{shape[1]} matrix, got shape {m.shape}")
     if not np.all(np.isfinite(m)):
         raise CertificateError(f"{where}: expected finite entries")
-    if np.abs(m - m.conj().T).max(initial=0.0) > HERMITIAN_RTOL * max(np.abs(m).max(initial=0.0), 1e-300):
+    if hermitian and np.abs(m - m.conj().T).max(initial=0.0) > HERMITIAN_RTOL * max(np.abs(m).max(initial=0.0), 1e-300):
         raise CertificateError(f"{where}: expected a Hermitian matrix")
     return _frozen(m)
 

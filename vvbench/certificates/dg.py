@@ -8,7 +8,7 @@ from typing import Any, ClassVar, Iterator, Mapping
 
 import numpy as np
 
-from vvbench.lft.structure import BlockStructure
+from vvbench.lft.structure import Block, BlockStructure
 
 from .base import (_PER_BLOCK, CertificateError, CertificateRecord, _block, _complex_json,
                    _complex_matrix, _count, _field, _frozen, _header, _join, _list, _number, _string)
@@ -35,6 +35,14 @@ class DGInterval:
     G : tuple of ndarray or None
         Per block, Hermitian ``(r, r)`` for a repeated real scalar; ``None`` (zero) otherwise
         and wherever the scalings use none.
+    frequency : FrequencyBlocks or None
+        None for scalings of ``M(jw)`` itself, proved on the interval through the
+        Hamiltonian test.  Otherwise the frequency is a repeated real parameter of the
+        interval (:mod:`vvbench.mu.frequency`): ``scaling``, ``D`` and ``G`` are those of
+        the augmented structure (the frequency blocks first, of sizes
+        ``frequency.groups``, then the blocks of the certificate), at the constant matrix
+        ``M_w`` built in the state basis ``frequency.basis`` from ``w0 = (lo + hi) / 2``
+        and ``h = (hi - lo) / 2``; the interval is finite.
     """
 
     lo: float
@@ -44,14 +52,18 @@ class DGInterval:
     scaling: tuple
     D: tuple
     G: tuple
+    frequency: Any = None
 
     def to_json(self) -> dict:
-        return {
+        out = {
             "lo": self.lo, "hi": self.hi, "w0": self.w0, "value": self.value,
             "scaling": [float(x[0]) if x.size == 1 else x.tolist() for x in self.scaling],
             "D": [_complex_json(d) for d in self.D],
             "G": [None if g is None else _complex_json(g) for g in self.G],
         }
+        if self.frequency is not None:
+            out["frequency"] = {"groups": list(self.frequency.groups), "basis": _complex_json(self.frequency.basis)}
+        return out
 
     @classmethod
     def from_json(cls, obj, structure: BlockStructure, where: str = "interval") -> "DGInterval":
@@ -62,6 +74,13 @@ class DGInterval:
             raise CertificateError(f"{where}: expected lo <= hi, got [{lo!r}, {hi!r}]")
         w0 = _number(_field(obj, "w0", where), _join(where, "w0"), finite=False)
         value = _number(_field(obj, "value", where), _join(where, "value"))
+        frequency = None
+        if isinstance(obj, Mapping) and obj.get("frequency") is not None:
+            frequency = FrequencyBlocks.from_json(obj["frequency"], _join(where, "frequency"))
+            if not (math.isfinite(hi) and lo < hi):
+                raise CertificateError(f"{where}: a frequency-parameter interval needs finite lo < hi, "
+                                       f"got [{lo!r}, {hi!r}]")
+            structure = frequency.structure(structure)
         n = len(structure)
         scaling = []
         for i, (b, x) in enumerate(zip(structure, _list(_field(obj, "scaling", where), _join(where, "scaling"), n, _PER_BLOCK))):
@@ -85,7 +104,7 @@ class DGInterval:
                 G.append(_complex_matrix(x, at, (b.rows, b.rows)))
             else:
                 raise CertificateError(f"{at}: expected null for the {b.kind} block {b.name!r}")
-        return cls(lo, hi, w0, value, tuple(scaling), D, tuple(G))
+        return cls(lo, hi, w0, value, tuple(scaling), D, tuple(G), frequency)
 
     @classmethod
     def from_interval(cls, interval, band=None) -> "DGInterval":
@@ -95,10 +114,48 @@ class DGInterval:
         lo, hi = float(interval.lo), float(interval.hi)
         if band is not None:
             lo, hi = max(lo, float(band[0])), min(hi, float(band[1]))
+        fb = c.info.get("frequency")
+        if fb is not None and (lo, hi) != (float(interval.lo), float(interval.hi)):
+            # the scalings hold for the interval they were built on (its middle and half-width
+            # define the matrix), so it is kept whole; it may reach past the band
+            lo, hi = float(interval.lo), float(interval.hi)
         return cls(lo, hi, float(c.info.get("w0", math.nan)), float(interval.value),
                    tuple(_frozen(np.atleast_1d(np.asarray(x, float))) for x in c.info["scaling"]),
                    tuple(_frozen(np.asarray(d, complex)) for d in c.D),
-                   tuple(None if g is None else _frozen(np.asarray(g, complex)) for g in c.G))
+                   tuple(None if g is None else _frozen(np.asarray(g, complex)) for g in c.G),
+                   None if fb is None else FrequencyBlocks(_frozen(np.asarray(fb.basis, complex)),
+                                                           tuple(int(g) for g in fb.groups)))
+
+
+@dataclass(frozen=True, eq=False)
+class FrequencyBlocks:
+    """The frequency blocks of a frequency-parameter interval (:class:`DGInterval`).
+
+    Attributes
+    ----------
+    basis : ndarray
+        ``(n, n)`` complex, invertible: the state basis ``T`` the frequency blocks refer to.
+    groups : tuple of int
+        Sizes of the frequency blocks, in ``T``'s column order; they sum to ``n``.
+    """
+
+    basis: np.ndarray
+    groups: tuple
+
+    def structure(self, structure: BlockStructure) -> BlockStructure:
+        """The augmented structure: a real block ``frequency#k`` of size ``groups[k]`` each, then ``structure``."""
+        return BlockStructure([Block(f"frequency#{k}", "real", g) for k, g in enumerate(self.groups)]
+                              + list(structure))
+
+    @classmethod
+    def from_json(cls, obj, where: str = "frequency") -> "FrequencyBlocks":
+        groups = _list(_field(obj, "groups", where), _join(where, "groups"))
+        groups = tuple(_count(g, f"{_join(where, 'groups')}[{i}]") for i, g in enumerate(groups))
+        if not groups or min(groups) < 1:
+            raise CertificateError(f"{_join(where, 'groups')}: expected positive block sizes, got {list(groups)}")
+        n = sum(groups)
+        basis = _complex_matrix(_field(obj, "basis", where), _join(where, "basis"), (n, n), hermitian=False)
+        return cls(_frozen(basis), groups)
 
 
 @dataclass(frozen=True, eq=False)

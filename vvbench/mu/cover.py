@@ -34,6 +34,7 @@ A complete cover's certificate is a ``"dg-intervals"`` record
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -44,6 +45,8 @@ from vvbench.mu import (Certificate, DGProblem, FrequencyInterval, certificate_h
                         channel_scaling, make_certificate, osborne_scaling, scaling_vectors)
 from vvbench.numerics import freqresp
 from vvbench.certificates import DGIntervals
+
+from .frequency import frequency_basis, frequency_matrix
 
 #: Smallest step, relative to the band width, that a reused certificate must win before a solve.
 MIN_REUSE_STEP = 0.02
@@ -63,6 +66,18 @@ LOOK_AHEAD, MAX_LOOK_AHEAD = 1.0, 1.5
 CROSSING_MARGIN = 1e-4
 #: Maximum number of intervals of one cover (a guard against stalling at a crossing).
 MAX_INTERVALS = 2000
+#: Frequency-parameter covers (``cover_band(frequency=True)``): the first interval tried is the band
+#: divided by FIRST_PIECES; an interval proved lets the next be GROWTH times longer, one not proved is
+#: halved, down to MIN_PIECE of the band, below which one step of the Hamiltonian walk is taken.
+#: Measured on Req2 loop 1, optimal gains, a box of 1/16 of every range: the whole band [0, 12]
+#: fails in the solver (60 to 90 s), its halves are proved (1.1017, 1.3987) in 8 to 10 s each.
+FIRST_PIECES, GROWTH, MIN_PIECE = 2, 2.0, 1.0 / 64
+#: Margins of a frequency-parameter interval's LMI, for a checker that bounds its own rounding
+#: errors (on Req2 about 3e-4 of the LMI's terms, where the scalings of the optimum leave 1e-7):
+#: the scalings are solved for the box and the interval inflated by 1 + FREQUENCY_INFLATION (a
+#: margin in the uncertainty channels, as Sweeper.solve), and the value is the smallest they
+#: prove times 1 + FREQUENCY_SLACK (a margin in the performance channels).
+FREQUENCY_INFLATION, FREQUENCY_SLACK = 1e-3, 1e-3
 
 
 @dataclass
@@ -131,6 +146,9 @@ class Sweeper:
         #: no D-G solve starts unless the longest one so far still fits before it
         self.deadline = math.inf
         self._longest_solve = 0.0
+        self._longest_frequency_solve = 0.0
+        #: compiled D-G problems of the augmented structures, by their frequency blocks
+        self._frequency_dg = {}
 
     def matrix(self, w: float) -> np.ndarray:
         M = self.lfr.frequency_lft([w])[1][0]
@@ -142,8 +160,7 @@ class Sweeper:
 
     def scaled(self, M, d):
         """``T_l M T_r^-1`` with ``T = blkdiag(d_i I)``: an exact similarity commuting with Delta."""
-        r, c = self.channel_scales(d)
-        return r[:, None] * M / c[None, :]
+        return _scaled(M, d, self.structure, self.n_out, self.n_in)
 
     def scaled_ss(self, d):
         A, B, C, D = self.ss
@@ -183,7 +200,7 @@ class Sweeper:
         if time.monotonic() + 1.2 * self._longest_solve > self.deadline:
             raise _OutOfTime
         t0 = time.monotonic()
-        d = _balance(M, self) if balance is None else balance
+        d = _balance(M, self.structure, self.n_out, self.n_in) if balance is None else balance
         if d is None:
             d = [np.ones(1)] * len(self.structure)
         Ms = self.scaled(M, d)
@@ -203,6 +220,58 @@ class Sweeper:
             return make_certificate(Ms, self.structure, D, G, "gain", self.n_out, self.n_in,
                                     method=c.info.get("method"), w0=w, status=ub.status,
                                     inflation=inflation, scaling=d)
+
+    def solve_on(self, lo: float, hi: float) -> FrequencyInterval:
+        """D-G scalings that bound the gain on the whole of ``[lo, hi]`` at once.
+
+        The frequency is a repeated real parameter of the interval
+        (:mod:`vvbench.mu.frequency`: Ferreres & Biannic, ACC 1998): one
+        solve of the augmented structure, in the modal basis with the states
+        the interval moves most in one full block.  The certificate's
+        structure is the augmented one; its ``info`` holds the basis
+        (``"frequency"``: a :class:`~vvbench.mu.frequency.FrequencyBasis`),
+        the balancing (``"scaling"``) and ``"w0"``, the interval's middle.
+
+        Raises
+        ------
+        ValueError
+            The solver found no usable scalings (or, for a stability
+            sweeper, the interval is not finite: not supported).
+        """
+        if self.kind != "gain":
+            raise ValueError("frequency-parameter intervals certify a gain; this sweeper certifies stability")
+        if time.monotonic() + 1.2 * self._longest_frequency_solve > self.deadline:
+            raise _OutOfTime
+        t0 = time.monotonic()
+        fb = frequency_basis(self.ss[0], lo, hi)
+        aug = fb.structure(self.structure)
+        dg = self._frequency_dg.get(fb.groups)
+        if dg is None:  # no fallback solver: a failed interval is split, not solved again 10x slower
+            dg = self._frequency_dg[fb.groups] = DGProblem(aug, self.n_out, self.n_in, fallback=False)
+        M = frequency_matrix(self.ss, lo, hi, fb.basis)
+        d = _balance(M, aug, self.n_out, self.n_in)
+        if d is None:
+            d = [np.ones(1)] * len(aug)
+        Ms = _scaled(M, d, aug, self.n_out, self.n_in)
+        k = 1 + FREQUENCY_INFLATION
+        Mk = Ms.copy()
+        Mk[: aug.cols] *= k
+        try:
+            ub = dg.upper_bound(Mk)
+        finally:
+            self._longest_frequency_solve = max(self._longest_frequency_solve, time.monotonic() - t0)
+        c = ub.certificate
+        if c is None or not math.isfinite(c.value):
+            raise ValueError(f"no usable scalings on [{lo:.9g}, {hi:.9g}] rad/s ({ub.status})")
+        with np.errstate(all="ignore"):
+            cert = make_certificate(Ms, aug, [k**2 * x for x in c.D], [None if g is None else k * g for g in c.G],
+                                    "gain", self.n_out, self.n_in,
+                                    method="frequency-parameter", w0=0.5 * (lo + hi), status=ub.status,
+                                    scaling=d, frequency=fb)
+        if not math.isfinite(cert.value):
+            raise ValueError(f"the scalings on [{lo:.9g}, {hi:.9g}] rad/s prove no finite value")
+        cert = dataclasses.replace(cert, value=cert.value * (1 + FREQUENCY_SLACK))
+        return FrequencyInterval(float(lo), float(hi), cert.value, cert)
 
     def interval(self, w, cert, target, band) -> FrequencyInterval:
         """The interval of ``cert`` around ``w``, clipped to ``band`` and to where a checker can confirm it.
@@ -249,7 +318,7 @@ class Sweeper:
 
 def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf,
                hints=(), on_excess=None, max_failures: int | None = None,
-               max_solves: int | None = None) -> Cover:
+               max_solves: int | None = None, frequency: bool = False) -> Cover:
     """Cover ``band`` with certified intervals of value ``max(target, local bound)``.
 
     Parameters
@@ -279,6 +348,17 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         many: where the worst case of a box lies just below the target the
         intervals shrink without end (measured on Req2 loop 2: one box's cover
         took 139 solves, 113 s, and failed); its parts are easier.
+    frequency : bool
+        Cover with frequency-parameter intervals (:meth:`Sweeper.solve_on`:
+        one solve certifies a whole interval, through lightly damped modes
+        too), from the band's lower end: an interval proved below the
+        target is kept and the next one tried :data:`GROWTH` times longer;
+        one that is not is halved, down to :data:`MIN_PIECE` of the band,
+        below which one interval of the pointwise walk is taken (so the
+        cover always advances, at the local bound where that exceeds the
+        target).  A solve here costs about ten pointwise ones on Req2 (the
+        LMI is twice as large), so this pays where pointwise intervals are
+        short: near a resonance, with a target close to the local peak.
 
     Notes
     -----
@@ -301,7 +381,7 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
             return f"pole of M(s) on the imaginary axis at {w:.9g} rad/s: unbounded gain"
         prev = state["prev"]
-        balance = _balance(M, sweeper)  # once per frequency: for the reuse and for every solve
+        balance = _balance(M, sweeper.structure, sweeper.n_out, sweeper.n_in)  # once per frequency: for the reuse and for every solve
         iv = _reuse(sweeper, M, w, prev, hints, state["target"], width, band, balance)
         if iv is not None:
             out.reused += 1
@@ -351,6 +431,10 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
 
     sweeper.deadline = deadline
     try:
+        if frequency:
+            if not math.isfinite(wmax):
+                raise ValueError(f"a frequency-parameter cover needs a finite band, got [{wmin:.6g}, {wmax}]")
+            return _frequency_walk(out, sweeper, step, wmin, wmax, state, deadline, max_solves)
         return _walk(out, step, wmin, wmax, width, state, deadline)
     except _OutOfTime:
         out.message = "deadline: no time left for another D-G solve"
@@ -409,6 +493,46 @@ def _walk(out, step, wmin, wmax, width, state, deadline):
     return out
 
 
+def _frequency_walk(out, sweeper, step, wmin, wmax, state, deadline, max_solves):
+    """The walk of ``cover_band(frequency=True)`` (see there)."""
+    width = wmax - wmin
+    reach, span = wmin, width / FIRST_PIECES
+    while reach < wmax:
+        if time.monotonic() > deadline or len(out.intervals) >= MAX_INTERVALS:
+            out.message = f"deadline or {MAX_INTERVALS} intervals: stopped at {reach:.6g} rad/s"
+            return out
+        if span >= MIN_PIECE * width:
+            if max_solves is not None and out.solves >= max_solves:
+                out.message = f"gave up after {max_solves} D-G solves at {reach:.6g} rad/s"
+                return out
+            hi = reach + span
+            if hi > wmax - 0.25 * span:  # no sliver left for a last interval
+                hi = wmax
+            try:
+                iv = sweeper.solve_on(reach, hi)
+            except (ValueError, np.linalg.LinAlgError):
+                iv = None
+            out.solves += 1
+            if iv is not None and iv.value <= state["target"]:
+                out.intervals.append(iv)
+                reach, span = hi, GROWTH * (hi - reach)
+            else:
+                span = 0.5 * (hi - reach)
+            continue
+        # too short for a frequency interval here: one pointwise interval from the covered end
+        nxt = _advance(step, reach, True, width)
+        if not isinstance(nxt, FrequencyInterval):
+            out.message = nxt
+            return out
+        out.intervals.append(nxt)
+        state["prev"] = nxt.certificate
+        # frequency intervals again once pointwise ones grow past their shortest
+        reach, span = min(nxt.hi, wmax), 2 * (min(nxt.hi, wmax) - reach)
+    out.intervals.sort(key=lambda iv: iv.lo)
+    out.complete = True
+    return out
+
+
 def _w0(iv):
     """The frequency an interval's certificate was computed at (its middle if unknown)."""
     w0 = iv.certificate.info.get("w0")
@@ -457,7 +581,13 @@ def _inflations(start):
     return out + [1.0]
 
 
-def _balance(M, sweeper):
+def _scaled(M, d, structure, n_out, n_in):
+    """``T_l M T_r^-1`` for the per-block (or per-channel) scalings ``d``."""
+    r, c = scaling_vectors(structure, d, n_out, n_in)
+    return r[:, None] * M / c[None, :]
+
+
+def _balance(M, structure, n_out, n_in):
     """Osborne scalings of ``M``, one per block or per channel, None if degenerate.
 
     Channel-wise balancing (:func:`vvbench.mu.channel_scaling`) where it
@@ -471,13 +601,12 @@ def _balance(M, sweeper):
         return all(np.all(np.isfinite(x)) and np.all(x > 0) for x in d)
 
     with np.errstate(all="ignore"):
-        blockwise = [np.atleast_1d(x) for x in osborne_scaling(M, sweeper.structure, sweeper.n_out,
-                                                               sweeper.n_in)][:len(sweeper.structure)]
-        channelwise = channel_scaling(M, sweeper.structure, sweeper.n_out, sweeper.n_in)
+        blockwise = [np.atleast_1d(x) for x in osborne_scaling(M, structure, n_out, n_in)][:len(structure)]
+        channelwise = channel_scaling(M, structure, n_out, n_in)
         cands = [d for d in (blockwise, channelwise) if ok(d)]
         if not cands:
             return None
-        norms = [np.linalg.norm(sweeper.scaled(M, d), 2) for d in cands]
+        norms = [np.linalg.norm(_scaled(M, d, structure, n_out, n_in), 2) for d in cands]
     if len(cands) == 2 and norms[1] * CHANNEL_GAIN < norms[0]:
         return channelwise
     return cands[0]
@@ -493,8 +622,10 @@ def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band, d):
     Hamiltonian pencil, about half a D-G solve.  ``d``: :func:`_balance` at
     ``M`` (or None).
     """
+    # frequency-parameter scalings belong to another (augmented) structure
+    hints = [c for c in hints if c.structure == sweeper.structure]
     near = sorted(hints, key=lambda c: abs(c.info.get("w0", math.inf) - w))[:MAX_HINTS]
-    candidates = ([prev] if prev is not None else []) + near
+    candidates = ([prev] if prev is not None and prev.structure == sweeper.structure else []) + near
     if d is not None:  # the balanced matrix with unit D, G = 0
         candidates.append(Certificate(sweeper.structure, tuple(np.eye(b.rows, dtype=complex) for b in sweeper.structure),
                                       (None,) * len(sweeper.structure), math.inf, sweeper.kind, sweeper.n_out,
