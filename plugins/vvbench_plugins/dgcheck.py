@@ -32,7 +32,9 @@ middle ``w0`` and half-width ``h`` and the record's state basis ``T``, this
 checker builds ``M_w = [[-jh T^-1 R T, T^-1 R B], [-jh C R T, D + C R B]]``,
 ``R = (j w0 I - A)^-1`` (whose upper LFT with ``delta I``, ``delta`` in
 ``[-1, 1]``, is ``M(j(w0 + h delta))``), and tests the scalings of the
-augmented structure (the frequency blocks first) at it.
+augmented structure (the frequency blocks first) at it
+(:func:`vvbench.mu.frequency_matrix`; ``dg-validate`` builds it with its own
+code).
 
 Fan, Tits & Doyle (IEEE TAC 36(1), 1991) for the bound; Ferreres & Biannic
 (IJRNC 11, 2001) for the frequency intervals.
@@ -44,7 +46,7 @@ import numpy as np
 
 from vvbench import hookimpl
 from vvbench.certificates import CertificateError, DGBoxes, DGIntervals
-from vvbench.mu import Certificate, certified_interval, check_certificate, scaling_vectors
+from vvbench.mu import Certificate, certified_interval, check_certificate, frequency_matrix, scaling_vectors
 from vvbench.numerics import freqresp
 
 KIND = DGIntervals.kind
@@ -73,19 +75,15 @@ MAX_BASIS_COND = 1e10
 
 
 def _frequency_matrix(problem, iv, k):
-    """The constant ``M_w`` of a frequency-parameter interval (module docstring), built here."""
-    A, B, C, D = problem.lft.interconnection()
-    n = A.shape[0]
+    """The constant ``M_w`` of a frequency-parameter interval (module docstring) from the problem's state space."""
+    ss = problem.lft.interconnection()
+    n = ss[0].shape[0]
     T = np.asarray(iv.frequency.basis, complex)
     if T.shape != (n, n):
         raise Rejected(f"interval {k}: its state basis is {T.shape}, the problem has {n} states")
     if not np.linalg.cond(T) < MAX_BASIS_COND:
         raise Rejected(f"interval {k}: its state basis is singular or nearly (condition {np.linalg.cond(T):.3g})")
-    w0, h = 0.5 * (iv.lo + iv.hi), 0.5 * (iv.hi - iv.lo)
-    X = np.linalg.solve(1j * w0 * np.eye(n) - A, np.hstack([T, B]))
-    top = np.linalg.solve(T, X)
-    return np.vstack([np.hstack([-1j * h * top[:, :n], top[:, n:]]),
-                      np.hstack([-1j * h * (C @ X[:, :n]), D + C @ X[:, n:]])])
+    return frequency_matrix(ss, iv.lo, iv.hi, T)
 
 
 def _check_frequency_interval(problem, structure, iv, k):

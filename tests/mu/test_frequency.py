@@ -7,7 +7,7 @@ import pytest
 
 from vvbench import problem
 from vvbench.mu import Sweeper, cover_band, cover_certificate
-from vvbench.mu.frequency import frequency_basis, frequency_matrix, frequency_structure
+from vvbench.mu import frequency_basis, frequency_matrix, frequency_structure
 from vvbench.numerics import freqresp
 
 from ..toys import DampedModeToy
@@ -113,3 +113,23 @@ def test_the_certificate_of_a_frequency_cover_round_trips_with_its_basis():
     iv = back.intervals[0]
     assert iv.frequency is not None and sum(iv.frequency.groups) == 2
     assert len(iv.D) == len(iv.frequency.groups) + len(sw.structure)
+
+
+def test_a_fallback_cover_fills_what_the_pointwise_walk_left_with_frequency_intervals():
+    toy = DampedModeToy()
+    target = 1.01 * toy.truth()
+    # measured: the pointwise walk alone needs 13 solves here
+    alone = cover_band(Sweeper(toy.lft), toy.band, target, max_solves=4)
+    assert not alone.complete and "gave up after 4" in alone.message
+    cover = cover_band(Sweeper(toy.lft), toy.band, target, max_solves=4, frequency="fallback")
+    assert cover.complete, cover.message
+    assert toy.truth() <= cover.value <= target
+    methods = [iv.certificate.info.get("method") for iv in cover.intervals]
+    assert "frequency-parameter" in methods and len(set(methods)) > 1
+    reach = toy.band[0]
+    for iv in cover.intervals:
+        assert iv.lo <= reach, f"gap [{reach}, {iv.lo}]"
+        reach = max(reach, iv.hi)
+    assert reach >= toy.band[1]
+    with pytest.raises(ValueError, match="frequency must be"):
+        cover_band(Sweeper(toy.lft), toy.band, target, frequency="sometimes")

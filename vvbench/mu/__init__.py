@@ -14,12 +14,15 @@ affine LMI of :mod:`~vvbench.mu.lmi_basis` solved by :mod:`~vvbench.mu.ipm`
 or :mod:`~vvbench.mu.clarabel_sdp`, tested against the cvxpy formulation of
 :mod:`~vvbench.mu.reference`; :mod:`~vvbench.mu.certificate` and
 :mod:`~vvbench.mu.interval` (certificates at a frequency and on an interval);
-:mod:`~vvbench.mu.cover` (band covers).
+:mod:`~vvbench.mu.frequency` (the frequency as a repeated real parameter of
+an interval: one D-G bound for all of it); :mod:`~vvbench.mu.cover` (band
+covers).
 """
 
 from .certificate import (Certificate, certificate_holds, certificate_holds_at, certified_value,
                           check_certificate, lmi_matrix, make_certificate)
 from .interval import FrequencyInterval, certified_interval
+from .frequency import FrequencyBasis, frequency_basis, frequency_matrix, frequency_structure
 from .lower import LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound
 from .lower_gain import worst_case_gain_lower_bound
 from .balance import channel_scaling, osborne_scaling, scaling_vectors
@@ -29,6 +32,7 @@ from .cover import Cover, Sweeper, cover_band, cover_certificate  # noqa: E402
 
 __all__ = [
     "FrequencyInterval", "certified_interval",
+    "FrequencyBasis", "frequency_basis", "frequency_matrix", "frequency_structure",
     "LowerBound", "lower_bound", "mu_from_delta", "power_iteration", "real_lower_bound",
     "worst_case_gain_lower_bound",
     "Certificate", "certificate_holds", "certificate_holds_at", "certified_value", "check_certificate",

@@ -318,7 +318,7 @@ class Sweeper:
 
 def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf,
                hints=(), on_excess=None, max_failures: int | None = None,
-               max_solves: int | None = None, frequency: bool = False) -> Cover:
+               max_solves: int | None = None, frequency: bool | str = False) -> Cover:
     """Cover ``band`` with certified intervals of value ``max(target, local bound)``.
 
     Parameters
@@ -348,8 +348,9 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         many: where the worst case of a box lies just below the target the
         intervals shrink without end (measured on Req2 loop 2: one box's cover
         took 139 solves, 113 s, and failed); its parts are easier.
-    frequency : bool
-        Cover with frequency-parameter intervals (:meth:`Sweeper.solve_on`:
+    frequency : {False, True, "fallback"}
+        False: the pointwise walk alone.  True: cover with frequency-parameter
+        intervals (:meth:`Sweeper.solve_on`:
         one solve certifies a whole interval, through lightly damped modes
         too), from the band's lower end: an interval proved below the
         target is kept and the next one tried :data:`GROWTH` times longer;
@@ -359,6 +360,9 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         target).  A solve here costs about ten pointwise ones on Req2 (the
         LMI is twice as large), so this pays where pointwise intervals are
         short: near a resonance, with a target close to the local peak.
+        ``"fallback"``: the pointwise walk first (within ``max_solves``);
+        if it stops incomplete, the parts of the band it left uncovered by
+        frequency-parameter intervals, within ``max_solves`` more solves.
 
     Notes
     -----
@@ -431,11 +435,26 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
 
     sweeper.deadline = deadline
     try:
-        if frequency:
-            if not math.isfinite(wmax):
-                raise ValueError(f"a frequency-parameter cover needs a finite band, got [{wmin:.6g}, {wmax}]")
-            return _frequency_walk(out, sweeper, step, wmin, wmax, state, deadline, max_solves)
-        return _walk(out, step, wmin, wmax, width, state, deadline)
+        if frequency not in (False, True, "fallback"):
+            raise ValueError(f"frequency must be False, True or 'fallback', got {frequency!r}")
+        if frequency and not math.isfinite(wmax):
+            raise ValueError(f"a frequency-parameter cover needs a finite band, got [{wmin:.6g}, {wmax}]")
+        if frequency is True:
+            gaps = [(wmin, wmax)]
+        else:
+            out = _walk(out, step, wmin, wmax, width, state, deadline)
+            if out.complete or not frequency or out.message.startswith("pole"):
+                return out
+            gaps = _gaps(out.intervals, wmin, wmax)
+        cap = None if max_solves is None else out.solves + max_solves
+        why = out.message
+        for a, b in gaps:
+            if not _frequency_walk(out, sweeper, step, a, b, width, state, deadline, cap):
+                out.message = f"{why}; then frequency intervals: {out.message}" if why else out.message
+                return out
+        out.intervals.sort(key=lambda iv: iv.lo)
+        out.complete, out.message = True, ""
+        return out
     except _OutOfTime:
         out.message = "deadline: no time left for another D-G solve"
         return out
@@ -493,18 +512,34 @@ def _walk(out, step, wmin, wmax, width, state, deadline):
     return out
 
 
-def _frequency_walk(out, sweeper, step, wmin, wmax, state, deadline, max_solves):
-    """The walk of ``cover_band(frequency=True)`` (see there)."""
-    width = wmax - wmin
-    reach, span = wmin, width / FIRST_PIECES
+def _gaps(intervals, wmin, wmax):
+    """The parts of ``[wmin, wmax]`` that no interval covers, in order."""
+    out, reach = [], wmin
+    for iv in sorted(intervals, key=lambda iv: iv.lo):
+        if iv.lo > reach:
+            out.append((reach, min(iv.lo, wmax)))
+        reach = max(reach, iv.hi)
+        if reach >= wmax:
+            break
+    if reach < wmax:
+        out.append((reach, wmax))
+    return [(a, b) for a, b in out if b > a]
+
+
+def _frequency_walk(out, sweeper, step, wmin, wmax, band_width, state, deadline, max_solves):
+    """The walk of ``cover_band(frequency=...)`` on ``[wmin, wmax]`` (see there): True when it is
+    covered (the intervals appended to ``out``), else False with ``out.message`` saying why.
+    ``max_solves`` caps ``out.solves``; steps are relative to ``band_width``, the whole band's."""
+    width = band_width
+    reach, span = wmin, min(wmax - wmin, width / FIRST_PIECES)
     while reach < wmax:
         if time.monotonic() > deadline or len(out.intervals) >= MAX_INTERVALS:
             out.message = f"deadline or {MAX_INTERVALS} intervals: stopped at {reach:.6g} rad/s"
-            return out
+            return False
         if span >= MIN_PIECE * width:
             if max_solves is not None and out.solves >= max_solves:
-                out.message = f"gave up after {max_solves} D-G solves at {reach:.6g} rad/s"
-                return out
+                out.message = f"gave up after {out.solves} D-G solves at {reach:.6g} rad/s"
+                return False
             hi = reach + span
             if hi > wmax - 0.25 * span:  # no sliver left for a last interval
                 hi = wmax
@@ -523,14 +558,12 @@ def _frequency_walk(out, sweeper, step, wmin, wmax, state, deadline, max_solves)
         nxt = _advance(step, reach, True, width)
         if not isinstance(nxt, FrequencyInterval):
             out.message = nxt
-            return out
+            return False
         out.intervals.append(nxt)
         state["prev"] = nxt.certificate
         # frequency intervals again once pointwise ones grow past their shortest
         reach, span = min(nxt.hi, wmax), 2 * (min(nxt.hi, wmax) - reach)
-    out.intervals.sort(key=lambda iv: iv.lo)
-    out.complete = True
-    return out
+    return True
 
 
 def _w0(iv):

@@ -141,7 +141,8 @@ class Prover:
                 pass
         t0 = time.monotonic()
         cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints, max_failures=2,
-                           max_solves=self.cfg.band_solves)
+                           max_solves=self.cfg.band_solves,
+                           frequency="fallback" if self.cfg.band_frequency else False)
         self._timed(t0, cover.solves)
         box.hints = [iv.certificate for iv in cover.intervals][-8:]
         return cover.complete and cover.value <= p.bound
