@@ -48,3 +48,9 @@ def test_a_tight_target_needs_more_solves_than_a_loose_one():
     loose = cover_band(Sweeper(toy.lft), toy.band, 1.2 * _truth(), max_solves=300)
     assert tight.complete and loose.complete
     assert loose.solves + loose.reused < tight.solves + tight.reused
+
+
+@pytest.mark.parametrize("band", [(6.0, 5.0), (5.0, 5.0), (-1.0, 2.0), (float("nan"), 2.0)])
+def test_a_band_that_is_not_an_interval_is_a_one_line_error(band):
+    with pytest.raises(ValueError, match=r"band must satisfy 0 <= wmin < wmax .*got"):
+        cover_band(Sweeper(ResonantToy().lft), band, 10.0)

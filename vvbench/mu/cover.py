@@ -372,6 +372,8 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
     incomplete, with a message naming the pole (the gain is unbounded).
     """
     wmin, wmax = float(band[0]), float(band[1])
+    if not (0 <= wmin < wmax):  # NaN fails too
+        raise ValueError(f"band must satisfy 0 <= wmin < wmax (wmax may be inf), got [{band[0]!r}, {band[1]!r}]")
     out = Cover((wmin, wmax))
     hints = list(hints)
     # the scale of the steps; on [wmin, inf) (a stability cover) that of the frequencies near wmin

@@ -29,8 +29,8 @@ while the states the interval moves a lot (the lightly damped modes inside
 or near it) keep a full block together.  Measured on Req2, loop 1, optimal
 gains, a box of 1/16 of every range, band halves ``[0, 6]`` and ``[6, 12]``
 (largest pointwise bound 1.1003 and 1.3986): all 39 states ``1 x 1``:
-1.5107 and 1.5115; the 13 states with ``h / |j w0 - lambda| > 0.1`` in
-one block: 1.1017 and 1.3987.
+1.5107 and 1.5115; the 13 states with ``|lambda| < 15`` in one block:
+1.1017 and 1.3989 (see :data:`MAX_COUPLED` for the cost).
 
 The split into blocks is free (any is sound); the basis must be invertible
 and is kept with the certificate, since the scalings refer to it
@@ -49,8 +49,11 @@ from vvbench.lft.structure import Block, BlockStructure
 #: A state is coupled with the others in one full frequency block when the interval moves its
 #: resolvent by more than this share: ``h / |j w0 - lambda_i| > COUPLING``.
 COUPLING = 0.1
-#: The largest full frequency block (the LMI's size grows with its square).
-MAX_COUPLED = 24
+#: The largest full frequency block (the LMI's unknowns grow with its square).  Measured on
+#: Req2, loop 1, the box of 1/16 (band halves [0, 6], [6, 12]): 4 states 1.5134 / 1.4866 in
+#: 7 s a solve, 8: 1.2141 / 1.4706 in 7 s, 12: 1.1028 / 1.4007 in 9 s, 17-18: 1.1028 / 1.4001
+#: in 14-23 s.
+MAX_COUPLED = 12
 #: Largest condition number of an eigenvector basis; beyond it the Schur basis (unitary) is used.
 MAX_BASIS_COND = 1e8
 #: Name prefix of the frequency blocks in an augmented structure.

@@ -156,8 +156,8 @@ class ProbMu(Analyzer):
         certifies a whole interval, through the lightly damped modes:
         :func:`vvbench.mu.cover_band` with ``frequency="fallback"``), within
         ``band_solves`` more solves.  Off by default: on ``req2:loop1@optimal``
-        (300 s, both cores) it gave ``[0 %, 1.56 %]`` in 270 s against
-        ``[0 %, 0 %]`` in 125 s without (a frequency solve costs about ten
+        (300 s, both cores) it gave ``[0 %, 0.78 %]`` in 270 s against
+        ``[0 %, 0 %]`` in 125 s without (a frequency solve costs about twenty
         pointwise ones there, and a box whose cover fails is split anyway).
     split : {"regression", "widest", "sensitivity"}
         The splitting rule (:mod:`.splitting`).
