@@ -20,8 +20,9 @@ def test_leaderboard_of_a_fake_campaign(tmp_path, problems, registry):
                  "ub / best lb", "Runs that did not end ok", "this analyzer always fails"):
         assert text in md and text in page
     assert (tmp_path / "figures" / "fake_grid4_optimal_theta.png").stat().st_size > 1000
-    assert (tmp_path / "figures" / "time_vs_tightness.png").exists()
-    assert page.count("data:image/png;base64,") == 2
+    for pid in ("fake_optimal", "fake_grid4_optimal"):  # one time-against-tightness figure per problem
+        assert (tmp_path / "figures" / f"{pid}_time.png").exists()
+    assert page.count("data:image/png;base64,") == 3
 
 
 def test_upper_bound_below_best_known_is_unsound(problems, registry, tmp_path):
@@ -46,7 +47,7 @@ def test_a_bound_nobody_checked_is_shown_apart_and_never_ranked(tmp_path, proble
     assert table["upper_bound"].isna()["test-claims"] and table.loc["test-claims", "claimed_why"] == "no certificate"
     assert table.loc["test-bounder", "rank"] < table.loc["test-claims", "rank"]
     paths = write_leaderboard(df, tmp_path)
-    claimed = f"{df.set_index('analyzer').loc['test-claims', 'upper_bound']:.6g} (no certificate)"
+    claimed = f"{df.set_index('analyzer').loc['test-claims', 'upper_bound']:.7g} (no certificate)"
     for text in (paths["markdown"].read_text(), paths["html"].read_text()):
         assert "claimed ub (not checked)" in text and "certified ub" in text
         assert claimed in text
@@ -126,10 +127,11 @@ def test_the_analyzers_draw_their_own_figures_through_the_hook(tmp_path, problem
     assert {c[0] for c in draws.calls} == {"fake@optimal", "fake/grid4@optimal"}
     assert {c[2] for c in draws.calls} == {"Result"}
     assert "fault-raise" not in {c[1] for c in draws.calls}
-    # the sampler's 4 figures are embedded byte for byte, besides the grid and timing figures
+    # the sampler's 4 figures are embedded byte for byte, besides the grid figure and the two
+    # problems' timing figures
     fig = tmp_path / "figures" / "fake_grid4_optimal_test-sampler_1.png"
     assert base64.b64encode(fig.read_bytes()).decode() in page and fig.name in md
-    assert page.count("data:image/png;base64,") == 2 + 4
+    assert page.count("data:image/png;base64,") == 3 + 4
     assert "test-sampler on fake@optimal, repetition 0 (drawn by plugin Draws)" in md
     assert "No figure" not in md
 
@@ -190,3 +192,74 @@ def test_a_family_swept_along_any_parameter_gets_its_figure_named_after_it(tmp_p
     md = write_leaderboard(df, tmp_path, registry=_plots_registry(), problems=[_Swept()])["markdown"].read_text()
     assert "Bounds against phi on toy/phi-grid" in md and "theta" not in md
     assert (tmp_path / "figures" / "toy_phi-grid_phi.png").stat().st_size > 1000
+
+
+def _prob_rows_with(*claims):
+    """As :func:`_prob_rows`, each claim with the settings that state its distribution."""
+    df = _prob_rows(*[c[:4] for c in claims])
+    df["settings"] = [json.dumps(c[4]) for c in claims]
+    return df
+
+
+def test_intervals_of_different_distributions_are_not_compared():
+    from vvbench.harness.scoring import distribution_of, probability_table
+
+    # a truncated-normal Monte Carlo interval far below a uniform guaranteed one: another probability
+    t = probability_table(_prob_rows_with(("prob-mu", 0.005, 0.037, None, {"marginals": {}}),
+                                          ("montecarlo-normal", 0.0, 0.001, 0.95, {"distribution": "normal"}),
+                                          ("montecarlo", 0.0212, 0.0261, 0.95, {"distribution": "uniform"})))
+    t = t.set_index("analyzer")
+    assert t.loc["prob-mu", "distribution"] == "uniform" and t.loc["prob-mu", "agreement"] == "agrees"
+    assert t.loc["montecarlo-normal", "distribution"] == "truncated normal"
+    assert t.loc["montecarlo-normal", "agreement"] == ""
+    # the same distribution is compared, and flagged where it misses
+    t = probability_table(_prob_rows_with(("prob-mu", 0.005, 0.02, None, {}),
+                                          ("montecarlo", 0.0212, 0.0261, 0.95, {"distribution": "uniform"})))
+    assert t.set_index("analyzer").loc["prob-mu", "agreement"].startswith("DISAGREES")
+    assert distribution_of('{"marginals": {"mB": "normal"}}') == 'marginals {"mB": "normal"}'
+    assert distribution_of(None) == distribution_of("not json") == "uniform"
+
+
+def test_numbers_are_printed_with_the_digits_that_tell_them_apart():
+    from vvbench.harness.leaderboard import _percent, _seconds, _sig
+
+    assert (_sig(1.000197), _sig(0.9999), _sig(1.0002)) == ("1.000197", "0.9999", "1.0002")
+    assert (_seconds(26.4619), _seconds(0.000194523), _seconds(2886.0)) == ("26.5", "0.000195", "2886")
+    assert (_percent(3.19339e-06, 3), _percent(0.0), _percent(0.0195)) == ("0.000319 %", "0 %", "1.95 %")
+    assert _sig(float("nan")) == _seconds(None) == _percent(float("nan")) == ""
+
+
+def test_the_summary_puts_each_problem_s_best_bounds_beside_the_paper(tmp_path, problems, registry):
+    df = run(problems, ["test-sampler", "test-bounder"], registry=registry)
+    paths = write_leaderboard(df, tmp_path)
+    md = paths["markdown"].read_text()
+    assert md.index("## Summary") < md.index("## Per problem")
+    summary = md[md.index("## Summary"):md.index("## Per problem")]
+    for pid in sorted(set(df["problem"])):
+        assert f"| {pid} |" in summary
+    # the best certified bound with its method and time, and its gap to the best verified lower bound
+    assert "(test-bounder, " in summary and " s) |" in summary and " % |" in summary
+    assert '<table class="summary">' in paths["html"].read_text()
+
+
+def test_the_published_rows_read_as_sentences():
+    from vvbench.harness.baselines import load_paper
+    from vvbench.harness.leaderboard import _paper_sentence
+
+    paper = load_paper()
+    row = paper[(paper["problem"] == "req1@optimal") & (paper["tool"] == "SMAC muub")].iloc[0]
+    assert _paper_sentence(row) == "SMAC muub: upper bound 1.2092 in 5.54 s (mu analysis of Req1, full Delta, [0, 2] rad/s)."
+    note = paper[(paper["problem"] == "req2@optimal") & (paper["quantity"] == "note")].iloc[0]
+    assert _paper_sentence(note) == "wcgain / SMAC: neither tool gave an upper bound (Req2 on the full Delta)."
+
+
+def test_the_report_is_written_for_thin_and_old_campaigns(tmp_path, problems, registry):
+    df = run(problems, ["test-sampler"], registry=registry)
+    # rows of an older vvbench: columns missing
+    old = df.drop(columns=[c for c in ("checks", "check_s", "settings", "members") if c in df])
+    paths = write_leaderboard(old, tmp_path / "old")
+    assert "## Summary" in paths["markdown"].read_text()
+    # no ok row at all
+    failed = run(problems[:1], ["fault-raise"], registry=registry)
+    md = write_leaderboard(failed, tmp_path / "failed")["markdown"].read_text()
+    assert "## Summary" in md and "Runs that did not end ok" in md

@@ -128,7 +128,20 @@ def member_bounds(df: pd.DataFrame, problems=None) -> pd.DataFrame:
     return pd.DataFrame(lines, columns=MEMBER_COLUMNS)
 
 
-def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = None) -> Figure | None:
+#: Methods drawn in one bounds figure (the best by the ranking); the others are named in its caption.
+MAX_METHODS = 4
+
+
+def _finished(g: pd.DataFrame) -> pd.Series:
+    """Per member of one method: whether its run finished it (a method that bounds from above
+    finished the members it certified; one that never does, every member it has a bound of)."""
+    if g["upper"].notna().any():
+        return g["upper"].notna()
+    return g["lower"].notna()
+
+
+def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = None,
+                  methods=None) -> Figure | None:
     """Lower and upper bounds per member against the swept parameter of a family (the paper's mu-bound figures).
 
     Parameters
@@ -139,29 +152,48 @@ def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = Non
         Id of the family problem.
     bound : float, optional
         The requirement's bound, drawn as a horizontal line.
+    methods : sequence of str, optional
+        The methods to draw, in this order (default: every one, by name).
 
     Returns
     -------
     matplotlib.figure.Figure or None
         Best over repetitions at each member (the largest verified lower
         bound, the smallest sound upper bound) against the parameter in its
-        display unit, the x label from its metadata; ``None`` when
-        ``problem`` has no per-member bounds along a single parameter.
+        display unit, the x label from its metadata: the lower bound as a
+        solid line, the certified upper bound dashed, the band between them
+        shaded; a member the method's run did not finish (no certified upper
+        bound where the method certifies others) is drawn hollow and left
+        out of the lines, so that a budget running out is not read as a
+        result.  ``None`` when ``problem`` has no per-member bounds along a
+        single parameter.
     """
     m = members[(members["problem"] == problem) & members["shown"].notna()]
     if m.empty or m["parameter"].nunique() != 1:
         return None
-    fig = Figure(figsize=(7, 3.6))
+    names = sorted(set(m["analyzer"])) if methods is None else [x for x in methods if x in set(m["analyzer"])]
+    if not names:
+        return None
+    fig = Figure(figsize=(7, 3.8))
     ax = fig.subplots()
-    for k, (name, g) in enumerate(m.groupby("analyzer")):
-        g = g.groupby("shown").agg(lower=("lower", "max"), upper=("upper", "min")).reset_index()
+    for k, name in enumerate(names):
+        g = m[m["analyzer"] == name].groupby("shown").agg(lower=("lower", "max"), upper=("upper", "min")).reset_index()
+        done = _finished(g)
         color = f"C{k}"
-        if g["lower"].notna().any():
-            ax.plot(g["shown"], g["lower"], "o-", ms=3, color=color, label=f"{name} lower")
-        if g["upper"].notna().any():
-            ax.plot(g["shown"], g["upper"], "s--", ms=3, color=color, label=f"{name} upper")
+        f = g[done]
+        if f["lower"].notna().any():
+            ax.plot(f["shown"], f["lower"], "o-", ms=2.5, lw=1.2, color=color, label=f"{name}: verified lower")
+        if f["upper"].notna().any():
+            ax.plot(f["shown"], f["upper"], "s--", ms=2.5, lw=1.0, color=color, label=f"{name}: certified upper")
+            both = f[f["lower"].notna() & f["upper"].notna()]
+            ax.fill_between(both["shown"], both["lower"], both["upper"], color=color, alpha=0.15, lw=0)
+        u = g[~done & g["lower"].notna()]
+        if len(u):
+            ax.plot(u["shown"], u["lower"], "o", ms=4, mfc="none", color=color,
+                    label=f"{name}: not finished ({len(u)} of {len(g)})")
     if bound is not None:
         ax.axhline(bound, color="k", lw=0.8, ls=":", label="requirement")
+    ax.ticklabel_format(axis="y", useOffset=False, style="plain")
     ax.set_xlabel(m["label"].iloc[0])
     ax.set_ylabel("worst-case gain")
     ax.set_title(problem)
@@ -171,21 +203,41 @@ def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = Non
     return fig
 
 
-def bounds_vs_parameter(members: pd.DataFrame, problem: str, path: Path, bound: float | None = None) -> Path | None:
+def bounds_caption(members: pd.DataFrame, problem: str, methods, parameter: str, left_out=()) -> str:
+    """What :func:`bounds_figure` compares, with how many members each method finished."""
+    m = members[members["problem"] == problem]
+    parts = []
+    for name in methods:
+        g = m[m["analyzer"] == name].groupby("shown").agg(lower=("lower", "max"), upper=("upper", "min"))
+        parts.append(f"{name} ({int(_finished(g).sum())} of {len(g)} members finished)")
+    text = (f"Bounds against {parameter} on {problem}: per member, the verified lower bound (solid) and the "
+            f"certified upper bound (dashed, the band between shaded) of the best methods by the ranking: "
+            + ", ".join(parts) + ". Hollow markers: members a run did not finish (its budget ran out).")
+    if len(left_out):
+        text += " Not drawn: " + ", ".join(left_out) + "."
+    return text
+
+
+def bounds_vs_parameter(members: pd.DataFrame, problem: str, path: Path, bound: float | None = None,
+                        methods=None) -> Path | None:
     """Write :func:`bounds_figure` as a PNG at ``path``; ``None`` (nothing written) when there is no figure."""
-    fig = bounds_figure(members, problem, bound)
+    fig = bounds_figure(members, problem, bound, methods)
     if fig is None:
         return None
     fig.savefig(path, dpi=110)
     return path
 
 
-def time_vs_tightness(ranking: pd.DataFrame, path: Path) -> Path | None:
-    """Median wall time against tightness (ub / best lb) or gap (lower-bound methods)."""
+def time_vs_tightness(ranking: pd.DataFrame, path: Path, title: str | None = None) -> Path | None:
+    """Median wall time against tightness (ub / best lb) or gap (lower-bound methods), one point per
+    method and kind of bound; ``ranking`` is that of one problem (or several, drawn together)."""
     r = ranking[ranking["wall_s"].notna() & (ranking["tightness"].notna() | ranking["gap"].notna())]
     if r.empty:
         return None
     fig, ax = plt.subplots(figsize=(6, 3.8))
+    if title:
+        ax.set_title(title)
+    ax.ticklabel_format(axis="y", useOffset=False, style="plain")
     for k, (name, g) in enumerate(r.groupby("analyzer")):
         tight = g["tightness"].notna()
         ax.scatter(g.loc[tight, "wall_s"], g.loc[tight, "tightness"], marker="s", color=f"C{k}",

@@ -231,6 +231,27 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None, defaults: dict | N
     return table.reset_index(drop=True)
 
 
+def distribution_of(settings) -> str:
+    """The distribution a probability row refers to, from its ``settings`` (JSON or dict).
+
+    An analyzer states it with a ``distribution`` setting (``montecarlo``:
+    ``"uniform"`` or ``"normal"``) or with ``marginals`` (``prob-mu``: one
+    per parameter, none meaning uniform); a row with neither refers to the
+    benchmark's default, uniform on every range (docs/benchmark.md).
+    """
+    try:
+        params = json.loads(settings) if isinstance(settings, str) else dict(settings or {})
+    except (TypeError, ValueError):
+        params = {}
+    if params.get("distribution"):
+        name = str(params["distribution"])
+        return "truncated normal" if name == "normal" else name
+    marginals = params.get("marginals")
+    if marginals:
+        return "marginals " + json.dumps(marginals, sort_keys=True)
+    return "uniform"
+
+
 def probability_table(df: pd.DataFrame) -> pd.DataFrame:
     """The probability-of-violation claims of ``ok`` runs, each checked against the others.
 
@@ -242,20 +263,25 @@ def probability_table(df: pd.DataFrame) -> pd.DataFrame:
     ``1 - confidence`` that miss.  Such a row is flagged in ``agreement``
     (two confidence intervals may miss each other by chance: not flagged).
 
-    Columns: ``problem``, ``analyzer``, ``repetition``, ``lower``, ``upper``,
+    Only intervals of the same distribution (:func:`distribution_of`) are
+    compared: a truncated-normal Monte Carlo interval and a uniform
+    guaranteed one bound different probabilities.
+
+    Columns: ``problem``, ``analyzer``, ``distribution``, ``repetition``, ``lower``, ``upper``,
     ``width``, ``kind`` ("guaranteed" or "95 % CI"), ``checked`` (what the
     certificate checkers said of the row: ``upper_bound_status``), ``wall_s``,
     ``agreement`` ("" when there is nothing to compare with, "agrees", or
     what it disagrees with).  A row whose certificate was rejected is
     shown with ``checked = "rejected"`` and is compared with nothing.
     """
-    cols = ["problem", "analyzer", "repetition", "lower", "upper", "width", "kind", "checked", "wall_s",
-            "agreement"]
+    cols = ["problem", "analyzer", "distribution", "repetition", "lower", "upper", "width", "kind", "checked",
+            "wall_s", "agreement"]
     ok = df[(df["status"] == "ok") & df["probability_lower"].notna() & df["probability_upper"].notna()]
     rows = []
     for _, r in ok.iterrows():
         conf = r["probability_confidence"]
-        rows.append({"problem": r["problem"], "analyzer": r["analyzer"], "repetition": int(r["repetition"]),
+        rows.append({"problem": r["problem"], "analyzer": r["analyzer"],
+                     "distribution": distribution_of(r.get("settings")), "repetition": int(r["repetition"]),
                      "lower": float(r["probability_lower"]), "upper": float(r["probability_upper"]),
                      "width": float(r["probability_upper"] - r["probability_lower"]),
                      "kind": "guaranteed" if pd.isna(conf) else f"{float(conf):.0%} CI",
@@ -266,7 +292,7 @@ def probability_table(df: pd.DataFrame) -> pd.DataFrame:
             a["agreement"] = "certificate rejected: not compared"
             continue
         others = [b for b in rows if b is not a and b["problem"] == a["problem"] and b["checked"] != "rejected"
-                  and (a["_guaranteed"] or b["_guaranteed"])]
+                  and b["distribution"] == a["distribution"] and (a["_guaranteed"] or b["_guaranteed"])]
         if not others:
             a["agreement"] = ""
             continue
