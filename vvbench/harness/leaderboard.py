@@ -113,8 +113,14 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
             shown = order[:plots.MAX_METHODS]
             fig = plots.bounds_vs_parameter(members, pid, figures_dir / name, bound, methods=shown)
             if fig is not None:
-                blocks.append(("figure", (fig, plots.bounds_caption(members, pid, shown, swept[0],
-                                                                   left_out=order[plots.MAX_METHODS:]))))
+                rest = order[plots.MAX_METHODS:]
+                blocks.append(("figure", (fig, plots.bounds_caption(members, pid, shown, swept[0], left_out=rest))))
+                small = plots.small_multiples(members, pid, rest, figures_dir / name.replace(".png", "_others.png"),
+                                              bound)
+                if small is not None:
+                    blocks.append(("figure", (small, f"The other methods on {pid}, one panel each: verified lower "
+                                                     "bound (solid), certified upper bound (dashed), unfinished "
+                                                     "members hollow.")))
         safe = pid.replace("/", "_").replace("@", "_").replace(":", "_")
         fig = plots.time_vs_tightness(table[table["problem"] == pid], figures_dir / f"{safe}_time.png", pid)
         if fig is not None:

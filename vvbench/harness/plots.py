@@ -128,8 +128,8 @@ def member_bounds(df: pd.DataFrame, problems=None) -> pd.DataFrame:
     return pd.DataFrame(lines, columns=MEMBER_COLUMNS)
 
 
-#: Methods drawn in one bounds figure (the best by the ranking); the others are named in its caption.
-MAX_METHODS = 4
+#: Methods drawn in one bounds figure (the best by the ranking); the others get a small-multiples figure.
+MAX_METHODS = 3
 
 
 def _finished(g: pd.DataFrame) -> pd.Series:
@@ -203,6 +203,39 @@ def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = Non
     return fig
 
 
+def small_multiples(members: pd.DataFrame, problem: str, methods, path: Path, bound: float | None = None) -> Path | None:
+    """One small panel per method of ``methods`` (those the main bounds figure leaves out), on a
+    shared axis, written as a PNG at ``path``; ``None`` when there is nothing to draw."""
+    m = members[(members["problem"] == problem) & members["shown"].notna()]
+    names = [x for x in methods if x in set(m["analyzer"])]
+    if not names:
+        return None
+    cols = min(3, len(names))
+    rows = -(-len(names) // cols)
+    fig = Figure(figsize=(3.2 * cols, 2.4 * rows))
+    axes = fig.subplots(rows, cols, sharex=True, sharey=True, squeeze=False)
+    for ax, name in zip(axes.flat, names):
+        g = m[m["analyzer"] == name].groupby("shown").agg(lower=("lower", "max"), upper=("upper", "min")).reset_index()
+        done = _finished(g)
+        ax.plot(g.loc[done, "shown"], g.loc[done, "lower"], "o-", ms=1.5, lw=0.8, color="C0")
+        if g["upper"].notna().any():
+            ax.plot(g.loc[done, "shown"], g.loc[done, "upper"], "--", lw=0.8, color="C1")
+        if (~done).any():
+            ax.plot(g.loc[~done, "shown"], g.loc[~done, "lower"], "o", ms=3, mfc="none", color="C0")
+        if bound is not None:
+            ax.axhline(bound, color="k", lw=0.6, ls=":")
+        ax.set_title(name, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.ticklabel_format(axis="y", useOffset=False, style="plain")
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(names):]:
+        ax.set_visible(False)
+    fig.supxlabel(m["label"].iloc[0], fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    return path
+
+
 def bounds_caption(members: pd.DataFrame, problem: str, methods, parameter: str, left_out=()) -> str:
     """What :func:`bounds_figure` compares, with how many members each method finished."""
     m = members[members["problem"] == problem]
@@ -214,7 +247,7 @@ def bounds_caption(members: pd.DataFrame, problem: str, methods, parameter: str,
             f"certified upper bound (dashed, the band between shaded) of the best methods by the ranking: "
             + ", ".join(parts) + ". Hollow markers: members a run did not finish (its budget ran out).")
     if len(left_out):
-        text += " Not drawn: " + ", ".join(left_out) + "."
+        text += " The other methods are in the small multiples below: " + ", ".join(left_out) + "."
     return text
 
 
@@ -234,22 +267,24 @@ def time_vs_tightness(ranking: pd.DataFrame, path: Path, title: str | None = Non
     r = ranking[ranking["wall_s"].notna() & (ranking["tightness"].notna() | ranking["gap"].notna())]
     if r.empty:
         return None
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    fig, ax = plt.subplots(figsize=(8.5, 3.8))
     if title:
         ax.set_title(title)
     ax.ticklabel_format(axis="y", useOffset=False, style="plain")
     for k, (name, g) in enumerate(r.groupby("analyzer")):
-        tight = g["tightness"].notna()
-        ax.scatter(g.loc[tight, "wall_s"], g.loc[tight, "tightness"], marker="s", color=f"C{k}",
-                   label=f"{name}: upper / best lower")
-        ax.scatter(g.loc[~tight, "wall_s"], 1 - g.loc[~tight, "gap"], marker="o", color=f"C{k}",
-                   label=f"{name}: lower / best lower")
+        tight, low = g["tightness"].notna(), g["gap"].notna()
+        if tight.any():
+            ax.scatter(g.loc[tight, "wall_s"], g.loc[tight, "tightness"], marker="s", color=f"C{k}",
+                       label=f"{name}: certified upper / best lower")
+        if low.any():
+            ax.scatter(g.loc[low, "wall_s"], 1 - g.loc[low, "gap"], marker="o", color=f"C{k}",
+                       label=f"{name}: lower / best lower")
     ax.axhline(1.0, color="k", lw=0.8, ls=":")
     ax.set_xscale("log")
     ax.set_xlabel("median wall time per run [s]")
     ax.set_ylabel("bound / best verified worst case")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))  # beside the points, not on them
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
