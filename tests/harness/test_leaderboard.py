@@ -263,3 +263,12 @@ def test_the_report_is_written_for_thin_and_old_campaigns(tmp_path, problems, re
     failed = run(problems[:1], ["fault-raise"], registry=registry)
     md = write_leaderboard(failed, tmp_path / "failed")["markdown"].read_text()
     assert "## Summary" in md and "Runs that did not end ok" in md
+
+
+def test_a_family_of_one_member_still_gets_its_report(tmp_path, registry):
+    from fakes import FakeProblem
+
+    one = FakeProblem(id="fake/grid1@optimal", grid=1)
+    df = run([one], ["test-sampler", "test-bounder"], registry=registry)
+    md = write_leaderboard(df, tmp_path, problems=[one])["markdown"].read_text()
+    assert "| fake/grid1@optimal |" in md and "## fake/grid1@optimal" in md
