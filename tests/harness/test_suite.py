@@ -60,3 +60,23 @@ def test_the_longest_runs_are_lent_more_workers_than_their_share():
             assert suite_workers(pid, analyzer, 1) == n
             assert suite_workers(pid, analyzer, n + 1) == n + 1  # never fewer than the campaign's share
         assert suite_workers("req3@optimal", analyzer, 1) == 1
+
+
+def test_the_default_suite_leaves_out_what_suite_left_out_names_and_says_so(monkeypatch, problems, registry):
+    monkeypatch.setattr(campaign, "default_suite", lambda: problems)
+    monkeypatch.setattr(suite, "LEFT_OUT", {"test-bounder": (problems[1].id,)})
+    said = []
+    df = run(None, ["test-sampler", "test-bounder"], registry=registry, jobs=1, time_limit_s=5.0, log=said.append)
+    ran = set(zip(df["problem"], df["analyzer"]))
+    assert (problems[1].id, "test-bounder") not in ran and (problems[0].id, "test-bounder") in ran
+    assert (problems[1].id, "test-sampler") in ran
+    assert any("left out of the default suite" in line and problems[1].id in line for line in said)
+    # a problem named on the command line runs whatever the suite leaves out
+    df = run([problems[1]], ["test-bounder"], registry=registry, jobs=1, time_limit_s=5.0)
+    assert list(df["analyzer"]) == ["test-bounder"]
+
+
+def test_the_shipped_exclusions_name_paper_problems():
+    from vvbench.benchmark import PAPER_PROBLEMS
+
+    assert suite.LEFT_OUT and all(set(pids) <= set(PAPER_PROBLEMS) for pids in suite.LEFT_OUT.values())

@@ -14,7 +14,7 @@ from vvbench.harness.baselines import load_best_known
 from vvbench.harness.registry import default_registry
 from vvbench.harness.runner import CampaignError, execute_dask, execute_local, make_row, plan, progress_bar
 from vvbench.harness.scoring import flag_unsound
-from vvbench.harness.suite import DEFAULT_TIME_LIMIT_S, default_suite, suite_time_limit, suite_workers
+from vvbench.harness.suite import DEFAULT_TIME_LIMIT_S, default_suite, in_suite, suite_time_limit, suite_workers
 
 
 def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: float | None = None,
@@ -89,6 +89,7 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     log = log or (lambda msg: None)
     registry = registry or default_registry()
     suite_times = problems is None and time_limit_s is None
+    whole_suite = problems is None
     if problems is None:
         problems = default_suite()
         if not problems:
@@ -101,6 +102,11 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     if jobs is not None and jobs < 1:
         raise CampaignError(f"jobs must be >= 1, got {jobs}")
     runs, skipped = plan(problems, analyzers, repetitions, budget, registry)
+    if whole_suite:
+        left = [r for r in runs if not in_suite(r.problem_id, r.analyzer.name)]
+        runs = [r for r in runs if in_suite(r.problem_id, r.analyzer.name)]
+        skipped += sorted({f"{r.problem_id} x {r.analyzer.name}: left out of the default suite (suite.LEFT_OUT: "
+                           f"run it alone)" for r in left})
     if suite_times:
         runs = [replace(r, budget=replace(r.budget, time_limit_s=suite_time_limit(r.problem_id, r.analyzer.name)))
                 for r in runs]

@@ -43,6 +43,16 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
     "prob-mu": 15.0,
 }
 
+#: Runs the default suite leaves out, by analyzer: the problems it would take too long on for the
+#: suite's 15 minutes.  mu-grid on req2/grid1001: 518 s of the run's two workers and 320 s of its
+#: certificate checks (both checkers at once) of a 1026 s suite (measured on 2026-12-17, on a
+#: machine where vertex took 21.2 s alone against 16.6 s two days before), and its bound is only
+#: checked partially (dg-validate cannot decide 4 of the 1001 members).  Run it alone:
+#: ``vvbench run req2/grid1001 -a mu-grid -j 1`` (README).
+LEFT_OUT: dict[str, tuple[str, ...]] = {
+    "mu-grid": ("req2/grid1001@optimal",),
+}
+
 #: Processes a run may keep busy (``Budget.workers``) where the campaign's share of the cores
 #: (``cores // jobs``) is not enough: the longest runs, started first, share the cores with the
 #: others and have them to themselves once those are done.  Not more than the cores: with four
@@ -63,6 +73,11 @@ def default_suite() -> list[str]:
     from vvbench.benchmark import PAPER_PROBLEMS
 
     return list(PAPER_PROBLEMS)
+
+
+def in_suite(problem_id: str, analyzer: str) -> bool:
+    """Whether the default suite runs ``analyzer`` on ``problem_id`` (not in :data:`LEFT_OUT`)."""
+    return problem_id not in LEFT_OUT.get(analyzer, ())
 
 
 def suite_workers(problem_id: str, analyzer: str, share: int) -> int:
