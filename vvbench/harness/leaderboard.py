@@ -402,7 +402,8 @@ def to_html(blocks) -> str:
             head = "".join(f"<th>{html.escape(str(c))}</th>" for c in cols)
             rows = "".join("<tr>" + "".join(f"<td>{html.escape(_cell(r[c]))}</td>" for c in cols) + "</tr>"
                            for _, r in content.iterrows())
-            cls = ' class="summary"' if list(cols[:2]) == ["problem", "best verified lb"] else ""
+            # the summaries' cells are sentences and intervals: read left to right
+            cls = ' class="summary"' if cols[:1] == ["problem"] and "paper" in cols else ""
             body.append(f"<table{cls}><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
         elif kind == "figure":
             path, alt = content
