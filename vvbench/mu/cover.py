@@ -501,17 +501,27 @@ def _walk(out, step, wmin, wmax, width, state, deadline):
                             out.intervals.append(got)  # certified all the same: it may close the gap later
                         ahead = ahead / 4 if ahead > LOOK_AHEAD / 16 else 0.0
             if nxt is None:
-                nxt = _advance(step, reach, up, width)
-                if not isinstance(nxt, FrequencyInterval):
-                    out.message = nxt
+                nxt = _take(out, _advance(step, reach, up, width), state)
+                if nxt is None:
                     return out
-            out.intervals.append(nxt)
-            state["prev"] = nxt.certificate
+            else:
+                _take(out, nxt, state)
             last = nxt
             reach = _reach(out.intervals, reach, up)
     out.intervals.sort(key=lambda iv: iv.lo)
     out.complete = True
     return out
+
+
+def _take(out, got, state):
+    """Append the interval ``got`` to the cover and keep its scalings for the next step; where
+    ``got`` is a message instead (no interval), set it as the cover's and return None."""
+    if not isinstance(got, FrequencyInterval):
+        out.message = got
+        return None
+    out.intervals.append(got)
+    state["prev"] = got.certificate
+    return got
 
 
 def _gaps(intervals, wmin, wmax):
@@ -557,12 +567,9 @@ def _frequency_walk(out, sweeper, step, wmin, wmax, band_width, state, deadline,
                 span = 0.5 * (hi - reach)
             continue
         # too short for a frequency interval here: one pointwise interval from the covered end
-        nxt = _advance(step, reach, True, width)
-        if not isinstance(nxt, FrequencyInterval):
-            out.message = nxt
+        nxt = _take(out, _advance(step, reach, True, width), state)
+        if nxt is None:
             return False
-        out.intervals.append(nxt)
-        state["prev"] = nxt.certificate
         # frequency intervals again once pointwise ones grow past their shortest
         reach, span = min(nxt.hi, wmax), 2 * (min(nxt.hi, wmax) - reach)
     return True
