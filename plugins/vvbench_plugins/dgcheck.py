@@ -157,11 +157,16 @@ def check(problem, result) -> tuple[bool, str]:
     return True, f"D-G scalings certify {top:.9g} on {len(intervals)} intervals covering [{wmin:.6g}, {wmax:.6g}] rad/s"
 
 
+def _box(ranges) -> str:
+    """``mB [800, 1000], theta [-0.785398, 0]``: a box as a reader wants it in a message."""
+    return ", ".join(f"{name} [{float(lo):.6g}, {float(hi):.6g}]" for name, (lo, hi) in ranges.items())
+
+
 class _Box:
     """A problem restricted to a sub-box: what :func:`check` reads of a problem."""
 
     def __init__(self, problem, ranges):
-        self.id = f"{problem.id} on {ranges}"
+        self.id = f"{problem.id} on {_box(ranges)}"
         self.norm, self.band = problem.norm, problem.band
         self.lft = problem.lft.restrict(ranges)
 
@@ -182,7 +187,7 @@ def check_boxes(problem, result) -> tuple[bool, str]:
             sub = _Box(problem, ranges) if ranges != full else problem
             ok, why = check(sub, Result(upper_bound=result.upper_bound, certificate=leaf))
             if not ok:
-                return False, f"box {ranges}: {why}"
+                return False, f"box {_box(ranges)}: {why}"
             leaves += 1
     except CertificateError as exc:
         return False, f"malformed certificate: {exc}"

@@ -756,7 +756,8 @@ def check(problem, result, budget: int = MAX_EVALUATIONS) -> tuple:
             try:
                 _, _, u = _check_leaf(problem, lfr, leaf, result.upper_bound, budget - used)
             except (Invalid, Undecided) as exc:
-                raise type(exc)(f"box {ranges}: {exc}") from None
+                box = ", ".join(f"{k} [{float(a):.6g}, {float(b):.6g}]" for k, (a, b) in ranges.items())
+                raise type(exc)(f"box {box}: {exc}") from None
             used += u
             leaves += 1
         return True, f"proved independently on {leaves} boxes ({used} enclosures), value {result.upper_bound:.9g}"
