@@ -81,8 +81,9 @@ def _frequency_matrix(problem, iv, k):
     T = np.asarray(iv.frequency.basis, complex)
     if T.shape != (n, n):
         raise Rejected(f"interval {k}: its state basis is {T.shape}, the problem has {n} states")
-    if not np.linalg.cond(T) < MAX_BASIS_COND:
-        raise Rejected(f"interval {k}: its state basis is singular or nearly (condition {np.linalg.cond(T):.3g})")
+    cond = np.linalg.cond(T)
+    if not cond < MAX_BASIS_COND:
+        raise Rejected(f"interval {k}: its state basis is singular or nearly (condition {cond:.3g})")
     return frequency_matrix(ss, iv.lo, iv.hi, T)
 
 
@@ -103,10 +104,10 @@ def _check_frequency_interval(problem, structure, iv, k):
 
 
 def _check_interval(problem, structure, iv, k):
-    lo, hi, value = iv.lo, iv.hi, iv.value
-    n_out, n_in = problem.lft.shape
     if iv.frequency is not None:
         return _check_frequency_interval(problem, structure, iv, k)
+    lo, hi, value = iv.lo, iv.hi, iv.value
+    n_out, n_in = problem.lft.shape
     cert = Certificate(structure, iv.D, iv.G, iv.value, "gain", n_out, n_in, {"w0": iv.w0, "scaling": list(iv.scaling)})
     ss = _scaled(problem, iv.scaling, structure)
     mid = 0.5 * (lo + hi)

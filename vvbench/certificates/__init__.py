@@ -55,11 +55,11 @@ the solver's object from a record's fields (``D``, ``G``, ``value``,
 ``scaling``).
 """
 from .base import BOX_STATUSES, CertificateError, CertificateRecord, _field
-from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit, FrequencyBlocks
+from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit, FrequencyBlocks, frequency_structure
 from .prob import ProbBox, ProbBoxes
 
 __all__ = [
-    "CertificateError", "CertificateRecord", "DGInterval", "DGIntervals", "DGSplit", "DGBoxes", "FrequencyBlocks",
+    "CertificateError", "CertificateRecord", "DGInterval", "DGIntervals", "DGSplit", "DGBoxes", "FrequencyBlocks", "frequency_structure",
     "ProbBox", "ProbBoxes", "load_certificate", "KINDS", "BOX_STATUSES",
 ]
 

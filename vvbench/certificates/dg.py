@@ -115,7 +115,7 @@ class DGInterval:
         if band is not None:
             lo, hi = max(lo, float(band[0])), min(hi, float(band[1]))
         fb = c.info.get("frequency")
-        if fb is not None and (lo, hi) != (float(interval.lo), float(interval.hi)):
+        if fb is not None:
             # the scalings hold for the interval they were built on (its middle and half-width
             # define the matrix), so it is kept whole; it may reach past the band
             lo, hi = float(interval.lo), float(interval.hi)
@@ -123,8 +123,12 @@ class DGInterval:
                    tuple(_frozen(np.atleast_1d(np.asarray(x, float))) for x in c.info["scaling"]),
                    tuple(_frozen(np.asarray(d, complex)) for d in c.D),
                    tuple(None if g is None else _frozen(np.asarray(g, complex)) for g in c.G),
-                   None if fb is None else FrequencyBlocks(_frozen(np.asarray(fb.basis, complex)),
-                                                           tuple(int(g) for g in fb.groups)))
+                   fb)
+
+
+def frequency_structure(structure: BlockStructure, groups) -> BlockStructure:
+    """``structure`` with the frequency blocks in front: a real block ``frequency#k`` of size ``groups[k]`` each."""
+    return BlockStructure([Block(f"frequency#{k}", "real", int(g)) for k, g in enumerate(groups)] + list(structure))
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,8 +148,7 @@ class FrequencyBlocks:
 
     def structure(self, structure: BlockStructure) -> BlockStructure:
         """The augmented structure: a real block ``frequency#k`` of size ``groups[k]`` each, then ``structure``."""
-        return BlockStructure([Block(f"frequency#{k}", "real", g) for k, g in enumerate(self.groups)]
-                              + list(structure))
+        return frequency_structure(structure, self.groups)
 
     @classmethod
     def from_json(cls, obj, where: str = "frequency") -> "FrequencyBlocks":

@@ -22,7 +22,7 @@ covers).
 from .certificate import (Certificate, certificate_holds, certificate_holds_at, certified_value,
                           check_certificate, lmi_matrix, make_certificate)
 from .interval import FrequencyInterval, certified_interval
-from .frequency import FrequencyBasis, frequency_basis, frequency_matrix, frequency_structure
+from .frequency import frequency_basis, frequency_matrix, frequency_structure
 from .lower import LowerBound, lower_bound, mu_from_delta, power_iteration, real_lower_bound
 from .lower_gain import worst_case_gain_lower_bound
 from .balance import channel_scaling, osborne_scaling, scaling_vectors
@@ -32,7 +32,7 @@ from .cover import Cover, Sweeper, cover_band, cover_certificate  # noqa: E402
 
 __all__ = [
     "FrequencyInterval", "certified_interval",
-    "FrequencyBasis", "frequency_basis", "frequency_matrix", "frequency_structure",
+    "frequency_basis", "frequency_matrix", "frequency_structure",
     "LowerBound", "lower_bound", "mu_from_delta", "power_iteration", "real_lower_bound",
     "worst_case_gain_lower_bound",
     "Certificate", "certificate_holds", "certificate_holds_at", "certified_value", "check_certificate",

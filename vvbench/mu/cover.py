@@ -229,7 +229,7 @@ class Sweeper:
         solve of the augmented structure, in the modal basis with the states
         the interval moves most in one full block.  The certificate's
         structure is the augmented one; its ``info`` holds the basis
-        (``"frequency"``: a :class:`~vvbench.mu.frequency.FrequencyBasis`),
+        (``"frequency"``: a :class:`~vvbench.certificates.FrequencyBlocks`),
         the balancing (``"scaling"``) and ``"w0"``, the interval's middle.
 
         Raises
@@ -357,7 +357,7 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         one that is not is halved, down to :data:`MIN_PIECE` of the band,
         below which one interval of the pointwise walk is taken (so the
         cover always advances, at the local bound where that exceeds the
-        target).  A solve here costs about ten pointwise ones on Req2 (the
+        target).  A solve here costs about twenty pointwise ones on Req2 (the
         LMI is twice as large), so this pays where pointwise intervals are
         short: near a resonance, with a target close to the local peak.
         ``"fallback"``: the pointwise walk first (within ``max_solves``);
@@ -538,11 +538,10 @@ def _gaps(intervals, wmin, wmax):
     return [(a, b) for a, b in out if b > a]
 
 
-def _frequency_walk(out, sweeper, step, wmin, wmax, band_width, state, deadline, max_solves):
+def _frequency_walk(out, sweeper, step, wmin, wmax, width, state, deadline, max_solves):
     """The walk of ``cover_band(frequency=...)`` on ``[wmin, wmax]`` (see there): True when it is
     covered (the intervals appended to ``out``), else False with ``out.message`` saying why.
-    ``max_solves`` caps ``out.solves``; steps are relative to ``band_width``, the whole band's."""
-    width = band_width
+    ``max_solves`` caps ``out.solves``; steps are relative to ``width``, the whole band's."""
     reach, span = wmin, min(wmax - wmin, width / FIRST_PIECES)
     while reach < wmax:
         if time.monotonic() > deadline or len(out.intervals) >= MAX_INTERVALS:

@@ -40,11 +40,10 @@ and is kept with the certificate, since the scalings refer to it
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 import numpy as np
+import scipy.linalg as sla
 
-from vvbench.lft.structure import Block, BlockStructure
+from vvbench.certificates import FrequencyBlocks, frequency_structure  # noqa: F401 - frequency_structure is re-exported
 
 #: A state is coupled with the others in one full frequency block when the interval moves its
 #: resolvent by more than this share: ``h / |j w0 - lambda_i| > COUPLING``.
@@ -56,34 +55,8 @@ COUPLING = 0.1
 MAX_COUPLED = 12
 #: Largest condition number of an eigenvector basis; beyond it the Schur basis (unitary) is used.
 MAX_BASIS_COND = 1e8
-#: Name prefix of the frequency blocks in an augmented structure.
-PREFIX = "frequency#"
-
-
-@dataclass(frozen=True, eq=False)
-class FrequencyBasis:
-    """The state basis ``T`` of :func:`frequency_matrix` and the sizes of its frequency blocks.
-
-    ``groups`` are the sizes of consecutive blocks of states (in ``T``'s
-    columns), each a repeated real block ``delta I_g`` of the augmented
-    structure; they sum to the number of states.
-    """
-
-    basis: np.ndarray
-    groups: tuple[int, ...]
-
-    def structure(self, structure: BlockStructure) -> BlockStructure:
-        """The augmented structure: the frequency blocks first, then ``structure``."""
-        return frequency_structure(structure, self.groups)
-
-
-def frequency_structure(structure: BlockStructure, groups) -> BlockStructure:
-    """``structure`` with the frequency blocks (real, sizes ``groups``) in front."""
-    return BlockStructure([Block(f"{PREFIX}{k}", "real", int(g)) for k, g in enumerate(groups)] + list(structure))
-
-
 def frequency_basis(A, lo: float, hi: float, coupling: float = COUPLING,
-                    max_coupled: int = MAX_COUPLED) -> FrequencyBasis:
+                    max_coupled: int = MAX_COUPLED) -> FrequencyBlocks:
     """A basis and frequency blocks for the interval ``[lo, hi]`` (module docstring).
 
     The eigenvectors of ``A``, the states the interval moves by more than
@@ -99,7 +72,7 @@ def frequency_basis(A, lo: float, hi: float, coupling: float = COUPLING,
     A = np.asarray(A)
     n = A.shape[0]
     if n == 0:
-        return FrequencyBasis(np.zeros((0, 0), complex), ())
+        return FrequencyBlocks(np.zeros((0, 0), complex), ())
     w0, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
     lam, V = np.linalg.eig(A)
     clusters = _clusters(lam)
@@ -108,7 +81,6 @@ def frequency_basis(A, lo: float, hi: float, coupling: float = COUPLING,
         if len(c) > 1:
             V[:, c] = np.linalg.qr(V[:, c])[0]
     if not np.all(np.isfinite(V)) or np.linalg.cond(V) > MAX_BASIS_COND:
-        import scipy.linalg as sla
         S, V = sla.schur(A.astype(complex), output="complex")
         lam = np.diag(S)
         clusters = [[i] for i in range(n)]
@@ -125,7 +97,9 @@ def frequency_basis(A, lo: float, hi: float, coupling: float = COUPLING,
     rest.sort(key=min)
     order = sorted(head) + [i for c in rest for i in c]
     groups = ((len(head),) if head else ()) + tuple(len(c) for c in rest)
-    return FrequencyBasis(np.asarray(V[:, order], complex), groups)
+    basis = np.array(V[:, order], complex)
+    basis.flags.writeable = False  # the certificate keeps it as it is
+    return FrequencyBlocks(basis, groups)
 
 
 #: Eigenvalues closer than this, relative to their size (at least 1), are one cluster of frequency_basis.
@@ -163,7 +137,7 @@ def frequency_matrix(ss, lo: float, hi: float, basis) -> np.ndarray:
     lo, hi : float
         A finite interval, ``0 <= lo < hi``.
     basis : ndarray
-        The invertible state basis ``T`` (:attr:`FrequencyBasis.basis`).
+        The invertible state basis ``T`` (:attr:`vvbench.certificates.FrequencyBlocks.basis`).
     """
     A, B, C, D = (np.asarray(x) for x in ss)
     if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
@@ -173,7 +147,7 @@ def frequency_matrix(ss, lo: float, hi: float, basis) -> np.ndarray:
     T = np.asarray(basis, complex)
     if T.shape != (n, n):
         raise ValueError(f"basis has shape {T.shape}, expected ({n}, {n}) for {n} states")
-    Z = 1j * w0 * np.eye(n) - A
-    RT, RB = np.linalg.solve(Z, T), np.linalg.solve(Z, B.astype(complex))
-    top = np.linalg.solve(T, np.hstack([RT, RB]))
-    return np.block([[-1j * h * top[:, :n], top[:, n:]], [-1j * h * (C @ RT), D + C @ RB]])
+    R = np.linalg.solve(1j * w0 * np.eye(n) - A, np.hstack([T, B.astype(complex)]))  # [R T, R B]
+    top = np.linalg.solve(T, R)
+    CR = C @ R
+    return np.block([[-1j * h * top[:, :n], top[:, n:]], [-1j * h * CR[:, :n], D + CR[:, n:]]])
