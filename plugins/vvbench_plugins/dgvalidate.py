@@ -332,21 +332,15 @@ def _balancing(A):
     return p
 
 
-def _unbalanced(lfr, lo, hi, T):
-    """``M_w`` itself, for the scalings' balancing (its errors do not matter: see _frequency_matrix)."""
-    A, B, C, D = (np.asarray(x, float) for x in lfr.interconnection())
-    n = len(A)
-    w0, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    X = np.linalg.solve(1j * w0 * np.eye(n) - A, np.hstack([T, B.astype(complex)]))
-    Y = np.linalg.solve(T, X)
-    return np.block([[-1j * h * Y[:, :n], Y[:, n:]], [-1j * h * (C @ X[:, :n]), D + C @ X[:, n:]]])
+class _Scalings:
+    """What :class:`_LMI` reads of an LFR to build the scalings alone (no states, a zero matrix of
+    the blocks' shape): a frequency-parameter interval's matrix comes from :func:`_frequency_matrix`,
+    already balanced."""
 
-
-class _Constant:
-    """An LFR without states whose matrix is ``M``: what :class:`_LMI` reads of one."""
-
-    def __init__(self, M, shape):
-        self.M, self.shape = M, shape
+    def __init__(self, blocks, shape):
+        rows = sum(c for *_, c in blocks) + shape[0]
+        cols = sum(r for _, _, r, _ in blocks) + shape[1]
+        self.M, self.shape = np.zeros((rows, cols)), shape
 
     def interconnection(self):
         return np.zeros((0, 0)), np.zeros((0, self.M.shape[1])), np.zeros((self.M.shape[0], 0)), self.M
@@ -354,7 +348,7 @@ class _Constant:
 
 def _prove_frequency_interval(lfr, blocks, t, Ds, Gs, value, lo, hi, T):
     """Prove the LMI of a frequency-parameter interval at its constant matrix (one enclosure)."""
-    lmi = _LMI(_Constant(_unbalanced(lfr, lo, hi, T), lfr.shape), blocks, t, Ds, Gs, value)
+    lmi = _LMI(_Scalings(blocks, lfr.shape), blocks, t, Ds, Gs, value)
     N, e = _frequency_matrix(lfr, lo, hi, T, lmi.r, lmi.s)
     lam, size = lmi.top(N[None])
     # L(N) - L(N~) = N~^H Dl dN + dN^H Dl N~ + dN^H Dl dN + j (Gh dN - dN^H Gh^H), dN = sum of its rows
@@ -374,7 +368,7 @@ class _LMI:
     """The LMI of one interval's scalings along the frequency axis of one LFR."""
 
     def __init__(self, lfr, blocks, t, Ds, Gs, value):
-        A, B, C, D = (np.asarray(x, complex if np.iscomplexobj(x) else float) for x in lfr.interconnection())
+        A, B, C, D = (np.asarray(x, float) for x in lfr.interconnection())
         n_out, n_in = lfr.shape
         rows = np.concatenate([np.full(c, x[0]) if x.size == 1 else x for (_, _, r, c), x in zip(blocks, t)]
                               + [np.ones(n_out)])
