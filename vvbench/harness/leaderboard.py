@@ -18,7 +18,7 @@ import pandas as pd
 from vvbench.harness import plots
 from vvbench.harness.baselines import load_best_known, load_paper
 from vvbench.harness.registry import default_registry
-from vvbench.harness.store import COLUMNS
+from vvbench.harness.store import COLUMNS, frame
 from vvbench.harness.scoring import best_lower_bounds, flag_unsound, method_labels, probability_table, ranking
 
 MARKDOWN = "leaderboard.md"
@@ -58,7 +58,7 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
     """
     missing = [c for c in COLUMNS if c not in df.columns]
     if missing:  # rows of an older vvbench: what they lack is shown empty, and said so
-        df = df.assign(**{c: pd.Series([pd.NA] * len(df), index=df.index, dtype="object") for c in missing})
+        df = frame(df.to_dict("records"))
     best_known = load_best_known(baselines)
     paper = load_paper(baselines)
     registry = registry or default_registry()
@@ -106,7 +106,7 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
             blocks.append(("list", [_paper_sentence(r) for _, r in published.iterrows()]))
         swept = members.loc[members["problem"] == pid, "parameter"].dropna().unique()
         if len(swept) == 1:
-            name = f"{pid}_{swept[0]}".replace("/", "_").replace("@", "_").replace(":", "_") + ".png"
+            name = plots.file_name(pid, swept[0])
             bound = getattr(problems.get(pid), "bound", None)
             with_members = set(members.loc[members["problem"] == pid, "analyzer"])
             order = [a for a in table.loc[table["problem"] == pid, "analyzer"] if a in with_members]
@@ -121,8 +121,7 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
                     blocks.append(("figure", (small, f"The other methods on {pid}, one panel each: verified lower "
                                                      "bound (solid), certified upper bound (dashed), unfinished "
                                                      "members hollow.")))
-        safe = pid.replace("/", "_").replace("@", "_").replace(":", "_")
-        fig = plots.time_vs_tightness(table[table["problem"] == pid], figures_dir / f"{safe}_time.png", pid)
+        fig = plots.time_vs_tightness(table[table["problem"] == pid], figures_dir / plots.file_name(pid, "time"), pid)
         if fig is not None:
             blocks.append(("figure", (fig, f"Time against tightness on {pid}: each method's median wall time "
                                            "against its best bound over the best verified worst case (squares: "

@@ -343,7 +343,8 @@ def _is_png(path: Path) -> bool:
         return fh.read(len(_PNG)) == _PNG
 
 
-def _file_name(*parts) -> str:
+def file_name(*parts) -> str:
+    """A figure's file name from its parts (``"req2/grid72@optimal", "theta"`` -> ``req2_grid72_optimal_theta.png``)."""
     return "_".join(str(p) for p in parts).replace("/", "_").replace("@", "_").replace(":", "_") + ".png"
 
 
@@ -389,7 +390,7 @@ def analyzer_figures(df: pd.DataFrame, figures_dir: Path, hook, problems=None) -
         except (MalformedResult, ValueError) as exc:
             out.append((pid, "note", f"No figure of {what}: its row is not a valid result ({exc})."))
             continue
-        stem = _file_name(pid, name, rep)[:-4]
+        stem = file_name(pid, name, rep)[:-4]
         seen = set()
         for impl in impls:
             # a fresh name once a figure is taken: a second plugin cannot overwrite the first's
