@@ -132,6 +132,13 @@ def member_bounds(df: pd.DataFrame, problems=None) -> pd.DataFrame:
 MAX_METHODS = 3
 
 
+def _best_per_member(m: pd.DataFrame, name: str) -> pd.DataFrame:
+    """One method's bounds per member, best over its repetitions: the largest verified lower bound,
+    the smallest sound upper bound (columns ``shown``, ``lower``, ``upper``)."""
+    g = m[m["analyzer"] == name]
+    return g.groupby("shown").agg(lower=("lower", "max"), upper=("upper", "min")).reset_index()
+
+
 def _finished(g: pd.DataFrame) -> pd.Series:
     """Per member of one method: whether its run finished it (a method that bounds from above
     finished the members it certified; one that never does, every member it has a bound of)."""
@@ -177,7 +184,7 @@ def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = Non
     fig = Figure(figsize=(7, 3.8))
     ax = fig.subplots()
     for k, name in enumerate(names):
-        g = m[m["analyzer"] == name].groupby("shown").agg(lower=("lower", "max"), upper=("upper", "min")).reset_index()
+        g = _best_per_member(m, name)
         done = _finished(g)
         color = f"C{k}"
         f = g[done]
@@ -215,7 +222,7 @@ def small_multiples(members: pd.DataFrame, problem: str, methods, path: Path, bo
     fig = Figure(figsize=(3.2 * cols, 2.4 * rows))
     axes = fig.subplots(rows, cols, sharex=True, sharey=True, squeeze=False)
     for ax, name in zip(axes.flat, names):
-        g = m[m["analyzer"] == name].groupby("shown").agg(lower=("lower", "max"), upper=("upper", "min")).reset_index()
+        g = _best_per_member(m, name)
         done = _finished(g)
         ax.plot(g.loc[done, "shown"], g.loc[done, "lower"], "o-", ms=1.5, lw=0.8, color="C0")
         if g["upper"].notna().any():
@@ -241,7 +248,7 @@ def bounds_caption(members: pd.DataFrame, problem: str, methods, parameter: str,
     m = members[members["problem"] == problem]
     parts = []
     for name in methods:
-        g = m[m["analyzer"] == name].groupby("shown").agg(lower=("lower", "max"), upper=("upper", "min"))
+        g = _best_per_member(m, name)
         parts.append(f"{name} ({int(_finished(g).sum())} of {len(g)} members finished)")
     text = (f"Bounds against {parameter} on {problem}: per member, the verified lower bound (solid) and the "
             f"certified upper bound (dashed, the band between shaded) of the best methods by the ranking: "
