@@ -105,3 +105,64 @@ class DampedModeToy:
 
     def truth(self):
         return 1 / (1.8 ** 2 * 2 * self.zeta * np.sqrt(1 - self.zeta ** 2))
+
+
+class _H2Evaluations:
+    """What an H2 analysis reads of a toy problem besides its LFR: physical points and exact values."""
+
+    def denormalize(self, d):
+        return [{p.name: float(p.denormalize(x)) for p, x in zip(self.parameters, row)} for row in np.atleast_2d(d)]
+
+    def freqresp(self, values, w):
+        return self.lft.freqresp(values, w)
+
+    def h2norm(self, values=None):
+        from vvbench.numerics import h2_norm
+
+        sys = self.lft.statespace(values or {})
+        return float(h2_norm(sys.A, sys.B, sys.C))
+
+
+class FirstOrderH2Toy(_H2Evaluations):
+    """``b / (s + a)``, ``a`` in ``[a1, a2]``: the H2 norm ``b / sqrt(2 a)`` is largest at ``a = a1``.
+
+    (``int_0^inf b^2 / (w^2 + a^2) dw / pi = b^2 / (2 a)``: Zhou, Doyle & Glover, 1996, sec. 4.4.)
+    The worst case over the box is ``b / sqrt(2 a1)``; at every frequency
+    the worst point is ``a1`` too, so the frequency-wise bound is exact.
+    """
+
+    norm, band, fixed, is_family, members, id, bound = "h2", None, {}, False, (), "h2-toy", None
+
+    def __init__(self, b=2.0, a1=0.5, a2=2.0):
+        self.b, self.a = b, Parameter("a", 0.5 * (a1 + a2), a1, a2)
+        s = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.lft = b * s.feedback(LFR.parameter(self.a))
+        self.parameters = (self.a,)
+        self.parameter_names = ("a",)
+        self.structure = self.lft.structure
+
+    def truth(self):
+        return self.b / np.sqrt(2 * self.a.low)
+
+
+class DampedModeH2Toy(_H2Evaluations, DampedModeToy):
+    """``1 / (s^2 + 2 zeta wn s + wn^2)``, ``zeta = 0.02``, ``wn`` in [1.8, 2.2], as an H2 problem.
+
+    Its squared H2 norm is ``1 / (4 zeta wn^3)`` (the variance of a second-order
+    system driven by white noise: Zhou, Doyle & Glover, 1996, sec. 4.4, from
+    the Lyapunov equation), largest at ``wn = 1.8``: ``sqrt(1 / (0.08 x
+    5.832)) = 1.46385``.  The peaks of the members (width about ``2 zeta wn
+    = 0.08``) are narrower than the sweep of the box (0.4), so the
+    frequency-wise envelope is much larger than the worst member: the case
+    that a branch and bound on ``wn`` has to close.
+    """
+
+    norm, id = "h2", "damped-h2-toy"
+    zeta = 0.02
+
+    def __init__(self):
+        super().__init__()
+        self.structure = self.lft.structure
+
+    def truth(self):
+        return float(np.sqrt(1 / (4 * self.zeta * 1.8**3)))

@@ -1,4 +1,4 @@
-"""``dgcheck``: an independent checker of ``"dg-intervals"`` certificates (D-G scalings on frequency intervals).
+"""``dgcheck``: an independent checker of D-G certificates: ``"dg-intervals"`` (scalings on frequency intervals), their split trees ``"dg-boxes"``, and ``"h2-cover"`` (worst-case H2 bounds, :func:`check_h2`).
 
 It knows nothing of the analyzer that produced the certificate; from the
 problem alone it rebuilds ``M(s)`` (:meth:`vvbench.LFR.interconnection`) and
@@ -42,10 +42,12 @@ Fan, Tits & Doyle (IEEE TAC 36(1), 1991) for the bound; Ferreres & Biannic
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from vvbench import hookimpl
-from vvbench.certificates import CertificateError, DGBoxes, DGIntervals
+from vvbench.certificates import CertificateError, DGBoxes, DGIntervals, H2Cover
 from vvbench.mu import Certificate, certified_interval, check_certificate, frequency_matrix, scaling_vectors
 from vvbench.numerics import freqresp
 
@@ -64,9 +66,9 @@ def _structure(cert: DGIntervals, problem):
     return cert.structure
 
 
-def _scaled(problem, d, structure):
-    A, B, C, D = problem.lft.interconnection()
-    rows, cols = scaling_vectors(structure, d, *problem.lft.shape)
+def _scaled(ss, d, structure, shape):
+    A, B, C, D = ss
+    rows, cols = scaling_vectors(structure, d, *shape)
     return A, B / cols[None, :], rows[:, None] * C, rows[:, None] * D / cols[None, :]
 
 
@@ -103,17 +105,30 @@ def _check_frequency_interval(problem, structure, iv, k):
     return iv.lo, iv.hi, iv.value
 
 
-def _check_interval(problem, structure, iv, k):
+def _check_interval(problem, structure, iv, k, ss=None, shape=None):
+    """``(lo, hi, value)`` of interval ``k`` once checked, on ``problem``'s ``M(s)`` or on the
+    system ``ss`` with channels ``shape`` (a column of an H2 certificate)."""
     if iv.frequency is not None:
         return _check_frequency_interval(problem, structure, iv, k)
     lo, hi, value = iv.lo, iv.hi, iv.value
-    n_out, n_in = problem.lft.shape
+    ss = problem.lft.interconnection() if ss is None else ss
+    n_out, n_in = problem.lft.shape if shape is None else shape
     cert = Certificate(structure, iv.D, iv.G, iv.value, "gain", n_out, n_in, {"w0": iv.w0, "scaling": list(iv.scaling)})
-    ss = _scaled(problem, iv.scaling, structure)
-    mid = 0.5 * (lo + hi)
-    for w in [mid] + [lo + t * (hi - lo) for t in DGIntervals.samples]:
+    ss = _scaled(ss, iv.scaling, structure, (n_out, n_in))
+    if math.isinf(hi):
+        # up to infinity: decades above lo, and M(j inf) = D itself; the Hamiltonian test from a
+        # finite point must then find no crossing above it
+        mid = 2 * lo if lo > 0 else 1.0
+        points = [mid] + list(np.geomspace(max(lo, 1e-6), 1e8 * max(mid, 1.0), 17))
+        Ms = list(freqresp(*ss, points)) + [np.asarray(ss[3], complex)]
+        points = points + [math.inf]
+    else:
+        mid = 0.5 * (lo + hi)
+        points = [mid] + [lo + t * (hi - lo) for t in DGIntervals.samples]
+        Ms = list(freqresp(*ss, points))
+    for w, M in zip(points, Ms):
         try:
-            ok, _ = check_certificate(freqresp(*ss, [w])[0], structure, cert)
+            ok, _ = check_certificate(M, structure, cert)
         except ValueError as exc:
             raise Rejected(f"interval {k}: {exc}") from None
         if not ok:
@@ -158,6 +173,102 @@ def check(problem, result) -> tuple[bool, str]:
     return True, f"D-G scalings certify {top:.9g} on {len(intervals)} intervals covering [{wmin:.6g}, {wmax:.6g}] rad/s"
 
 
+def _differentiated(ss, structure, j, power):
+    """``M(s)`` of ``s^power G e_j`` (the parameter channels and input ``j``), built from the problem's
+    ``ss``: each differentiation of the outputs ``y = C2 x + D2 v`` needs ``D2 = 0`` and gives rows
+    ``[C2 A, C2 B]``."""
+    A, B, C, D = ss
+    r, c = structure.cols, structure.rows
+    keep = list(range(c)) + [c + j]
+    B, D = B[:, keep], D[:, keep]
+    C2, D2 = C[r:], D[r:]
+    for _ in range(power):
+        if np.any(D2):
+            raise Rejected(f"s^{power} G e_{j + 1} is not proper: the outputs have a feedthrough")
+        C2, D2 = C2 @ A, C2 @ B
+    return A, B, np.vstack([C[:r], C2]), np.vstack([D[:r], D2])
+
+
+def _integral(lo, hi, level, power):
+    """``int_lo^hi (level w^-power)^2 dw``, ``inf`` where it diverges."""
+    if hi <= lo:
+        return 0.0
+    if power == 0:
+        return math.inf if math.isinf(hi) else level**2 * (hi - lo)
+    if lo <= 0:
+        return math.inf
+    a = 2 * power - 1
+    return level**2 * (lo**-a - (0.0 if math.isinf(hi) else hi**-a)) / a
+
+
+def _column_integral(pieces, j):
+    """The integral of the least of the pieces' bounds over ``[0, inf]``: on each interval between
+    consecutive ends, the smallest integral of a piece covering it.  ``pieces``: ``(lo, hi, level,
+    power)``."""
+    ends = sorted({0.0, math.inf} | {x for lo, hi, _, _ in pieces for x in (lo, hi)})
+    lo, hi = np.array([p[0] for p in pieces]), np.array([p[1] for p in pieces])
+    total = 0.0
+    for u, v in zip(ends[:-1], ends[1:]):
+        if u < 0:
+            raise Rejected(f"column {j + 1}: a piece starts below 0 rad/s ({u!r})")
+        cover = np.flatnonzero((lo <= u) & (hi >= v))
+        if not cover.size:
+            raise Rejected(f"column {j + 1}: gap: [{u:.9g}, {v:.9g}] rad/s is not covered")
+        best = min(_integral(u, v, pieces[i][2], pieces[i][3]) for i in cover)
+        if math.isinf(best):
+            raise Rejected(f"column {j + 1}: the bound's integral diverges on [{u:.9g}, {v:.9g}] rad/s")
+        total += best
+    return total
+
+
+def check_h2(problem, result) -> tuple[bool, str]:
+    """``(ok, why)`` for an ``"h2-cover"`` certificate of ``result.upper_bound`` on the H2 ``problem``.
+
+    Rebuilt from the problem alone: the nominal system is stable (the
+    centre of the box); every piece's scalings certify ``|w^power G(jw)
+    e_j| <= value`` on its interval for the system ``s^power G e_j`` built
+    here (:func:`_differentiated`), as the intervals of ``"dg-intervals"``
+    are checked (and up to infinity, ``M(j inf)`` included); each column's
+    pieces cover ``[0, inf]``; and ``sqrt((1/pi) sum_j int min_pieces
+    (value w^-power)^2)``, computed here, is at most the claimed value and
+    the result's upper bound.  The gain certificates at every frequency
+    also bound ``mu(M11(jw)) < 1``, which with the stable centre proves the
+    box robustly stable (Zhou, Doyle & Glover, 1996, thm. 11.8).
+    """
+    try:
+        cert = result.certificate
+        cert = cert if isinstance(cert, H2Cover) else H2Cover.from_json(cert)
+        if problem.norm != "h2":
+            raise Rejected(f"{problem.id} is not an H2 problem")
+        structure = _structure(cert, problem)
+        ss = problem.lft.interconnection()
+        if ss[0].size and not np.linalg.eigvals(ss[0]).real.max() < 0:
+            raise Rejected("the nominal system (the centre of the box) is not stable")
+        total, count = 0.0, 0
+        for j, pieces in enumerate(cert.columns):
+            systems, checked = {}, []
+            for i, pc in enumerate(pieces):
+                if pc.power not in systems:
+                    systems[pc.power] = _differentiated(ss, structure, j, pc.power)
+                lo, hi, v = _check_interval(problem, structure, pc.interval, f"{i} of column {j + 1}",
+                                            ss=systems[pc.power], shape=(cert.n_out, 1))
+                checked.append((lo, hi, v, pc.power))
+            total += _column_integral(checked, j)
+            count += len(checked)
+        bound = math.sqrt(total / math.pi)
+        if not bound <= cert.value * (1 + 1e-12):
+            raise Rejected(f"the pieces bound the H2 norm by {bound:.12g}, above the claimed {cert.value:.12g}")
+        if result.upper_bound is None or not result.upper_bound >= bound:
+            raise Rejected(f"upper bound {result.upper_bound} is below the certified value {bound:.12g}")
+    except Rejected as exc:
+        return False, str(exc)
+    except CertificateError as exc:
+        return False, f"malformed certificate: {exc}"
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    return True, f"D-G scalings of {count} pieces on {len(cert.columns)} columns certify H2 <= {bound:.9g}"
+
+
 def _box(ranges) -> str:
     """``mB [800, 1000], theta [-0.785398, 0]``: a box as a reader wants it in a message."""
     return ", ".join(f"{name} [{float(lo):.6g}, {float(hi):.6g}]" for name, (lo, hi) in ranges.items())
@@ -186,7 +297,8 @@ def check_boxes(problem, result) -> tuple[bool, str]:
         leaves = 0
         for ranges, leaf in cert.boxes(full):
             sub = _Box(problem, ranges) if ranges != full else problem
-            ok, why = check(sub, Result(upper_bound=result.upper_bound, certificate=leaf))
+            ok, why = (check_h2 if isinstance(leaf, H2Cover) else check)(
+                sub, Result(upper_bound=result.upper_bound, certificate=leaf))
             if not ok:
                 return False, f"box {_box(ranges)}: {why}"
             leaves += 1
@@ -205,4 +317,6 @@ def vvbench_check_certificate(problem, result):
         return check(problem, result)
     if kind == DGBoxes.kind:
         return check_boxes(problem, result)
+    if kind == H2Cover.kind:
+        return check_h2(problem, result)
     return None

@@ -38,6 +38,19 @@ dispatches on ``obj["kind"]``.  The formats are version 1:
         {"kind": "dg-boxes", "version": 1, "value": ..,
          "tree": {"split": name, "at": x, "children": [node, node]} | {"leaf": dg-intervals}}
 
+``"h2-cover"`` (:class:`H2Cover`)
+    An upper bound of the worst-case H2 norm: per input column, pieces of
+    D-G scalings (as the intervals of ``"dg-intervals"``, of the system
+    ``s^power G e_j``) bounding ``|G(jw) e_j| <= value w^-power`` on
+    intervals covering ``[0, inf]``; the bound is the square root of
+    ``1/pi`` times the sum of their integrals (:func:`piece_integral`)::
+
+        {"kind": "h2-cover", "version": 1, "value": .., "n_out": p, "n_in": m, "structure": [..],
+         "columns": [[{"power": k, "lo": .., "hi": .., "w0": .., "value": .., "scaling": .., "D": .., "G": ..},
+                      ...], ...]}
+
+    A ``"dg-boxes"`` tree may have ``"h2-cover"`` leaves (a branch and bound).
+
 ``"prob-boxes"`` (:class:`ProbBoxes`)
     A partition of the parameter box into boxes classified good (the
     requirement holds everywhere in it), bad (violated everywhere) or
@@ -56,14 +69,15 @@ the solver's object from a record's fields (``D``, ``G``, ``value``,
 """
 from .base import BOX_STATUSES, CertificateError, CertificateRecord, _field
 from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit, FrequencyBlocks, frequency_structure
+from .h2 import H2Cover, H2Piece, piece_integral
 from .prob import ProbBox, ProbBoxes
 
 __all__ = [
     "CertificateError", "CertificateRecord", "DGInterval", "DGIntervals", "DGSplit", "DGBoxes", "FrequencyBlocks", "frequency_structure",
-    "ProbBox", "ProbBoxes", "load_certificate", "KINDS", "BOX_STATUSES",
+    "H2Cover", "H2Piece", "piece_integral", "ProbBox", "ProbBoxes", "load_certificate", "KINDS", "BOX_STATUSES",
 ]
 
-KINDS = {c.kind: c for c in (DGIntervals, DGBoxes, ProbBoxes)}
+KINDS = {c.kind: c for c in (DGIntervals, DGBoxes, H2Cover, ProbBoxes)}
 
 
 def load_certificate(obj) -> CertificateRecord:

@@ -249,7 +249,17 @@ class DGSplit:
 
 
 def _node_json(node) -> dict:
-    return {"leaf": node.to_json()} if isinstance(node, DGIntervals) else node.to_json()
+    return node.to_json() if isinstance(node, DGSplit) else {"leaf": node.to_json()}
+
+
+def _leaf(obj):
+    """A leaf's certificate: ``"dg-intervals"``, or ``"h2-cover"`` (a worst-case H2 bound of the box)."""
+    from .h2 import H2Cover
+
+    if isinstance(obj, (DGIntervals, H2Cover)):
+        return obj
+    return H2Cover.from_json(obj) if isinstance(obj, Mapping) and obj.get("kind") == H2Cover.kind \
+        else DGIntervals.from_json(obj)
 
 
 def _node(obj, where):
@@ -257,7 +267,7 @@ def _node(obj, where):
         raise CertificateError(f"{where}: expected a JSON object, got {type(obj).__name__}")
     if "leaf" in obj:
         try:
-            return DGIntervals.from_json(obj["leaf"])
+            return _leaf(obj["leaf"])
         except CertificateError as exc:
             raise CertificateError(f"{where}.leaf.{exc}") from None
     name = _string(_field(obj, "split", where), _join(where, "split"))
@@ -268,7 +278,8 @@ def _node(obj, where):
 
 @dataclass(frozen=True, eq=False)
 class DGBoxes(CertificateRecord):
-    """Kind ``"dg-boxes"``: a split tree of the parameter box, a :class:`DGIntervals` on every leaf.
+    """Kind ``"dg-boxes"``: a split tree of the parameter box, a :class:`DGIntervals` (or, for an H2
+    bound, a :class:`vvbench.certificates.H2Cover`) on every leaf.
 
     Attributes
     ----------
@@ -297,8 +308,7 @@ class DGBoxes(CertificateRecord):
         def build(n):
             if n.children:
                 return DGSplit(n.names[n.split], float(n.at), tuple(build(c) for c in n.children))
-            c = n.data["certificate"]
-            return c if isinstance(c, DGIntervals) else DGIntervals.from_json(c)
+            return _leaf(n.data["certificate"])
 
         return cls(float(value), build(node))
 
@@ -314,7 +324,7 @@ class DGBoxes(CertificateRecord):
         stack = [(self.tree, dict(ranges), "tree")]
         while stack:
             node, box, where = stack.pop()
-            if isinstance(node, DGIntervals):
+            if not isinstance(node, DGSplit):
                 yield box, node
                 continue
             if node.split not in box:

@@ -373,6 +373,48 @@ class LFR:
         ci = np.concatenate([np.arange(R), R + cols]).astype(int)
         return self._with(self._M[np.ix_(ri, ci)])
 
+    def differentiated(self, k: int = 1) -> "LFR":
+        """``s^k H(s)``: the outputs differentiated ``k`` times, over the same blocks; exact.
+
+        With ``x`` the states and ``y = C2 x + D2 [w; u]`` (``w`` the
+        parameter channels), ``D2 = 0`` gives ``s y = C2 A x + C2 B [w; u]``
+        for every value of the parameters: the rows of ``y`` become
+        ``[C2 A, C2 B]``.  Each of the ``k`` steps needs the feedthrough of the
+        outputs to vanish, i.e. ``H`` strictly proper whatever the parameters
+        (:meth:`relative_degree`).
+
+        Raises
+        ------
+        ValueError
+            ``k`` is negative, or ``s^k H`` is not proper.
+        """
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 0:
+            raise ValueError(f"k must be a non-negative integer, got {k!r}")
+        if k > self.relative_degree():
+            raise ValueError(f"s^{k} H(s) is not proper: the outputs' relative degree is {self.relative_degree()}")
+        n, R = self.nstates, self._R
+        M = self._M.copy()
+        for _ in range(int(k)):
+            M[R:] = M[R:, :n] @ M[:n]
+        return self._with(M)
+
+    def relative_degree(self, cap: int = 8) -> int:
+        """The largest ``k <= cap`` such that ``s^k H(s)`` is proper for every value of the parameters.
+
+        ``k`` differentiations of the outputs (:meth:`differentiated`) need
+        ``D2 = 0, C2 B = 0, ..., C2 A^(k-2) B = 0`` exactly, ``B`` and ``D2``
+        over the parameter channels and the inputs alike (the parameter
+        loop closes through them).  Outputs that vanish identically have
+        every degree: ``cap`` is returned.
+        """
+        n, R = self.nstates, self._R
+        rows = self._M[R:]
+        k = 0
+        while k < cap and rows.size and not np.any(rows[:, n:]) and n:
+            rows = rows[:, :n] @ self._M[:n]
+            k += 1
+        return cap if not rows.size else k
+
     @property
     def T(self) -> "LFR":
         """Transpose: ``F_u(M, Delta)^T = F_u(M^T, Delta)`` for scalar blocks."""

@@ -16,7 +16,8 @@ or :mod:`~vvbench.mu.clarabel_sdp`, tested against the cvxpy formulation of
 :mod:`~vvbench.mu.interval` (certificates at a frequency and on an interval);
 :mod:`~vvbench.mu.frequency` (the frequency as a repeated real parameter of
 an interval: one D-G bound for all of it); :mod:`~vvbench.mu.cover` (band
-covers).
+covers); :mod:`~vvbench.mu.h2` (bounds of the worst-case H2 norm from
+covers of every input column on ``[0, inf]``).
 """
 
 from .certificate import (Certificate, certificate_holds, certificate_holds_at, certified_value,
@@ -29,6 +30,7 @@ from .balance import channel_scaling, osborne_scaling, scaling_vectors
 from .upper import DGProblem, UpperBound, refine_certificate, upper_bound, worst_case_gain_upper_bound
 # last: the cover kernel is built on the names above
 from .cover import Cover, Sweeper, cover_band, cover_certificate  # noqa: E402
+from .h2 import ColumnCover, H2Result, Piece, h2_cover, strictly_proper_degree  # noqa: E402
 
 __all__ = [
     "FrequencyInterval", "certified_interval",
@@ -38,6 +40,7 @@ __all__ = [
     "Certificate", "certificate_holds", "certificate_holds_at", "certified_value", "check_certificate",
     "lmi_matrix", "make_certificate",
     "Cover", "Sweeper", "cover_band", "cover_certificate",
+    "ColumnCover", "H2Result", "Piece", "h2_cover", "strictly_proper_degree",
     "DGProblem", "UpperBound", "channel_scaling", "osborne_scaling", "refine_certificate", "scaling_vectors",
     "upper_bound", "worst_case_gain_upper_bound",
 ]

@@ -1,0 +1,171 @@
+"""``h2-bound``: certified upper bound of the worst-case H2 norm over the box (Req3).
+
+The bound is the frequency-domain one of :mod:`vvbench.mu.h2`: every input
+column's worst-case gain bounded on ``[0, inf]`` by D-G pieces
+(:func:`vvbench.mu.h2_cover`), integrated (Parseval).  Its conservatism is
+that of a supremum taken frequency by frequency (Paganini, IEEE TAC 44(2),
+1999): the envelope over the box of a mode whose frequency is uncertain is
+wider than any one peak.  A branch and bound on the box reduces it: the box
+with the largest bound is halved along the parameter whose envelope is the
+widest there (sampled on the nominal frequency grid, the other parameters
+at the box's centre), and both halves are covered; the bound of the set is
+the largest of its leaves'.  It stops when the bound is within ``tol`` of
+the lower bound, at ``max_boxes`` leaves, or at the deadline.
+
+Lower bound: the worst-case search (:func:`vvbench.analysis.worst_case_search`)
+on :data:`SEARCH_SHARE` of the budget, its witness re-evaluated by the harness.
+
+Certificate: ``"h2-cover"`` for the box itself, ``"dg-boxes"`` with
+``"h2-cover"`` leaves after splits; ``dgcheck`` re-verifies either from the
+problem alone.  On a family (``req3/grid72``) the members are bounded one
+after the other, each with its share of the time left.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+
+import numpy as np
+
+from vvbench import Analyzer, Budget, Result, hookimpl
+from vvbench.analysis import Clock, family_result, worst_case_search
+from vvbench.certificates import DGBoxes
+from vvbench.lft import Box
+from vvbench.mu import DGProblem, h2_cover, strictly_proper_degree
+
+#: Share of a problem's time given to the worst-case search before the covers.
+SEARCH_SHARE = 0.1
+#: Values per parameter and frequencies of the envelope that chooses the split.
+SPLIT_SAMPLES, SPLIT_FREQUENCIES = 5, 240
+
+
+class H2Bound(Analyzer):
+    """Worst-case H2 norm: certified upper bound (covers of every column on [0, inf], branch and
+    bound on the box) and a verified lower bound.
+
+    Parameters
+    ----------
+    rel : float
+        Relative slack of each piece's level over its D-G bound
+        (:data:`vvbench.mu.h2.REL`): smaller is tighter and takes more pieces.
+    tol : float
+        The branch and bound stops once the bound is within ``1 + tol`` of
+        the lower bound.
+    max_boxes : int
+        Leaves of the branch and bound at most (1: the box alone).
+    """
+
+    name = "h2-bound"
+    description = ("worst-case H2 norm: D-G bounds of every input column on [0, inf] integrated (Parseval), "
+                   "branch and bound on the box; certified upper bound, worst-case search lower bound")
+
+    def __init__(self, rel=0.01, tol=0.02, max_boxes=16):
+        self.rel, self.tol, self.max_boxes = rel, tol, max_boxes
+
+    def supports(self, problem) -> bool:
+        return problem.norm == "h2"
+
+    def run(self, problem, budget) -> Result:
+        if not (isinstance(self.max_boxes, int) and self.max_boxes >= 1):
+            raise ValueError(f"max_boxes must be a positive integer, got {self.max_boxes!r}")
+        if not (0 < self.rel < 1):
+            raise ValueError(f"rel must lie in (0, 1), got {self.rel!r}")
+        strictly_proper_degree(problem.lft)  # a clear message before any search
+        clock = Clock(budget)
+        targets = list(problem.members) if problem.is_family else [problem]
+        results, solves = {}, 0
+        for i, t in enumerate(targets):
+            left = clock.deadline - time.monotonic()
+            if left <= 0:
+                break
+            res, s = self._bound(t, time.monotonic() + left / (len(targets) - i), budget.seed)
+            results[t.id], solves = res, solves + s
+        if not problem.is_family:
+            return results[problem.id]
+        done = sum(r.upper_bound is not None for r in results.values())
+        return family_result(problem, results, [f"{done} of {len(targets)} members certified, {solves} D-G solves"])
+
+    def _bound(self, problem, deadline, seed) -> tuple[Result, int]:
+        """The result of one problem by ``deadline``, and its D-G solves."""
+        share = SEARCH_SHARE * (deadline - time.monotonic())
+        search = worst_case_search(problem, Budget(time_limit_s=max(share, 1.0), seed=seed))
+        lower = search.lower_bound
+        estimate = max(lower or 0.0, float(problem.h2norm()))
+        if not (estimate > 0 and math.isfinite(estimate)):
+            search.messages.append(f"no bound: the nominal H2 norm is {estimate!r}")
+            return search, 0
+        n_out, n_in = problem.lft.shape
+        dg = DGProblem(problem.structure, n_out, 1)
+        root = Box.from_parameters(problem.parameters)
+        cover = h2_cover(problem.lft, estimate, self.rel, deadline=deadline, dg=dg)
+        solves = cover.solves
+        msgs = list(search.messages)
+        if not cover.complete:
+            msgs.append(f"no certified bound: {cover.message}; {solves} D-G solves")
+            return Result(lower_bound=lower, witness=search.witness, evaluations=search.evaluations + solves,
+                          messages=msgs), solves
+        root.data.update(upper=cover.value, certificate=cover.certificate(problem.structure, n_out, n_in))
+        heap = [(-cover.value, 0, root)]
+        count, why = 1, ""
+        while heap:
+            ub, _, worst = heap[0]
+            if lower is not None and -ub <= (1 + self.tol) * lower:
+                why = f"within {self.tol:.3g} of the lower bound"
+                break
+            if len(heap) >= self.max_boxes:
+                why = f"{self.max_boxes} boxes"
+                break
+            name = _split_parameter(problem, worst)
+            ranges = worst.ranges()
+            lo, hi = ranges[name]
+            parts = []
+            for r in ((lo, 0.5 * (lo + hi)), (0.5 * (lo + hi), hi)):
+                c = h2_cover(problem.lft.restrict(dict(ranges, **{name: r})), estimate, self.rel,
+                             deadline=deadline, dg=dg)
+                solves += c.solves
+                if not c.complete:
+                    why = f"a half of the worst box along {name} was not covered ({c.message})"
+                    break
+                parts.append(c)
+            if len(parts) < 2:
+                break
+            heapq.heappop(heap)
+            for child, c in zip(worst.halve(name, 0.5 * (lo + hi)), parts):
+                child.data.update(upper=c.value, certificate=c.certificate(problem.structure, n_out, n_in))
+                count += 1
+                heapq.heappush(heap, (-c.value, count, child))
+        upper = max(-u for u, _, _ in heap)
+        leaves = list(root.leaves())
+        cert = (root.data["certificate"] if len(leaves) == 1
+                else DGBoxes.from_split_tree(upper, root).to_json())
+        msgs.append(f"{len(leaves)} boxes ({why or 'deadline'}), {solves} D-G solves, "
+                    f"{sum(len(col) for leaf in leaves for col in leaf.data['certificate']['columns'])} pieces")
+        return Result(lower_bound=lower, upper_bound=upper, witness=search.witness, certificate=cert,
+                      evaluations=search.evaluations + solves, messages=msgs), solves
+
+
+def _split_parameter(problem, box) -> str:
+    """The parameter whose values, the others at the box's centre, have the widest H2 envelope:
+    ``int max_k ||G(jw, p_k)||_F^2`` over the integral of the worst sample, on a log grid."""
+    ranges = box.ranges()
+    centre = {n: 0.5 * (a + b) for n, (a, b) in ranges.items()}
+    A = problem.lft.interconnection()[0]
+    top = float(np.abs(np.linalg.eigvals(A)).max()) if A.size else 1.0
+    w = np.geomspace(1e-4 * top, 10 * top, SPLIT_FREQUENCIES)
+    best, name = -1.0, next(iter(ranges))
+    for n, (a, b) in ranges.items():
+        if not b > a:
+            continue
+        pts = [dict(centre, **{n: x}) for x in np.linspace(a, b, SPLIT_SAMPLES)]
+        f = (np.abs(problem.freqresp(pts, w)) ** 2).sum(axis=(2, 3))  # (samples, frequencies)
+        gap = np.trapezoid(f.max(axis=0), w) / max(np.trapezoid(f, w, axis=1).max(), 1e-300)
+        if gap > best:
+            best, name = gap, n
+    return name
+
+
+@hookimpl
+def vvbench_analyzers():
+    return [H2Bound]

@@ -1,0 +1,92 @@
+"""The worst-case H2 kernel: s^k G exact, bounds that contain closed-form worst cases and close on them."""
+
+import math
+
+import numpy as np
+import pytest
+
+import vvbench
+from vvbench.mu import h2_cover, strictly_proper_degree
+
+from ..toys import BiproperToy, DampedModeH2Toy, FirstOrderH2Toy
+
+
+def test_differentiated_is_s_times_the_system():
+    toy = DampedModeH2Toy()
+    assert toy.lft.relative_degree() == 2
+    w = np.array([0.3, 1.9, 2.05, 40.0])
+    for wn in (1.8, 2.0, 2.2):
+        G = toy.lft.freqresp({"wn": wn}, w)
+        for k in (1, 2):
+            sG = toy.lft.differentiated(k).freqresp({"wn": wn}, w)
+            # exact algebra: equal to rounding (the responses are about 1e-3 to 30)
+            np.testing.assert_allclose(sG, (1j * w)[:, None, None] ** k * G, rtol=1e-10)
+    with pytest.raises(ValueError, match="not proper"):
+        toy.lft.differentiated(3)
+    with pytest.raises(ValueError, match="non-negative integer"):
+        toy.lft.differentiated(-1)
+
+
+@pytest.mark.parametrize("rel", [0.05, 0.01])
+def test_first_order_bound_contains_the_worst_case(rel):
+    toy = FirstOrderH2Toy()  # b / (s + a), a in [0.5, 2]: worst case b / sqrt(2 a1) = 2
+    got = h2_cover(toy.lft, toy.truth(), rel=rel)
+    assert got.complete, got.message
+    # Sound, and within the slack the walk allows: levels (1 + rel) over the bound at each end of a
+    # falling piece, (1 + rel)^2 in the square, plus a budget of rel x the integral: 1 + 2.5 rel at most
+    assert toy.truth() <= got.value <= toy.truth() * (1 + 3 * rel)
+    assert got.columns[0].pieces[-1].hi == math.inf and got.columns[0].pieces[-1].power == 1
+
+
+def test_first_order_bound_closes_with_the_slack():
+    toy = FirstOrderH2Toy()
+    values = [h2_cover(toy.lft, toy.truth(), rel=r).value for r in (0.05, 0.01)]
+    assert values[1] < values[0]
+    assert values[1] - toy.truth() < 0.5 * (values[0] - toy.truth())
+
+
+def test_damped_mode_envelope_shrinks_on_smaller_boxes():
+    toy = DampedModeH2Toy()  # worst case at wn = 1.8: 1.46385
+    whole = h2_cover(toy.lft, toy.truth(), rel=0.05).value
+    cuts = np.linspace(1.8, 2.2, 5)
+    parts = [h2_cover(toy.lft.restrict({"wn": (a, b)}), toy.truth(), rel=0.05).value for a, b in zip(cuts[:-1], cuts[1:])]
+    # each part bounds its own worst member, wn at its lower end (1 / sqrt(4 zeta wn^3))
+    for a, v in zip(cuts[:-1], parts):
+        assert v >= 1 / math.sqrt(4 * toy.zeta * a**3)
+    # the frequency-wise envelope of a quarter of the sweep is much closer to its worst member
+    # (the bound of one box is a heuristic walk's, not monotone in the box: halves were measured
+    # at 3.15 and 2.48 against 3.10 for the whole; quarters fall clearly below it)
+    assert toy.truth() <= max(parts) < 0.85 * whole
+
+
+def test_not_strictly_proper_is_refused_with_its_reason():
+    lft = BiproperToy(2.0).lft
+    assert lft.relative_degree() == 0
+    with pytest.raises(ValueError, match="not strictly proper.*nominal feedthrough is nonzero"):
+        strictly_proper_degree(lft)
+    with pytest.raises(ValueError, match="not strictly proper"):
+        h2_cover(lft, 1.0)
+
+
+def test_bad_estimate_is_named():
+    with pytest.raises(ValueError, match="estimate must be a positive finite number, got 0"):
+        h2_cover(FirstOrderH2Toy().lft, 0.0)
+    with pytest.raises(ValueError, match="rel must be positive"):
+        h2_cover(FirstOrderH2Toy().lft, 1.0, rel=0.0)
+
+
+@pytest.mark.slow
+def test_benchmark_column_bound_is_above_every_vertex():
+    """Req3 at theta = 0, the third noise input: its column bound is at least the column's squared
+    H2 norm at every vertex of the box (exact, from the Gramian)."""
+    p = vvbench.problem("req3/theta=0deg@optimal")
+    col = p.lft[:, 2]
+    got = h2_cover(col, p.h2norm(), rel=0.05)
+    assert got.complete, got.message
+    from vvbench.numerics import h2_norm
+
+    worst = 0.0
+    for v in p.vertices():
+        sys = col.statespace(v)
+        worst = max(worst, h2_norm(sys.A, sys.B, sys.C))
+    assert got.value >= worst

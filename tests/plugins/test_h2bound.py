@@ -1,0 +1,111 @@
+"""``h2-bound`` and its certificate: sound bounds on closed-form cases, checked by ``dgcheck``, tampering rejected."""
+
+import copy
+import time
+
+import pytest
+
+import vvbench
+from vvbench import Result
+from vvbench.harness.runner import plan
+from vvbench.mu import h2_cover
+from vvbench_plugins.dgcheck import check_boxes, check_h2
+from vvbench_plugins.h2bound import H2Bound
+
+from ..toys import BiproperToy, DampedModeH2Toy, FirstOrderH2Toy
+
+
+@pytest.fixture(scope="module")
+def first_order():
+    toy = FirstOrderH2Toy()
+    got = h2_cover(toy.lft, toy.truth(), rel=0.05)
+    return toy, got.value, got.certificate(toy.lft.structure, *toy.lft.shape)
+
+
+def test_checker_accepts_the_cover(first_order):
+    toy, value, cert = first_order
+    ok, why = check_h2(toy, Result(upper_bound=value, certificate=cert))
+    assert ok, why
+    assert "certify H2 <=" in why
+
+
+def _tampered(cert, change):
+    c = copy.deepcopy(cert)
+    change(c)
+    return c
+
+
+def _shift(c):  # a middle piece starts later: a gap before it
+    p = c["columns"][0][len(c["columns"][0]) // 2]
+    p["lo"] += 0.1 * (p["hi"] - p["lo"])
+
+
+def _lower(c):  # a piece claims 10 % less than its scalings prove
+    p = c["columns"][0][len(c["columns"][0]) // 2]
+    p["value"] *= 0.9
+
+
+@pytest.mark.parametrize("change, message", [
+    (_shift, "gap"),
+    (lambda c: c["columns"][0].pop(), "not covered"),                     # the tail beyond the last piece removed
+    (_lower, "LMI fails|certify"),
+    (lambda c: c.update(value=0.99 * c["value"]), "above the claimed"),
+    (lambda c: c["columns"][0][-1].update(power=0), "power >= 1"),       # a constant bound up to infinity
+])
+def test_checker_rejects_a_tampered_cover(first_order, change, message):
+    toy, value, cert = first_order
+    ok, why = check_h2(toy, Result(upper_bound=value, certificate=_tampered(cert, change)))
+    assert not ok
+    assert any(m in why for m in message.split("|")), why
+
+
+def test_checker_rejects_an_upper_bound_below_the_certificate(first_order):
+    toy, value, cert = first_order
+    ok, why = check_h2(toy, Result(upper_bound=0.99 * value, certificate=cert))
+    assert not ok and "below the certified value" in why
+
+
+def test_branch_and_bound_closes_on_a_damped_mode():
+    """1 / (s^2 + 2 zeta wn s + wn^2), wn in [1.8, 2.2]: the worst case 1.46385 lies far below the
+    frequency-wise envelope of the box (3.10); the bound of the split boxes falls towards it."""
+    toy = DampedModeH2Toy()
+    ubs = []
+    for boxes in (1, 4):
+        res, _ = H2Bound(rel=0.05, max_boxes=boxes)._bound(toy, time.monotonic() + 600, seed=0)
+        assert res.lower_bound == pytest.approx(toy.truth(), rel=1e-6)  # the search finds wn = 1.8
+        assert res.upper_bound >= toy.truth()
+        ok, why = (check_boxes if boxes > 1 else check_h2)(toy, res)
+        assert ok, why
+        ubs.append(res.upper_bound)
+    assert ubs[1] < 0.8 * ubs[0]  # measured: 3.10 -> 2.28
+
+
+def test_a_tampered_leaf_is_rejected():
+    toy = DampedModeH2Toy()
+    res, _ = H2Bound(rel=0.05, max_boxes=2)._bound(toy, time.monotonic() + 600, seed=0)
+    cert = copy.deepcopy(res.certificate)
+    leaf = cert["tree"]["children"][1]["leaf"]
+    leaf["columns"][0][3]["value"] *= 0.5
+    ok, why = check_boxes(toy, Result(upper_bound=res.upper_bound, certificate=cert))
+    assert not ok and "box wn [2, 2.2]" in why
+
+
+def test_supports_h2_problems_only():
+    runs, skipped = plan(["req1", "req3"], ["h2-bound"])
+    assert [r.problem_id for r in runs] == ["req3@optimal"]
+    assert any("req1" in s and "not supported" in s for s in skipped)
+
+
+def test_a_system_that_is_not_strictly_proper_gets_a_clear_message():
+    toy = FirstOrderH2Toy()
+    toy.lft = BiproperToy(2.0).lft
+    toy.parameters, toy.parameter_names = BiproperToy(2.0).parameters, ("k",)
+    with pytest.raises(ValueError, match="not strictly proper over the box; its nominal feedthrough is nonzero"):
+        H2Bound().run(toy, vvbench.Budget(time_limit_s=10))
+
+
+def test_bad_settings_are_named():
+    with pytest.raises(ValueError, match="max_boxes must be a positive integer, got 0"):
+        H2Bound(max_boxes=0).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
+    with pytest.raises(ValueError, match=r"rel must lie in \(0, 1\), got 2"):
+        H2Bound(rel=2).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))

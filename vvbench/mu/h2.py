@@ -1,0 +1,367 @@
+"""Certified upper bounds of the worst-case H2 norm over a box of parameters.
+
+For ``G(s, delta)`` stable and strictly proper, Parseval's identity (Zhou,
+Doyle & Glover, *Robust and Optimal Control*, 1996, sec. 4.4) gives, column
+by column,
+
+    ||G(., delta)||_2^2 = (1/pi) sum_j int_0^inf |G(jw, delta) e_j|^2 dw,
+
+so that, the supremum over the box taken frequency by frequency and column
+by column,
+
+    sup_delta ||G||_2^2 <= (1/pi) sum_j int_0^inf sup_delta |G(jw, delta) e_j|^2 dw.
+
+This is the frequency-domain bound whose conservatism Paganini discusses
+("Convex methods for robust H2 analysis of continuous-time systems", IEEE
+TAC 44(2), 1999): the worst parameters change with the frequency (a lightly
+damped mode whose frequency is uncertain has an envelope much wider than any
+one of its peaks) and with the column.  A branch and bound on the box reduces
+it: the smaller the box, the closer its envelope to its worst member.
+
+Each column's worst-case gain is bounded piecewise (:func:`cover_column`).
+On a piece ``[lo, hi]`` of power ``m``, D-G scalings computed at one
+frequency (Fan, Tits & Doyle, IEEE TAC 36(1), 1991) and extended by the
+Hamiltonian test (:func:`vvbench.mu.certified_interval`; Ferreres & Biannic,
+IJRNC 11, 2001) certify ``|w^m G(jw) e_j| <= L`` for every ``w`` in it, on
+the system ``s^m G e_j`` (:meth:`vvbench.LFR.differentiated`, proper up to
+the outputs' relative degree).  The bound ``L w^-m`` follows the roll-off
+(``m`` from the slope of the nominal response), and the last piece, of
+power ``m >= 1``, reaches infinity with the finite integral
+``L^2 lo^(1 - 2m) / (2m - 1)``.
+
+A gain certificate at a frequency also bounds ``mu(M11(jw)) < 1`` (the LMI's
+principal block over the parameter channels, less the positive
+semi-definite ``M21^H M21``), so pieces covering ``[0, inf]`` and a stable
+nominal system make the box robustly stable (zero exclusion: Zhou et al.,
+thm. 11.8), which the integral presumes.
+
+The certificate is an ``"h2-cover"`` record
+(:class:`vvbench.certificates.H2Cover`), checked by ``dgcheck`` from the
+problem alone.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vvbench.certificates import H2Cover, piece_integral
+
+from .certificate import Certificate
+from .cover import Sweeper, _OutOfTime
+from .upper import DGProblem
+
+#: Relative slack of a piece's level over the D-G bound where it was computed: the margin that
+#: lets the Hamiltonian test extend it (the bound's own looseness is rel, twice in the square).
+REL = 0.01
+#: The floor of the levels: a squared level below FLOOR_SHARE x (estimated integral) / (reference
+#: frequency) is raised to it, so that parts of the axis that hardly count take few pieces.
+FLOOR_SHARE = 1e-3
+#: Highest power of s used.  Req3's outputs have relative degree 3, but the D-G problems of s^3 G
+#: (whose output rows are C A^3, 1e11 times C's) were measured to have no finite solution above
+#: 477 rad/s; s^2 G, falling as 1/w there, reaches infinity as well.
+MAX_POWER = 2
+#: Guard against a walk that stalls.
+MAX_PIECES = 4000
+#: ``(inflation of the box, slack of the level in units of rel)`` tried per frequency, first to last:
+#: margins in the parameter channels and in the performance level for the Hamiltonian test.
+LADDER = ((1.1, 1.0), (1.02, 1.0), (1.0, 4.0))
+#: Pieces per column over which the excess budget ``rel x (estimated integral)`` is spread: each
+#: piece may add ``rel x integral / (PIECES x columns)`` beyond its relative slack.
+PIECES = 50
+#: Messages of :func:`cover_column`'s steps after which the walk stops rather than shortens a piece.
+STOPS = ("gave up", "deadline", "pole")
+
+
+@dataclass(frozen=True)
+class Piece:
+    """``|w^power G(jw) e_j| <= level`` on ``[lo, hi]``, proved by ``certificate`` (of ``s^power G e_j``)."""
+
+    lo: float
+    hi: float
+    power: int
+    level: float
+    certificate: Certificate
+
+    @property
+    def integral(self) -> float:
+        """``int_lo^hi (level w^-power)^2 dw``."""
+        return piece_integral(self.lo, self.hi, self.level, self.power)
+
+
+@dataclass
+class ColumnCover:
+    """The pieces of one input column, from 0 to infinity when ``complete``."""
+
+    column: int
+    pieces: list[Piece] = field(default_factory=list)
+    complete: bool = False
+    solves: int = 0
+    message: str = ""
+
+    @property
+    def integral(self) -> float:
+        return sum(p.integral for p in self.pieces) if self.complete else math.inf
+
+
+@dataclass
+class H2Result:
+    """The outcome of :func:`h2_cover`: ``value`` bounds the H2 norm over the box when ``complete``."""
+
+    columns: list[ColumnCover] = field(default_factory=list)
+    complete: bool = False
+    message: str = ""
+
+    @property
+    def solves(self) -> int:
+        return sum(c.solves for c in self.columns)
+
+    @property
+    def value(self) -> float:
+        if not self.complete:
+            return math.inf
+        return math.sqrt(sum(c.integral for c in self.columns) / math.pi)
+
+    def certificate(self, structure, n_out: int, n_in: int) -> dict:
+        """The ``"h2-cover"`` certificate (:class:`vvbench.certificates.H2Cover`) as JSON."""
+        if not self.complete:
+            raise ValueError(f"the H2 cover is incomplete ({self.message or 'stopped'}): it certifies nothing")
+        return H2Cover.from_pieces(self.value, [c.pieces for c in self.columns], structure, n_out, n_in).to_json()
+
+
+def strictly_proper_degree(lfr) -> int:
+    """The outputs' relative degree (:meth:`vvbench.LFR.relative_degree`), capped at :data:`MAX_POWER`.
+
+    Raises
+    ------
+    ValueError
+        Zero: the feedthrough of the outputs does not vanish, so the H2 norm
+        is infinite wherever ``G(inf, delta) != 0`` (at the nominal point
+        when its own feedthrough is nonzero).
+    """
+    k = lfr.relative_degree(MAX_POWER)
+    if k < 1:
+        A, B, C, D = lfr.interconnection()
+        r = lfr.structure.cols
+        nominal = np.abs(D[r:, lfr.structure.rows:]).max(initial=0.0)
+        why = (f"its nominal feedthrough is nonzero (largest entry {nominal:.3g}): infinite H2 norm" if nominal
+               else "its outputs have a feedthrough through the parameter channels: not proper for every value")
+        raise ValueError(f"the system is not strictly proper over the box; {why}")
+    return k
+
+
+def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf, max_solves: int | None = None,
+             dg: DGProblem | None = None, floor_share: float = FLOOR_SHARE) -> H2Result:
+    """Certified upper bound of ``sup_delta ||G(., delta)||_2`` over the box of ``lfr``.
+
+    Parameters
+    ----------
+    lfr : vvbench.LFR
+        ``G``: parameter blocks only (a sub-box: ``lfr.restrict(...)``),
+        strictly proper for every value (:func:`strictly_proper_degree`).
+    estimate : float
+        A positive estimate of the norm (the nominal's, or a lower bound):
+        the scale of the levels' floor (:data:`FLOOR_SHARE`).
+    rel : float
+        Relative slack of the levels (:data:`REL`).
+    deadline : float
+        ``time.monotonic()`` after which the cover stops, incomplete.
+    max_solves : int, optional
+        D-G solves after which it stops, incomplete.
+    dg : DGProblem, optional
+        Compiled D-G problem of ``lfr``'s structure with one input column.
+
+    Returns
+    -------
+    H2Result
+    """
+    if not (estimate > 0 and math.isfinite(estimate)):
+        raise ValueError(f"estimate must be a positive finite number, got {estimate!r}")
+    if not rel > 0:
+        raise ValueError(f"rel must be positive, got {rel!r}")
+    k = strictly_proper_degree(lfr)
+    n_out, n_in = lfr.shape
+    if dg is None or (dg.structure, dg.n_out, dg.n_in) != (lfr.structure, n_out, 1):
+        dg = DGProblem(lfr.structure, n_out, 1)
+    w_ref = _reference_frequency(lfr)
+    out = H2Result()
+    for j in range(n_in):
+        left = None if max_solves is None else max_solves - out.solves
+        col = cover_column(lfr[:, j], estimate, k, rel, deadline, left, dg, floor_share, w_ref, n_in)
+        col.column = j
+        out.columns.append(col)
+        if not col.complete:
+            out.message = f"column {j + 1}: {col.message}"
+            return out
+    out.complete = True
+    return out
+
+
+def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w_ref, n_in=1) -> ColumnCover:
+    """Pieces bounding ``sup_delta |G(jw, delta)|`` of the one-column LFR ``col`` on ``[0, inf]``.
+
+    From a low frequency ``x0`` the walk goes up.  At each end ``e`` it
+    solves the D-G problem of ``s^m col`` (``m`` from the nominal slope at
+    ``e``), takes the level ``L = sqrt(((1 + rel) v)^2 + eta e^(2m))`` over
+    the bound ``v`` there (``eta``: the floor), and its interval from the
+    Hamiltonian test; the next end is at most ``span`` further.  A piece is
+    kept when its bound at its end is within ``(1 + rel)^2`` of the new
+    bound there (the gain has not fallen much below the level), else the
+    span is divided by 4; a kept piece lets the next span double.  Below
+    ``x0`` the first interval (or a few more, downwards) reaches 0; the last
+    piece, of power ``m >= 1``, reaches infinity once its integral is below
+    the floor's share (or ``rel``) of the column's so far.
+    """
+    cover = ColumnCover(0)
+    sweepers = {m: Sweeper(col.differentiated(m), dg=dg) for m in range(k + 1)}
+    total = estimate**2 * math.pi  # the squared norm's integral, all columns
+    tau = rel * total / (n_in * PIECES)
+
+    def floor(x):
+        """A density of |G|^2 whose integral over [0, inf) is floor_share x total / n_in x pi / 2."""
+        return floor_share * total / (n_in * w_ref * (1 + (x / w_ref) ** 2))
+    A, B, C, D = col.interconnection()
+    rows, cols_ = col.structure.cols, col.structure.rows
+
+    def nominal(x):
+        Mx = C[rows:] @ np.linalg.solve(1j * x * np.eye(len(A)) - A, B[:, cols_:]) if len(A) else D[rows:, cols_:]
+        return float(np.linalg.norm(Mx))
+
+    def power(x):
+        # the power whose weighted gain does not rise over the next half octave (a rising weighted
+        # gain ends the Hamiltonian intervals early; a falling one lets them run)
+        g0, g1 = nominal(x), nominal(1.5 * x)
+        if not (g0 > 0 and g1 > 0):
+            return min(k, 1) if x > w_ref else 0
+        slope = math.log(g1 / g0) / math.log(1.5)
+        return int(min(k, max(0, math.floor(-slope + 0.05))))  # 0.05: a slope of -0.99 is -1
+
+    def step(x, m, span):
+        """The D-G bound of ``s^m col`` at ``x`` and its interval at the level for ``span``, or why not."""
+        sw = sweepers[m]
+        if max_solves is not None and cover.solves >= max_solves:
+            return f"gave up after {cover.solves} D-G solves at {x:.6g} rad/s"
+        if time.monotonic() > deadline:
+            return f"deadline: stopped at {x:.6g} rad/s"
+        M = sw.matrix(x)
+        if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
+            return f"pole of M(s) on the imaginary axis at {x:.9g} rad/s: unbounded gain"
+        why = []
+        for infl, slack in LADDER:
+            sw.deadline = deadline
+            try:
+                c = sw.solve(M, x, infl)
+            except _OutOfTime:
+                return f"deadline: stopped at {x:.6g} rad/s"
+            except (ValueError, np.linalg.LinAlgError) as exc:
+                why.append(f"x{infl}: {exc}")
+                continue
+            finally:
+                sw.deadline = math.inf
+            cover.solves += 1
+            if not math.isfinite(c.value):
+                why.append(f"x{infl}: no finite bound")
+                continue
+            # ahead: where the nominal gain rises over the span, so may the bound (at most twice);
+            # the floor of the squared levels is the density floor(x) of |G|^2, in the units of s^m G
+            ahead = min(2.0, max(1.0, nominal(x + span) / nominal(x))) if nominal(x) > 0 else 1.0
+            level = math.sqrt(((1 + slack * rel) * ahead * c.value) ** 2 + floor(x) * x ** (2 * m))
+            try:
+                iv = sw.interval(x, c, level, (0.0, math.inf))
+            except ValueError as exc:
+                why.append(f"x{infl}: {exc}")
+                continue
+            return x, m, c.value, iv
+        return f"D-G kernel found no usable bound at {x:.9g} rad/s ({'; '.join(why)})"
+
+    def advance(e, reach, span):
+        """A bound whose interval contains ``e``: solved at ``e``, else a little below it (inside the
+        piece that ends there, as near a lightly damped mode the LMI at ``e`` may have no margin)."""
+        why = []
+        for back in (0.0, 1e-3, 1e-2, 0.1, 0.5):
+            x = e - back * (e - reach)
+            q = step(x, power(x), span)
+            if isinstance(q, str):
+                why.append(q)
+                if q.startswith(STOPS):
+                    break
+                continue
+            if q[3].lo <= e < q[3].hi:
+                return q
+            why.append(f"the interval at {x:.9g} rad/s does not reach {e:.9g} rad/s")
+        return why[0] if len(why) == 1 else "; ".join(why[:2])
+
+    x0 = 1e-2 * w_ref
+    p = step(x0, power(x0), x0)
+    if isinstance(p, str):
+        cover.message = p
+        return cover
+    # downwards to 0
+    low, q = x0, p
+    for _ in range(50):
+        _, m, _, iv = q
+        lo = max(iv.lo, 0.0)
+        cover.pieces.append(Piece(lo, low, m, iv.value, iv.certificate))
+        low = lo
+        if low <= 0:
+            break
+        q = step(0.5 * low, 0, low)
+        if isinstance(q, str):
+            cover.message = q
+            return cover
+    else:
+        cover.message = f"the walk down from {x0:.6g} rad/s did not reach 0"
+        return cover
+    cover.pieces.reverse()
+    reach, span = x0, x0
+    so_far = sum(pc.integral for pc in cover.pieces)
+    while len(cover.pieces) < MAX_PIECES:
+        _, m, v, iv = p
+        if math.isinf(iv.hi) and m >= 1:
+            tail = piece_integral(reach, math.inf, iv.value, m)
+            if tail <= max(floor_share * total / n_in, rel * so_far):
+                cover.pieces.append(Piece(reach, math.inf, m, iv.value, iv.certificate))
+                cover.complete = True
+                return cover
+        e = min(iv.hi, reach + span)
+        q = advance(e, reach, 2 * span)
+        if isinstance(q, str):
+            if q.startswith(STOPS) or span < 1e-9 * max(reach, 1.0):
+                cover.message = q
+                return cover
+            span /= 4
+            continue
+        here = iv.value * e**-m
+        there = q[2] * e**-q[1]
+        # kept when its excess over the bound at its end is within the relative slack, the floor
+        # and the budget per piece
+        excess = (here**2 - ((1 + rel) ** 4 * there**2 + 2 * floor(e))) * (e - reach)
+        if e >= iv.hi or excess <= tau:
+            piece = Piece(reach, e, m, iv.value, iv.certificate)
+            cover.pieces.append(piece)
+            so_far += piece.integral
+            span = 2 * (e - reach)
+            reach, p = e, q
+        else:
+            span = (e - reach) / 4
+    cover.message = f"{MAX_PIECES} pieces: stopped at {reach:.6g} rad/s"
+    return cover
+
+
+def _reference_frequency(lfr) -> float:
+    """The median frequency of the nominal ``||G(jw)||_F^2`` (half its integral lies below): the
+    scale of the frequencies that matter, from 400 points on a log grid around the nominal poles."""
+    A, B, C, D = lfr.interconnection()
+    if not A.size:
+        return 1.0
+    top = float(max(np.abs(np.linalg.eigvals(A)).max(), 1e-6))
+    w = np.geomspace(1e-5 * top, 1e2 * top, 400)
+    r, c = lfr.structure.cols, lfr.structure.rows
+    f = np.array([np.linalg.norm(C[r:] @ np.linalg.solve(1j * x * np.eye(len(A)) - A, B[:, c:])) ** 2 for x in w])
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(w))])
+    if not (cum[-1] > 0 and np.isfinite(cum[-1])):
+        return top
+    return float(w[np.searchsorted(cum, 0.5 * cum[-1])])
