@@ -1,13 +1,13 @@
 """Certified bounds against their targets: the cover engine's cases, run as a user runs them.
 
-Run (every case, about 25 minutes on the project's 2-core machine)::
+Run (every case, about 55 minutes on the project's 2-core machine)::
 
     python benchmarks/cover_engine.py
     python benchmarks/cover_engine.py req2/grid72 req1     # some cases only
 
 Each case is one ``vvbench run PROBLEM -a ANALYZER -t LIMIT -j 1`` campaign
 (the run lent both cores), through the harness, so the certificate is
-checked by ``dgcheck`` as on the leaderboard.  The table gives the wall and
+checked by ``dgcheck`` as on the leaderboard (``h2-bound``'s ``h2-cover`` too).  The table gives the wall and
 CPU time of the run (the check excluded), the bounds, their ratio, the
 certificate's status and the target of each case (wall seconds, ub/lb), with
 the paper's SMAC times where it reports them (a 2 GHz laptop, MATLAB).
@@ -26,6 +26,10 @@ CASES = [
     ("req1", "mu-lmi", 300, 60, 1.01, "SMAC 8 (ub 1.2092)"),
     ("req2/grid1001", "mu-grid", 600, 300, 1.001, ""),
     ("req2", "mu-lmi", 900, 600, 1.01, "no upper bound"),
+    # the worst-case H2 norm (Req3): no tool of the paper bounds it from above (systune: 0.1223 below)
+    ("req3/theta=0deg", "h2-bound", 600, 300, 1.02, "no upper bound"),
+    ("req3", "h2-bound", 900, 300, 1.05, "no upper bound"),
+    ("req3/grid72", "h2-bound", 300, 300, 1.02, "no upper bound"),
 ]
 
 

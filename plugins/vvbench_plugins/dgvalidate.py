@@ -767,4 +767,19 @@ def check(problem, result, budget: int = MAX_EVALUATIONS) -> tuple:
 def vvbench_check_certificate(problem, result):
     cert = result.certificate
     kind = cert.get("kind") if isinstance(cert, Mapping) else getattr(cert, "kind", None)
-    return check(problem, result) if kind in KINDS else None
+    if kind not in KINDS or _has_h2_leaves(cert):
+        return None  # an H2 bound's split tree: not a gain bound this checker proves
+    return check(problem, result)
+
+
+def _has_h2_leaves(cert) -> bool:
+    """Whether a ``"dg-boxes"`` tree holds ``"h2-cover"`` leaves (checked by ``dgcheck`` alone)."""
+    if not isinstance(cert, Mapping):
+        cert = cert.to_json()
+    node = cert.get("tree")
+    while isinstance(node, Mapping):
+        if "leaf" in node:
+            return isinstance(node["leaf"], Mapping) and node["leaf"].get("kind") == "h2-cover"
+        children = node.get("children")
+        node = children[0] if isinstance(children, (list, tuple)) and children else None
+    return False

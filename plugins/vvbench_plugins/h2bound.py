@@ -18,7 +18,9 @@ on :data:`SEARCH_SHARE` of the budget, its witness re-evaluated by the harness.
 Certificate: ``"h2-cover"`` for the box itself, ``"dg-boxes"`` with
 ``"h2-cover"`` leaves after splits; ``dgcheck`` re-verifies either from the
 problem alone.  On a family (``req3/grid72``) the members are bounded one
-after the other, each with its share of the time left.
+after the other, each with its share of the time left.  With
+``budget.workers > 1`` the input columns of each cover are shared among as
+many forked workers (:func:`vvbench.analysis.run_in_workers`).
 """
 
 from __future__ import annotations
@@ -30,8 +32,8 @@ import time
 import numpy as np
 
 from vvbench import Analyzer, Budget, Result, hookimpl
-from vvbench.analysis import Clock, family_result, worst_case_search
-from vvbench.certificates import DGBoxes
+from vvbench.analysis import Clock, family_result, run_in_workers, worst_case_search
+from vvbench.certificates import DGBoxes, H2Cover
 from vvbench.lft import Box
 from vvbench.mu import DGProblem, h2_cover, strictly_proper_degree
 
@@ -80,14 +82,14 @@ class H2Bound(Analyzer):
             left = clock.deadline - time.monotonic()
             if left <= 0:
                 break
-            res, s = self._bound(t, time.monotonic() + left / (len(targets) - i), budget.seed)
+            res, s = self._bound(t, time.monotonic() + left / (len(targets) - i), budget.seed, budget.workers)
             results[t.id], solves = res, solves + s
         if not problem.is_family:
             return results[problem.id]
         done = sum(r.upper_bound is not None for r in results.values())
         return family_result(problem, results, [f"{done} of {len(targets)} members certified, {solves} D-G solves"])
 
-    def _bound(self, problem, deadline, seed) -> tuple[Result, int]:
+    def _bound(self, problem, deadline, seed, workers=1) -> tuple[Result, int]:
         """The result of one problem by ``deadline``, and its D-G solves."""
         share = SEARCH_SHARE * (deadline - time.monotonic())
         search = worst_case_search(problem, Budget(time_limit_s=max(share, 1.0), seed=seed))
@@ -96,18 +98,16 @@ class H2Bound(Analyzer):
         if not (estimate > 0 and math.isfinite(estimate)):
             search.messages.append(f"no bound: the nominal H2 norm is {estimate!r}")
             return search, 0
-        n_out, n_in = problem.lft.shape
-        dg = DGProblem(problem.structure, n_out, 1)
         root = Box.from_parameters(problem.parameters)
-        cover = h2_cover(problem.lft, estimate, self.rel, deadline=deadline, dg=dg)
-        solves = cover.solves
+        cover = _cover(problem.lft, estimate, self.rel, deadline, workers)
+        solves = cover["solves"]
         msgs = list(search.messages)
-        if not cover.complete:
-            msgs.append(f"no certified bound: {cover.message}; {solves} D-G solves")
+        if cover["message"]:
+            msgs.append(f"no certified bound: {cover['message']}; {solves} D-G solves")
             return Result(lower_bound=lower, witness=search.witness, evaluations=search.evaluations + solves,
                           messages=msgs), solves
-        root.data.update(upper=cover.value, certificate=cover.certificate(problem.structure, n_out, n_in))
-        heap = [(-cover.value, 0, root)]
+        root.data.update(upper=cover["value"], certificate=cover["certificate"])
+        heap = [(-cover["value"], 0, root)]
         count, why = 1, ""
         while heap:
             ub, _, worst = heap[0]
@@ -122,20 +122,19 @@ class H2Bound(Analyzer):
             lo, hi = ranges[name]
             parts = []
             for r in ((lo, 0.5 * (lo + hi)), (0.5 * (lo + hi), hi)):
-                c = h2_cover(problem.lft.restrict(dict(ranges, **{name: r})), estimate, self.rel,
-                             deadline=deadline, dg=dg)
-                solves += c.solves
-                if not c.complete:
-                    why = f"a half of the worst box along {name} was not covered ({c.message})"
+                c = _cover(problem.lft.restrict(dict(ranges, **{name: r})), estimate, self.rel, deadline, workers)
+                solves += c["solves"]
+                if c["message"]:
+                    why = f"a half of the worst box along {name} was not covered ({c['message']})"
                     break
                 parts.append(c)
             if len(parts) < 2:
                 break
             heapq.heappop(heap)
             for child, c in zip(worst.halve(name, 0.5 * (lo + hi)), parts):
-                child.data.update(upper=c.value, certificate=c.certificate(problem.structure, n_out, n_in))
+                child.data.update(upper=c["value"], certificate=c["certificate"])
                 count += 1
-                heapq.heappush(heap, (-c.value, count, child))
+                heapq.heappush(heap, (-c["value"], count, child))
         upper = max(-u for u, _, _ in heap)
         leaves = list(root.leaves())
         cert = (root.data["certificate"] if len(leaves) == 1
@@ -144,6 +143,41 @@ class H2Bound(Analyzer):
                     f"{sum(len(col) for leaf in leaves for col in leaf.data['certificate']['columns'])} pieces")
         return Result(lower_bound=lower, upper_bound=upper, witness=search.witness, certificate=cert,
                       evaluations=search.evaluations + solves, messages=msgs), solves
+
+
+def _cover(lfr, estimate, rel, deadline, workers) -> dict:
+    """The ``"h2-cover"`` of ``lfr`` as ``{"value", "certificate", "solves", "message"}`` (a message
+    where it is incomplete), its columns shared among ``workers`` processes
+    (:func:`vvbench.analysis.run_in_workers`; the columns take about as long each)."""
+    n_in = lfr.shape[1]
+    k = max(1, min(int(workers), n_in))
+    tasks = [(lfr, estimate, rel, deadline, list(range(i, n_in, k))) for i in range(k)]
+    outcomes = run_in_workers(_cover_columns, tasks, deadline - time.monotonic() + 30)
+    columns, solves, why = [None] * n_in, 0, []
+    for task, outcome in zip(tasks, outcomes):
+        if outcome.kind != "ok":
+            why.append(f"worker of columns {[j + 1 for j in task[4]]}: {outcome.kind} {outcome.message[:300]}")
+            continue
+        got = outcome.value
+        solves += got["solves"]
+        if got["message"]:
+            why.append(got["message"])
+        for j, col in zip(task[4], got["certificate"]["columns"]):
+            columns[j] = col
+    if why or any(c is None for c in columns):
+        return {"value": math.inf, "certificate": None, "solves": solves, "message": "; ".join(why) or "incomplete"}
+    cert = dict(outcomes[0].value["certificate"], n_in=n_in, columns=columns)
+    value = H2Cover.from_json(dict(cert, value=0.0)).bound()
+    return {"value": value, "certificate": dict(cert, value=value), "solves": solves, "message": ""}
+
+
+def _cover_columns(lfr, estimate, rel, deadline, columns) -> dict:
+    """A worker's part of :func:`_cover`: the pieces of ``columns``, as JSON."""
+    n_out = lfr.shape[0]
+    dg = DGProblem(lfr.structure, n_out, 1)
+    got = h2_cover(lfr, estimate, rel, deadline=deadline, dg=dg, columns=columns)
+    part = H2Cover.from_pieces(0.0, [c.pieces for c in got.columns], lfr.structure, n_out, len(got.columns))
+    return {"certificate": part.to_json(), "solves": got.solves, "message": got.message}
 
 
 def _split_parameter(problem, box) -> str:

@@ -67,7 +67,7 @@ def test_checker_rejects_an_upper_bound_below_the_certificate(first_order):
 
 def test_branch_and_bound_closes_on_a_damped_mode():
     """1 / (s^2 + 2 zeta wn s + wn^2), wn in [1.8, 2.2]: the worst case 1.46385 lies far below the
-    frequency-wise envelope of the box (3.10); the bound of the split boxes falls towards it."""
+    frequency-wise envelope of the box (3.33 at rel = 0.05); the bound of the split boxes falls towards it."""
     toy = DampedModeH2Toy()
     ubs = []
     for boxes in (1, 4):
@@ -77,7 +77,7 @@ def test_branch_and_bound_closes_on_a_damped_mode():
         ok, why = (check_boxes if boxes > 1 else check_h2)(toy, res)
         assert ok, why
         ubs.append(res.upper_bound)
-    assert ubs[1] < 0.8 * ubs[0]  # measured: 3.10 -> 2.28
+    assert ubs[1] < 0.8 * ubs[0]  # measured: 3.33 -> 2.47
 
 
 def test_a_tampered_leaf_is_rejected():
@@ -109,3 +109,13 @@ def test_bad_settings_are_named():
         H2Bound(max_boxes=0).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
     with pytest.raises(ValueError, match=r"rel must lie in \(0, 1\), got 2"):
         H2Bound(rel=2).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
+
+
+def test_dg_validate_leaves_h2_trees_to_dgcheck():
+    """dg-validate proves gain bounds; a split tree of H2 leaves is not one, so it does not answer."""
+    from vvbench_plugins import dgvalidate
+
+    toy = DampedModeH2Toy()
+    res, _ = H2Bound(rel=0.05, max_boxes=2)._bound(toy, time.monotonic() + 600, seed=0)
+    assert res.certificate["kind"] == "dg-boxes"
+    assert dgvalidate.vvbench_check_certificate(problem=toy, result=res) is None

@@ -100,6 +100,7 @@ class ColumnCover:
     pieces: list[Piece] = field(default_factory=list)
     complete: bool = False
     solves: int = 0
+    reused: int = 0
     message: str = ""
 
     @property
@@ -118,6 +119,11 @@ class H2Result:
     @property
     def solves(self) -> int:
         return sum(c.solves for c in self.columns)
+
+    @property
+    def reused(self) -> int:
+        """Steps that reused the previous scalings, rescaled (an eigenvalue test, no solve)."""
+        return sum(c.reused for c in self.columns)
 
     @property
     def value(self) -> float:
@@ -154,7 +160,7 @@ def strictly_proper_degree(lfr) -> int:
 
 
 def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf, max_solves: int | None = None,
-             dg: DGProblem | None = None, floor_share: float = FLOOR_SHARE) -> H2Result:
+             dg: DGProblem | None = None, floor_share: float = FLOOR_SHARE, columns=None) -> H2Result:
     """Certified upper bound of ``sup_delta ||G(., delta)||_2`` over the box of ``lfr``.
 
     Parameters
@@ -173,6 +179,10 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
         D-G solves after which it stops, incomplete.
     dg : DGProblem, optional
         Compiled D-G problem of ``lfr``'s structure with one input column.
+    columns : sequence of int, optional
+        The input columns to cover (all by default): a part of the work, for
+        a worker; the result's ``value`` then bounds only their share of the
+        squared norm.
 
     Returns
     -------
@@ -188,7 +198,7 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
         dg = DGProblem(lfr.structure, n_out, 1)
     w_ref = _reference_frequency(lfr)
     out = H2Result()
-    for j in range(n_in):
+    for j in (range(n_in) if columns is None else columns):
         left = None if max_solves is None else max_solves - out.solves
         col = cover_column(lfr[:, j], estimate, k, rel, deadline, left, dg, floor_share, w_ref, n_in)
         col.column = j
@@ -216,6 +226,7 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
     the floor's share (or ``rel``) of the column's so far.
     """
     cover = ColumnCover(0)
+    last = {}  # power -> (frequency, bound, certificate) of the last scalings kept
     sweepers = {m: Sweeper(col.differentiated(m), dg=dg) for m in range(k + 1)}
     total = estimate**2 * math.pi  # the squared norm's integral, all columns
     tau = rel * total / (n_in * PIECES)
@@ -250,12 +261,41 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
         if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
             return f"pole of M(s) on the imaginary axis at {x:.9g} rad/s: unbounded gain"
         why = []
+        for c, slack in certificates(sw, M, x, m, why):
+            if isinstance(c, str):
+                return c
+            # ahead: where the nominal gain rises over the span, so may the bound (at most twice);
+            # the floor of the squared levels is the density floor(x) of |G|^2, in the units of s^m G
+            ahead = min(2.0, max(1.0, nominal(x + span) / nominal(x))) if nominal(x) > 0 else 1.0
+            level = math.sqrt(((1 + slack * rel) * ahead * c.value) ** 2 + floor(x) * x ** (2 * m))
+            try:
+                iv = sw.interval(x, c, level, (0.0, math.inf))
+            except ValueError as exc:
+                why.append(f"{c.info.get('method')}: {exc}")
+                continue
+            last[m] = (x, c.value, c)
+            return x, m, c.value, iv
+        return f"D-G kernel found no usable bound at {x:.9g} rad/s ({'; '.join(why)})"
+
+    def certificates(sw, M, x, m, why):
+        """Scalings at ``x`` to try, with their level slack (in units of ``rel``): the last ones of
+        power ``m`` rescaled, where their bound follows the nominal gain's trend within rel / 2 (so
+        a solve would hardly be lower), then D-G solves (:data:`LADDER`); a string stops."""
+        prev = last.get(m)
+        if prev is not None:
+            px, pv, pc = prev
+            c = sw.rescaled(M, pc, x)
+            g0, g1 = nominal(px), nominal(x)
+            if c is not None and g0 > 0 and g1 > 0 and c.value <= (1 + 0.5 * rel) * pv * (g1 / g0) * (x / px) ** m:
+                cover.reused += 1
+                yield c, 1.0
         for infl, slack in LADDER:
             sw.deadline = deadline
             try:
                 c = sw.solve(M, x, infl)
             except _OutOfTime:
-                return f"deadline: stopped at {x:.6g} rad/s"
+                yield f"deadline: stopped at {x:.6g} rad/s", 0.0
+                return
             except (ValueError, np.linalg.LinAlgError) as exc:
                 why.append(f"x{infl}: {exc}")
                 continue
@@ -265,17 +305,7 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
             if not math.isfinite(c.value):
                 why.append(f"x{infl}: no finite bound")
                 continue
-            # ahead: where the nominal gain rises over the span, so may the bound (at most twice);
-            # the floor of the squared levels is the density floor(x) of |G|^2, in the units of s^m G
-            ahead = min(2.0, max(1.0, nominal(x + span) / nominal(x))) if nominal(x) > 0 else 1.0
-            level = math.sqrt(((1 + slack * rel) * ahead * c.value) ** 2 + floor(x) * x ** (2 * m))
-            try:
-                iv = sw.interval(x, c, level, (0.0, math.inf))
-            except ValueError as exc:
-                why.append(f"x{infl}: {exc}")
-                continue
-            return x, m, c.value, iv
-        return f"D-G kernel found no usable bound at {x:.9g} rad/s ({'; '.join(why)})"
+            yield c, slack
 
     def advance(e, reach, span):
         """A bound whose interval contains ``e``: solved at ``e``, else a little below it (inside the
