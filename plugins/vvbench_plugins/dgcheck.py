@@ -42,6 +42,7 @@ Fan, Tits & Doyle (IEEE TAC 36(1), 1991) for the bound; Ferreres & Biannic
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -56,6 +57,22 @@ KIND = DGIntervals.kind
 
 class Rejected(Exception):
     pass
+
+
+def _answer(check_fn):
+    """``check_fn(problem, result) -> (True, why)``, its rejections and malformed certificates answered
+    ``(False, why)`` (one line each)."""
+    @functools.wraps(check_fn)
+    def answer(problem, result):
+        try:
+            return check_fn(problem, result)
+        except Rejected as exc:
+            return False, str(exc)
+        except CertificateError as exc:
+            return False, f"malformed certificate: {exc}"
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    return answer
 
 
 def _structure(cert: DGIntervals, problem):
@@ -140,36 +157,30 @@ def _check_interval(problem, structure, iv, k, ss=None, shape=None):
     return lo, hi, value
 
 
+@_answer
 def check(problem, result) -> tuple[bool, str]:
     """``(ok, why)`` for a ``"dg-intervals"`` certificate of ``result.upper_bound`` on ``problem``.
 
     ``result.certificate`` is a :class:`vvbench.certificates.DGIntervals` or its JSON.
     """
-    try:
-        cert = result.certificate
-        cert = cert if isinstance(cert, DGIntervals) else DGIntervals.from_json(cert)
-        if problem.norm != "hinf" or problem.band is None:
-            raise Rejected(f"{problem.id} is not an H-infinity problem on a band")
-        structure = _structure(cert, problem)
-        intervals = sorted((_check_interval(problem, structure, iv, k) for k, iv in enumerate(cert.intervals)),
-                           key=lambda t: t[0])
-        wmin, wmax = problem.band
-        reach = wmin
-        for lo, hi, _ in intervals:
-            if lo > reach:
-                raise Rejected(f"gap in the band: [{reach:.9g}, {lo:.9g}] rad/s is not covered")
-            reach = max(reach, hi)
-        if not intervals or reach < wmax:
-            raise Rejected(f"the band is covered only up to {reach:.9g} of {wmax:.9g} rad/s")
-        top = max(v for _, _, v in intervals)
-        if result.upper_bound is None or result.upper_bound < top:
-            raise Rejected(f"upper bound {result.upper_bound} is below the certified value {top:.12g}")
-    except Rejected as exc:
-        return False, str(exc)
-    except CertificateError as exc:
-        return False, f"malformed certificate: {exc}"
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    cert = result.certificate
+    cert = cert if isinstance(cert, DGIntervals) else DGIntervals.from_json(cert)
+    if problem.norm != "hinf" or problem.band is None:
+        raise Rejected(f"{problem.id} is not an H-infinity problem on a band")
+    structure = _structure(cert, problem)
+    intervals = sorted((_check_interval(problem, structure, iv, k) for k, iv in enumerate(cert.intervals)),
+                       key=lambda t: t[0])
+    wmin, wmax = problem.band
+    reach = wmin
+    for lo, hi, _ in intervals:
+        if lo > reach:
+            raise Rejected(f"gap in the band: [{reach:.9g}, {lo:.9g}] rad/s is not covered")
+        reach = max(reach, hi)
+    if not intervals or reach < wmax:
+        raise Rejected(f"the band is covered only up to {reach:.9g} of {wmax:.9g} rad/s")
+    top = max(v for _, _, v in intervals)
+    if result.upper_bound is None or result.upper_bound < top:
+        raise Rejected(f"upper bound {result.upper_bound} is below the certified value {top:.12g}")
     return True, f"D-G scalings certify {top:.9g} on {len(intervals)} intervals covering [{wmin:.6g}, {wmax:.6g}] rad/s"
 
 
@@ -221,6 +232,7 @@ def _column_integral(pieces, j):
     return total
 
 
+@_answer
 def check_h2(problem, result) -> tuple[bool, str]:
     """``(ok, why)`` for an ``"h2-cover"`` certificate of ``result.upper_bound`` on the H2 ``problem``.
 
@@ -235,37 +247,30 @@ def check_h2(problem, result) -> tuple[bool, str]:
     also bound ``mu(M11(jw)) < 1``, which with the stable centre proves the
     box robustly stable (Zhou, Doyle & Glover, 1996, thm. 11.8).
     """
-    try:
-        cert = result.certificate
-        cert = cert if isinstance(cert, H2Cover) else H2Cover.from_json(cert)
-        if problem.norm != "h2":
-            raise Rejected(f"{problem.id} is not an H2 problem")
-        structure = _structure(cert, problem)
-        ss = problem.lft.interconnection()
-        if ss[0].size and not np.linalg.eigvals(ss[0]).real.max() < 0:
-            raise Rejected("the nominal system (the centre of the box) is not stable")
-        total, count = 0.0, 0
-        for j, pieces in enumerate(cert.columns):
-            systems, checked = {}, []
-            for i, pc in enumerate(pieces):
-                if pc.power not in systems:
-                    systems[pc.power] = _differentiated(ss, structure, j, pc.power)
-                lo, hi, v = _check_interval(problem, structure, pc.interval, f"{i} of column {j + 1}",
-                                            ss=systems[pc.power], shape=(cert.n_out, 1))
-                checked.append((lo, hi, v, pc.power))
-            total += _column_integral(checked, j)
-            count += len(checked)
-        bound = math.sqrt(total / math.pi)
-        if not bound <= cert.value * (1 + 1e-12):
-            raise Rejected(f"the pieces bound the H2 norm by {bound:.12g}, above the claimed {cert.value:.12g}")
-        if result.upper_bound is None or not result.upper_bound >= bound:
-            raise Rejected(f"upper bound {result.upper_bound} is below the certified value {bound:.12g}")
-    except Rejected as exc:
-        return False, str(exc)
-    except CertificateError as exc:
-        return False, f"malformed certificate: {exc}"
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    cert = result.certificate
+    cert = cert if isinstance(cert, H2Cover) else H2Cover.from_json(cert)
+    if problem.norm != "h2":
+        raise Rejected(f"{problem.id} is not an H2 problem")
+    structure = _structure(cert, problem)
+    ss = problem.lft.interconnection()
+    if ss[0].size and not np.linalg.eigvals(ss[0]).real.max() < 0:
+        raise Rejected("the nominal system (the centre of the box) is not stable")
+    total, count = 0.0, 0
+    for j, pieces in enumerate(cert.columns):
+        systems, checked = {}, []
+        for i, pc in enumerate(pieces):
+            if pc.power not in systems:
+                systems[pc.power] = _differentiated(ss, structure, j, pc.power)
+            lo, hi, v = _check_interval(problem, structure, pc.interval, f"{i} of column {j + 1}",
+                                        ss=systems[pc.power], shape=(cert.n_out, 1))
+            checked.append((lo, hi, v, pc.power))
+        total += _column_integral(checked, j)
+        count += len(checked)
+    bound = math.sqrt(total / math.pi)
+    if not bound <= cert.value * (1 + 1e-12):
+        raise Rejected(f"the pieces bound the H2 norm by {bound:.12g}, above the claimed {cert.value:.12g}")
+    if result.upper_bound is None or not result.upper_bound >= bound:
+        raise Rejected(f"upper bound {result.upper_bound} is below the certified value {bound:.12g}")
     return True, f"D-G scalings of {count} pieces on {len(cert.columns)} columns certify H2 <= {bound:.9g}"
 
 

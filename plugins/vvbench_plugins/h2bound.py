@@ -152,7 +152,9 @@ def _cover(lfr, estimate, rel, deadline, workers) -> dict:
     n_in = lfr.shape[1]
     k = max(1, min(int(workers), n_in))
     tasks = [(lfr, estimate, rel, deadline, list(range(i, n_in, k))) for i in range(k)]
-    outcomes = run_in_workers(_cover_columns, tasks, deadline - time.monotonic() + 30)
+    # the workers stop by the deadline themselves; one that has not 5 s later is killed (its columns
+    # count as not covered), so the run keeps the margin its Clock leaves before the time limit
+    outcomes = run_in_workers(_cover_columns, tasks, max(1.0, deadline - time.monotonic() + 5))
     columns, solves, why = [None] * n_in, 0, []
     for task, outcome in zip(tasks, outcomes):
         if outcome.kind != "ok":
@@ -174,7 +176,7 @@ def _cover(lfr, estimate, rel, deadline, workers) -> dict:
 def _cover_columns(lfr, estimate, rel, deadline, columns) -> dict:
     """A worker's part of :func:`_cover`: the pieces of ``columns``, as JSON."""
     n_out = lfr.shape[0]
-    dg = DGProblem(lfr.structure, n_out, 1)
+    dg = DGProblem(lfr.structure, n_out, 1, fallback=False)  # no solve ten times longer near the deadline
     got = h2_cover(lfr, estimate, rel, deadline=deadline, dg=dg, columns=columns)
     part = H2Cover.from_pieces(0.0, [c.pieces for c in got.columns], lfr.structure, n_out, len(got.columns))
     return {"certificate": part.to_json(), "solves": got.solves, "message": got.message}

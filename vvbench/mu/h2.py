@@ -178,7 +178,8 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
     max_solves : int, optional
         D-G solves after which it stops, incomplete.
     dg : DGProblem, optional
-        Compiled D-G problem of ``lfr``'s structure with one input column.
+        Compiled D-G problem of ``lfr``'s structure with one input column
+        (default: one without fallback solver).
     columns : sequence of int, optional
         The input columns to cover (all by default): a part of the work, for
         a worker; the result's ``value`` then bounds only their share of the
@@ -195,7 +196,9 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
     k = strictly_proper_degree(lfr)
     n_out, n_in = lfr.shape
     if dg is None or (dg.structure, dg.n_out, dg.n_in) != (lfr.structure, n_out, 1):
-        dg = DGProblem(lfr.structure, n_out, 1)
+        # no fallback solver: where the IPM breaks down the next rung of LADDER is tried, rather
+        # than a solve ten times longer that may overrun the deadline
+        dg = DGProblem(lfr.structure, n_out, 1, fallback=False)
     w_ref = _reference_frequency(lfr)
     out = H2Result()
     for j in (range(n_in) if columns is None else columns):
