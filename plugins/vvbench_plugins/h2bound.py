@@ -80,26 +80,30 @@ class H2Bound(Analyzer):
         results, solves = {}, 0
         for i, t in enumerate(targets):
             left = clock.deadline - time.monotonic()
-            if left <= 0:
+            cap = None if budget.max_evaluations is None else (budget.max_evaluations - solves) // (len(targets) - i)
+            if left <= 0 or (cap is not None and cap < 1):
                 break
-            res, s = self._bound(t, time.monotonic() + left / (len(targets) - i), budget.seed, budget.workers)
+            res, s = self._bound(t, time.monotonic() + left / (len(targets) - i), budget.seed, budget.workers, cap)
             results[t.id], solves = res, solves + s
         if not problem.is_family:
-            return results[problem.id]
+            return results.get(problem.id) or Result(messages=["no time or evaluations left for a bound"])
         done = sum(r.upper_bound is not None for r in results.values())
         return family_result(problem, results, [f"{done} of {len(targets)} members certified, {solves} D-G solves"])
 
-    def _bound(self, problem, deadline, seed, workers=1) -> tuple[Result, int]:
-        """The result of one problem by ``deadline``, and its D-G solves."""
+    def _bound(self, problem, deadline, seed, workers=1, cap=None) -> tuple[Result, int]:
+        """The result of one problem by ``deadline`` and within ``cap`` D-G solves (and search
+        evaluations), and its D-G solves."""
         share = SEARCH_SHARE * (deadline - time.monotonic())
-        search = worst_case_search(problem, Budget(time_limit_s=max(share, 1.0), seed=seed))
+        search = worst_case_search(problem, Budget(time_limit_s=max(share, 1.0), seed=seed,
+                                                   max_evaluations=None if cap is None else max(1, cap // 10)))
+        cap = None if cap is None else max(0, cap - search.evaluations)
         lower = search.lower_bound
         estimate = max(lower or 0.0, float(problem.h2norm()))
         if not (estimate > 0 and math.isfinite(estimate)):
             search.messages.append(f"no bound: the nominal H2 norm is {estimate!r}")
             return search, 0
         root = Box.from_parameters(problem.parameters)
-        cover = _cover(problem.lft, estimate, self.rel, deadline, workers)
+        cover = _cover(problem.lft, estimate, self.rel, deadline, workers, cap)
         solves = cover["solves"]
         msgs = list(search.messages)
         if cover["message"]:
@@ -122,7 +126,8 @@ class H2Bound(Analyzer):
             lo, hi = ranges[name]
             parts = []
             for r in ((lo, 0.5 * (lo + hi)), (0.5 * (lo + hi), hi)):
-                c = _cover(problem.lft.restrict(dict(ranges, **{name: r})), estimate, self.rel, deadline, workers)
+                c = _cover(problem.lft.restrict(dict(ranges, **{name: r})), estimate, self.rel, deadline, workers,
+                           None if cap is None else cap - solves)
                 solves += c["solves"]
                 if c["message"]:
                     why = f"a half of the worst box along {name} was not covered ({c['message']})"
@@ -145,13 +150,15 @@ class H2Bound(Analyzer):
                       evaluations=search.evaluations + solves, messages=msgs), solves
 
 
-def _cover(lfr, estimate, rel, deadline, workers) -> dict:
+def _cover(lfr, estimate, rel, deadline, workers, max_solves=None) -> dict:
     """The ``"h2-cover"`` of ``lfr`` as ``{"value", "certificate", "solves", "message"}`` (a message
     where it is incomplete), its columns shared among ``workers`` processes
-    (:func:`vvbench.analysis.run_in_workers`; the columns take about as long each)."""
+    (:func:`vvbench.analysis.run_in_workers`; the columns take about as long each), each with its
+    share of ``max_solves`` D-G solves."""
     n_in = lfr.shape[1]
     k = max(1, min(int(workers), n_in))
-    tasks = [(lfr, estimate, rel, deadline, list(range(i, n_in, k))) for i in range(k)]
+    cap = None if max_solves is None else max(0, int(max_solves)) // k
+    tasks = [(lfr, estimate, rel, deadline, list(range(i, n_in, k)), cap) for i in range(k)]
     # the workers stop by the deadline themselves; one that has not 5 s later is killed (its columns
     # count as not covered), so the run keeps the margin its Clock leaves before the time limit
     outcomes = run_in_workers(_cover_columns, tasks, max(1.0, deadline - time.monotonic() + 5))
@@ -173,11 +180,11 @@ def _cover(lfr, estimate, rel, deadline, workers) -> dict:
     return {"value": value, "certificate": dict(cert, value=value), "solves": solves, "message": ""}
 
 
-def _cover_columns(lfr, estimate, rel, deadline, columns) -> dict:
+def _cover_columns(lfr, estimate, rel, deadline, columns, max_solves=None) -> dict:
     """A worker's part of :func:`_cover`: the pieces of ``columns``, as JSON."""
     n_out = lfr.shape[0]
     dg = DGProblem(lfr.structure, n_out, 1, fallback=False)  # no solve ten times longer near the deadline
-    got = h2_cover(lfr, estimate, rel, deadline=deadline, dg=dg, columns=columns)
+    got = h2_cover(lfr, estimate, rel, deadline=deadline, max_solves=max_solves, dg=dg, columns=columns)
     part = H2Cover.from_pieces(0.0, [c.pieces for c in got.columns], lfr.structure, n_out, len(got.columns))
     return {"certificate": part.to_json(), "solves": got.solves, "message": got.message}
 

@@ -119,3 +119,14 @@ def test_dg_validate_leaves_h2_trees_to_dgcheck():
     res, _ = H2Bound(rel=0.05, max_boxes=2)._bound(toy, time.monotonic() + 600, seed=0)
     assert res.certificate["kind"] == "dg-boxes"
     assert dgvalidate.vvbench_check_certificate(problem=toy, result=res) is None
+
+
+def test_the_evaluation_budget_bounds_the_run():
+    """Bounded by solves, not seconds: too few give no upper bound and say why; enough give it."""
+    toy = FirstOrderH2Toy()
+    short = H2Bound(rel=0.05).run(toy, vvbench.Budget(time_limit_s=600, max_evaluations=10))
+    assert short.upper_bound is None and any("gave up after" in m for m in short.messages)
+    full = H2Bound(rel=0.05, max_boxes=1).run(toy, vvbench.Budget(time_limit_s=600, max_evaluations=2000))
+    assert full.upper_bound >= toy.truth() and full.evaluations <= 2000
+    ok, why = check_h2(toy, full)
+    assert ok, why
