@@ -57,8 +57,9 @@ from .upper import DGProblem
 #: Relative slack of a piece's level over the D-G bound where it was computed: the margin that
 #: lets the Hamiltonian test extend it (the bound's own looseness is rel, twice in the square).
 REL = 0.01
-#: The floor of the levels: a squared level below FLOOR_SHARE x (estimated integral) / (reference
-#: frequency) is raised to it, so that parts of the axis that hardly count take few pieces.
+#: The floor of the levels: the squared levels are raised by a density of |G|^2 whose integral is
+#: FLOOR_SHARE of the estimated one (per column, decaying past the median frequency as 1/w^2), so
+#: that parts of the axis that hardly count take few pieces.
 FLOOR_SHARE = 1e-3
 #: Highest power of s used.  Req3's outputs have relative degree 3, but the D-G problems of s^3 G
 #: (whose output rows are C A^3, 1e11 times C's) were measured to have no finite solution above
@@ -216,17 +217,24 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
 def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w_ref, n_in=1) -> ColumnCover:
     """Pieces bounding ``sup_delta |G(jw, delta)|`` of the one-column LFR ``col`` on ``[0, inf]``.
 
-    From a low frequency ``x0`` the walk goes up.  At each end ``e`` it
-    solves the D-G problem of ``s^m col`` (``m`` from the nominal slope at
-    ``e``), takes the level ``L = sqrt(((1 + rel) v)^2 + eta e^(2m))`` over
-    the bound ``v`` there (``eta``: the floor), and its interval from the
-    Hamiltonian test; the next end is at most ``span`` further.  A piece is
-    kept when its bound at its end is within ``(1 + rel)^2`` of the new
-    bound there (the gain has not fallen much below the level), else the
-    span is divided by 4; a kept piece lets the next span double.  Below
-    ``x0`` the first interval (or a few more, downwards) reaches 0; the last
-    piece, of power ``m >= 1``, reaches infinity once its integral is below
-    the floor's share (or ``rel``) of the column's so far.
+    From ``x0 = w_ref / 100`` (``w_ref``: the median frequency of the
+    nominal ``||G||_F^2``) the walk goes up.  At each end ``e`` it bounds
+    ``s^m col`` at ``e`` (``m`` from the nominal slope over the next half
+    octave, so that the weighted gain does not rise): with the last
+    scalings rescaled where their bound follows the nominal gain's trend
+    within ``rel / 2``, else a D-G solve.  The level is
+    ``L = sqrt(((1 + rel) a v)^2 + floor(e) e^(2m))`` over that bound ``v``
+    (``a`` >= 1: the rise of the nominal gain over the span, at most 2;
+    ``floor``: a density of ``|G|^2`` integrating to ``floor_share`` of the
+    estimated integral), and its interval comes from the Hamiltonian test;
+    the next end is at most ``span`` further.  A piece is kept when its
+    excess over the bound at its end, beyond ``(1 + rel)^4`` in the square
+    and the floor, is within the budget per piece ``rel x integral /
+    (PIECES x columns)``; else the span is divided by 4.  A kept piece lets
+    the next span double.  Below ``x0`` the first interval (or a few more,
+    downwards) reaches 0.  The last piece, of power ``m >= 1``, reaches
+    infinity once its integral is below the floor's share (or ``rel``) of
+    the column's so far.
     """
     cover = ColumnCover(0)
     last = {}  # power -> (frequency, bound, certificate) of the last scalings kept
