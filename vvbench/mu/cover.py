@@ -384,8 +384,8 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
     def step(w):
         """The interval at ``w``, or a message why there is none."""
         M = sweeper.matrix(w)
-        if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
-            return f"pole of M(s) on the imaginary axis at {w:.9g} rad/s: unbounded gain"
+        if (pole := unbounded(M, w)):
+            return pole
         prev = state["prev"]
         balance = _balance(M, sweeper.structure, sweeper.n_out, sweeper.n_in)  # once per frequency: for the reuse and for every solve
         iv = _reuse(sweeper, M, w, prev, hints, state["target"], width, band, balance)
@@ -511,6 +511,13 @@ def _walk(out, step, wmin, wmax, width, state, deadline):
     out.intervals.sort(key=lambda iv: iv.lo)
     out.complete = True
     return out
+
+
+def unbounded(M, w) -> str:
+    """Why ``M = M(jw)`` has no bound (a pole of ``M(s)`` on the imaginary axis), or ``""``."""
+    if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
+        return f"pole of M(s) on the imaginary axis at {w:.9g} rad/s: unbounded gain"
+    return ""
 
 
 def _take(out, got, state):

@@ -49,9 +49,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vvbench.certificates import H2Cover, piece_integral
+from vvbench.numerics import freqresp
 
 from .certificate import Certificate
-from .cover import Sweeper, _OutOfTime
+from .cover import Sweeper, _OutOfTime, unbounded
 from .upper import DGProblem
 
 #: Relative slack of a piece's level over the D-G bound where it was computed: the margin that
@@ -245,12 +246,10 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
     def floor(x):
         """A density of |G|^2 whose integral over [0, inf) is floor_share x total / n_in x pi / 2."""
         return floor_share * total / (n_in * w_ref * (1 + (x / w_ref) ** 2))
-    A, B, C, D = col.interconnection()
-    rows, cols_ = col.structure.cols, col.structure.rows
+    at_centre = _nominal(col)
 
     def nominal(x):
-        Mx = C[rows:] @ np.linalg.solve(1j * x * np.eye(len(A)) - A, B[:, cols_:]) if len(A) else D[rows:, cols_:]
-        return float(np.linalg.norm(Mx))
+        return float(np.linalg.norm(freqresp(*at_centre, [x])[0]))
 
     def power(x):
         # the power whose weighted gain does not rise over the next half octave (a rising weighted
@@ -269,15 +268,16 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
         if time.monotonic() > deadline:
             return f"deadline: stopped at {x:.6g} rad/s"
         M = sw.matrix(x)
-        if not np.all(np.isfinite(M)) or np.abs(M).max() > 1e12:
-            return f"pole of M(s) on the imaginary axis at {x:.9g} rad/s: unbounded gain"
+        if (pole := unbounded(M, x)):
+            return pole
         why = []
+        # ahead: where the nominal gain rises over the span, so may the bound (at most twice);
+        # the floor of the squared levels is the density floor(x) of |G|^2, in the units of s^m G
+        g = nominal(x)
+        ahead = min(2.0, max(1.0, nominal(x + span) / g)) if g > 0 else 1.0
         for c, slack in certificates(sw, M, x, m, why):
             if isinstance(c, str):
                 return c
-            # ahead: where the nominal gain rises over the span, so may the bound (at most twice);
-            # the floor of the squared levels is the density floor(x) of |G|^2, in the units of s^m G
-            ahead = min(2.0, max(1.0, nominal(x + span) / nominal(x))) if nominal(x) > 0 else 1.0
             level = math.sqrt(((1 + slack * rel) * ahead * c.value) ** 2 + floor(x) * x ** (2 * m))
             try:
                 iv = sw.interval(x, c, level, (0.0, math.inf))
@@ -392,16 +392,22 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
     return cover
 
 
+def _nominal(lfr):
+    """``(A, B, C, D)`` of ``G`` at the centre of the box (every parameter channel open: delta = 0)."""
+    A, B, C, D = lfr.interconnection()
+    r, c = lfr.structure.cols, lfr.structure.rows
+    return A, B[:, c:], C[r:], D[r:, c:]
+
+
 def _reference_frequency(lfr) -> float:
     """The median frequency of the nominal ``||G(jw)||_F^2`` (half its integral lies below): the
     scale of the frequencies that matter, from 400 points on a log grid around the nominal poles."""
-    A, B, C, D = lfr.interconnection()
-    if not A.size:
+    ss = _nominal(lfr)
+    if not ss[0].size:
         return 1.0
-    top = float(max(np.abs(np.linalg.eigvals(A)).max(), 1e-6))
+    top = float(max(np.abs(np.linalg.eigvals(ss[0])).max(), 1e-6))
     w = np.geomspace(1e-5 * top, 1e2 * top, 400)
-    r, c = lfr.structure.cols, lfr.structure.rows
-    f = np.array([np.linalg.norm(C[r:] @ np.linalg.solve(1j * x * np.eye(len(A)) - A, B[:, c:])) ** 2 for x in w])
+    f = (np.abs(freqresp(*ss, w)) ** 2).sum(axis=(1, 2))
     cum = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(w))])
     if not (cum[-1] > 0 and np.isfinite(cum[-1])):
         return top
