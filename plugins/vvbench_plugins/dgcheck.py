@@ -7,7 +7,7 @@ checks that:
 1. the structure and channels are the problem's, the intervals cover its
    band without gaps, and the result's upper bound is at least every
    interval's value;
-2. on each interval, the scalings ``(D, G)`` (in the balanced coordinates
+2. on each interval (:func:`vvbench.mu.check_interval`, the checkers' kernel), the scalings ``(D, G)`` (in the balanced coordinates
    ``T_l M T_r^-1`` named by ``scaling``, one positive number per block or
    per repetition of a repeated scalar: an exact similarity commuting
    with Delta) are admissible and make the LMI negative definite, by an
@@ -49,14 +49,12 @@ import numpy as np
 
 from vvbench import hookimpl
 from vvbench.certificates import CertificateError, DGBoxes, DGIntervals, H2Cover
-from vvbench.mu import Certificate, certified_interval, check_certificate, frequency_matrix, scaling_vectors
-from vvbench.numerics import freqresp
+from vvbench.mu import CertificateRejected, check_band_cover, check_interval
 
 KIND = DGIntervals.kind
 
 
-class Rejected(Exception):
-    pass
+Rejected = CertificateRejected
 
 
 def _answer(check_fn):
@@ -83,80 +81,6 @@ def _structure(cert: DGIntervals, problem):
     return cert.structure
 
 
-def _scaled(ss, d, structure, shape):
-    A, B, C, D = ss
-    rows, cols = scaling_vectors(structure, d, *shape)
-    return A, B / cols[None, :], rows[:, None] * C, rows[:, None] * D / cols[None, :]
-
-
-#: Largest condition number of a frequency interval's state basis that the check accepts.
-MAX_BASIS_COND = 1e10
-
-
-def _frequency_matrix(problem, iv, k):
-    """The constant ``M_w`` of a frequency-parameter interval (module docstring) from the problem's state space."""
-    ss = problem.lft.interconnection()
-    n = ss[0].shape[0]
-    T = np.asarray(iv.frequency.basis, complex)
-    if T.shape != (n, n):
-        raise Rejected(f"interval {k}: its state basis is {T.shape}, the problem has {n} states")
-    cond = np.linalg.cond(T)
-    if not cond < MAX_BASIS_COND:
-        raise Rejected(f"interval {k}: its state basis is singular or nearly (condition {cond:.3g})")
-    return frequency_matrix(ss, iv.lo, iv.hi, T)
-
-
-def _check_frequency_interval(problem, structure, iv, k):
-    n_out, n_in = problem.lft.shape
-    aug = iv.frequency.structure(structure)
-    rows, cols = scaling_vectors(aug, iv.scaling, n_out, n_in)
-    M = rows[:, None] * _frequency_matrix(problem, iv, k) / cols[None, :]
-    cert = Certificate(aug, iv.D, iv.G, iv.value, "gain", n_out, n_in)
-    try:
-        ok, _ = check_certificate(M, aug, cert)
-    except ValueError as exc:
-        raise Rejected(f"interval {k}: {exc}") from None
-    if not ok:
-        raise Rejected(f"interval {k} [{iv.lo:.9g}, {iv.hi:.9g}] (frequency as a parameter): the LMI fails "
-                       f"for value {iv.value:.12g}")
-    return iv.lo, iv.hi, iv.value
-
-
-def _check_interval(problem, structure, iv, k, ss=None, shape=None):
-    """``(lo, hi, value)`` of interval ``k`` once checked, on ``problem``'s ``M(s)`` or on the
-    system ``ss`` with channels ``shape`` (a column of an H2 certificate)."""
-    if iv.frequency is not None:
-        return _check_frequency_interval(problem, structure, iv, k)
-    lo, hi, value = iv.lo, iv.hi, iv.value
-    ss = problem.lft.interconnection() if ss is None else ss
-    n_out, n_in = problem.lft.shape if shape is None else shape
-    cert = Certificate(structure, iv.D, iv.G, iv.value, "gain", n_out, n_in, {"w0": iv.w0, "scaling": list(iv.scaling)})
-    ss = _scaled(ss, iv.scaling, structure, (n_out, n_in))
-    if math.isinf(hi):
-        # up to infinity: decades above lo, and M(j inf) = D itself; the Hamiltonian test from a
-        # finite point must then find no crossing above it
-        mid = 2 * lo if lo > 0 else 1.0
-        points = [mid] + list(np.geomspace(max(lo, 1e-6), 1e8 * max(mid, 1.0), 17))
-        Ms = list(freqresp(*ss, points)) + [np.asarray(ss[3], complex)]
-        points = points + [math.inf]
-    else:
-        mid = 0.5 * (lo + hi)
-        points = [mid] + [lo + t * (hi - lo) for t in DGIntervals.samples]
-        Ms = list(freqresp(*ss, points))
-    for w, M in zip(points, Ms):
-        try:
-            ok, _ = check_certificate(M, structure, cert)
-        except ValueError as exc:
-            raise Rejected(f"interval {k}: {exc}") from None
-        if not ok:
-            raise Rejected(f"interval {k} [{lo:.9g}, {hi:.9g}]: the LMI fails at {w:.9g} rad/s for value {value:.12g}")
-    got = certified_interval(ss, mid, cert, value, method="hamiltonian")
-    if not (got.lo <= lo and got.hi >= hi):
-        raise Rejected(f"interval {k}: claimed [{lo:.9g}, {hi:.9g}] but the scalings certify {value:.12g} "
-                       f"only on [{got.lo:.9g}, {got.hi:.9g}]")
-    return lo, hi, value
-
-
 @_answer
 def check(problem, result) -> tuple[bool, str]:
     """``(ok, why)`` for a ``"dg-intervals"`` certificate of ``result.upper_bound`` on ``problem``.
@@ -168,20 +92,12 @@ def check(problem, result) -> tuple[bool, str]:
     if problem.norm != "hinf" or problem.band is None:
         raise Rejected(f"{problem.id} is not an H-infinity problem on a band")
     structure = _structure(cert, problem)
-    intervals = sorted((_check_interval(problem, structure, iv, k) for k, iv in enumerate(cert.intervals)),
-                       key=lambda t: t[0])
+    top = check_band_cover(problem.lft.interconnection(), structure, problem.lft.shape, cert.intervals,
+                           problem.band)
     wmin, wmax = problem.band
-    reach = wmin
-    for lo, hi, _ in intervals:
-        if lo > reach:
-            raise Rejected(f"gap in the band: [{reach:.9g}, {lo:.9g}] rad/s is not covered")
-        reach = max(reach, hi)
-    if not intervals or reach < wmax:
-        raise Rejected(f"the band is covered only up to {reach:.9g} of {wmax:.9g} rad/s")
-    top = max(v for _, _, v in intervals)
     if result.upper_bound is None or result.upper_bound < top:
         raise Rejected(f"upper bound {result.upper_bound} is below the certified value {top:.12g}")
-    return True, f"D-G scalings certify {top:.9g} on {len(intervals)} intervals covering [{wmin:.6g}, {wmax:.6g}] rad/s"
+    return True, f"D-G scalings certify {top:.9g} on {len(cert.intervals)} intervals covering [{wmin:.6g}, {wmax:.6g}] rad/s"
 
 
 def _differentiated(ss, structure, j, power):
@@ -261,8 +177,8 @@ def check_h2(problem, result) -> tuple[bool, str]:
         for i, pc in enumerate(pieces):
             if pc.power not in systems:
                 systems[pc.power] = _differentiated(ss, structure, j, pc.power)
-            lo, hi, v = _check_interval(problem, structure, pc.interval, f"{i} of column {j + 1}",
-                                        ss=systems[pc.power], shape=(cert.n_out, 1))
+            lo, hi, v = check_interval(systems[pc.power], structure, (cert.n_out, 1), pc.interval,
+                                       f"{i} of column {j + 1}")
             checked.append((lo, hi, v, pc.power))
         total += _column_integral(checked, j)
         count += len(checked)

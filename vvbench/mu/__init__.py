@@ -17,7 +17,9 @@ or :mod:`~vvbench.mu.clarabel_sdp`, tested against the cvxpy formulation of
 :mod:`~vvbench.mu.frequency` (the frequency as a repeated real parameter of
 an interval: one D-G bound for all of it); :mod:`~vvbench.mu.cover` (band
 covers); :mod:`~vvbench.mu.h2` (bounds of the worst-case H2 norm from
-covers of every input column on ``[0, inf]``).
+covers of every input column on ``[0, inf]``); :mod:`~vvbench.mu.checking`
+(the re-verification of interval records from a state space alone, for the
+checkers).
 """
 
 from .certificate import (Certificate, certificate_holds, certificate_holds_at, certified_value,
@@ -31,6 +33,7 @@ from .upper import DGProblem, UpperBound, refine_certificate, upper_bound, worst
 # last: the cover kernel is built on the names above
 from .cover import Cover, Sweeper, cover_band, cover_certificate  # noqa: E402
 from .h2 import ColumnCover, H2Result, Piece, h2_cover, strictly_proper_degree  # noqa: E402
+from .checking import CertificateRejected, check_band_cover, check_interval, scaled_system  # noqa: E402
 
 __all__ = [
     "FrequencyInterval", "certified_interval",
@@ -41,6 +44,7 @@ __all__ = [
     "lmi_matrix", "make_certificate",
     "Cover", "Sweeper", "cover_band", "cover_certificate",
     "ColumnCover", "H2Result", "Piece", "h2_cover", "strictly_proper_degree",
+    "CertificateRejected", "check_band_cover", "check_interval", "scaled_system",
     "DGProblem", "UpperBound", "channel_scaling", "osborne_scaling", "refine_certificate", "scaling_vectors",
     "upper_bound", "worst_case_gain_upper_bound",
 ]

@@ -1,0 +1,162 @@
+"""Re-verification of D-G interval records from a state space alone: the kernel of the checkers.
+
+A checker of a certificate (``dgcheck`` for the worst-case gain and H2
+bounds, ``probcheck`` for the per-box proofs of probabilistic mu) rebuilds
+``M(s)`` from the problem and re-tests the scalings of each
+:class:`vvbench.certificates.DGInterval` record; nothing of the method that
+wrote them is used.  On an interval ``[lo, hi]``:
+
+1. the scalings ``(D, G)`` (in the balanced coordinates ``T_l M T_r^-1``
+   named by the record's ``scaling``: an exact similarity commuting with
+   Delta) are admissible and make the LMI of Fan, Tits & Doyle (IEEE TAC
+   36(1), 1991) negative definite, by an eigenvalue test with a rounding
+   margin (:func:`vvbench.mu.check_certificate`), at the interval's centre
+   and the sample points :attr:`vvbench.certificates.DGIntervals.samples`
+   (up to infinity: decades above ``lo`` and ``M(j inf) = D`` itself);
+2. the whole interval is certified: :func:`vvbench.mu.certified_interval`,
+   recomputed from the scalings at the centre by the ``2n`` Hamiltonian
+   matrix, contains it (the LMI matrix is a Popov function of ``w``; it
+   cannot become singular inside without a crossing).  A single frequency
+   (``lo == hi``) needs only the test at it.
+
+An interval whose frequency is a repeated real parameter (Ferreres &
+Biannic, ACC 1998) is checked by one eigenvalue test of the constant matrix
+``M_w`` of :func:`vvbench.mu.frequency_matrix` instead.
+
+With no performance channels (``shape == (0, 0)``) the records bound mu of
+the uncertainty loop (a robust stability cover: Zhou, Doyle & Glover,
+*Robust and Optimal Control*, 1996, thm. 11.8); otherwise the worst-case
+gain (Fan & Tits, IEEE TAC 37(1), 1992).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .balance import scaling_vectors
+from .certificate import Certificate, check_certificate
+from .frequency import frequency_matrix
+from .interval import certified_interval
+
+#: Largest condition number of a frequency interval's state basis that a check accepts.
+MAX_BASIS_COND = 1e10
+
+
+class CertificateRejected(Exception):
+    """A certificate record that does not hold; the message (one line) says where and why."""
+
+
+def scaled_system(ss, scaling, structure, shape):
+    """``T_l M(s) T_r^-1`` as a state space, ``T`` the per-block (or per-repetition) ``scaling``."""
+    A, B, C, D = ss
+    rows, cols = scaling_vectors(structure, scaling, *shape)
+    return A, B / cols[None, :], rows[:, None] * C, rows[:, None] * D / cols[None, :]
+
+
+def _kind(shape) -> str:
+    return "mu" if tuple(shape) == (0, 0) else "gain"
+
+
+def _check_frequency_interval(ss, structure, shape, iv, where):
+    n = ss[0].shape[0]
+    T = np.asarray(iv.frequency.basis, complex)
+    if T.shape != (n, n):
+        raise CertificateRejected(f"interval {where}: its state basis is {T.shape}, the system has {n} states")
+    cond = np.linalg.cond(T)
+    if not cond < MAX_BASIS_COND:
+        raise CertificateRejected(f"interval {where}: its state basis is singular or nearly (condition {cond:.3g})")
+    aug = iv.frequency.structure(structure)
+    rows, cols = scaling_vectors(aug, iv.scaling, *shape)
+    M = rows[:, None] * frequency_matrix(ss, iv.lo, iv.hi, T) / cols[None, :]
+    cert = Certificate(aug, iv.D, iv.G, iv.value, _kind(shape), *shape)
+    try:
+        ok, _ = check_certificate(M, aug, cert)
+    except ValueError as exc:
+        raise CertificateRejected(f"interval {where}: {exc}") from None
+    if not ok:
+        raise CertificateRejected(f"interval {where} [{iv.lo:.9g}, {iv.hi:.9g}] (frequency as a parameter): "
+                                  f"the LMI fails for value {iv.value:.12g}")
+    return iv.lo, iv.hi, iv.value
+
+
+def check_interval(ss, structure, shape, iv, where="") -> tuple[float, float, float]:
+    """``(lo, hi, value)`` of the record ``iv`` once re-verified on the system ``ss`` (module docstring).
+
+    Parameters
+    ----------
+    ss : (A, B, C, D)
+        ``M(s)``: the uncertainty channels first, then ``shape`` performance channels.
+    structure : vvbench.lft.BlockStructure
+    shape : (int, int)
+        Performance outputs and inputs; ``(0, 0)`` for a mu (stability) record.
+    iv : vvbench.certificates.DGInterval
+    where : str
+        How the messages name the interval.
+
+    Raises
+    ------
+    CertificateRejected
+        The scalings do not hold somewhere on the interval.
+    """
+    if iv.frequency is not None:
+        return _check_frequency_interval(ss, structure, shape, iv, where)
+    from vvbench.certificates import DGIntervals  # the records' sample points
+    from vvbench.numerics import freqresp
+
+    lo, hi, value = iv.lo, iv.hi, iv.value
+    cert = Certificate(structure, iv.D, iv.G, value, _kind(shape), *shape,
+                       {"w0": iv.w0, "scaling": list(iv.scaling)})
+    ss = scaled_system(ss, iv.scaling, structure, shape)
+    if math.isinf(hi):
+        mid = 2 * lo if lo > 0 else 1.0
+        points = [mid] + list(np.geomspace(max(lo, 1e-6), 1e8 * max(mid, 1.0), 17))
+        Ms = list(freqresp(*ss, points)) + [np.asarray(ss[3], complex)]
+        points = points + [math.inf]
+    elif hi == lo:
+        mid, points = lo, [lo]
+        Ms = list(freqresp(*ss, points))
+    else:
+        mid = 0.5 * (lo + hi)
+        points = [mid] + [lo + t * (hi - lo) for t in DGIntervals.samples]
+        Ms = list(freqresp(*ss, points))
+    for w, M in zip(points, Ms):
+        if not np.all(np.isfinite(M)):
+            raise CertificateRejected(f"interval {where}: M(s) has a pole at {w:.9g} rad/s")
+        try:
+            ok, _ = check_certificate(M, structure, cert)
+        except ValueError as exc:
+            raise CertificateRejected(f"interval {where}: {exc}") from None
+        if not ok:
+            raise CertificateRejected(f"interval {where} [{lo:.9g}, {hi:.9g}]: the LMI fails at {w:.9g} rad/s "
+                                      f"for value {value:.12g}")
+    if hi > lo:
+        got = certified_interval(ss, mid, cert, value, method="hamiltonian")
+        if not (got.lo <= lo and got.hi >= hi):
+            raise CertificateRejected(f"interval {where}: claimed [{lo:.9g}, {hi:.9g}] but the scalings certify "
+                                      f"{value:.12g} only on [{got.lo:.9g}, {got.hi:.9g}]")
+    return lo, hi, value
+
+
+def check_band_cover(ss, structure, shape, intervals, band, where="") -> float:
+    """The largest value of the records ``intervals`` once each is re-verified
+    (:func:`check_interval`) and they cover ``band`` (``hi`` may be ``inf``) without gaps.
+
+    Raises
+    ------
+    CertificateRejected
+        A record does not hold, or the band is not covered.
+    """
+    prefix = f"{where}: " if where else ""
+    done = sorted((check_interval(ss, structure, shape, iv, f"{k}" + (f" of {where}" if where else ""))
+                   for k, iv in enumerate(intervals)), key=lambda t: t[0])
+    wmin, wmax = band
+    reach = wmin
+    for lo, hi, _ in done:
+        if lo > reach:
+            raise CertificateRejected(f"{prefix}gap in the band: [{reach:.9g}, {lo:.9g}] rad/s is not covered")
+        reach = max(reach, hi)
+    if not done or reach < wmax:
+        raise CertificateRejected(f"{prefix}the band is covered only up to {reach:.9g} of {wmax:.9g} rad/s")
+    return max(v for _, _, v in done)
