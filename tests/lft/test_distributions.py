@@ -1,5 +1,6 @@
 """Parameter distributions: exact box probabilities and sampling."""
 
+import json
 import math
 
 import numpy as np
@@ -44,3 +45,40 @@ def test_bad_marginals():
         Distribution([K], {"k": "gaussian"})
     with pytest.raises(ValueError, match="no mass"):
         Distribution([K], {"k": stats.uniform(loc=5.0, scale=1.0)})
+
+
+@pytest.mark.parametrize("spec", [("normal", 0.5), ["normal", 0.5, 1.3], stats.beta(2, 3, loc=0.0, scale=2.0),
+                                  ["scipy", "gamma", {"a": 2.0, "scale": 0.4}], stats.expon(scale=0.7)])
+def test_json_marginals_rebuild_the_same_probabilities(spec):
+    d = Distribution([K, TH], {"k": spec})
+    again = Distribution([K, TH], json.loads(json.dumps(d.to_json())))
+    box = {"k": (0.3, 1.1), "theta": (0.0, 1.0)}
+    assert again.box_probability(box) == d.box_probability(box)
+    assert again.label == d.label != "uniform" and set(d.to_json()) == {"k"}
+
+
+def test_a_normal_given_as_a_list_or_a_tuple_is_the_same():
+    assert Distribution([K], {"k": ["normal", 0.5]}).to_json() == Distribution([K], {"k": ("normal", 0.5)}).to_json()
+    assert Distribution([K]).label == "uniform" and Distribution([K]).to_json() == {}
+
+
+def test_a_distribution_without_json_form_is_used_but_not_rebuilt_as_uniform():
+    class Triangle:  # any cdf: F(x) = x^2 / 4 on [0, 2]
+        def cdf(self, x):
+            return np.clip(np.asarray(x, float), 0.0, 2.0) ** 2 / 4.0
+
+    d = Distribution([K], {"k": Triangle()})
+    assert d.box_probability({"k": (0.0, 1.0)}) == pytest.approx(0.25, rel=1e-14)
+    assert d.to_json() == {"k": None} and "custom" in d.label
+    with pytest.raises(ValueError, match="no JSON form"):
+        Distribution([K], d.to_json())
+
+
+@pytest.mark.parametrize("spec, match", [(["normal", "x"], "sd must be a finite number"),
+                                         (["normal", -1.0], "sd > 0"),
+                                         (["scipy", "nope", {}], "not a continuous distribution"),
+                                         (["scipy", "beta", {"a": 2.0}], "is not a distribution"),
+                                         (["scipy", "beta", [2, 3]], "must be a mapping")])
+def test_bad_json_marginals_name_the_value(spec, match):
+    with pytest.raises(ValueError, match=match):
+        Distribution([K], {"k": spec})

@@ -2,8 +2,13 @@
 
 The parameters are independent; each has a marginal on its range
 ``[low, high]``: uniform (the default, uniform in the physical value: for the
-angle theta, uniform in angle), a normal truncated to the range, or any
-``scipy.stats`` continuous distribution truncated to the range.  The
+angle theta, uniform in angle), a normal truncated to the range, any
+``scipy.stats`` continuous distribution truncated to the range, or any
+object with a cumulative distribution function ``cdf`` (and its inverse
+``ppf`` for sampling).  Marginals given in JSON (``"uniform"``,
+``["normal", sd]``, ``["normal", sd, mean]``, ``["scipy", name, {keywords}]``)
+travel in certificates and settings (:meth:`Distribution.to_json`), so that
+a checker recomputes the same probabilities.  The
 probability of a sub-box is then the product of the marginal masses,
 ``prod_i (F_i(b_i) - F_i(a_i)) / (F_i(high_i) - F_i(low_i))``: exact, which
 is what guaranteed bounds on a probability of violation need (Thai, Roos and
@@ -34,6 +39,8 @@ class Marginal:
 
     parameter: Parameter
     dist: object | None = None
+    #: The marginal in JSON (module docstring), ``None`` where it has none (an object of the caller's).
+    spec: object = "uniform"
 
     def _cdf(self, x):
         p = self.parameter
@@ -72,10 +79,14 @@ class Distribution:
     Parameters
     ----------
     parameters : sequence of Parameter
-    marginals : mapping of name to ``"uniform"``, ``("normal", sd)`` (a normal
-        centred on the nominal value, truncated to the range) or a
-        ``scipy.stats`` frozen continuous distribution; missing names are
-        uniform.
+    marginals : mapping of name to a marginal; missing names are uniform.
+        A marginal is ``"uniform"``; ``["normal", sd]`` or ``["normal", sd,
+        mean]`` (a normal, centred on the nominal value unless ``mean`` is
+        given, truncated to the range); ``["scipy", name, {keywords}]`` (the
+        ``scipy.stats`` continuous distribution ``name`` with those shape,
+        ``loc`` and ``scale`` keywords, truncated to the range); a frozen
+        ``scipy.stats`` distribution; or any object with ``cdf`` (and
+        ``ppf`` to sample).  Tuples and lists are the same.
 
     Examples
     --------
@@ -92,9 +103,25 @@ class Distribution:
         unknown = [k for k in marginals if k not in names]
         if unknown:
             raise ValueError(f"marginals given for unknown parameters {unknown}; parameters are {names}")
-        self.marginals = {p.name: Marginal(p, _frozen(p, marginals.get(p.name, "uniform"))) for p in self.parameters}
+        self.marginals = {p.name: Marginal(p, *_frozen(p, marginals.get(p.name, "uniform"))) for p in self.parameters}
         for m in self.marginals.values():
             m._mass  # noqa: B018 - validates the mass on the range
+
+    def to_json(self) -> dict:
+        """``{name: marginal}`` in JSON for every parameter that is not uniform (``{}``: all uniform);
+        ``None`` for a marginal given as an object that has no JSON form."""
+        return {name: m.spec for name, m in self.marginals.items() if m.spec != "uniform"}
+
+    @property
+    def label(self) -> str:
+        """``"uniform"``, or the non-uniform marginals in canonical JSON (what a result row states)."""
+        spec = self.to_json()
+        if not spec:
+            return "uniform"
+        import json
+
+        return "marginals " + json.dumps({k: v if v is not None else "custom" for k, v in spec.items()},
+                                         sort_keys=True)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -113,16 +140,64 @@ class Distribution:
         return {name: m.sample(n, rng) for name, m in self.marginals.items()}
 
 
+def _number(p: Parameter, what: str, x) -> float:
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not np.isfinite(v):
+        raise ValueError(f"parameter {p.name!r}: {what} must be a finite number, got {x!r}")
+    return v
+
+
 def _frozen(p: Parameter, spec):
-    if spec is None or spec == "uniform":
-        return None
-    if isinstance(spec, tuple) and len(spec) == 2 and spec[0] == "normal":
-        sd = float(spec[1])
+    """``(distribution or None, JSON spec or None)`` of one marginal (see :class:`Distribution`)."""
+    if spec is None:  # what to_json writes for an object of the caller's: not to be read as uniform
+        raise ValueError(f"parameter {p.name!r}: its marginal has no JSON form (a distribution object given "
+                         f"in Python), so it cannot be rebuilt")
+    if spec == "uniform" or spec == ["uniform"] or spec == ("uniform",):
+        return None, "uniform"
+    if isinstance(spec, (list, tuple)) and len(spec) in (2, 3) and spec[0] == "normal":
+        sd = _number(p, "a normal's sd", spec[1])
+        mean = _number(p, "a normal's mean", spec[2]) if len(spec) == 3 else float(p.nominal)
         if not sd > 0:
             raise ValueError(f"parameter {p.name!r}: a normal needs sd > 0, got {sd}")
-        return stats.norm(loc=p.nominal, scale=sd)
-    if hasattr(spec, "cdf") and hasattr(spec, "ppf"):
-        return spec
+        return stats.norm(loc=mean, scale=sd), ["normal", sd, mean]
+    if isinstance(spec, (list, tuple)) and len(spec) in (2, 3) and spec[0] == "scipy":
+        name, kw = spec[1], (spec[2] if len(spec) == 3 else {})
+        family = getattr(stats, str(name), None)
+        if not isinstance(family, stats.rv_continuous):
+            raise ValueError(f"parameter {p.name!r}: {name!r} is not a continuous distribution of scipy.stats")
+        if not isinstance(kw, dict):
+            raise ValueError(f"parameter {p.name!r}: the keywords of {name!r} must be a mapping, got {kw!r}")
+        kw = {str(k): _number(p, f"{name}'s {k}", v) for k, v in kw.items()}
+        try:
+            dist = family(**kw)
+            dist.cdf(p.nominal)
+        except TypeError as exc:
+            raise ValueError(f"parameter {p.name!r}: scipy.stats.{name}({kw}) is not a distribution ({exc})") from None
+        return dist, ["scipy", str(name), kw]
+    if hasattr(spec, "cdf"):
+        return spec, _scipy_spec(spec)
     raise ValueError(
-        f"parameter {p.name!r}: marginal {spec!r} is not 'uniform', ('normal', sd) or a scipy.stats distribution"
+        f"parameter {p.name!r}: marginal {spec!r} is not 'uniform', ['normal', sd], ['normal', sd, mean], "
+        f"['scipy', name, {{keywords}}] or a distribution with a cdf"
     )
+
+
+def _scipy_spec(dist):
+    """The JSON form of a frozen ``scipy.stats`` continuous distribution, ``None`` for another object."""
+    family = getattr(dist, "dist", None)
+    named = getattr(stats, getattr(family, "name", ""), None)
+    if not isinstance(family, stats.rv_continuous) or type(named) is not type(family):
+        return None
+    names = [s.strip() for s in family.shapes.split(",")] if family.shapes else []
+    args = list(getattr(dist, "args", ()))
+    if len(args) > len(names) + 2:
+        return None
+    kw = dict(zip(names + ["loc", "scale"], args))
+    kw.update(getattr(dist, "kwds", {}))
+    try:
+        return ["scipy", family.name, {k: float(v) for k, v in kw.items()}]
+    except (TypeError, ValueError):
+        return None
