@@ -84,6 +84,8 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.add_argument("--require-certificates", action="store_true",
                    help="an upper bound counts only with a certificate a checker verified (others count as none)")
+    s.add_argument("--full-check", action="store_true",
+                   help="check every part of each certificate (a checker may otherwise sample a large one)")
     s.set_defaults(func=cmd_run)
 
     s = sub.add_parser("leaderboard", help="markdown and HTML report of stored results")
@@ -99,6 +101,8 @@ def _build_parser() -> argparse.ArgumentParser:
                    help=f"a campaign directory (default {DEFAULT_RESULTS})")
     s.add_argument("--kill-after", type=float, default=1800.0, metavar="S",
                    help="seconds after which a checker is stopped (default 1800)")
+    s.add_argument("--full-check", action="store_true",
+                   help="check every part of each certificate (a checker may otherwise sample a large one)")
     s.set_defaults(func=cmd_recheck)
 
     s = sub.add_parser("show", help="print stored result rows")
@@ -186,7 +190,8 @@ def cmd_run(args):
                  time_limit_s=args.time_limit, max_evaluations=args.max_evaluations, jobs=args.jobs,
                  scheduler=args.scheduler, out=args.out, resume=args.resume, force=args.force,
                  progress=not args.no_progress, registry=registry, log=log,
-                 require_certificates=args.require_certificates, memory_limit_mb=args.memory_limit)
+                 require_certificates=args.require_certificates, memory_limit_mb=args.memory_limit,
+                 full_check=args.full_check)
     except KeyboardInterrupt:
         from vvbench.harness.store import RunStore
 
@@ -222,7 +227,7 @@ def cmd_recheck(args):
         raise UsageError(f"{args.results} is not a campaign directory (no runs.jsonl nor results.parquet)")
     registry = _registry(args)
     _warn_plugin_errors(registry)
-    changes = recheck(args.results, registry.hook, args.kill_after)
+    changes = recheck(args.results, registry.hook, args.kill_after, full=args.full_check)
     print(f"{len(changes)} row(s) changed" + "".join(f"\n  {p} {a}: {o} -> {n}" for p, a, o, n in changes))
 
 

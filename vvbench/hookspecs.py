@@ -41,7 +41,7 @@ def vvbench_analyzers():
 
 
 @hookspec(firstresult=True)
-def vvbench_check_certificate(problem, result):
+def vvbench_check_certificate(problem, result, full):
     """Check the certificate of an upper bound; the extension point for checkers.
 
     Called by the harness, in an isolated process for each checker, for
@@ -63,6 +63,10 @@ def vvbench_check_certificate(problem, result):
         The problem (a member problem for a per-member result).
     result : vvbench.Result
         The result whose ``upper_bound`` the certificate should prove.
+    full : bool
+        Check every part of the certificate, where the checker would
+        otherwise check a sample of a large one (``--full-check``).  An
+        implementation that always checks everything need not take it.
 
     Returns
     -------

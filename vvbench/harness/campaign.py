@@ -21,7 +21,7 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
         max_evaluations: int | None = None, jobs: int | None = None, scheduler=None, out=None,
         resume: bool = False, force: bool = False, progress: bool = False, baselines=None,
         registry=None, on_row=None, log=None, require_certificates: bool = False,
-        memory_limit_mb: float | None = None) -> pd.DataFrame:
+        memory_limit_mb: float | None = None, full_check: bool = False) -> pd.DataFrame:
     """Run a campaign and return its tidy result rows.
 
     Parameters
@@ -72,6 +72,9 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
         ``checked-partially``) counts as none: its row keeps it only in the
         message.  Without it such a bound is kept, shown apart and never
         ranked (:func:`vvbench.harness.scoring.ranking`).
+    full_check : bool
+        The checkers check every part of each certificate where they would
+        otherwise check a sample of a large one (``--full-check``).
 
     Returns
     -------
@@ -145,7 +148,7 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     bar = progress_bar(len(runs), progress)
 
     def record(run, outcome, host):
-        row = make_row(run, outcome, registry.hook, host)
+        row = make_row(run, outcome, registry.hook, host, full_check=full_check)
         if require_certificates:
             _require_certificate(row)
         if store is not None:

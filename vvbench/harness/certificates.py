@@ -21,7 +21,8 @@ PARTIAL = "checked-partially"  # every checker found nothing wrong, some could n
 UNSOUND = "unsound"      # below the best verified lower bound known: scores nothing
 
 
-def check_certificates(hook, problem, result: Result, kill_after_s: float) -> tuple[str, list[str], dict, dict]:
+def check_certificates(hook, problem, result: Result, kill_after_s: float,
+                       full: bool = False) -> tuple[str, list[str], dict, dict]:
     """Status of the upper bound of ``result``, the checkers' messages, and each checker's verdict.
 
     Checks the result's own certificate and those of its members, and that
@@ -32,7 +33,9 @@ def check_certificates(hook, problem, result: Result, kill_after_s: float) -> tu
     checker answering ``"partial"`` (it checked what the certificate shows,
     not the whole claim) makes the status :data:`PARTIAL` at best; one
     rejection makes it :data:`REJECTED`, and a rejection where another
-    checker accepted is reported as a disagreement.
+    checker accepted is reported as a disagreement.  ``full`` is passed to
+    the checkers that take it (``--full-check``: check every part of a
+    certificate that a checker would otherwise sample).
 
     Returns
     -------
@@ -59,7 +62,9 @@ def check_certificates(hook, problem, result: Result, kill_after_s: float) -> tu
     children = {}
     for impl in reversed(hook.vvbench_check_certificate.get_hookimpls()):  # registration order
         name = impl.plugin_name.split("#")[0].rsplit(".", 1)[-1]
-        children[name] = (start(_check_all, (impl.function, problem, members, tasks), kill_after_s), time.monotonic())
+        extra = {"full": bool(full)} if "full" in impl.argnames else {}
+        children[name] = (start(_check_all, (impl.function, problem, members, tasks, extra), kill_after_s),
+                          time.monotonic())
     answers, checks, messages, seconds = {}, {}, [], {}
     for name, (child, t0) in children.items():
         outcome = child.wait()
@@ -127,10 +132,10 @@ def _checkable(result: Result) -> bool:
     return claim and result.certificate is not None
 
 
-def _check_all(check, problem, members, tasks):  # runs in the isolated child
+def _check_all(check, problem, members, tasks, extra):  # runs in the isolated child
     answers = {}
     for key, result in tasks.items():
-        answer = check(problem=members.get(key, problem) if key else problem, result=result)
+        answer = check(problem=members.get(key, problem) if key else problem, result=result, **extra)
         if answer is not None:
             verdict = PARTIAL_ANSWER if answer[0] == PARTIAL_ANSWER else bool(answer[0])
             answer = [verdict, str(answer[1])]

@@ -18,7 +18,7 @@ from vvbench.harness.result import Result
 from vvbench.harness.store import PARQUET, ROWS, RunStore, _atomic_write, frame
 
 
-def recheck(directory, hook, kill_after_s: float = 1800.0, log=print) -> list[tuple]:
+def recheck(directory, hook, kill_after_s: float = 1800.0, log=print, full: bool = False) -> list[tuple]:
     """Re-check every stored certificate of an upper bound in ``directory``; returns the changes.
 
     Only the certificate a row stores is re-checked: a grid run's per-member
@@ -61,7 +61,7 @@ def recheck(directory, hook, kill_after_s: float = 1800.0, log=print) -> list[tu
             continue
         problem = vvbench.problem(row["problem"])
         result = Result(upper_bound=float(row["upper_bound"]), certificate=json.loads(cert))
-        status, messages, checks, seconds = certificates.check_certificates(hook, problem, result, kill_after_s)
+        status, messages, checks, seconds = certificates.check_certificates(hook, problem, result, kill_after_s, full=full)
         old = row.get("upper_bound_status")
         said = ", ".join(f"{n} {c['verdict']} in {seconds.get(n, 0):.1f} s" for n, c in checks.items())
         log(f"{row['problem']} {row['analyzer']}: {old} -> {status} ({said})")

@@ -301,7 +301,7 @@ def remote_run(cls, problem_ref, budget: Budget, settings: Mapping | None = None
     return run_isolated(analyze, (cls, problem_ref, budget, settings), budget.kill_after_s), platform.node()
 
 
-def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
+def make_row(run: Run, outcome: Outcome, hook, host: str | None = None, full_check: bool = False) -> dict:
     """The result row of a finished run: its outcome verified and its certificates checked.
 
     Verification happens here, in the harness's process, on the problem
@@ -340,8 +340,8 @@ def make_row(run: Run, outcome: Outcome, hook, host: str | None = None) -> dict:
     except MalformedResult as exc:
         row["status"], row["message"] = "error", f"MalformedResult: {exc}"
         return row
-    ub_status, cert_messages, checks, check_s = certificates.check_certificates(hook, run.problem, result,
-                                                                                run.budget.kill_after_s)
+    ub_status, cert_messages, checks, check_s = certificates.check_certificates(
+        hook, run.problem, result, run.budget.kill_after_s, full=full_check)
     if verdict.upper_bound is not None and ub_status == certificates.NONE:
         ub_status = certificates.CLAIMED
     probability = result.probability
