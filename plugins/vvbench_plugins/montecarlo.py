@@ -50,6 +50,7 @@ from scipy.stats import qmc
 
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
 from vvbench.analysis import Best, Clock, Evaluator, family_result
+from vvbench.lft import Distribution
 
 CONFIDENCE = 0.95
 CHUNK = 64  # samples per evaluation batch of a problem
@@ -82,15 +83,20 @@ class Sampler:
     rng : numpy.random.Generator
     """
 
-    def __init__(self, problem, distribution: str, design: str, rng):
+    def __init__(self, problem, distribution: str, design: str, rng, marginals=None):
         if distribution not in ("uniform", "normal") or design not in ("random", "lhs"):
             raise ValueError(f"unknown sampling {distribution!r}/{design!r}")
         self.params = problem.parameters
         self.distribution, self.design, self.rng = distribution, design, rng
+        #: the marginals of vvbench.lft.Distribution, when given (the same JSON as prob-mu's)
+        self.marginals = Distribution(tuple(self.params), marginals) if marginals else None
 
     @property
     def label(self) -> str:
-        what = "uniform" if self.distribution == "uniform" else "truncated normal (sd = range / 6)"
+        if self.marginals is not None:
+            what = self.marginals.label
+        else:
+            what = "uniform" if self.distribution == "uniform" else "truncated normal (sd = range / 6)"
         return what + (", Latin hypercube" if self.design == "lhs" else "")
 
     def __call__(self, n: int) -> np.ndarray:
@@ -101,7 +107,9 @@ class Sampler:
             u = self.rng.random((n, k))
         cols = []
         for j, p in enumerate(self.params):
-            if self.distribution == "uniform":
+            if self.marginals is not None:
+                x = self.marginals.marginals[p.name].quantile(u[:, j])
+            elif self.distribution == "uniform":
                 x = p.low + u[:, j] * (p.high - p.low)
             else:
                 sd = (p.high - p.low) / 6.0
@@ -166,19 +174,31 @@ class MonteCarlo(Analyzer):
     design : {"random", "lhs"}
         Independent draws, or Latin hypercube designs (McKay, Beckman and
         Conover, *Technometrics* 21, 1979).
+    marginals : dict or None
+        Marginals of the parameters in the JSON of
+        :class:`vvbench.lft.Distribution` (e.g. ``{"JBxx": ["normal", 5.0]}``,
+        the others uniform), drawn by inversion of their truncated cdfs;
+        given with the same value as ``prob-mu``'s, the two rows bound the
+        same probability and are compared.  Exclusive with
+        ``distribution="normal"``.
     """
 
     name = "montecarlo"
     description = ("Monte Carlo, uniform on the box: exact band / H2 norm per sample; worst sample "
                    "as lower bound, 95 % Clopper-Pearson interval of P(violation)")
 
-    def __init__(self, distribution="uniform", design="random"):
+    def __init__(self, distribution="uniform", design="random", marginals=None):
         if distribution not in ("uniform", "normal"):
             raise ValueError(f"distribution must be 'uniform' or 'normal', got {distribution!r}")
         if design not in ("random", "lhs"):
             raise ValueError(f"design must be 'random' or 'lhs', got {design!r}")
+        if marginals is not None and not isinstance(marginals, dict):
+            raise ValueError(f"marginals must be a mapping of parameter names to marginals, got {marginals!r}")
+        if marginals and distribution != "uniform":
+            raise ValueError(f"give either distribution={distribution!r} or marginals, not both")
         self.distribution = distribution
         self.design = design
+        self.marginals = {} if marginals is None else marginals
 
     def supports(self, problem) -> bool:
         return problem.norm in ("hinf", "h2")
@@ -187,7 +207,7 @@ class MonteCarlo(Analyzer):
         clock = Clock(budget)
         rng = np.random.default_rng(budget.seed)
         targets = list(problem.members) if problem.is_family else [problem]
-        campaigns = [Campaign(t, Sampler(t, self.distribution, self.design, rng)) for t in targets]
+        campaigns = [Campaign(t, Sampler(t, self.distribution, self.design, rng, self.marginals)) for t in targets]
         chunk = FAMILY_CHUNK if problem.is_family else CHUNK
         spent, going = 0, True
         while going:

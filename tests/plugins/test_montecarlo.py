@@ -97,6 +97,29 @@ def test_interval_coverage_on_a_known_probability(cls, kind, bound):
         assert any("unstable" in m for m in big.messages)
 
 
+@pytest.mark.parametrize("design", ["random", "lhs"])
+def test_marginals_in_json_cover_their_own_probability(design):
+    """k ~ Beta(2, 5) on [0, 2] (the range itself: no truncation): P(k > 1) = 1 - I_{1/2}(2, 5) = 7/64."""
+    toy = Toy("gain", 1.0)
+    spec = {"k": ["scipy", "beta", {"a": 2.0, "b": 5.0, "loc": 0.0, "scale": 2.0}]}
+    truth = 7 / 64
+    assert truth == pytest.approx(1 - stats.beta(2, 5).cdf(0.5), rel=1e-12)
+    hits = 0
+    for seed in range(200):
+        r = MonteCarlo(design=design, marginals=spec).run(toy, Budget(time_limit_s=HANG_GUARD_S,
+                                                                      max_evaluations=100, seed=seed))
+        hits += r.probability.lower <= truth <= r.probability.upper
+    assert hits >= 180  # nominal >= 95 %
+    assert r.probability.distribution.startswith('marginals {"k": ["scipy", "beta"')
+
+
+def test_marginals_and_a_normal_distribution_are_refused_together():
+    with pytest.raises(ValueError, match="not both"):
+        MonteCarlo(distribution="normal", marginals={"k": ["normal", 0.3]})
+    with pytest.raises(ValueError, match="marginals must be a mapping"):
+        MonteCarlo(marginals=["normal", 0.3])
+
+
 def test_unstable_samples_are_violations_never_bounds():
     toy = Toy("pole", 2.0)
     r = MonteCarlo().run(toy, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=400, seed=1))

@@ -235,20 +235,21 @@ def distribution_of(settings) -> str:
     """The distribution a probability row refers to, from its ``settings`` (JSON or dict).
 
     An analyzer states it with a ``distribution`` setting (``montecarlo``:
-    ``"uniform"`` or ``"normal"``) or with ``marginals`` (``prob-mu``: one
-    per parameter, none meaning uniform); a row with neither refers to the
+    ``"uniform"`` or ``"normal"``) or with ``marginals`` (``prob-mu`` and
+    ``montecarlo``: one per parameter, none meaning uniform; they take
+    precedence); a row with neither refers to the
     benchmark's default, uniform on every range (docs/benchmark.md).
     """
     try:
         params = json.loads(settings) if isinstance(settings, str) else dict(settings or {})
     except (TypeError, ValueError):
         params = {}
+    marginals = params.get("marginals")
+    if marginals:  # before "distribution": montecarlo has both, its default distribution uniform
+        return "marginals " + json.dumps(marginals, sort_keys=True)
     if params.get("distribution"):
         name = str(params["distribution"])
         return "truncated normal" if name == "normal" else name
-    marginals = params.get("marginals")
-    if marginals:
-        return "marginals " + json.dumps(marginals, sort_keys=True)
     return "uniform"
 
 
