@@ -28,6 +28,45 @@ class BiproperToy:
         return (self.param.high - self.bound) / (self.param.high - self.param.low)
 
 
+class MimoToy:
+    """``R diag((s + k1) / (s + 1), (s + k2) / (s + 1)) R^T``, ``R`` a 30-degree rotation, ``k1, k2``
+    uniform in [0.5, 3]: 2x2 and biproper.
+
+    Its singular values are the two diagonal gains (``R`` is orthogonal); on the
+    band [0, 12] a gain with ``k > 1`` peaks at ``w = 0`` with value ``k``, one
+    with ``k < 1`` stays below 1.  With a bound ``b > 1`` the requirement fails
+    iff ``max(k1, k2) > b``: ``P = 1 - ((b - 0.5) / 2.5)^2``.  ``sigma_min`` is
+    below the bound wherever one ``k`` is, so violations need a proof of
+    ``sigma_max`` (a direction), not of ``sigma_min``.
+    """
+
+    norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "mimo-toy"
+
+    def __init__(self, bound):
+        self.bound = bound
+        plant = LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.parameters = (Parameter("k1", 1.0, 0.5, 3.0), Parameter("k2", 1.0, 0.5, 3.0))
+        self.parameter_names = ("k1", "k2")
+        c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
+        R = np.array([[c, -s], [s, c]])
+        diag = None
+        for j, p in enumerate(self.parameters):
+            e = np.zeros((2, 1))
+            e[j] = 1.0
+            gain = LFR.constant([[1.0]]) + (LFR.parameter(p) - 1.0) @ plant
+            term = LFR.constant(R @ e) @ gain @ LFR.constant((R @ e).T)
+            diag = term if diag is None else diag + term
+        self.lft = diag
+
+    def denormalize(self, d):
+        return [{p.name: float(p.denormalize(x[j])) for j, p in enumerate(self.parameters)}
+                for x in np.atleast_2d(d)]
+
+    def truth(self):
+        p = self.parameters[0]
+        return 1.0 - ((self.bound - p.low) / (p.high - p.low)) ** 2
+
+
 class FeedbackToy:
     """``k / (s + 1 - k)`` (``1 / (s + 1)`` in positive feedback with the gain ``k``), ``k`` uniform.
 

@@ -1,12 +1,13 @@
-"""``probcheck``: an independent, partial checker of ``"prob-boxes"`` certificates.
+"""``probcheck``: an independent checker of ``"prob-boxes"`` certificates.
 
 A ``"prob-boxes"`` certificate (:class:`vvbench.certificates.ProbBoxes`)
 lists boxes of the parameter box classified good, bad or undecided; the
 guaranteed interval of probabilistic mu-analysis (Thai, Roos & Biannic, ACC
-2019) is ``[P(bad boxes), 1 - P(good boxes)]``.  From the problem alone this
-checker verifies what the certificate can show:
+2019) is ``[P(bad boxes), 1 - P(good boxes)]``.  From the problem alone,
+knowing nothing of the analyzer that wrote it, this checker verifies:
 
-1. its parameters and ranges are the problem's;
+1. its parameters and ranges are the problem's (and, version 2, its bound
+   and band);
 2. the boxes tile the box exactly: after merging coordinates that differ by
    rounding only (:data:`SNAP_RTOL` of the range, so that an image of a
    folded period meets its neighbour), the boxes must form a binary
@@ -16,18 +17,45 @@ checker verifies what the certificate can show:
    coordinate that no box straddles, so no two boxes overlap and no point
    is left out;
 3. the probabilities of the good and bad boxes, recomputed with
-   :class:`vvbench.lft.Distribution` (uniform, the default marginals), give
-   an interval contained in the claimed ``ProbabilityBounds``;
-4. a few points of each decided box (the centre and seeded random points,
+   :class:`vvbench.lft.Distribution` from the distribution the certificate
+   states (version 2; the row's stated distribution must be the same), give
+   exactly the claimed ``ProbabilityBounds`` (to :data:`PROB_ATOL`);
+4. (version 2) every decided box lies in the box of each proof it names,
+   or in that box shifted by whole periods of a parameter whose period the
+   problem declares (:attr:`vvbench.Parameter.period`), and the proofs are
+   re-verified on the LFR restricted to their box
+   (:meth:`vvbench.LFR.restrict`), their D-G records re-tested by
+   :func:`vvbench.mu.check_band_cover`:
+
+   - a *band* proof covers the requirement's band at values at most the
+     bound: ``||F(jw)|| <= bound`` at every point of the box and frequency
+     of the band;
+   - a *stability* proof covers ``[0, inf]`` with mu records of the
+     uncertainty loop ``M11`` below 1, and the centre of its box is stable
+     (computed here): every point of the box is stable (zero exclusion;
+     Zhou, Doyle & Glover, *Robust and Optimal Control*, 1996, thm. 11.8);
+   - a *bad* proof bounds the inverse ``F(jw0)^-1`` (:meth:`vvbench.LFR.inv`)
+     at one frequency ``w0`` of the band by ``g`` with ``g * bound < 1``:
+     ``sigma_min(F(jw0)) > bound`` at every point, a violation everywhere
+     (unstable points violate the requirement too);
+   - a *direction* proof (a MIMO violation) bounds, with its vectors ``u``
+     and ``v``, the inverse of the scalar ``u^H F(jw0) v``, built here as a
+     constant LFR from ``M(jw0)`` (Zhou, Doyle & Glover, 1996, sec. 10.2),
+     by ``g`` with ``g |u| |v| bound < 1``: ``sigma_max(F(jw0)) >= |u^H F
+     v| / (|u| |v|) > bound`` at every point.
+
+   So a good box needs a band and a stability proof, a bad box a bad
+   proof.  Every bad proof is re-verified; of the good boxes' proofs, all
+   with ``full=True`` (``--full-check``), else all up to
+   :data:`GOOD_PROOFS_CHECKED` and beyond that a seeded random sample of
+   that many (the answer is then ``"partial"``, and says so);
+5. a few points of each decided box (the centre and seeded random points,
    at most :data:`MAX_POINTS` in all, the most probable boxes first),
    evaluated exactly on the LFR (stability, then the band norm of
-   :func:`vvbench.numerics.hinf_norm_batch`), agree with its status: no
-   violating point in a good box, no satisfying one in a bad box.
+   :func:`vvbench.numerics.hinf_norm_batch`), agree with its status.
 
-It cannot re-prove that every point of a good box satisfies the
-requirement, nor that every point of a bad one violates it: the certificate
-carries no per-box proof.  A certificate that passes is therefore
-*checked partially* (the hook returns ``"partial"``), never certified.
+A version-1 certificate carries no per-box proofs: one that passes 1 to 3
+and 5 is *checked partially* (``"partial"``), never certified.
 """
 
 from __future__ import annotations
@@ -39,6 +67,7 @@ import numpy as np
 from vvbench import hookimpl
 from vvbench.certificates import CertificateError, ProbBoxes
 from vvbench.lft import Distribution
+from vvbench.mu import Certificate, CertificateRejected, check_band_cover, check_certificate, scaling_vectors
 
 KIND = ProbBoxes.kind
 #: Coordinates closer than this fraction of their parameter's range are one coordinate (rounding of
@@ -50,10 +79,11 @@ PROB_ATOL = 1e-9
 VALUE_RTOL = 1e-7
 #: Points evaluated per decided box (its centre first) and in all.
 POINTS_PER_BOX, MAX_POINTS = 2, 64
+#: Proofs of good boxes re-verified without ``full``: all of them up to this many, else a seeded
+#: sample of this many (measured on Req2 loop 2: 144 proofs, most of one interval, in 7.4 s).
+GOOD_PROOFS_CHECKED = 1000
 
-
-class Rejected(Exception):
-    pass
+Rejected = CertificateRejected
 
 
 def _snap(values: np.ndarray, low: float, high: float) -> tuple[np.ndarray, np.ndarray]:
@@ -139,19 +169,188 @@ def _partition(cert: ProbBoxes, problem) -> None:
     tiles(L, H, np.zeros(len(params), int), np.array([len(g) - 1 for g in grids]), names, grids)
 
 
-def _probabilities(cert: ProbBoxes, problem, claimed) -> str:
+def _distribution(cert: ProbBoxes, problem, claimed):
+    """The distribution the probabilities are recomputed with, or ``(None, why not)``."""
+    params = tuple(problem.parameters)
+    if cert.distribution is None:  # version 1: uniform is the only one it can mean
+        if claimed.distribution != "uniform":
+            return None, f"the certificate does not name the distribution {claimed.distribution!r}"
+        return Distribution(params), ""
+    try:
+        dist = Distribution(params, cert.distribution)
+    except ValueError as exc:
+        return None, f"its distribution cannot be rebuilt ({exc})"
+    if claimed.distribution != dist.label:
+        raise Rejected(f"the row states the distribution {claimed.distribution!r}, the certificate "
+                       f"{dist.label!r}")
+    return dist, ""
+
+
+def _probabilities(cert: ProbBoxes, problem, claimed) -> tuple[str, bool]:
+    """``(message, recomputed)``."""
     if claimed is None:
         raise Rejected("the result claims no probability bounds")
-    if claimed.distribution != "uniform":
-        return f"probabilities not recomputed (the certificate does not name the distribution {claimed.distribution!r})"
-    dist = Distribution(tuple(problem.parameters))
+    dist, why = _distribution(cert, problem, claimed)
+    if dist is None:
+        return f"probabilities not recomputed ({why})", False
     bad = math.fsum(dist.box_probability(cert.box_ranges(b)) for b in cert.boxes if b.status == "bad")
     good = math.fsum(dist.box_probability(cert.box_ranges(b)) for b in cert.boxes if b.status == "good")
-    lower, upper = bad, 1.0 - good
-    if claimed.lower > lower + PROB_ATOL or claimed.upper < upper - PROB_ATOL:
+    lower, upper = bad, min(1.0, max(bad, 1.0 - good))
+    if abs(claimed.lower - lower) > PROB_ATOL or abs(claimed.upper - upper) > PROB_ATOL:
         raise Rejected(f"claimed P(violation) in [{claimed.lower:.9g}, {claimed.upper:.9g}] but the boxes give "
-                       f"[{lower:.9g}, {upper:.9g}] (bad, 1 - good), which it does not contain")
-    return f"the boxes give P(violation) in [{lower:.6%}, {upper:.6%}]"
+                       f"[{lower:.9g}, {upper:.9g}] (bad, 1 - good) with {dist.label}")
+    return f"the boxes give P(violation) in [{lower:.6%}, {upper:.6%}] ({dist.label})", True
+
+
+# ----------------------------------------------------------------- the proofs ----
+
+def _inside(proof, box, periods) -> bool:
+    """Whether ``box`` lies in ``proof``'s box, or in it shifted by whole periods (rounding of
+    ``lo + m * period`` allowed: :data:`SNAP_RTOL` of the proof box's widest end)."""
+    for a, b, lo, hi, period in zip(proof.lo, proof.hi, box.lo, box.hi, periods):
+        tol = SNAP_RTOL * max(abs(a), abs(b), b - a)
+        shifts = [0.0]
+        if period:
+            m = round((lo - a) / period)
+            shifts = [k * period for k in (m - 1, m, m + 1)]
+        if not any(lo - d >= a - tol and hi - d <= b + tol for d in shifts):
+            return False
+    return True
+
+
+def _stable_at_centre(problem, proof) -> bool:
+    params = tuple(problem.parameters)
+    x = np.array([0.5 * (a + b) for a, b in zip(proof.lo, proof.hi)], float)
+    d = np.array([[float(np.atleast_1d(p.normalize(x[j]))[0]) for j, p in enumerate(params)]])
+    A = problem.lft.statespace_batch(d)[0][0]
+    return not A.size or bool(np.linalg.eigvals(A).real.max() < 0)
+
+
+def _same_channels(cert, structure, shape, what):
+    if cert.structure != structure:
+        raise Rejected(f"{what}: its structure is not that of the restricted LFR")
+    if (cert.n_out, cert.n_in) != tuple(shape):
+        raise Rejected(f"{what}: channels {(cert.n_out, cert.n_in)}, expected {tuple(shape)}")
+
+
+def verify_proof(problem, proof, what="proof") -> None:
+    """Re-verify one proof on ``problem.lft`` restricted to its box (module docstring, item 4).
+
+    Raises
+    ------
+    CertificateRejected
+        With one line naming the proof and what fails.
+    """
+    names = [p.name for p in problem.parameters]
+    sub = problem.lft.restrict({n: (a, b) for n, a, b in zip(names, proof.lo, proof.hi)})
+    cert, bound = proof.certificate, problem.bound
+    if proof.kind == "band":
+        _same_channels(cert, sub.structure, sub.shape, what)
+        value = check_band_cover(sub.interconnection(), sub.structure, sub.shape, cert.intervals, problem.band, what)
+        if not value <= bound:
+            raise Rejected(f"{what}: the band cover certifies {value:.12g}, above the bound {bound:.12g}")
+    elif proof.kind == "stability":
+        _same_channels(cert, sub.structure, (0, 0), what)
+        r, c, (A, B, C, D) = sub.structure.rows, sub.structure.cols, sub.interconnection()
+        value = check_band_cover((A, B[:, :r], C[:c], D[:c, :r]), sub.structure, (0, 0), cert.intervals,
+                                 (0.0, math.inf), what)
+        if not value < 1.0:
+            raise Rejected(f"{what}: the stability cover certifies mu <= {value:.12g}, not below 1")
+        if not _stable_at_centre(problem, proof):
+            raise Rejected(f"{what}: the centre of its box is not stable")
+    elif proof.kind == "direction":
+        w0, (lo, hi) = _direction(sub, proof, bound, what), problem.band
+        if not lo <= w0 <= hi:
+            raise Rejected(f"{what}: its frequency {w0:.9g} rad/s is outside the band [{lo:.6g}, {hi:.6g}]")
+    else:  # bad
+        try:
+            inv = sub.inv()
+        except ValueError as exc:
+            raise Rejected(f"{what}: the restricted LFR has no inverse ({exc})") from None
+        _same_channels(cert, inv.structure, inv.shape, what)
+        if len(cert.intervals) != 1 or cert.intervals[0].lo != cert.intervals[0].hi:
+            raise Rejected(f"{what}: expected one record at a single frequency")
+        w0 = cert.intervals[0].lo
+        lo, hi = problem.band
+        if not lo <= w0 <= hi:
+            raise Rejected(f"{what}: its frequency {w0:.9g} rad/s is outside the band [{lo:.6g}, {hi:.6g}]")
+        g = check_band_cover(inv.interconnection(), inv.structure, inv.shape, cert.intervals, (w0, w0), what)
+        if not g * bound < 1.0:
+            raise Rejected(f"{what}: the inverse's bound {g:.12g} at {w0:.9g} rad/s is not below 1 / bound "
+                           f"= {1.0 / bound:.12g}")
+
+
+def _direction(sub, proof, bound, what):
+    """A ``direction`` proof: the inverse of the scalar ``u^H F(jw0) v``, as a constant LFR built
+    here from ``M(jw0)`` of the restricted LFR, is bounded by ``g`` with ``g |u| |v| bound < 1``."""
+    cert = proof.certificate
+    u, v = np.asarray(proof.u, complex), np.asarray(proof.v, complex)
+    p, m = sub.shape
+    if u.shape != (p, 1) or v.shape != (m, 1):
+        raise Rejected(f"{what}: directions of sizes {u.shape[0]} and {v.shape[0]}, the system is {p}x{m}")
+    _same_channels(cert, sub.structure, (1, 1), what)
+    if len(cert.intervals) != 1 or cert.intervals[0].lo != cert.intervals[0].hi or cert.intervals[0].frequency:
+        raise Rejected(f"{what}: expected one record at a single frequency")
+    iv = cert.intervals[0]
+    w0 = iv.lo
+    A, B, C, D = sub.interconnection()
+    n = A.shape[0]
+    M = C @ np.linalg.solve(1j * w0 * np.eye(n) - A, B) + D if n else np.asarray(D, complex)
+    c, r = sub.structure.cols, sub.structure.rows
+    d = (u.conj().T @ M[c:, r:] @ v)[0, 0]
+    if not (np.all(np.isfinite(M)) and abs(d) > 0):
+        raise Rejected(f"{what}: u^H F v has no inverse at {w0:.9g} rad/s")
+    m12, m21 = M[:c, r:] @ v, u.conj().T @ M[c:, :r]
+    Minv = np.block([[M[:c, :r] - m12 @ m21 / d, m12 / d], [-m21 / d, np.array([[1.0 / d]])]])
+    rows, cols = scaling_vectors(sub.structure, iv.scaling, 1, 1)
+    try:
+        ok, _ = check_certificate(rows[:, None] * Minv / cols[None, :], sub.structure,
+                                  Certificate(sub.structure, iv.D, iv.G, iv.value, "gain", 1, 1))
+    except ValueError as exc:
+        raise Rejected(f"{what}: {exc}") from None
+    if not ok:
+        raise Rejected(f"{what}: the LMI fails at {w0:.9g} rad/s for value {iv.value:.12g}")
+    margin = iv.value * np.linalg.norm(u) * np.linalg.norm(v) * bound
+    if not margin < 1.0:
+        raise Rejected(f"{what}: |u^H F v| is proved above {1.0 / (iv.value * np.linalg.norm(u) * np.linalg.norm(v)):.12g}"
+                       f" only, not above the bound {bound:.12g}")
+    return w0
+
+
+def _proofs(cert: ProbBoxes, problem, full: bool, seed: int) -> tuple[str, bool]:
+    """Item 4 of the module docstring: ``(message, every proof re-verified)``."""
+    from vvbench.certificates import PROOFS_OF
+
+    if cert.bound is None:
+        return "the statuses are not re-proved (a version-1 certificate carries no per-box proofs)", False
+    if not (cert.bound == problem.bound and tuple(cert.band) == tuple(problem.band)):
+        raise Rejected(f"the certificate's bound {cert.bound!r} and band {list(cert.band)} are not the "
+                       f"problem's {problem.bound!r} and {list(problem.band)}")
+    periods = [p.period for p in problem.parameters]
+    used = {}  # proof index -> the statuses of the boxes that name it
+    for k, b in enumerate(cert.boxes):
+        for kind in PROOFS_OF[b.status]:
+            i = b.proofs.get(kind)
+            if i is None:
+                raise Rejected(f"{b.status} box {k} names no {kind} proof")
+            if not _inside(cert.proofs[i], b, periods):
+                raise Rejected(f"{b.status} box {k} is not inside the box of its {kind} proof {i}")
+            used.setdefault(i, b.status)
+    bad = sorted(i for i, s in used.items() if s == "bad")
+    good = sorted(i for i, s in used.items() if s == "good")
+    sampled = not full and len(good) > GOOD_PROOFS_CHECKED
+    if sampled:
+        good = sorted(np.random.default_rng(seed).choice(good, GOOD_PROOFS_CHECKED, replace=False).tolist())
+    for i in bad + good:
+        verify_proof(problem, cert.proofs[i], f"proof {i} ({cert.proofs[i].kind})")
+    kinds = {k: sum(cert.proofs[i].kind == k for i in bad + good) for k in ("band", "stability", "bad", "direction")}
+    msg = (f"{len(bad) + len(good)} proofs re-verified ({kinds['bad']} bad, {kinds['direction']} bad by direction, "
+           f"{kinds['band']} band covers, {kinds['stability']} stability covers)")
+    if sampled:
+        total = sum(1 for s in used.values() if s == "good")
+        msg += (f"; of the good boxes' {total} proofs a seeded sample of {GOOD_PROOFS_CHECKED} "
+                f"(every one with --full-check)")
+    return msg, not sampled
 
 
 def _values(problem, X: np.ndarray) -> np.ndarray:
@@ -197,10 +396,12 @@ def _sample(cert: ProbBoxes, problem, points_per_box: int, max_points: int, seed
     return f"{len(rows)} points of {len(set(owners))} decided boxes agree with their status"
 
 
-def check(problem, result, points_per_box: int = POINTS_PER_BOX, max_points: int = MAX_POINTS,
-          seed: int = 0) -> tuple[bool | str, str]:
-    """``("partial", why)`` if the ``"prob-boxes"`` certificate of ``result`` passes every check
-    this module can make (module docstring), ``(False, why)`` otherwise.
+def check(problem, result, full: bool = False, points_per_box: int = POINTS_PER_BOX,
+          max_points: int = MAX_POINTS, seed: int = 0) -> tuple[bool | str, str]:
+    """``(True, why)`` if the ``"prob-boxes"`` certificate of ``result`` passes every check of the
+    module docstring with every proof re-verified, ``("partial", why)`` if it passes those it could
+    make (a sample of the good boxes' proofs, or a certificate without proofs), ``(False, why)``
+    otherwise.
 
     Parameters
     ----------
@@ -209,29 +410,34 @@ def check(problem, result, points_per_box: int = POINTS_PER_BOX, max_points: int
     result : vvbench.Result
         ``certificate`` a :class:`~vvbench.certificates.ProbBoxes` or its JSON, ``probability``
         the claimed :class:`~vvbench.ProbabilityBounds`.
+    full : bool
+        Re-verify every proof of the good boxes, not a sample.
     points_per_box, max_points : int
         Points evaluated per decided box (its centre first) and in all; ``max_points=0`` skips them.
     seed : int
-        Of the random points.
+        Of the random points and of the sample of proofs.
     """
     try:
         cert = result.certificate
         cert = cert if isinstance(cert, ProbBoxes) else ProbBoxes.from_json(cert)
         _partition(cert, problem)
-        prob = _probabilities(cert, problem, result.probability)
+        prob, recomputed = _probabilities(cert, problem, result.probability)
+        proofs, proved = _proofs(cert, problem, full, seed)
         points = _sample(cert, problem, points_per_box, max_points, seed)
     except Rejected as exc:
         return False, str(exc)
     except CertificateError as exc:
         return False, f"malformed certificate: {exc}"
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        return False, f"malformed certificate ({type(exc).__name__}: {exc})"
     counts = {s: sum(b.status == s for b in cert.boxes) for s in ("good", "bad", "undecided")}
-    return "partial", (f"{len(cert.boxes)} boxes tile the box ({counts['good']} good, {counts['bad']} bad, "
-                       f"{counts['undecided']} undecided); {prob}; {points}; the good and bad statuses are not "
-                       f"re-proved (the certificate carries no per-box proof)")
+    return (True if recomputed and proved else "partial"), (
+        f"{len(cert.boxes)} boxes tile the box ({counts['good']} good, {counts['bad']} bad, "
+        f"{counts['undecided']} undecided); {prob}; {proofs}; {points}")
 
 
 @hookimpl
-def vvbench_check_certificate(problem, result):
+def vvbench_check_certificate(problem, result, full):
     cert = result.certificate
     kind = cert.get("kind") if isinstance(cert, dict) else getattr(cert, "kind", None)
-    return check(problem, result) if kind == KIND else None
+    return check(problem, result, full=full) if kind == KIND else None

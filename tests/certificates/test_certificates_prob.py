@@ -65,10 +65,10 @@ def test_round_trip_and_check_of_a_stored_certificate():
     assert verdict == "partial", why
 
 
-def test_checker_passes_the_toy_partially_and_the_boxes_give_the_claim(toy_run):
+def test_checker_certifies_the_toy_and_the_boxes_give_the_claim(toy_run):
     toy, r = toy_run
     verdict, why = check(toy, r)
-    assert verdict == "partial" and "not re-proved" in why, why
+    assert verdict is True and "proofs re-verified" in why, why
     assert r.probability.lower <= 0.4 <= r.probability.upper
 
 
@@ -114,33 +114,175 @@ def test_a_box_outside_the_range_is_rejected(toy_run):
     assert verdict is False and "leaves the range of k" in why, why
 
 
-def test_a_claimed_interval_narrower_than_the_boxes_is_rejected(toy_run):
+@pytest.mark.parametrize("which", ["narrower", "wider"])
+def test_a_claimed_interval_other_than_the_boxes_is_rejected(toy_run, which):
     toy, r = toy_run
     pr = r.probability
     mid = 0.5 * (pr.lower + pr.upper)
-    for claim in (ProbabilityBounds(mid, pr.upper, None), ProbabilityBounds(pr.lower, mid, None)):
+    claims = ((ProbabilityBounds(mid, pr.upper, None), ProbabilityBounds(pr.lower, mid, None)) if which == "narrower"
+              else (ProbabilityBounds(0.0, pr.upper, None), ProbabilityBounds(pr.lower, 1.0, None)))
+    for claim in claims:
         verdict, why = check(toy, tampered(r, lambda c: None, claim), max_points=0)
-        assert verdict is False and "does not contain" in why, why
+        assert verdict is False and "but the boxes give" in why, why
 
 
-def test_a_good_box_holding_a_violating_point_is_rejected(toy_run):
-    """A bad box (k > 2 throughout) relabelled good, with a claim wide enough for the new
-    probabilities: only the points can tell, and its centre violates."""
+def claim_of(c):
+    """``[P(bad), 1 - P(good)]`` of a (tampered) certificate of the toy, k uniform on [0.5, 3]."""
+    p = {s: sum(b[1][0] - b[0][0] for b in c["boxes"] if b[2] == s) / 2.5 for s in ("good", "bad")}
+    return ProbabilityBounds(p["bad"], 1.0 - p["good"], None)
+
+
+def retold(r, edit):
+    """The result with its certificate edited and the claim the edited boxes give."""
+    c = copy.deepcopy(r.certificate)
+    edit(c)
+    return Result(certificate=c, probability=claim_of(c))
+
+
+def _index(c, status, nth=0):
+    return [i for i, b in enumerate(c["boxes"]) if b[2] == status][nth]
+
+
+def _proof(c, k, kind):
+    return c["proofs"][c["boxes"][k][3][kind]]
+
+
+def test_a_bad_box_relabelled_good_with_another_boxs_proofs_is_rejected(toy_run):
+    """The bad box (k > 2 throughout) named good, with the proofs of a good box: it is not inside them."""
     toy, r = toy_run
 
     def edit(c):
-        k = next(i for i, b in enumerate(c["boxes"]) if b[2] == "bad")
-        c["boxes"][k][2] = "good"
+        k, g = _index(c, "bad"), _index(c, "good")
+        c["boxes"][k][2:] = ["good", dict(c["boxes"][g][3])]
 
-    verdict, why = check(toy, tampered(r, edit, ProbabilityBounds(0.0, 1.0, None)))
-    assert verdict is False and "good box" in why and "violating" in why, why
+    verdict, why = check(toy, retold(r, edit), max_points=0)
+    assert verdict is False and "is not inside the box of its band proof" in why, why
 
 
-def test_the_harness_records_a_partial_check_and_a_rejection(toy_run):
+def test_a_good_box_moved_onto_violating_points_with_its_proof_is_rejected(toy_run):
+    """A good box and the box of its band proof both moved onto ``k > 2`` (the leaf swapped with a bad
+    one, so the boxes still tile, and the bad one's proof moved onto the good leaf): neither proof's
+    scalings hold on its new box."""
+    toy, r = toy_run
+
+    def edit(c):
+        k, g = _index(c, "bad"), _index(c, "good")
+        (bk, gk) = c["boxes"][k], c["boxes"][g]
+        c["boxes"][k], c["boxes"][g] = [bk[0], bk[1], "good", gk[3]], [gk[0], gk[1], "bad", bk[3]]
+        _proof(c, k, "band").update(lo=list(bk[0]), hi=list(bk[1]))  # its stability proof holds on all k
+        _proof(c, g, "bad").update(lo=list(gk[0]), hi=list(gk[1]))
+
+    verdict, why = check(toy, retold(r, edit), max_points=0)
+    assert verdict is False and "proof" in why and ("LMI fails" in why or "above the bound" in why
+                                                    or "not below 1 / bound" in why), why
+
+
+def test_an_enlarged_bad_box_is_rejected(toy_run):
+    """The box of a bad proof stretched down to k = 0.5 (points that satisfy the requirement): its
+    bound of the inverse does not hold there; the leaf stretched alone leaves its proof's box."""
+    toy, r = toy_run
+
+    def stretch_proof(c):
+        _proof(c, _index(c, "bad"), "bad")["lo"] = [0.5]
+
+    verdict, why = check(toy, tampered(r, stretch_proof), max_points=0)
+    assert verdict is False and "(bad)" in why, why
+
+    def stretch_leaf(c):
+        k = _index(c, "bad")
+        c["boxes"][k][0] = [c["boxes"][k][0][0] - 0.05]
+
+    verdict, why = check(toy, tampered(r, stretch_leaf), max_points=0)
+    assert verdict is False and ("overlap" in why or "not inside" in why), why
+
+
+def test_a_probability_changed_through_the_distribution_is_rejected(toy_run):
+    """The certificate's distribution changed (normal instead of uniform): the row's stated one
+    differs; stated the same in the row too, the recomputed probabilities are not the claim."""
+    toy, r = toy_run
+
+    def edit(c):
+        c["distribution"] = {"k": ["normal", 0.5, 2.5]}
+
+    verdict, why = check(toy, tampered(r, edit), max_points=0)
+    assert verdict is False and "states the distribution" in why, why
+    pr = r.probability
+    claim = ProbabilityBounds(pr.lower, pr.upper, None, 'marginals {"k": ["normal", 0.5, 2.5]}')
+    verdict, why = check(toy, tampered(r, edit, claim), max_points=0)
+    assert verdict is False and "but the boxes give" in why, why
+
+
+def test_a_decided_box_without_its_proof_is_rejected(toy_run):
+    toy, r = toy_run
+
+    def edit(c):
+        c["boxes"][_index(c, "bad")][3] = {}
+
+    verdict, why = check(toy, tampered(r, edit), max_points=0)
+    assert verdict is False and "names no bad proof" in why, why
+
+
+def test_the_good_proofs_are_sampled_beyond_a_count_and_all_checked_with_full(toy_run, monkeypatch):
+    from vvbench_plugins import probcheck
+
+    toy, r = toy_run
+    monkeypatch.setattr(probcheck, "GOOD_PROOFS_CHECKED", 1)
+    verdict, why = check(toy, r, max_points=0)
+    assert verdict == "partial" and "a seeded sample of 1" in why and "--full-check" in why, why
+    verdict, why = check(toy, r, full=True, max_points=0)
+    assert verdict is True, why
+
+
+def test_a_normal_marginal_is_recomputed_and_contains_the_exact_probability():
+    """k truncated normal (sd 0.5 around 1.5) on [0.5, 3]: P(k > 2) in closed form."""
+    from scipy import stats
+
+    toy = Toy()
+    spec = ["normal", 0.5, 1.5]
+    r = ProbMu(target_width=1e-4, marginals={"k": spec}).run(
+        toy, Budget(time_limit_s=3600, max_evaluations=200, seed=1))
+    n = stats.norm(1.5, 0.5)
+    exact = (n.cdf(3.0) - n.cdf(2.0)) / (n.cdf(3.0) - n.cdf(0.5))
+    assert r.probability.distribution == 'marginals {"k": ["normal", 0.5, 1.5]}'
+    assert r.probability.lower <= exact <= r.probability.upper
+    assert r.probability.upper - r.probability.lower < 0.05
+    verdict, why = check(toy, r, max_points=0)
+    assert verdict is True and "normal" in why, why
+
+
+def test_the_harness_records_a_certified_check_and_a_rejection(toy_run):
     toy, r = toy_run
     hook = load_registry(extra=["vvbench_plugins.probcheck"], entry_points=False).hook
     status, msgs, _, _ = harness_certificates.check_certificates(hook, toy, r, 60.0)
-    assert status == harness_certificates.PARTIAL and status != harness_certificates.CERTIFIED, msgs
+    assert status == harness_certificates.CERTIFIED, msgs
     bad = tampered(r, lambda c: None, ProbabilityBounds(r.probability.upper, r.probability.upper, None))
     status, msgs, _, _ = harness_certificates.check_certificates(hook, toy, bad, 60.0)
     assert status == harness_certificates.REJECTED, msgs
+
+
+def test_the_harness_passes_full_check_to_the_checkers(toy_run, monkeypatch):
+    from vvbench_plugins import probcheck
+
+    toy, r = toy_run
+    monkeypatch.setattr(probcheck, "GOOD_PROOFS_CHECKED", 1)  # forked children see it
+    hook = load_registry(extra=["vvbench_plugins.probcheck"], entry_points=False).hook
+    status, msgs, _, _ = harness_certificates.check_certificates(hook, toy, r, 60.0)
+    assert status == harness_certificates.PARTIAL, msgs
+    status, msgs, _, _ = harness_certificates.check_certificates(hook, toy, r, 60.0, full=True)
+    assert status == harness_certificates.CERTIFIED, msgs
+
+
+def test_a_campaign_run_with_full_check_certifies_what_a_sample_leaves_partial(tmp_path, monkeypatch):
+    from vvbench.harness.campaign import run
+    from vvbench_plugins import probcheck
+
+    monkeypatch.setattr(probcheck, "GOOD_PROOFS_CHECKED", 1)  # the runs and checks fork: they see it
+    rows = {}
+    for full in (False, True):
+        df = run([Toy()], [("prob-mu", {"target_width": 1e-4})], max_evaluations=200, time_limit_s=600,
+                 jobs=1, full_check=full, registry=load_registry(extra=["vvbench_plugins.probmu",
+                                                                        "vvbench_plugins.probcheck"],
+                                                                 entry_points=False))
+        rows[full] = df.iloc[0]
+    assert rows[False]["upper_bound_status"] == harness_certificates.PARTIAL, rows[False]["message"]
+    assert rows[True]["upper_bound_status"] == harness_certificates.CERTIFIED, rows[True]["message"]

@@ -14,7 +14,7 @@ from vvbench_plugins.montecarlo import MonteCarlo
 from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, vvbench_plot_result
 from vvbench_plugins.probmu.splitting import bad_split
 
-from ..toys import BiproperToy, FeedbackToy
+from ..toys import BiproperToy, FeedbackToy, MimoToy
 
 # Runs are bounded by evaluations (exact points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
@@ -46,6 +46,54 @@ def test_toy_interval_contains_the_exact_probability_and_shrinks():
     assert r.certificate["kind"] == "prob-boxes"
     json.dumps(r.certificate)
     assert any("undecided" in m for m in r.messages)
+
+
+def test_mimo_toy_interval_contains_the_exact_probability_and_shrinks():
+    """The 2x2 toy (``P = 1 - ((b - 0.5) / 2.5)^2 = 0.64`` at ``b = 2``): its violations are proved
+    through a direction (its ``sigma_min`` never exceeds the bound where a ``k`` is below it), and
+    the independent checker re-verifies every proof.
+
+    Measured (seed 1): [25 %, 75 %] at 100 evaluations, [60.9 %, 65.6 %] at 400,
+    [63.98 %, 64.01 %] at 1600."""
+    from vvbench_plugins.probcheck import check
+
+    toy = MimoToy(2.0)
+    widths = []
+    for n in (100, 400, 1600):
+        r = Fine().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=n, seed=1))
+        pr = r.probability
+        assert pr.lower <= toy.truth() <= pr.upper
+        widths.append(pr.upper - pr.lower)
+    assert widths[0] > widths[1] > widths[2] and widths[2] < 1e-3
+    kinds = {p["kind"] for p in r.certificate["proofs"]}
+    assert "direction" in kinds and "bad" not in kinds
+    verdict, why = check(toy, r)
+    assert verdict is True, why
+    # no bad box holds a satisfying point, no good box a violating one (exact values at random points)
+    rng = np.random.default_rng(5)
+    for lo, hi, status, *_ in r.certificate["boxes"]:
+        if status == "undecided":
+            continue
+        X = np.array(lo) + rng.random((20, 2)) * (np.array(hi) - np.array(lo))
+        violates = X.max(axis=1) > toy.bound  # closed form: max(k1, k2) > b
+        assert violates.all() if status == "bad" else not violates.any()
+
+
+def test_a_tampered_direction_proof_is_rejected():
+    """The vectors of a direction proof replaced by ``e1`` (not the rotated direction): the bound of
+    the inverse of ``e1^H F v`` does not hold with the recorded scalings."""
+    import copy
+
+    from vvbench import Result
+    from vvbench_plugins.probcheck import check
+
+    toy = MimoToy(2.0)
+    r = Fine().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=400, seed=1))
+    c = copy.deepcopy(r.certificate)
+    k = next(i for i, p in enumerate(c["proofs"]) if p["kind"] == "direction")
+    c["proofs"][k]["u"] = {"re": [[1.0], [0.0]], "im": [[0.0], [0.0]]}
+    verdict, why = check(toy, Result(certificate=c, probability=r.probability), max_points=0)
+    assert verdict is False and f"proof {k} (direction)" in why, why
 
 
 @pytest.mark.parametrize("high, stable", [(0.8, True), (1.2, False)])
@@ -119,7 +167,7 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
     assert pr.lower <= mc.upper and mc.lower <= pr.upper
     # no good box holds a verified violation: random points, and the worst Monte Carlo witnesses
     names = r.certificate["parameters"]
-    good = [(np.array(lo), np.array(hi)) for lo, hi, s in r.certificate["boxes"] if s == "good"]
+    good = [(np.array(lo), np.array(hi)) for lo, hi, s, *_ in r.certificate["boxes"] if s == "good"]
     rng = np.random.default_rng(7)
     points = [np.array([q.low + rng.random() * (q.high - q.low) for q in p.parameters]) for _ in range(300)]
     points.append(np.array([run.witness["parameters"][n] for n in names]))  # the worst sample
@@ -146,10 +194,10 @@ def test_req2_loop2_bad_boxes_hold_no_satisfying_point(loop2_run):
     not the proof's D-G bound), and the leaves of the certificate tile the box (probability 1)."""
     p, r = loop2_run
     cert = r.certificate
-    assert abs(sum(math.prod(np.array(hi) - np.array(lo)) for lo, hi, _ in cert["boxes"])
+    assert abs(sum(math.prod(np.array(hi) - np.array(lo)) for lo, hi, *_ in cert["boxes"])
                - math.prod(np.array(cert["ranges"])[:, 1] - np.array(cert["ranges"])[:, 0])) < 1e-9 * math.prod(
         np.array(cert["ranges"])[:, 1] - np.array(cert["ranges"])[:, 0])
-    bad = [(np.array(lo), np.array(hi)) for lo, hi, s in cert["boxes"] if s == "bad"]
+    bad = [(np.array(lo), np.array(hi)) for lo, hi, s, *_ in cert["boxes"] if s == "bad"]
     assert bad and r.probability.lower > 0
     names = cert["parameters"]
     rng = np.random.default_rng(11)

@@ -59,8 +59,21 @@ dispatches on ``obj["kind"]``.  The formats are version 1:
 
         {"kind": "prob-boxes", "version": 1, "parameters": [names],
          "ranges": [[low, high] per parameter],
-         "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided"], ...],
-         "history": [[seconds, lower, upper, boxes], ...]}
+         "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided",
+                    {"band": i, "stability": j} | {"bad": k} | {}], ...],
+         "history": [[seconds, lower, upper, boxes], ...],
+         "bound": .., "band": [wmin, wmax], "distribution": {name: marginal, ...},
+         "proofs": [{"kind": "band" | "stability" | "bad" | "direction", "lo": [..], "hi": [..],
+                     "certificate": dg-intervals[, "u": column, "v": column]}, ...]}
+
+    Version 2 (above): every decided box names its proofs (:class:`BoxProof`),
+    each a ``"dg-intervals"`` certificate about every point of its box (which
+    contains the decided box, or contains it shifted by whole periods): a good
+    box has a band cover at the bound and a robust stability cover of
+    ``[0, inf]``; a bad box a bound of the inverse at one frequency below
+    ``1 / bound``, of the whole system (``"bad"``) or of ``u^H F v`` for fixed
+    directions ``u, v`` (``"direction"``: a MIMO gain above the bound).
+    Version 1 has the boxes and the history only.
 
 The single-frequency scalings of :class:`vvbench.mu.Certificate` are the
 solver's object; :meth:`DGInterval.from_interval` reads one into a record; a checker rebuilds
@@ -70,11 +83,11 @@ the solver's object from a record's fields (``D``, ``G``, ``value``,
 from .base import BOX_STATUSES, CertificateError, CertificateRecord, _field
 from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit, FrequencyBlocks, frequency_structure
 from .h2 import H2Cover, H2Piece, piece_integral
-from .prob import ProbBox, ProbBoxes
+from .prob import KINDS_OF, PROOF_KINDS, PROOFS_OF, BoxProof, ProbBox, ProbBoxes
 
 __all__ = [
     "CertificateError", "CertificateRecord", "DGInterval", "DGIntervals", "DGSplit", "DGBoxes", "FrequencyBlocks", "frequency_structure",
-    "H2Cover", "H2Piece", "piece_integral", "ProbBox", "ProbBoxes", "load_certificate", "KINDS", "BOX_STATUSES",
+    "H2Cover", "H2Piece", "piece_integral", "BoxProof", "ProbBox", "ProbBoxes", "PROOF_KINDS", "PROOFS_OF", "KINDS_OF", "load_certificate", "KINDS", "BOX_STATUSES",
 ]
 
 KINDS = {c.kind: c for c in (DGIntervals, DGBoxes, H2Cover, ProbBoxes)}

@@ -1,14 +1,97 @@
-"""The ``prob-boxes`` certificate: a partition of the box into good, bad and undecided boxes."""
+"""The ``prob-boxes`` certificate: a partition of the box into good, bad and undecided boxes.
+
+Version 2 carries the proof of every decided box (:class:`BoxProof`), the
+requirement's bound and band, and the distribution of the parameters (in the
+JSON of :meth:`vvbench.lft.Distribution.to_json`), so that a checker can
+re-prove each status and recompute the probabilities from the problem
+alone.  Version 1 (boxes and statuses only) is still read.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import ClassVar, Sequence
+from dataclasses import dataclass, field
+from typing import ClassVar, Mapping, Sequence
+
+from .base import (BOX_STATUSES, CertificateError, CertificateRecord, _complex_json, _complex_matrix, _count,
+                   _field, _header, _join, _list, _number, _string)
+from .dg import DGIntervals
+
+#: What a proof proves of every point of its box (:class:`BoxProof`).
+PROOF_KINDS = ("band", "stability", "bad", "direction")
+#: The proofs a box of each status refers to, by the key of its row.
+PROOFS_OF = {"good": ("band", "stability"), "bad": ("bad",), "undecided": ()}
+#: The kinds of proof each key of a row may name.
+KINDS_OF = {"band": ("band",), "stability": ("stability",), "bad": ("bad", "direction")}
 
 
+@dataclass(frozen=True, eq=False)
+class BoxProof:
+    """A proof about every point of the box ``[lo, hi]`` (physical values), as D-G scalings.
 
-from .base import (BOX_STATUSES, CertificateError, CertificateRecord, _count, _field, _header, _list,
-                   _number, _string)
+    Attributes
+    ----------
+    kind : {"band", "stability", "bad"}
+        ``"band"``: ``certificate`` covers the requirement's band for the LFR
+        restricted to the box, every interval's value at most the bound
+        (``||F(jw)|| <= bound`` at every point and frequency of the band).
+        ``"stability"``: it covers ``[0, inf]`` with mu records (no
+        performance channels) of the uncertainty loop below 1 (no pole crosses
+        the imaginary axis over the box; with one stable point, every point
+        is stable).  ``"bad"``: one record at a single frequency ``w0`` of the
+        band bounds the restricted LFR's *inverse*, ``||F(jw0)^-1|| <= g``
+        with ``g * bound < 1`` (so ``sigma_min(F(jw0)) > bound``: the
+        requirement is violated at every point).  ``"direction"``: with the
+        fixed vectors ``u`` and ``v``, one record at ``w0`` bounds the
+        inverse of the scalar ``u^H F(jw0) v`` (a constant LFR of the
+        uncertainty: no performance state) by ``g`` with ``g |u| |v| bound
+        < 1``, so ``sigma_max(F(jw0)) >= |u^H F v| / (|u| |v|) > bound`` at
+        every point (a violation of a MIMO gain that ``sigma_min`` cannot
+        show).
+    lo, hi : tuple of float
+    certificate : DGIntervals
+    u, v : ndarray or None
+        ``(p, 1)`` and ``(m, 1)`` complex, for ``"direction"`` only.
+    """
+
+    kind: str
+    lo: tuple
+    hi: tuple
+    certificate: DGIntervals
+    u: object = None
+    v: object = None
+
+    def to_json(self) -> dict:
+        out = {"kind": self.kind, "lo": list(self.lo), "hi": list(self.hi),
+               "certificate": self.certificate.to_json()}
+        if self.kind == "direction":
+            out.update(u=_complex_json(self.u), v=_complex_json(self.v))
+        return out
+
+    @classmethod
+    def from_json(cls, obj, n: int, where: str = "proof") -> "BoxProof":
+        kind = _string(_field(obj, "kind", where), _join(where, "kind"))
+        if kind not in PROOF_KINDS:
+            raise CertificateError(f"{_join(where, 'kind')}: expected one of {PROOF_KINDS}, got {kind!r}")
+        lo = tuple(_number(x, f"{_join(where, 'lo')}") for x in _list(_field(obj, "lo", where), _join(where, "lo"), n))
+        hi = tuple(_number(x, f"{_join(where, 'hi')}") for x in _list(_field(obj, "hi", where), _join(where, "hi"), n))
+        if not all(a < b for a, b in zip(lo, hi)):
+            raise CertificateError(f"{where}: expected lo < hi along every parameter, got {list(lo)}, {list(hi)}")
+        try:
+            cert = DGIntervals.from_json(_field(obj, "certificate", where))
+        except CertificateError as exc:
+            raise CertificateError(f"{_join(where, 'certificate')}: {exc}") from None
+        u = v = None
+        if kind == "direction":
+            u, v = (_vector(_field(obj, name, where), _join(where, name)) for name in ("u", "v"))
+        return cls(kind, lo, hi, cert, u, v)
+
+
+def _vector(x, where):
+    """A complex column ``{"re": [[..], ..], "im": [[..], ..]}`` of any length."""
+    rows = len(_list(_field(x, "re", where), _join(where, "re")))
+    if rows < 1:
+        raise CertificateError(f"{where}: expected a non-empty column")
+    return _complex_matrix(x, where, (rows, 1), hermitian=False)
 
 # ----------------------------------------------------------------- prob-boxes ----
 
@@ -19,9 +102,12 @@ class ProbBox:
     lo: tuple
     hi: tuple
     status: str
+    #: ``{proof kind: index in ProbBoxes.proofs}`` (version 2): the proofs of its status.
+    proofs: Mapping = field(default_factory=dict)
 
     def to_json(self) -> list:
-        return [list(self.lo), list(self.hi), self.status]
+        row = [list(self.lo), list(self.hi), self.status]
+        return row + [dict(self.proofs)] if self.proofs else row
 
 
 @dataclass(frozen=True, eq=False)
@@ -34,25 +120,52 @@ class ProbBoxes(CertificateRecord):
     ranges : tuple of (float, float)
         The box, per parameter.
     boxes : tuple of ProbBox
+        Each decided box names its proofs (version 2).
     history : tuple of (float, float, float, int)
         ``(seconds, lower, upper, boxes)``: the probability interval over the run.
+    proofs : tuple of BoxProof
+        Version 2; a proof's box contains every box that refers to it, or
+        contains it shifted by whole periods of parameters that declare one
+        (:attr:`vvbench.Parameter.period`: a folded branch and bound).
+    bound : float or None
+        The requirement's bound the statuses refer to (version 2).
+    band : (float, float) or None
+        Its band (version 2).
+    distribution : dict or None
+        The non-uniform marginals (:meth:`vvbench.lft.Distribution.to_json`; ``{}``: uniform),
+        ``None`` when not stated (version 1).
     """
 
     kind: ClassVar[str] = "prob-boxes"
+    version: ClassVar[int] = 2
+    #: The versions read: 1 carries no proofs, no bound and no distribution.
+    versions: ClassVar[tuple] = (1, 2)
 
     parameters: tuple
     ranges: tuple
     boxes: tuple
     history: tuple
+    proofs: tuple = ()
+    bound: float | None = None
+    band: tuple | None = None
+    distribution: dict | None = None
+    source_version: int = 2
 
     def to_json(self) -> dict:
-        return {"kind": self.kind, "version": self.version, "parameters": list(self.parameters),
-                "ranges": [list(r) for r in self.ranges], "boxes": [b.to_json() for b in self.boxes],
-                "history": [list(h) for h in self.history]}
+        out = {"kind": self.kind, "version": self.source_version, "parameters": list(self.parameters),
+               "ranges": [list(r) for r in self.ranges], "boxes": [b.to_json() for b in self.boxes],
+               "history": [list(h) for h in self.history]}
+        if self.source_version >= 2:
+            out.update({"bound": self.bound, "band": list(self.band), "distribution": self.distribution,
+                        "proofs": [p.to_json() for p in self.proofs]})
+        return out
 
     @classmethod
     def from_json(cls, obj) -> "ProbBoxes":
-        _header(cls, obj)
+        version = _field(obj, "version", "")
+        if version not in cls.versions:
+            raise CertificateError(f"version: expected one of {cls.versions} for kind {cls.kind!r}, got {version!r}")
+        _header(_Version(version), obj)
         names = tuple(_string(x, f"parameters[{i}]")
                       for i, x in enumerate(_list(_field(obj, "parameters", ""), "parameters")))
         if len(set(names)) != len(names):
@@ -67,7 +180,14 @@ class ProbBoxes(CertificateRecord):
         boxes = []
         for k, row in enumerate(_list(_field(obj, "boxes", ""), "boxes")):
             where = f"boxes[{k}]"
-            lo_, hi_, status = _list(row, where, 3)
+            row = _list(row, where)
+            if len(row) not in ((3,) if version == 1 else (3, 4)):
+                raise CertificateError(f"{where}: expected [lo, hi, status{'' if version == 1 else '(, proofs)'}], "
+                                       f"got {len(row)} entries")
+            lo_, hi_, status = row[:3]
+            refs = row[3] if len(row) == 4 else {}
+            if not isinstance(refs, Mapping):
+                raise CertificateError(f"{where}[3]: expected {{proof kind: index}}, got {refs!r}")
             lo = tuple(_number(x, f"{where}[0]") for x in _list(lo_, f"{where}[0]", n))
             hi = tuple(_number(x, f"{where}[1]") for x in _list(hi_, f"{where}[1]", n))
             bad = [j for j in range(n) if not lo[j] < hi[j]]
@@ -76,7 +196,11 @@ class ProbBoxes(CertificateRecord):
                 raise CertificateError(f"{where}: expected lo < hi along {names[j]}, got [{lo[j]!r}, {hi[j]!r}]")
             if status not in BOX_STATUSES:
                 raise CertificateError(f"{where}[2]: expected one of {BOX_STATUSES}, got {status!r}")
-            boxes.append(ProbBox(lo, hi, status))
+            refs = {str(k): _count(v, f"{where}[3][{k!r}]") for k, v in refs.items()}
+            unknown = sorted(set(refs) - set(PROOFS_OF[status]))
+            if unknown:
+                raise CertificateError(f"{where}[3]: a {status} box has no proofs of kind {unknown}")
+            boxes.append(ProbBox(lo, hi, status, refs))
         history = []
         for k, row in enumerate(_list(_field(obj, "history", ""), "history")):
             where = f"history[{k}]"
@@ -86,16 +210,52 @@ class ProbBoxes(CertificateRecord):
             if not 0.0 <= lower <= upper <= 1.0:
                 raise CertificateError(f"{where}: expected 0 <= lower <= upper <= 1, got [{lower!r}, {upper!r}]")
             history.append((t, lower, upper, _count(count, f"{where}[3]")))
-        return cls(names, tuple(ranges), tuple(boxes), tuple(history))
+        if version == 1:
+            return cls(names, tuple(ranges), tuple(boxes), tuple(history), source_version=1)
+        bound = _number(_field(obj, "bound", ""), "bound")
+        band = _list(_field(obj, "band", ""), "band", 2)
+        band = (_number(band[0], "band[0]"), _number(band[1], "band[1]", finite=False))
+        if not 0 <= band[0] <= band[1]:
+            raise CertificateError(f"band: expected 0 <= wmin <= wmax, got {list(band)}")
+        dist = _field(obj, "distribution", "")
+        if not isinstance(dist, Mapping) or not set(dist) <= set(names):
+            raise CertificateError(f"distribution: expected {{parameter: marginal}} of parameters {list(names)}, "
+                                   f"got {dist!r}")
+        proofs = tuple(BoxProof.from_json(p, n, f"proofs[{k}]")
+                       for k, p in enumerate(_list(_field(obj, "proofs", ""), "proofs")))
+        for k, b in enumerate(boxes):
+            for kind, i in b.proofs.items():
+                if i >= len(proofs) or proofs[i].kind not in KINDS_OF[kind]:
+                    raise CertificateError(f"boxes[{k}][3]: proof {i} is not of a kind {KINDS_OF[kind]} "
+                                           f"(there are {len(proofs)} proofs)")
+        return cls(names, tuple(ranges), tuple(boxes), tuple(history), proofs, bound, band, dict(dist))
 
     @classmethod
-    def from_rows(cls, parameters: Sequence, rows, history=()) -> "ProbBoxes":
+    def from_rows(cls, parameters: Sequence, rows, history=(), proofs=(), bound=None, band=None,
+                  distribution=None) -> "ProbBoxes":
         """From ``parameters`` (:class:`vvbench.Parameter`, their ranges the box), box rows
-        ``[lo, hi, status, ...]`` (extra entries, e.g. a probability, are dropped) and history rows."""
+        ``[lo, hi, status, probability, {proof kind: index}]`` (the probability is dropped),
+        history rows, and the proofs as :class:`BoxProof` or their JSON."""
+        proofs = tuple(p if isinstance(p, BoxProof) else BoxProof.from_json(p, len(parameters), f"proofs[{k}]")
+                       for k, p in enumerate(proofs))
         return cls(tuple(p.name for p in parameters), tuple((float(p.low), float(p.high)) for p in parameters),
-                   tuple(ProbBox(tuple(map(float, r[0])), tuple(map(float, r[1])), str(r[2])) for r in rows),
-                   tuple((float(h[0]), float(h[1]), float(h[2]), int(h[3])) for h in history))
+                   tuple(ProbBox(tuple(map(float, r[0])), tuple(map(float, r[1])), str(r[2]),
+                                 dict(r[4]) if len(r) > 4 else {}) for r in rows),
+                   tuple((float(h[0]), float(h[1]), float(h[2]), int(h[3])) for h in history),
+                   proofs, None if bound is None else float(bound),
+                   None if band is None else (float(band[0]), float(band[1])),
+                   {} if distribution is None else dict(distribution))
 
     def box_ranges(self, box: ProbBox) -> dict:
         """``{name: (lo, hi)}`` of one box, as :meth:`vvbench.lft.Distribution.box_probability` reads it."""
         return {n: (a, b) for n, a, b in zip(self.parameters, box.lo, box.hi)}
+
+
+class _Version:
+    """What :func:`_header` reads of a record type, for one of the versions read."""
+
+    kind = ProbBoxes.kind
+
+    def __init__(self, version):
+        self.version = version
+

@@ -88,13 +88,22 @@ own points plus that excess would pass.
 Stops at the target width :attr:`ProbMu.target_width` or at the budget
 (85 % of the time limit).
 
-The leaf boxes and the history of the interval travel in
-``Result.certificate``::
+The leaf boxes, the proof of every decided box and the history of the
+interval travel in ``Result.certificate`` (a version-2 ``prob-boxes``
+certificate, :class:`vvbench.certificates.ProbBoxes`)::
 
-    {"kind": "prob-boxes", "version": 1, "parameters": [names],
-     "ranges": [[low, high] per parameter],
-     "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided"], ...],
+    {"kind": "prob-boxes", "version": 2, "parameters": [names],
+     "ranges": [[low, high] per parameter], "bound": .., "band": [..], "distribution": {..},
+     "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided",
+                {"band": i, "stability": j} | {"bad": k} | {}], ...],
+     "proofs": [{"kind": .., "lo": [..], "hi": [..], "certificate": dg-intervals}, ...],
      "history": [[seconds, lower, upper, boxes], ...]}
+
+Each proof is recorded where it is made, on its own box: a band cover on
+the box (or the ancestor) whose cover succeeded, a stability cover on the
+angle piece (or the box), a bad proof's single-frequency scalings of the
+inverse on the box; the images of a folded box name the proofs of their
+box.  ``probcheck`` re-verifies them from the problem alone.
 
 from which prob-mu draws its picture (:mod:`.plot`, through the
 ``vvbench_plot_result`` hook: the leaderboard shows it for every prob-mu row).
@@ -114,6 +123,7 @@ import numpy as np
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
 from vvbench.analysis import Best, Clock, run_in_workers
 from vvbench.certificates import ProbBoxes
+from vvbench.lft import Distribution
 
 from .boxes import BAD, GOOD, UNDECIDED, ProbBox
 from .search import BranchAndBound
@@ -135,8 +145,14 @@ class ProbMu(Analyzer):
         on one period and every box stands for its images too (Req2's theta,
         period pi: half the work); the period is checked first.
     marginals : dict or None
-        Marginals of the parameters (see :class:`vvbench.lft.Distribution`),
-        e.g. ``{"k": ["normal", 0.1]}``; ``None`` or ``{}`` is uniform.
+        Marginals of the parameters in the JSON of
+        :class:`vvbench.lft.Distribution`, e.g. ``{"JBxx": ["normal", 5.0]}``
+        (a normal of sd 5 around the nominal value, truncated to the range)
+        or ``{"mB": ["scipy", "beta", {"a": 2, "b": 2, "loc": 800, "scale":
+        200}]}``; missing names, ``None`` or ``{}`` are uniform.  The
+        certificate states them, the row's probability names them
+        (:attr:`vvbench.lft.Distribution.label`), and ``montecarlo`` given
+        the same ``marginals`` samples the same distribution.
     points_per_box : int
         Random points evaluated exactly per box, besides its centre (the
         parent's points in it are kept).
@@ -249,9 +265,19 @@ def _history(parts, t0) -> list:
     return out
 
 
+def _merged(parts):
+    """The leaf rows and the proofs of all the workers, each row's proof indices into the merged list."""
+    boxes, proofs = [], []
+    for part in parts:
+        base = len(proofs)
+        boxes += [r[:4] + [{k: base + i for k, i in r[4].items()}] for r in part["boxes"]]
+        proofs += part["proofs"]
+    return boxes, proofs
+
+
 def _result(cfg, problem, clock, parts, msgs) -> Result:
     """The run's :class:`Result` from the states of its workers."""
-    boxes = [b for part in parts for b in part["boxes"]]
+    boxes, proofs = _merged(parts)
     good = math.fsum(b[3] for b in boxes if b[2] == GOOD)
     bad = math.fsum(b[3] for b in boxes if b[2] == BAD)
     lower, upper = bad, min(1.0, max(bad, 1.0 - good))
@@ -260,14 +286,16 @@ def _result(cfg, problem, clock, parts, msgs) -> Result:
         for key, v in part["counts"].items():
             counts[key] = counts.get(key, 0) + v
     points, solves = sum(p["points"] for p in parts), sum(p["solves"] for p in parts)
-    label = "uniform" if not cfg.marginals else f"independent marginals {sorted(cfg.marginals)}"
+    dist = Distribution(tuple(problem.parameters), dict(cfg.marginals))
+    label = dist.label
     msgs = [f"{len(boxes)} leaf boxes: {sum(b[2] == GOOD for b in boxes)} good, "
             f"{sum(b[2] == BAD for b in boxes)} bad, {sum(b[2] == UNDECIDED for b in boxes)} undecided",
             f"P(violation) in [{lower:.4%}, {upper:.4%}] (guaranteed); probability left undecided "
             f"{upper - lower:.4%}",
             f"{points} exact points, {solves} D-G solves; " + ", ".join(f"{k} {v}" for k, v in counts.items()),
             clock.rate(points, "points")] + msgs
-    cert = ProbBoxes.from_rows(problem.parameters, boxes, _history(parts, clock.t0)).to_json()
+    cert = ProbBoxes.from_rows(problem.parameters, boxes, _history(parts, clock.t0), proofs, problem.bound,
+                               problem.band, dist.to_json()).to_json()
     best = Best()
     for part in parts:
         if part["best"] is not None:

@@ -31,6 +31,10 @@ class ProbBox(Box):
         its points' worst value (good) or the inverse's bound above its
         points' (bad), shrunk by each split since: a proof is attempted when
         the box's own points plus that excess would pass.
+    band_proof, stab_proof, bad_proof : int or None
+        Indices of the proofs (:attr:`.proofs.Prover.proofs`) of the band
+        bound, the robust stability and the violation: the first two are
+        inherited, made on this box or an ancestor.
     root : bool
         One of the pieces the branch and bound starts from.
     active : int
@@ -53,6 +57,9 @@ class ProbBox(Box):
         self.stab_hints: list = []
         self.excess_good = 0.0
         self.excess_bad = 0.0
+        self.band_proof: int | None = None
+        self.stab_proof: int | None = None
+        self.bad_proof: int | None = None
         self.root = False
         self.active = 0
         self.gains: np.ndarray | None = None
@@ -66,12 +73,19 @@ class ProbBox(Box):
         """A part: the proofs, their scalings, the shrunk excesses and the points inside it are inherited."""
         c = ProbBox(self.names, lo, hi)
         c.perf, c.stable, c.active = self.perf, self.stable, self.active
+        c.band_proof, c.stab_proof = self.band_proof, self.stab_proof
         c.hints, c.stab_hints = list(self.hints), list(self.stab_hints)
         c.excess_good, c.excess_bad = self.shrunk(self.excess_good), self.shrunk(self.excess_bad)
         if self.X is not None:
             inside = c.contains(self.X)
             c.X, c.vals, c.freqs = self.X[inside], self.vals[inside], self.freqs[inside]
         return c
+
+    def proof_refs(self) -> dict:
+        """``{proof kind: index}`` of the proofs of this box's status (what its certificate row names)."""
+        if self.status == GOOD:
+            return {"band": self.band_proof, "stability": self.stab_proof}
+        return {"bad": self.bad_proof} if self.status == BAD else {}
 
     def shrunk(self, excess: float) -> float:
         """An excess of this box for one of its parts: the D-G bound's excess over the points' values

@@ -101,7 +101,7 @@ def boxes_figure(certificate, parameters=(), params=None) -> Figure:
     fig = Figure(figsize=(11, 4.5))
     ax, bx = fig.subplots(1, 2)
     # undecided boxes last: drawn over the decided ones they overlap in the projection
-    for lo, hi, status in sorted(cert["boxes"], key=lambda b: b[2] == "undecided"):
+    for lo, hi, status, *_ in sorted(cert["boxes"], key=lambda b: b[2] == "undecided"):
         x0, x1 = axes[0](lo[idx[0]]), axes[0](hi[idx[0]])
         y0, y1 = (axes[1](lo[idx[1]]), axes[1](hi[idx[1]])) if len(idx) > 1 else (0.0, 1.0)
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=COLOURS[status], alpha=0.35,

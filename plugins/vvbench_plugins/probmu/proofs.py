@@ -23,12 +23,14 @@ Bad proof (sufficient)
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
 import numpy as np
 
-from vvbench.mu import DGProblem, Sweeper, cover_band, make_certificate
+from vvbench.certificates import DGInterval, DGIntervals
+from vvbench.mu import DGProblem, FrequencyInterval, Sweeper, cover_band, make_certificate
 from vvbench.numerics import freqresp_batch
 
 from .splitting import bad_split
@@ -69,9 +71,11 @@ class Prover:
         self.solve_times: list[float] = []  # seconds per D-G solve, as measured
         self.counts = {"good proofs": 0, "bad proofs": 0, "band bounds": 0, "stability proofs": 0,
                        "failed band bounds": 0, "failed stability": 0, "failed bad": 0,
-                       "bad proofs by reused scalings": 0}
+                       "bad proofs by reused scalings": 0, "bad proofs by direction": 0}
         self.last_stability: list = []  # the certificates of the last stability cover that succeeded
         self.bad_hints: list = []  # (normalized centre, certificate) of the last bad proofs
+        #: every proof made, as ``prob-boxes`` proof records (JSON); boxes refer to them by index
+        self.proofs: list[dict] = []
         self._dg: dict = {}
 
     # ------------------------------------------------------------ budget
@@ -104,6 +108,12 @@ class Prover:
             n = self.lfr.structure.cols + max(self.lfr.shape)
             typical = 5e-5 * n**3  # 2 s for Req2's 34 repetitions (measured 1 to 2 s)
         return time.monotonic() + solves * typical < self.clock.deadline
+
+    def _proof(self, kind, box, cert: DGIntervals) -> int:
+        """Record the proof ``cert`` about every point of ``box``; its index."""
+        self.proofs.append({"kind": kind, "lo": box.lo.tolist(), "hi": box.hi.tolist(),
+                            "certificate": cert.to_json()})
+        return len(self.proofs) - 1
 
     def _timed(self, t0, solves):
         self.solves += solves
@@ -145,7 +155,11 @@ class Prover:
                            frequency="fallback" if self.cfg.band_frequency else False)
         self._timed(t0, cover.solves)
         box.hints = [iv.certificate for iv in cover.intervals][-8:]
-        return cover.complete and cover.value <= p.bound
+        if not (cover.complete and cover.value <= p.bound):
+            return False
+        box.band_proof = self._proof("band", box, DGIntervals.from_intervals(p.band, cover.intervals,
+                                                                               sub.structure, *sub.shape))
+        return True
 
     def robustly_stable(self, box, sub) -> bool:
         """``mu(M11(jw)) < 1`` over the box for every ``w`` in ``[0, inf]`` (a stability cover).
@@ -166,6 +180,8 @@ class Prover:
         box.stable = cover.complete and cover.value < 1.0
         if box.stable:
             self.last_stability = box.stab_hints
+            box.stab_proof = self._proof("stability", box, DGIntervals.from_intervals(
+                (0.0, math.inf), cover.intervals, sub.structure, 0, 0))
         self.counts["stability proofs" if box.stable else "failed stability"] += 1
         return box.stable
 
@@ -192,6 +208,13 @@ class Prover:
         return cands
 
     def prove_bad(self, box, sub) -> bool:
+        """The requirement violated at every point of the box: :meth:`bad_by_inverse`, then, for a
+        MIMO requirement whose ``sigma_min`` stays below the bound, :meth:`bad_by_direction`."""
+        if self.bad_by_inverse(box, sub):
+            return True
+        return min(sub.shape) > 1 and self.bad_by_direction(box, sub)
+
+    def bad_by_inverse(self, box, sub) -> bool:
         """``sigma_min(F(jw0)) > bound`` over the box, by a D-G bound of the inverse at one frequency.
 
         ``w0`` among :meth:`bad_frequencies`; where one of the box's points, or
@@ -232,8 +255,10 @@ class Prover:
         if not np.all(np.isfinite(M[0])):
             return False
         centre = self.normalize(box.centre[None, :])[0]
-        if self.reused_bad(inv, M[0], centre):
+        reused = self.reused_bad(inv, M[0], centre)
+        if reused is not None:
             self.counts["bad proofs by reused scalings"] += 1
+            box.bad_proof = self._bad_proof(box, inv, w0, reused)
             return True
         if not self.affordable(1):
             return False
@@ -245,14 +270,88 @@ class Prover:
         self._timed(t0, 1)
         if ub.value * bound < 1.0:
             self.bad_hints = (self.bad_hints + [(centre, ub.certificate)])[-BAD_HINTS:]
+            box.bad_proof = self._bad_proof(box, inv, w0, ub.certificate)
             return True
         box.excess_bad = ub.value - 1.0 / allg.min()
         return False
 
-    def reused_bad(self, inv, M, centre) -> bool:
-        """Whether the scalings of one of the nearest earlier bad proofs certify ``M`` (the box's
-        inverse at its frequency) below ``1 / bound``: the value of given scalings is certified
-        like a solver's (:func:`vvbench.mu.make_certificate`, with its rounding margin)."""
+    def _bad_proof(self, box, inv, w0, cert, kind="bad", **extra) -> int:
+        """Record the single-frequency bound ``cert`` (scalings of the matrix itself: no balancing)
+        of ``inv``'s structure and channels at ``w0`` as a ``kind`` proof of ``box``."""
+        ones = [np.ones(1)] * len(inv.structure)
+        cert = dataclasses.replace(cert, info={**cert.info, "scaling": ones, "w0": w0})
+        rec = DGIntervals((cert.value), (w0, w0), *inv.shape, inv.structure,
+                          (DGInterval.from_interval(FrequencyInterval(w0, w0, cert.value, cert)),))
+        index = self._proof(kind, box, rec)
+        self.proofs[index].update({k: {"re": x.real.tolist(), "im": x.imag.tolist()} for k, x in extra.items()})
+        return index
+
+    def bad_by_direction(self, box, sub) -> bool:
+        """``|u^H F(jw0) v| > bound`` over the box for fixed unit vectors ``u, v``: a MIMO violation.
+
+        ``sigma_min > bound`` (:meth:`bad_by_inverse`) is far stronger than
+        the violation ``sigma_max > bound`` of a MIMO gain.  With ``u, v``
+        the top singular vectors of ``F(jw0)`` at the box's centre,
+        ``sigma_max(F) >= |u^H F v|`` at every point, and ``u^H F(jw0) v``
+        is a scalar LFR of the uncertainty at the fixed frequency: with
+        ``M = [[M11, M12], [M21, M22]]`` its constant matrix, the scalar's is
+        ``[[M11, M12 v], [u^H M21, u^H M22 v]]``, whose inverse (Zhou, Doyle
+        & Glover, 1996, sec. 10.2, with ``d = u^H M22 v`` nonzero) is
+        ``[[M11 - M12 v u^H M21 / d, M12 v / d], [-u^H M21 / d, 1 / d]]``;
+        a D-G bound ``g`` of its gain with ``g * bound < 1`` proves
+        ``|u^H F v| >= 1 / g > bound`` wherever ``F`` is defined (where it
+        is not, ``F`` has a pole at ``jw0``: unstable, a violation too).
+        ``w0`` among :meth:`bad_frequencies`, where ``min_k |u^H F_k v|`` over
+        the box's points is largest; the vertices are checked before the
+        solve.
+        """
+        cands = self.bad_frequencies(box)
+        bound = self.problem.bound
+        if not cands.size:
+            return False
+        Fc = freqresp_batch(*self.lfr.statespace_batch(self.normalize(box.centre[None, :])), cands)[0]
+        U, _, Vh = np.linalg.svd(Fc)
+        us, vs = U[:, :, 0], Vh[:, 0, :].conj()  # (frequencies, p), (frequencies, m)
+
+        def gains(X):  # |u_k^H F(jw_k) v_k| at the points X: (frequencies, points)
+            F = freqresp_batch(*self.lfr.statespace_batch(self.normalize(X)), cands)
+            return np.abs(np.einsum("kp,nkpm,km->kn", us.conj(), F, vs))
+
+        G = gains(box.X)
+        k = int(np.argmax(G.min(axis=1)))
+        box.gains = G[k]
+        if not G[k].min() > bound:
+            return False
+        corners = box.vertices(MAX_CORNERS, self.rng)
+        if not gains(corners)[k].min() > bound or not self.affordable(1):
+            return False
+        w0, u, v = float(cands[k]), us[k][:, None], vs[k][:, None]
+        st, M = sub.frequency_lft([w0])
+        M = M[0]
+        c, r = st.cols, st.rows
+        d = (u.conj().T @ M[c:, r:] @ v)[0, 0]
+        if not (np.all(np.isfinite(M)) and abs(d) > 0):
+            return False
+        m12, m21 = M[:c, r:] @ v, u.conj().T @ M[c:, :r]
+        Minv = np.block([[M[:c, :r] - m12 @ m21 / d, m12 / d], [-m21 / d, np.array([[1.0 / d]])]])
+        t0 = time.monotonic()
+        try:
+            ub = self.dg(st, 1, 1).upper_bound(Minv)
+        except (ValueError, np.linalg.LinAlgError):
+            return False
+        self._timed(t0, 1)
+        if not ub.value * bound < 1.0:
+            return False
+        scalar = _Channels(st, (1, 1))
+        box.bad_proof = self._bad_proof(box, scalar, w0, ub.certificate, "direction", u=u, v=v)
+        self.counts["bad proofs by direction"] += 1
+        return True
+
+    def reused_bad(self, inv, M, centre):
+        """The certificate, if any, by which the scalings of one of the nearest earlier bad proofs
+        certify ``M`` (the box's inverse at its frequency) below ``1 / bound``: the value of given
+        scalings is certified like a solver's (:func:`vvbench.mu.make_certificate`, with its
+        rounding margin); ``None`` if none does."""
         near = sorted(self.bad_hints, key=lambda h: float(np.abs(h[0] - centre).max()))[:BAD_HINTS_TRIED]
         for _, cert in near:
             try:
@@ -261,5 +360,12 @@ class Prover:
             except (ValueError, np.linalg.LinAlgError):
                 continue
             if c.value * self.problem.bound < 1.0:
-                return True
-        return False
+                return c
+        return None
+
+
+class _Channels:
+    """A structure and channels: what a proof record of a constant LFR needs to know of it."""
+
+    def __init__(self, structure, shape):
+        self.structure, self.shape = structure, shape

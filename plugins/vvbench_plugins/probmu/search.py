@@ -173,15 +173,17 @@ class BranchAndBound:
         if self.best.delta is not None:
             best = [self.best.value, self.best.delta.tolist(), self.best.frequency]
         return {"boxes": self.leaf_rows(self.leaves), "history": self.history, "counts": self.prover.counts,
-                "points": self.evaluate.evaluations, "solves": self.prover.solves, "best": best}
+                "points": self.evaluate.evaluations, "solves": self.prover.solves, "best": best,
+                "proofs": self.prover.proofs}
 
     def leaf_rows(self, boxes, status=None) -> list:
-        """``[lo, hi, status, probability]`` of the boxes and of their images (folded parameters)."""
-        return [[a.tolist(), c.tolist(), status or b.status, p]
+        """``[lo, hi, status, probability, {proof kind: index}]`` of the boxes and of their images
+        (folded parameters: an image refers to the proofs of its box)."""
+        return [[a.tolist(), c.tolist(), status or b.status, p, {} if status else b.proof_refs()]
                 for b in boxes for a, c, p in self.folding.images(b.lo, b.hi)]
 
     def undecided_state(self, roots, clock) -> dict:
         """The state of a worker that returned nothing: its pieces undecided."""
         return {"boxes": self.leaf_rows(roots, UNDECIDED),
                 "history": [[clock.t0, 0.0, 0.0, len(roots)]], "counts": {}, "points": 0, "solves": 0,
-                "best": None}
+                "best": None, "proofs": []}
