@@ -63,14 +63,20 @@ class Marginal:
         b = np.clip(b, p.low, p.high)
         return np.clip((self._cdf(b) - self._cdf(a)) / self._mass, 0.0, 1.0)
 
-    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        """``n`` draws, by inversion of the truncated cdf."""
+    def quantile(self, u) -> np.ndarray:
+        """The truncated marginal's quantiles at ``u`` in [0, 1] (the inverse of its cdf)."""
         p = self.parameter
-        u = rng.uniform(size=n)
+        u = np.asarray(u, dtype=float)
         if self.dist is None:
             return p.low + (p.high - p.low) * u
+        if not hasattr(self.dist, "ppf"):
+            raise ValueError(f"the distribution of {p.name!r} has no ppf (inverse cdf): it cannot be sampled")
         lo, hi = self._cdf(p.low), self._cdf(p.high)
         return np.clip(self.dist.ppf(lo + u * (hi - lo)), p.low, p.high)
+
+    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """``n`` draws, by inversion of the truncated cdf."""
+        return self.quantile(rng.uniform(size=n))
 
 
 class Distribution:
