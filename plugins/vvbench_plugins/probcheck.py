@@ -67,7 +67,7 @@ import numpy as np
 from vvbench import hookimpl
 from vvbench.certificates import CertificateError, ProbBoxes
 from vvbench.lft import Distribution
-from vvbench.mu import Certificate, CertificateRejected, check_band_cover, check_certificate, scaling_vectors
+from vvbench.mu import CertificateRejected, check_band_cover, check_record_at
 
 KIND = ProbBoxes.kind
 #: Coordinates closer than this fraction of their parameter's range are one coordinate (rounding of
@@ -302,14 +302,8 @@ def _direction(sub, proof, bound, what):
         raise Rejected(f"{what}: u^H F v has no inverse at {w0:.9g} rad/s")
     m12, m21 = M[:c, r:] @ v, u.conj().T @ M[c:, :r]
     Minv = np.block([[M[:c, :r] - m12 @ m21 / d, m12 / d], [-m21 / d, np.array([[1.0 / d]])]])
-    rows, cols = scaling_vectors(sub.structure, iv.scaling, 1, 1)
-    try:
-        ok, _ = check_certificate(rows[:, None] * Minv / cols[None, :], sub.structure,
-                                  Certificate(sub.structure, iv.D, iv.G, iv.value, "gain", 1, 1))
-    except ValueError as exc:
-        raise Rejected(f"{what}: {exc}") from None
-    if not ok:
-        raise Rejected(f"{what}: the LMI fails at {w0:.9g} rad/s for value {iv.value:.12g}")
+    check_record_at(Minv, sub.structure, (1, 1), iv, f"of {what}",
+                    f": the LMI fails at {w0:.9g} rad/s for value {iv.value:.12g}")
     margin = iv.value * np.linalg.norm(u) * np.linalg.norm(v) * bound
     if not margin < 1.0:
         raise Rejected(f"{what}: |u^H F v| is proved above {1.0 / (iv.value * np.linalg.norm(u) * np.linalg.norm(v)):.12g}"

@@ -21,7 +21,9 @@ wrote them is used.  On an interval ``[lo, hi]``:
 
 An interval whose frequency is a repeated real parameter (Ferreres &
 Biannic, ACC 1998) is checked by one eigenvalue test of the constant matrix
-``M_w`` of :func:`vvbench.mu.frequency_matrix` instead.
+``M_w`` of :func:`vvbench.mu.frequency_matrix` instead; a record of a
+constant LFR built by the checker (:func:`check_record_at`) by one test at
+that matrix.
 
 With no performance channels (``shape == (0, 0)``) the records bound mu of
 the uncertainty loop (a robust stability cover: Zhou, Doyle & Glover,
@@ -59,6 +61,32 @@ def _kind(shape) -> str:
     return "mu" if tuple(shape) == (0, 0) else "gain"
 
 
+def _holds(M, structure, cert, where, failure):
+    """Raise unless ``cert`` makes the LMI at the (scaled) constant matrix ``M`` negative definite."""
+    try:
+        ok, _ = check_certificate(M, structure, cert)
+    except ValueError as exc:
+        raise CertificateRejected(f"interval {where}: {exc}") from None
+    if not ok:
+        raise CertificateRejected(f"interval {where}{failure}")
+
+
+def check_record_at(M, structure, shape, iv, where="", failure="") -> float:
+    """The value of the record ``iv`` once its scalings are re-tested at the constant matrix ``M``
+    (unscaled: the record's ``scaling`` is applied here), of ``structure`` and channels ``shape``.
+
+    Raises
+    ------
+    CertificateRejected
+        The LMI is not negative definite (``failure`` ends the message).
+    """
+    rows, cols = scaling_vectors(structure, iv.scaling, *shape)
+    cert = Certificate(structure, iv.D, iv.G, iv.value, _kind(shape), *shape)
+    _holds(rows[:, None] * np.asarray(M, complex) / cols[None, :], structure, cert, where,
+           failure or f": the LMI fails for value {iv.value:.12g}")
+    return iv.value
+
+
 def _check_frequency_interval(ss, structure, shape, iv, where):
     n = ss[0].shape[0]
     T = np.asarray(iv.frequency.basis, complex)
@@ -67,17 +95,8 @@ def _check_frequency_interval(ss, structure, shape, iv, where):
     cond = np.linalg.cond(T)
     if not cond < MAX_BASIS_COND:
         raise CertificateRejected(f"interval {where}: its state basis is singular or nearly (condition {cond:.3g})")
-    aug = iv.frequency.structure(structure)
-    rows, cols = scaling_vectors(aug, iv.scaling, *shape)
-    M = rows[:, None] * frequency_matrix(ss, iv.lo, iv.hi, T) / cols[None, :]
-    cert = Certificate(aug, iv.D, iv.G, iv.value, _kind(shape), *shape)
-    try:
-        ok, _ = check_certificate(M, aug, cert)
-    except ValueError as exc:
-        raise CertificateRejected(f"interval {where}: {exc}") from None
-    if not ok:
-        raise CertificateRejected(f"interval {where} [{iv.lo:.9g}, {iv.hi:.9g}] (frequency as a parameter): "
-                                  f"the LMI fails for value {iv.value:.12g}")
+    check_record_at(frequency_matrix(ss, iv.lo, iv.hi, T), iv.frequency.structure(structure), shape, iv, where,
+                    f" [{iv.lo:.9g}, {iv.hi:.9g}] (frequency as a parameter): the LMI fails for value {iv.value:.12g}")
     return iv.lo, iv.hi, iv.value
 
 
@@ -124,13 +143,7 @@ def check_interval(ss, structure, shape, iv, where="") -> tuple[float, float, fl
     for w, M in zip(points, Ms):
         if not np.all(np.isfinite(M)):
             raise CertificateRejected(f"interval {where}: M(s) has a pole at {w:.9g} rad/s")
-        try:
-            ok, _ = check_certificate(M, structure, cert)
-        except ValueError as exc:
-            raise CertificateRejected(f"interval {where}: {exc}") from None
-        if not ok:
-            raise CertificateRejected(f"interval {where} [{lo:.9g}, {hi:.9g}]: the LMI fails at {w:.9g} rad/s "
-                                      f"for value {value:.12g}")
+        _holds(M, structure, cert, where, f" [{lo:.9g}, {hi:.9g}]: the LMI fails at {w:.9g} rad/s for value {value:.12g}")
     if hi > lo:
         got = certified_interval(ss, mid, cert, value, method="hamiltonian")
         if not (got.lo <= lo and got.hi >= hi):
