@@ -71,7 +71,9 @@ class Prover:
         self.solve_times: list[float] = []  # seconds per D-G solve, as measured
         self.counts = {"good proofs": 0, "bad proofs": 0, "band bounds": 0, "stability proofs": 0,
                        "failed band bounds": 0, "failed stability": 0, "failed bad": 0,
-                       "bad proofs by reused scalings": 0, "bad proofs by direction": 0}
+                       "bad proofs by reused scalings": 0, "bad proofs by direction": 0,
+                       "direction failed at points": 0, "direction failed at vertices": 0,
+                       "direction failed in its solve": 0}
         self.last_stability: list = []  # the certificates of the last stability cover that succeeded
         self.bad_hints: list = []  # (normalized centre, certificate) of the last bad proofs
         #: every proof made, as ``prob-boxes`` proof records (JSON); boxes refer to them by index
@@ -302,28 +304,38 @@ class Prover:
         ``|u^H F v| >= 1 / g > bound`` wherever ``F`` is defined (where it
         is not, ``F`` has a pole at ``jw0``: unstable, a violation too).
         ``w0`` among :meth:`bad_frequencies`, where ``min_k |u^H F_k v|`` over
-        the box's points is largest; the vertices are checked before the
-        solve.
+        the box's points is largest, and ``u, v`` at each frequency the best
+        of a few directions for the points (:func:`_direction`); the vertices
+        are checked before the solve.
         """
         cands = self.bad_frequencies(box)
         bound = self.problem.bound
         if not cands.size:
             return False
-        Fc = freqresp_batch(*self.lfr.statespace_batch(self.normalize(box.centre[None, :])), cands)[0]
-        U, _, Vh = np.linalg.svd(Fc)
-        us, vs = U[:, :, 0], Vh[:, 0, :].conj()  # (frequencies, p), (frequencies, m)
+        FX = freqresp_batch(*self.lfr.statespace_batch(self.normalize(box.X)), cands)  # (points, freqs, p, m)
+        us, vs = zip(*(_direction(FX[:, k]) for k in range(len(cands))))
+        us, vs = np.array(us), np.array(vs)  # (frequencies, p), (frequencies, m)
 
         def gains(X):  # |u_k^H F(jw_k) v_k| at the points X: (frequencies, points)
-            F = freqresp_batch(*self.lfr.statespace_batch(self.normalize(X)), cands)
+            F = FX if X is box.X else freqresp_batch(*self.lfr.statespace_batch(self.normalize(X)), cands)
             return np.abs(np.einsum("kp,nkpm,km->kn", us.conj(), F, vs))
 
         G = gains(box.X)
         k = int(np.argmax(G.min(axis=1)))
         box.gains = G[k]
         if not G[k].min() > bound:
+            self.counts["direction failed at points"] += 1
             return False
+        # the vertices too (the frequency chosen again with them); where one fails, the split
+        # follows the axis whose halves come nearest a proof (as for the inverse)
         corners = box.vertices(MAX_CORNERS, self.rng)
-        if not gains(corners)[k].min() > bound or not self.affordable(1):
+        G = np.hstack([G, gains(corners)])
+        k = int(np.argmax(G.min(axis=1)))
+        if not G[k].min() > bound:
+            box.bad_axis = bad_split(box, np.concatenate([box.X, corners]), G)
+            self.counts["direction failed at vertices"] += 1
+            return False
+        if not self.affordable(1):
             return False
         w0, u, v = float(cands[k]), us[k][:, None], vs[k][:, None]
         st, M = sub.frequency_lft([w0])
@@ -341,6 +353,7 @@ class Prover:
             return False
         self._timed(t0, 1)
         if not ub.value * bound < 1.0:
+            self.counts["direction failed in its solve"] += 1
             return False
         scalar = _Channels(st, (1, 1))
         box.bad_proof = self._bad_proof(box, scalar, w0, ub.certificate, "direction", u=u, v=v)
@@ -369,3 +382,19 @@ class _Channels:
 
     def __init__(self, structure, shape):
         self.structure, self.shape = structure, shape
+
+
+def _direction(F):
+    """Unit vectors ``(u, v)`` for which ``min_i |u^H F_i v|`` over the matrices ``F`` (points, p, m)
+    is the largest among a few candidates: the top singular vectors of the first point (the
+    box's centre), of the three points of least ``sigma_max``, and the dominant directions of
+    all of them (``v`` the top eigenvector of ``sum F_i^H F_i``, ``u`` that of ``sum (F_i v)(F_i v)^H``)."""
+    U, S, Vh = np.linalg.svd(F)
+    picks = [0] + [int(i) for i in np.argsort(S[:, 0])[:3]]
+    cands = [(U[i, :, 0], Vh[i, 0, :].conj()) for i in dict.fromkeys(picks)]
+    v = np.linalg.eigh(np.einsum("npm,npq->mq", F.conj(), F))[1][:, -1]
+    Fv = F @ v
+    u = np.linalg.eigh(np.einsum("np,nq->pq", Fv, Fv.conj()))[1][:, -1]
+    cands.append((u, v))
+    scores = [np.abs(np.einsum("p,npm,m->n", a.conj(), F, b)).min() for a, b in cands]
+    return cands[int(np.argmax(scores))]
