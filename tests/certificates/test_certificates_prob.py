@@ -54,15 +54,37 @@ def test_round_trip_of_the_writers_certificate(toy_run):
 
 
 def test_round_trip_and_check_of_a_stored_certificate():
-    """prob-mu on Req2 loop 2 as stored in results/probmu: 3310 boxes, theta folded (images listed)."""
+    """prob-mu on Req2 loop 2 as stored in results/probmu: theta folded (images listed), every
+    proof re-verified (max_points=8: the points are a side check)."""
     df = pd.read_parquet(RESULTS / "probmu" / "results.parquet")
-    row = df[df["analyzer"] == "prob-mu"].iloc[0]
+    row = df[(df["analyzer"] == "prob-mu") & (df["problem"] == "req2:loop2:band=11-12@initial")].iloc[0]
     c = json.loads(row["certificate"])
     cert = load_certificate(c)
-    assert isinstance(cert, ProbBoxes) and cert.to_json() == c
+    assert isinstance(cert, ProbBoxes) and cert.to_json() == c and cert.version == 2
     claimed = ProbabilityBounds(float(row["probability_lower"]), float(row["probability_upper"]), None)
     verdict, why = check(vvbench.problem(row["problem"]), Result(certificate=c, probability=claimed), max_points=8)
-    assert verdict == "partial", why
+    assert verdict is True, why
+
+
+def version_1(c):
+    """The certificate as version 1 wrote it: boxes and history only."""
+    c = copy.deepcopy(c)
+    for key in ("bound", "band", "distribution", "proofs"):
+        c.pop(key)
+    c["version"] = 1
+    c["boxes"] = [b[:3] for b in c["boxes"]]
+    return c
+
+
+def test_a_version_1_certificate_is_read_and_checked_partially(toy_run):
+    toy, r = toy_run
+    c = version_1(r.certificate)
+    cert = load_certificate(c)
+    assert cert.to_json() == c and cert.proofs == () and cert.distribution is None
+    verdict, why = check(toy, Result(certificate=c, probability=r.probability))
+    assert verdict == "partial" and "version-1 certificate carries no per-box proofs" in why, why
+    c["boxes"][0].append({})
+    assert_refused(ProbBoxes, c, lambda c: None, "boxes[0]: expected [lo, hi, status]")
 
 
 def test_checker_certifies_the_toy_and_the_boxes_give_the_claim(toy_run):
@@ -81,6 +103,16 @@ def test_checker_certifies_the_toy_and_the_boxes_give_the_claim(toy_run):
     (lambda c: c["boxes"][0].__setitem__(1, [float("inf")]), "boxes[0][1]: expected a finite number"),
     (lambda c: c["boxes"][0].__setitem__(0, []), "boxes[0][0]: expected 1 entries"),
     (lambda c: c["history"][0].__setitem__(1, 2.0), "history[0]: expected 0 <= lower <= upper <= 1"),
+    (lambda c: c.update(version=3), "version: expected one of (1, 2)"),
+    (lambda c: c.pop("bound"), "bound: missing"),
+    (lambda c: c.update(distribution=["normal"]), "distribution: expected {parameter: marginal}"),
+    (lambda c: c.update(distribution={"q": "uniform"}), "distribution: expected {parameter: marginal}"),
+    (lambda c: c["proofs"][0].update(kind="good"), "proofs[0].kind: expected one of"),
+    (lambda c: c["proofs"][0].update(lo=[5.0]), "proofs[0]: expected lo < hi"),
+    (lambda c: c["proofs"][0]["certificate"].pop("intervals"), "proofs[0].certificate: intervals: missing"),
+    (lambda c: c["boxes"][0].__setitem__(3, {"band": 999, "stability": 0}), "boxes[0][3]: proof 999 is not"),
+    (lambda c: c["boxes"][0].__setitem__(3, {"bad": 0}), "boxes[0][3]: a good box has no proofs of kind ['bad']"),
+    (lambda c: c["boxes"][0].__setitem__(3, [1, 2]), "boxes[0][3]: expected {proof kind: index}"),
 ])
 def test_validation_names_the_field(toy_run, edit, field):
     _, r = toy_run

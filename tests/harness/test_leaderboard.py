@@ -218,6 +218,14 @@ def test_intervals_of_different_distributions_are_not_compared():
     assert t.set_index("analyzer").loc["prob-mu", "agreement"].startswith("DISAGREES")
     assert distribution_of('{"marginals": {"mB": "normal"}}') == 'marginals {"mB": "normal"}'
     assert distribution_of(None) == distribution_of("not json") == "uniform"
+    # montecarlo given prob-mu's marginals (its distribution setting stays "uniform"): compared
+    normal = {"JBxx": ["normal", 5.0]}
+    t = probability_table(_prob_rows_with(("prob-mu", 0.005, 0.02, None, {"marginals": normal}),
+                                          ("montecarlo", 0.0212, 0.0261, 0.95,
+                                           {"distribution": "uniform", "marginals": normal})))
+    t = t.set_index("analyzer")
+    assert t.loc["montecarlo", "distribution"] == t.loc["prob-mu", "distribution"] != "uniform"
+    assert t.loc["prob-mu", "agreement"].startswith("DISAGREES")
 
 
 def test_numbers_are_printed_with_the_digits_that_tell_them_apart():
