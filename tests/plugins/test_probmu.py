@@ -79,22 +79,6 @@ def test_mimo_toy_interval_contains_the_exact_probability_and_shrinks():
         assert violates.all() if status == "bad" else not violates.any()
 
 
-def test_the_direction_of_a_bad_proof_is_the_best_for_all_the_points():
-    """``F_i = R diag(k_i, c_i) R^H`` with ``k_i >= 2 > 1 >= c_i`` (a common dominant direction,
-    ``R`` unitary): ``u = v = R e1`` up to phase gives ``min_i |u^H F_i v| = min_i k_i``, which no
-    unit vectors beat at the point of least ``k``."""
-    from vvbench_plugins.probmu.proofs import _direction
-
-    rng = np.random.default_rng(3)
-    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)) + 1j * rng.normal(size=(3, 3)))
-    k = 2.0 + rng.random(12)
-    F = np.array([Q @ np.diag([ki, 1.0, 0.5 * rng.random()]) @ Q.conj().T for ki in k])
-    u, v = _direction(F)
-    got = np.abs(np.einsum("p,npm,m->n", u.conj(), F, v)).min()
-    assert got == pytest.approx(k.min(), rel=1e-10)
-    assert np.linalg.norm(u) == pytest.approx(1.0) and np.linalg.norm(v) == pytest.approx(1.0)
-
-
 def test_a_tampered_direction_proof_is_rejected():
     """The vectors of a direction proof replaced by ``e1`` (not the rotated direction): the bound of
     the inverse of ``e1^H F v`` does not hold with the recorded scalings."""

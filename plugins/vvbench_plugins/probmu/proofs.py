@@ -304,20 +304,24 @@ class Prover:
         ``|u^H F v| >= 1 / g > bound`` wherever ``F`` is defined (where it
         is not, ``F`` has a pole at ``jw0``: unstable, a violation too).
         ``w0`` among :meth:`bad_frequencies`, where ``min_k |u^H F_k v|`` over
-        the box's points is largest, and ``u, v`` at each frequency the best
-        of a few directions for the points (:func:`_direction`); the vertices
-        are checked before the solve.
+        the box's points is largest, ``u, v`` the top singular vectors of
+        ``F(jw0)`` at the box's centre; the vertices are checked before the
+        solve.  (Measured on ``req2:band=11-12@initial``, 300 s: 13 and 19
+        direction proofs this way; choosing the best of five directions per
+        frequency and splitting a box that fails at its vertices along
+        :func:`.splitting.bad_split` gave 4: more boxes pass the pre-check
+        and then fail their solve, about a second each.)
         """
         cands = self.bad_frequencies(box)
         bound = self.problem.bound
         if not cands.size:
             return False
-        FX = freqresp_batch(*self.lfr.statespace_batch(self.normalize(box.X)), cands)  # (points, freqs, p, m)
-        us, vs = zip(*(_direction(FX[:, k]) for k in range(len(cands))))
-        us, vs = np.array(us), np.array(vs)  # (frequencies, p), (frequencies, m)
+        Fc = freqresp_batch(*self.lfr.statespace_batch(self.normalize(box.centre[None, :])), cands)[0]
+        U, _, Vh = np.linalg.svd(Fc)
+        us, vs = U[:, :, 0], Vh[:, 0, :].conj()  # (frequencies, p), (frequencies, m)
 
         def gains(X):  # |u_k^H F(jw_k) v_k| at the points X: (frequencies, points)
-            F = FX if X is box.X else freqresp_batch(*self.lfr.statespace_batch(self.normalize(X)), cands)
+            F = freqresp_batch(*self.lfr.statespace_batch(self.normalize(X)), cands)
             return np.abs(np.einsum("kp,nkpm,km->kn", us.conj(), F, vs))
 
         G = gains(box.X)
@@ -326,13 +330,8 @@ class Prover:
         if not G[k].min() > bound:
             self.counts["direction failed at points"] += 1
             return False
-        # the vertices too (the frequency chosen again with them); where one fails, the split
-        # follows the axis whose halves come nearest a proof (as for the inverse)
         corners = box.vertices(MAX_CORNERS, self.rng)
-        G = np.hstack([G, gains(corners)])
-        k = int(np.argmax(G.min(axis=1)))
-        if not G[k].min() > bound:
-            box.bad_axis = bad_split(box, np.concatenate([box.X, corners]), G)
+        if not gains(corners)[k].min() > bound:
             self.counts["direction failed at vertices"] += 1
             return False
         if not self.affordable(1):
@@ -383,18 +382,3 @@ class _Channels:
     def __init__(self, structure, shape):
         self.structure, self.shape = structure, shape
 
-
-def _direction(F):
-    """Unit vectors ``(u, v)`` for which ``min_i |u^H F_i v|`` over the matrices ``F`` (points, p, m)
-    is the largest among a few candidates: the top singular vectors of the first point (the
-    box's centre), of the three points of least ``sigma_max``, and the dominant directions of
-    all of them (``v`` the top eigenvector of ``sum F_i^H F_i``, ``u`` that of ``sum (F_i v)(F_i v)^H``)."""
-    U, S, Vh = np.linalg.svd(F)
-    picks = [0] + [int(i) for i in np.argsort(S[:, 0])[:3]]
-    cands = [(U[i, :, 0], Vh[i, 0, :].conj()) for i in dict.fromkeys(picks)]
-    v = np.linalg.eigh(np.einsum("npm,npq->mq", F.conj(), F))[1][:, -1]
-    Fv = F @ v
-    u = np.linalg.eigh(np.einsum("np,nq->pq", Fv, Fv.conj()))[1][:, -1]
-    cands.append((u, v))
-    scores = [np.abs(np.einsum("p,npm,m->n", a.conj(), F, b)).min() for a, b in cands]
-    return cands[int(np.argmax(scores))]
