@@ -280,3 +280,25 @@ def test_a_family_of_one_member_still_gets_its_report(tmp_path, registry):
     df = run([one], ["test-sampler", "test-bounder"], registry=registry)
     md = write_leaderboard(df, tmp_path, problems=[one])["markdown"].read_text()
     assert "| fake/grid1@optimal |" in md and "## fake/grid1@optimal" in md
+
+
+def test_the_time_axis_of_runs_of_equal_budgets_spans_enough_to_label_apart(tmp_path, monkeypatch):
+    """Two runs of 270 s and 272 s: a log axis spanning only them puts its minor labels 1 s apart
+    (on top of each other); the axis is widened to a factor of more than 3."""
+    import matplotlib.pyplot as plt
+
+    from vvbench.harness import plots
+
+    spans = []
+    save = plt.Figure.savefig
+
+    def record(fig, *args, **kwargs):
+        lo, hi = fig.axes[0].get_xlim()
+        spans.append(hi / lo)
+        return save(fig, *args, **kwargs)
+
+    monkeypatch.setattr(plt.Figure, "savefig", record)
+    ranking = pd.DataFrame({"analyzer": ["a", "b"], "wall_s": [270.0, 272.0], "tightness": [None, None],
+                            "gap": [0.0, 1e-4]})
+    assert plots.time_vs_tightness(ranking, tmp_path / "t.png") is not None
+    assert spans and spans[0] > 3

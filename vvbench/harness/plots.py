@@ -288,6 +288,11 @@ def time_vs_tightness(ranking: pd.DataFrame, path: Path, title: str | None = Non
                        label=f"{name}: lower / best lower")
     ax.axhline(1.0, color="k", lw=0.8, ls=":")
     ax.set_xscale("log")
+    lo, hi = float(r["wall_s"].min()), float(r["wall_s"].max())
+    if lo > 0 and hi / lo < 10:
+        # times within a factor of a few (equal budgets): a log axis that spans only them labels
+        # its minor ticks at 1e-3 spacing, on top of each other; a wider span labels a few
+        ax.set_xlim(lo / 1.8, hi * 1.8)
     ax.set_xlabel("median wall time per run [s]")
     ax.set_ylabel("bound / best verified worst case")
     ax.grid(alpha=0.3, which="both")
