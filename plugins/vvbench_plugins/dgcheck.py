@@ -42,35 +42,18 @@ Fan, Tits & Doyle (IEEE TAC 36(1), 1991) for the bound; Ferreres & Biannic
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
 
 from vvbench import hookimpl
-from vvbench.certificates import CertificateError, DGBoxes, DGIntervals, H2Cover
-from vvbench.mu import CertificateRejected, check_band_cover, check_interval
+from vvbench.certificates import DGBoxes, DGIntervals, H2Cover
+from vvbench.mu import CertificateRejected, answered, check_band_cover, check_interval
 
 KIND = DGIntervals.kind
 
 
 Rejected = CertificateRejected
-
-
-def _answer(check_fn):
-    """``check_fn(problem, result) -> (True, why)``, its rejections and malformed certificates answered
-    ``(False, why)`` (one line each)."""
-    @functools.wraps(check_fn)
-    def answer(problem, result):
-        try:
-            return check_fn(problem, result)
-        except Rejected as exc:
-            return False, str(exc)
-        except CertificateError as exc:
-            return False, f"malformed certificate: {exc}"
-        except (ValueError, np.linalg.LinAlgError) as exc:
-            return False, f"malformed certificate ({type(exc).__name__}: {exc})"
-    return answer
 
 
 def _structure(cert: DGIntervals, problem):
@@ -81,7 +64,7 @@ def _structure(cert: DGIntervals, problem):
     return cert.structure
 
 
-@_answer
+@answered
 def check(problem, result) -> tuple[bool, str]:
     """``(ok, why)`` for a ``"dg-intervals"`` certificate of ``result.upper_bound`` on ``problem``.
 
@@ -148,7 +131,7 @@ def _column_integral(pieces, j):
     return total
 
 
-@_answer
+@answered
 def check_h2(problem, result) -> tuple[bool, str]:
     """``(ok, why)`` for an ``"h2-cover"`` certificate of ``result.upper_bound`` on the H2 ``problem``.
 
@@ -204,6 +187,7 @@ class _Box:
         self.lft = problem.lft.restrict(ranges)
 
 
+@answered
 def check_boxes(problem, result) -> tuple[bool, str]:
     """``(ok, why)`` for a ``"dg-boxes"`` certificate: a split tree of the box, a
     ``"dg-intervals"`` certificate on every leaf.  The boxes are rebuilt here
@@ -211,22 +195,17 @@ def check_boxes(problem, result) -> tuple[bool, str]:
     (:meth:`vvbench.certificates.DGBoxes.boxes`), so they cover it by construction."""
     from vvbench import Result
 
-    try:
-        cert = result.certificate
-        cert = cert if isinstance(cert, DGBoxes) else DGBoxes.from_json(cert)
-        full = {p.name: (p.low, p.high) for p in problem.parameters}
-        leaves = 0
-        for ranges, leaf in cert.boxes(full):
-            sub = _Box(problem, ranges) if ranges != full else problem
-            ok, why = (check_h2 if isinstance(leaf, H2Cover) else check)(
-                sub, Result(upper_bound=result.upper_bound, certificate=leaf))
-            if not ok:
-                return False, f"box {_box(ranges)}: {why}"
-            leaves += 1
-    except CertificateError as exc:
-        return False, f"malformed certificate: {exc}"
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    cert = result.certificate
+    cert = cert if isinstance(cert, DGBoxes) else DGBoxes.from_json(cert)
+    full = {p.name: (p.low, p.high) for p in problem.parameters}
+    leaves = 0
+    for ranges, leaf in cert.boxes(full):
+        sub = _Box(problem, ranges) if ranges != full else problem
+        ok, why = (check_h2 if isinstance(leaf, H2Cover) else check)(
+            sub, Result(upper_bound=result.upper_bound, certificate=leaf))
+        if not ok:
+            return False, f"box {_box(ranges)}: {why}"
+        leaves += 1
     return True, f"D-G scalings certify {result.upper_bound:.9g} on {leaves} boxes covering the box"
 
 

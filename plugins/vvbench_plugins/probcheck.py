@@ -65,9 +65,9 @@ import math
 import numpy as np
 
 from vvbench import hookimpl
-from vvbench.certificates import CertificateError, ProbBoxes
+from vvbench.certificates import ProbBoxes
 from vvbench.lft import Distribution
-from vvbench.mu import CertificateRejected, check_band_cover, check_record_at
+from vvbench.mu import CertificateRejected, answered, check_band_cover, check_record_at
 
 KIND = ProbBoxes.kind
 #: Coordinates closer than this fraction of their parameter's range are one coordinate (rounding of
@@ -390,6 +390,7 @@ def _sample(cert: ProbBoxes, problem, points_per_box: int, max_points: int, seed
     return f"{len(rows)} points of {len(set(owners))} decided boxes agree with their status"
 
 
+@answered
 def check(problem, result, full: bool = False, points_per_box: int = POINTS_PER_BOX,
           max_points: int = MAX_POINTS, seed: int = 0) -> tuple[bool | str, str]:
     """``(True, why)`` if the ``"prob-boxes"`` certificate of ``result`` passes every check of the
@@ -411,19 +412,12 @@ def check(problem, result, full: bool = False, points_per_box: int = POINTS_PER_
     seed : int
         Of the random points and of the sample of proofs.
     """
-    try:
-        cert = result.certificate
-        cert = cert if isinstance(cert, ProbBoxes) else ProbBoxes.from_json(cert)
-        _partition(cert, problem)
-        prob, recomputed = _probabilities(cert, problem, result.probability)
-        proofs, proved = _proofs(cert, problem, full, seed)
-        points = _sample(cert, problem, points_per_box, max_points, seed)
-    except Rejected as exc:
-        return False, str(exc)
-    except CertificateError as exc:
-        return False, f"malformed certificate: {exc}"
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    cert = result.certificate
+    cert = cert if isinstance(cert, ProbBoxes) else ProbBoxes.from_json(cert)
+    _partition(cert, problem)
+    prob, recomputed = _probabilities(cert, problem, result.probability)
+    proofs, proved = _proofs(cert, problem, full, seed)
+    points = _sample(cert, problem, points_per_box, max_points, seed)
     counts = {s: sum(b.status == s for b in cert.boxes) for s in ("good", "bad", "undecided")}
     return (True if recomputed and proved else "partial"), (
         f"{len(cert.boxes)} boxes tile the box ({counts['good']} good, {counts['bad']} bad, "

@@ -33,6 +33,7 @@ gain (Fan & Tits, IEEE TAC 37(1), 1992).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -48,6 +49,26 @@ MAX_BASIS_COND = 1e10
 
 class CertificateRejected(Exception):
     """A certificate record that does not hold; the message (one line) says where and why."""
+
+
+def answered(check_fn):
+    """A checker's ``check_fn(problem, result, ...) -> (verdict, why)`` whose rejections
+    (:class:`CertificateRejected`) and malformed certificates (``CertificateError``, or a
+    ``ValueError`` / ``LinAlgError`` raised while reading them) are answered ``(False, why)``,
+    one line each: what the ``vvbench_check_certificate`` hook returns."""
+    from vvbench.certificates import CertificateError
+
+    @functools.wraps(check_fn)
+    def answer(*args, **kwargs):
+        try:
+            return check_fn(*args, **kwargs)
+        except CertificateRejected as exc:
+            return False, str(exc)
+        except CertificateError as exc:
+            return False, f"malformed certificate: {exc}"
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            return False, f"malformed certificate ({type(exc).__name__}: {exc})"
+    return answer
 
 
 def scaled_system(ss, scaling, structure, shape):
