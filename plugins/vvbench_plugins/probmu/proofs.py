@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from vvbench.certificates import DGInterval, DGIntervals
+from vvbench.certificates import BoxProof, DGInterval, DGIntervals
 from vvbench.mu import DGProblem, FrequencyInterval, Sweeper, cover_band, make_certificate
 from vvbench.numerics import freqresp_batch
 
@@ -111,10 +111,10 @@ class Prover:
             typical = 5e-5 * n**3  # 2 s for Req2's 34 repetitions (measured 1 to 2 s)
         return time.monotonic() + solves * typical < self.clock.deadline
 
-    def _proof(self, kind, box, cert: DGIntervals) -> int:
-        """Record the proof ``cert`` about every point of ``box``; its index."""
-        self.proofs.append({"kind": kind, "lo": box.lo.tolist(), "hi": box.hi.tolist(),
-                            "certificate": cert.to_json()})
+    def _proof(self, kind, box, cert: DGIntervals, u=None, v=None) -> int:
+        """Record the proof ``cert`` about every point of ``box`` (:class:`vvbench.certificates.BoxProof`,
+        as JSON); its index."""
+        self.proofs.append(BoxProof(kind, tuple(box.lo.tolist()), tuple(box.hi.tolist()), cert, u, v).to_json())
         return len(self.proofs) - 1
 
     def _timed(self, t0, solves):
@@ -260,7 +260,7 @@ class Prover:
         reused = self.reused_bad(inv, M[0], centre)
         if reused is not None:
             self.counts["bad proofs by reused scalings"] += 1
-            box.bad_proof = self._bad_proof(box, inv, w0, reused)
+            box.bad_proof = self._bad_proof(box, inv.structure, inv.shape, w0, reused)
             return True
         if not self.affordable(1):
             return False
@@ -272,21 +272,19 @@ class Prover:
         self._timed(t0, 1)
         if ub.value * bound < 1.0:
             self.bad_hints = (self.bad_hints + [(centre, ub.certificate)])[-BAD_HINTS:]
-            box.bad_proof = self._bad_proof(box, inv, w0, ub.certificate)
+            box.bad_proof = self._bad_proof(box, inv.structure, inv.shape, w0, ub.certificate)
             return True
         box.excess_bad = ub.value - 1.0 / allg.min()
         return False
 
-    def _bad_proof(self, box, inv, w0, cert, kind="bad", **extra) -> int:
+    def _bad_proof(self, box, structure, shape, w0, cert, kind="bad", u=None, v=None) -> int:
         """Record the single-frequency bound ``cert`` (scalings of the matrix itself: no balancing)
-        of ``inv``'s structure and channels at ``w0`` as a ``kind`` proof of ``box``."""
-        ones = [np.ones(1)] * len(inv.structure)
+        of a system of ``structure`` and channels ``shape`` at ``w0`` as a ``kind`` proof of ``box``."""
+        ones = [np.ones(1)] * len(structure)
         cert = dataclasses.replace(cert, info={**cert.info, "scaling": ones, "w0": w0})
-        rec = DGIntervals((cert.value), (w0, w0), *inv.shape, inv.structure,
+        rec = DGIntervals(cert.value, (w0, w0), *shape, structure,
                           (DGInterval.from_interval(FrequencyInterval(w0, w0, cert.value, cert)),))
-        index = self._proof(kind, box, rec)
-        self.proofs[index].update({k: {"re": x.real.tolist(), "im": x.imag.tolist()} for k, x in extra.items()})
-        return index
+        return self._proof(kind, box, rec, u, v)
 
     def bad_by_direction(self, box, sub) -> bool:
         """``|u^H F(jw0) v| > bound`` over the box for fixed unit vectors ``u, v``: a MIMO violation.
@@ -354,8 +352,7 @@ class Prover:
         if not ub.value * bound < 1.0:
             self.counts["direction failed in its solve"] += 1
             return False
-        scalar = _Channels(st, (1, 1))
-        box.bad_proof = self._bad_proof(box, scalar, w0, ub.certificate, "direction", u=u, v=v)
+        box.bad_proof = self._bad_proof(box, st, (1, 1), w0, ub.certificate, "direction", u, v)
         self.counts["bad proofs by direction"] += 1
         return True
 
@@ -374,11 +371,4 @@ class Prover:
             if c.value * self.problem.bound < 1.0:
                 return c
         return None
-
-
-class _Channels:
-    """A structure and channels: what a proof record of a constant LFR needs to know of it."""
-
-    def __init__(self, structure, shape):
-        self.structure, self.shape = structure, shape
 
