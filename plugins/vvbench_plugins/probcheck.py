@@ -219,11 +219,8 @@ def _inside(proof, box, periods) -> bool:
 
 
 def _stable_at_centre(problem, proof) -> bool:
-    params = tuple(problem.parameters)
-    x = np.array([0.5 * (a + b) for a, b in zip(proof.lo, proof.hi)], float)
-    d = np.array([[float(np.atleast_1d(p.normalize(x[j]))[0]) for j, p in enumerate(params)]])
-    A = problem.lft.statespace_batch(d)[0][0]
-    return not A.size or bool(np.linalg.eigvals(A).real.max() < 0)
+    centre = 0.5 * (np.array(proof.lo, float) + np.array(proof.hi, float))
+    return bool(_statespaces(problem, centre[None, :])[1][0])
 
 
 def _same_channels(cert, structure, shape, what):
@@ -231,6 +228,16 @@ def _same_channels(cert, structure, shape, what):
         raise Rejected(f"{what}: its structure is not that of the restricted LFR")
     if (cert.n_out, cert.n_in) != tuple(shape):
         raise Rejected(f"{what}: channels {(cert.n_out, cert.n_in)}, expected {tuple(shape)}")
+
+
+def _single_frequency(cert, band, what) -> float:
+    """The frequency of a proof's one record at a single frequency, which must lie in ``band``."""
+    if len(cert.intervals) != 1 or cert.intervals[0].lo != cert.intervals[0].hi or cert.intervals[0].frequency:
+        raise Rejected(f"{what}: expected one record at a single frequency")
+    w0, (lo, hi) = cert.intervals[0].lo, band
+    if not lo <= w0 <= hi:
+        raise Rejected(f"{what}: its frequency {w0:.9g} rad/s is outside the band [{lo:.6g}, {hi:.6g}]")
+    return w0
 
 
 def verify_proof(problem, proof, what="proof") -> None:
@@ -259,43 +266,33 @@ def verify_proof(problem, proof, what="proof") -> None:
         if not _stable_at_centre(problem, proof):
             raise Rejected(f"{what}: the centre of its box is not stable")
     elif proof.kind == "direction":
-        w0, (lo, hi) = _direction(sub, proof, bound, what), problem.band
-        if not lo <= w0 <= hi:
-            raise Rejected(f"{what}: its frequency {w0:.9g} rad/s is outside the band [{lo:.6g}, {hi:.6g}]")
+        _direction(sub, proof, bound, _single_frequency(cert, problem.band, what), what)
     else:  # bad
         try:
             inv = sub.inv()
         except ValueError as exc:
             raise Rejected(f"{what}: the restricted LFR has no inverse ({exc})") from None
         _same_channels(cert, inv.structure, inv.shape, what)
-        if len(cert.intervals) != 1 or cert.intervals[0].lo != cert.intervals[0].hi:
-            raise Rejected(f"{what}: expected one record at a single frequency")
-        w0 = cert.intervals[0].lo
-        lo, hi = problem.band
-        if not lo <= w0 <= hi:
-            raise Rejected(f"{what}: its frequency {w0:.9g} rad/s is outside the band [{lo:.6g}, {hi:.6g}]")
+        w0 = _single_frequency(cert, problem.band, what)
         g = check_band_cover(inv.interconnection(), inv.structure, inv.shape, cert.intervals, (w0, w0), what)
         if not g * bound < 1.0:
             raise Rejected(f"{what}: the inverse's bound {g:.12g} at {w0:.9g} rad/s is not below 1 / bound "
                            f"= {1.0 / bound:.12g}")
 
 
-def _direction(sub, proof, bound, what):
-    """A ``direction`` proof: the inverse of the scalar ``u^H F(jw0) v``, as a constant LFR built
-    here from ``M(jw0)`` of the restricted LFR, is bounded by ``g`` with ``g |u| |v| bound < 1``."""
+def _direction(sub, proof, bound, w0, what):
+    """A ``direction`` proof at ``w0``: the inverse of the scalar ``u^H F(jw0) v``, as a constant
+    LFR built here from ``M(jw0)`` of the restricted LFR, is bounded by ``g`` with ``g |u| |v| bound < 1``."""
+    from vvbench.numerics import freqresp
+
     cert = proof.certificate
     u, v = np.asarray(proof.u, complex), np.asarray(proof.v, complex)
     p, m = sub.shape
     if u.shape != (p, 1) or v.shape != (m, 1):
         raise Rejected(f"{what}: directions of sizes {u.shape[0]} and {v.shape[0]}, the system is {p}x{m}")
     _same_channels(cert, sub.structure, (1, 1), what)
-    if len(cert.intervals) != 1 or cert.intervals[0].lo != cert.intervals[0].hi or cert.intervals[0].frequency:
-        raise Rejected(f"{what}: expected one record at a single frequency")
     iv = cert.intervals[0]
-    w0 = iv.lo
-    A, B, C, D = sub.interconnection()
-    n = A.shape[0]
-    M = C @ np.linalg.solve(1j * w0 * np.eye(n) - A, B) + D if n else np.asarray(D, complex)
+    M = freqresp(*sub.interconnection(), [w0])[0]
     c, r = sub.structure.cols, sub.structure.rows
     d = (u.conj().T @ M[c:, r:] @ v)[0, 0]
     if not (np.all(np.isfinite(M)) and abs(d) > 0):
@@ -304,11 +301,10 @@ def _direction(sub, proof, bound, what):
     Minv = np.block([[M[:c, :r] - m12 @ m21 / d, m12 / d], [-m21 / d, np.array([[1.0 / d]])]])
     check_record_at(Minv, sub.structure, (1, 1), iv, f"of {what}",
                     f": the LMI fails at {w0:.9g} rad/s for value {iv.value:.12g}")
-    margin = iv.value * np.linalg.norm(u) * np.linalg.norm(v) * bound
-    if not margin < 1.0:
-        raise Rejected(f"{what}: |u^H F v| is proved above {1.0 / (iv.value * np.linalg.norm(u) * np.linalg.norm(v)):.12g}"
-                       f" only, not above the bound {bound:.12g}")
-    return w0
+    g = iv.value * np.linalg.norm(u) * np.linalg.norm(v)  # of u^H F v / (|u| |v|)'s inverse
+    if not g * bound < 1.0:
+        raise Rejected(f"{what}: |u^H F v| / (|u| |v|) is proved above {1.0 / g:.12g} only, not above the "
+                       f"bound {bound:.12g}")
 
 
 def _proofs(cert: ProbBoxes, problem, full: bool, seed: int) -> tuple[str, bool]:
@@ -347,16 +343,22 @@ def _proofs(cert: ProbBoxes, problem, full: bool, seed: int) -> tuple[str, bool]
     return msg, not sampled
 
 
-def _values(problem, X: np.ndarray) -> np.ndarray:
-    """The requirement's exact value at physical points (rows): the band norm, ``inf`` where unstable."""
-    from vvbench.numerics import hinf_norm_batch
-
+def _statespaces(problem, X: np.ndarray):
+    """``(A, B, C, D)`` batches of the problem's LFR at physical points (rows), and which are stable."""
     params = tuple(problem.parameters)
     d = np.stack([np.atleast_1d(p.normalize(X[:, j])) for j, p in enumerate(params)], axis=1) \
         if params else np.zeros((len(X), 0))
     A, B, C, D = problem.lft.statespace_batch(d)
-    vals = np.full(len(X), np.inf)
     stable = np.linalg.eigvals(A).real.max(axis=1) < 0 if A.shape[1] else np.ones(len(X), bool)
+    return (A, B, C, D), stable
+
+
+def _values(problem, X: np.ndarray) -> np.ndarray:
+    """The requirement's exact value at physical points (rows): the band norm, ``inf`` where unstable."""
+    from vvbench.numerics import hinf_norm_batch
+
+    (A, B, C, D), stable = _statespaces(problem, X)
+    vals = np.full(len(X), np.inf)
     if stable.any():
         vals[stable] = hinf_norm_batch(A[stable], B[stable], C[stable], D[stable], band=problem.band)[0]
     return vals
