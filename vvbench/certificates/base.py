@@ -66,13 +66,17 @@ def _string(x, where) -> str:
     return x
 
 
-def _header(cls, obj):
+def _header(cls, obj) -> int:
+    """Check ``obj``'s kind and version against the record type ``cls``; the version read
+    (one of ``cls.versions``)."""
     kind = _field(obj, "kind", "")
     if kind != cls.kind:
         raise CertificateError(f"kind: expected {cls.kind!r}, got {kind!r}")
     version = _field(obj, "version", "")
-    if version != cls.version:
-        raise CertificateError(f"version: expected {cls.version} for kind {cls.kind!r}, got {version!r}")
+    if version not in cls.versions:
+        expected = cls.version if len(cls.versions) == 1 else f"one of {cls.versions}"
+        raise CertificateError(f"version: expected {expected} for kind {cls.kind!r}, got {version!r}")
+    return version
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -123,6 +127,8 @@ class CertificateRecord:
 
     kind: ClassVar[str]
     version: ClassVar[int] = 1
+    #: The versions ``from_json`` reads (the one it writes, unless older ones are still read).
+    versions: ClassVar[tuple] = (1,)
 
     def to_json(self) -> dict:  # pragma: no cover - every concrete type defines it
         raise NotImplementedError

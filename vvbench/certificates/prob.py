@@ -162,10 +162,7 @@ class ProbBoxes(CertificateRecord):
 
     @classmethod
     def from_json(cls, obj) -> "ProbBoxes":
-        version = _field(obj, "version", "")
-        if version not in cls.versions:
-            raise CertificateError(f"version: expected one of {cls.versions} for kind {cls.kind!r}, got {version!r}")
-        _header(_Version(version), obj)
+        version = _header(cls, obj)
         names = tuple(_string(x, f"parameters[{i}]")
                       for i, x in enumerate(_list(_field(obj, "parameters", ""), "parameters")))
         if len(set(names)) != len(names):
@@ -249,13 +246,4 @@ class ProbBoxes(CertificateRecord):
     def box_ranges(self, box: ProbBox) -> dict:
         """``{name: (lo, hi)}`` of one box, as :meth:`vvbench.lft.Distribution.box_probability` reads it."""
         return {n: (a, b) for n, a, b in zip(self.parameters, box.lo, box.hi)}
-
-
-class _Version:
-    """What :func:`_header` reads of a record type, for one of the versions read."""
-
-    kind = ProbBoxes.kind
-
-    def __init__(self, version):
-        self.version = version
 
