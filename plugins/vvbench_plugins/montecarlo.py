@@ -88,12 +88,15 @@ class Sampler:
             raise ValueError(f"unknown sampling {distribution!r}/{design!r}")
         self.params = problem.parameters
         self.distribution, self.design, self.rng = distribution, design, rng
-        #: the marginals of vvbench.lft.Distribution, when given (the same JSON as prob-mu's)
-        self.marginals = Distribution(tuple(self.params), marginals) if marginals else None
+        self.given = bool(marginals)
+        if distribution == "normal":  # truncated normals around the nominal values, sd = range / 6
+            marginals = {p.name: ["normal", (p.high - p.low) / 6.0] for p in self.params}
+        #: the marginals, in the JSON of vvbench.lft.Distribution (the same as prob-mu's)
+        self.marginals = Distribution(tuple(self.params), marginals)
 
     @property
     def label(self) -> str:
-        if self.marginals is not None:
+        if self.given:
             what = self.marginals.label
         else:
             what = "uniform" if self.distribution == "uniform" else "truncated normal (sd = range / 6)"
@@ -107,14 +110,7 @@ class Sampler:
             u = self.rng.random((n, k))
         cols = []
         for j, p in enumerate(self.params):
-            if self.marginals is not None:
-                x = self.marginals.marginals[p.name].quantile(u[:, j])
-            elif self.distribution == "uniform":
-                x = p.low + u[:, j] * (p.high - p.low)
-            else:
-                sd = (p.high - p.low) / 6.0
-                x = stats.truncnorm.ppf(u[:, j], (p.low - p.nominal) / sd, (p.high - p.nominal) / sd,
-                                        loc=p.nominal, scale=sd)
+            x = self.marginals.marginals[p.name].quantile(u[:, j])
             cols.append(np.atleast_1d(p.normalize(np.clip(x, p.low, p.high))))
         return np.stack(cols, axis=1) if cols else np.zeros((n, 0))
 
