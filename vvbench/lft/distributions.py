@@ -17,6 +17,7 @@ Biannic, "Probabilistic mu-analysis", ACC 2019).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
@@ -124,8 +125,6 @@ class Distribution:
         spec = self.to_json()
         if not spec:
             return "uniform"
-        import json
-
         return "marginals " + json.dumps({k: v if v is not None else "custom" for k, v in spec.items()},
                                          sort_keys=True)
 
