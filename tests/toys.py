@@ -146,6 +146,43 @@ class DampedModeToy:
         return 1 / (1.8 ** 2 * 2 * self.zeta * np.sqrt(1 - self.zeta ** 2))
 
 
+class MovingPeakToy:
+    """``1 + 2 (b - zeta) wn s / (s^2 + 2 zeta wn s + wn^2)``, ``zeta = 0.05``, ``wn`` uniform in
+    [1.8, 2.2] and ``b`` in [0.1, 0.5]: biproper, its peak moving with ``wn``.
+
+    It is ``(s^2 + 2 b wn s + wn^2) / (s^2 + 2 zeta wn s + wn^2)``, and with
+    ``x = (wn^2 - w^2)^2``, ``y = 4 wn^2 w^2`` its squared gain is ``(x + b^2 y)
+    / (x + zeta^2 y) <= b^2 / zeta^2``, with equality at ``w = wn`` only: the
+    band norm on [0, 12] is ``b / zeta`` exactly (``b > zeta``).  With the bound
+    ``c`` the requirement fails iff ``b > c zeta``: ``P = (0.5 - c zeta) / 0.4``.
+    At one frequency the gain falls off within about ``2 zeta wn = 0.2`` rad/s
+    of ``wn``, so no single frequency shows a violation over the whole range
+    of ``wn``.
+    """
+
+    norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "moving-peak-toy"
+    zeta = 0.05
+
+    def __init__(self, bound):
+        self.bound = bound
+        wn, b = Parameter("wn", 2.0, 1.8, 2.2), Parameter("b", 0.3, 0.1, 0.5)
+        s = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])  # integrator 1/s
+        W = LFR.parameter(wn)
+        # the velocity of x'' + 2 zeta wn x' + wn^2 x = u: s / (s^2 + 2 zeta wn s + wn^2)
+        velocity = s.feedback(W * (2 * self.zeta)).feedback(W @ W @ s)
+        self.lft = LFR.constant([[1.0]]) + ((LFR.parameter(b) - self.zeta) * 2.0) @ W @ velocity
+        by_name = {"wn": wn, "b": b}  # in the LFR's order of parameters, as a problem lists them
+        self.parameters = tuple(by_name[n] for n, _ in self.lft.parameter_blocks)
+        self.parameter_names = tuple(p.name for p in self.parameters)
+
+    def denormalize(self, d):
+        return [{p.name: float(p.denormalize(x)) for p, x in zip(self.parameters, row)}
+                for row in np.atleast_2d(d)]
+
+    def truth(self):
+        return (0.5 - self.bound * self.zeta) / 0.4
+
+
 class _H2Evaluations:
     """What an H2 analysis reads of a toy problem besides its LFR: physical points and exact values."""
 

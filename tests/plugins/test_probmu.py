@@ -14,7 +14,7 @@ from vvbench_plugins.montecarlo import MonteCarlo
 from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, vvbench_plot_result
 from vvbench_plugins.probmu.splitting import bad_split
 
-from ..toys import BiproperToy, FeedbackToy, MimoToy
+from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy
 
 # Runs are bounded by evaluations (exact points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
@@ -94,6 +94,44 @@ def test_a_tampered_direction_proof_is_rejected():
     c["proofs"][k]["u"] = {"re": [[1.0], [0.0]], "im": [[0.0], [0.0]]}
     verdict, why = check(toy, Result(certificate=c, probability=r.probability), max_points=0)
     assert verdict is False and f"proof {k} (direction)" in why, why
+
+
+def test_a_bad_cover_proves_a_violation_that_no_single_frequency_shows():
+    """The moving-peak toy (``P = 0.5`` at the bound 6: ``b > 0.3``, closed form): its peak follows
+    ``wn`` across [1.8, 2.2], and at one frequency the gain stays above 6 over a ``wn``-range of
+    0.18 rad/s at most (``b = 0.5``).  Bad covers cut a violating box into pieces proved bad at
+    frequencies of their own; at the same evaluations they prove more than the branch and bound
+    alone, every bad box holds violating points only, and probcheck re-verifies every proof.
+
+    Measured (seed 1, 300 evaluations): lower bound 42.2 % with bad covers (17 pieces), 6.25 %
+    without."""
+    from vvbench_plugins.probcheck import check
+
+    toy = MovingPeakToy(6.0)
+    runs = {c: ProbMu(target_width=1e-4, bad_cover=c).run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=300,
+                                                                       seed=1)) for c in (0, 16)}
+    for r in runs.values():
+        assert r.probability.lower <= toy.truth() <= r.probability.upper
+    r = runs[16]
+    assert r.probability.lower > runs[0].probability.lower
+    pieces = int(next(m for m in r.messages if "bad pieces" in m).split("bad pieces ")[1].split(",")[0])
+    assert pieces > 0
+    w0 = {p["certificate"]["intervals"][0]["lo"] for p in r.certificate["proofs"] if p["kind"] == "bad"}
+    assert len(w0) > 2  # the pieces are proved at frequencies of their own
+    verdict, why = check(toy, r)
+    assert verdict is True, why
+    j = toy.parameter_names.index("b")
+    rng = np.random.default_rng(3)
+    for lo, hi, status, *_ in r.certificate["boxes"]:
+        if status == "bad":
+            X = np.array(lo) + rng.random((20, 2)) * (np.array(hi) - np.array(lo))
+            assert np.all(X[:, j] > toy.bound * toy.zeta)  # the band norm is b / zeta
+
+
+@pytest.mark.parametrize("value", [-1, 1.5, True])
+def test_bad_cover_setting_is_checked(value):
+    with pytest.raises(ValueError, match=f"bad_cover must be an integer >= 0 .*got {value!r}"):
+        ProbMu(bad_cover=value)
 
 
 @pytest.mark.parametrize("high, stable", [(0.8, True), (1.2, False)])

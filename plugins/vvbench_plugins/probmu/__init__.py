@@ -70,7 +70,22 @@ Bad proof (sufficient)
     above the bound (none may be below: then no proof is possible and none
     is tried); the scalings of the nearest earlier bad proofs are tried
     first (:data:`BAD_HINTS_TRIED`, a few ms each), then one single-frequency
-    D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).
+    D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).  For a MIMO
+    requirement, whose violation ``sigma_max > bound`` the inverse cannot
+    show, the same at one frequency for the inverse of the scalar ``u^H
+    F(jw0) v`` (``u, v`` the top singular vectors at the box's centre).
+
+Bad cover (several frequencies)
+    A box violates where each of its points violates at *some* frequency of
+    the band; when no single frequency holds the whole box above the bound
+    (the peak moves across it), the box is cut into pieces, each proved bad
+    at a frequency of its own by the single-frequency proof (the box's
+    points inside the piece and its vertices choose the frequency and rule
+    a solve in or out, without exact evaluations), halved along
+    :func:`.splitting.bad_split` where a piece fails, up to
+    :attr:`ProbMu.bad_cover` pieces tried.  The pieces proved are bad boxes
+    (each with its own proof in the certificate); the others go back to the
+    queue in place of the box's halves.
 
 Branching: the undecided box carrying the most probability first, split at
 its midpoint along the axis along which the exact values of its points
@@ -177,6 +192,20 @@ class ProbMu(Analyzer):
         pointwise ones there, and a box whose cover fails is split anyway).
     split : {"regression", "widest", "sensitivity"}
         The splitting rule (:mod:`.splitting`).
+    bad_cover : int
+        Pieces a *bad cover* may try (0: none, the default).  A box whose
+        points all violate but that no single frequency proves bad is cut
+        into pieces, each proved bad at a frequency of its own
+        (:meth:`.proofs.Prover.bad_cover`), instead of being halved once; the
+        pieces proved are bad boxes, the others go back to the queue.  Off
+        by default: at 300 s with 2 workers, 16 pieces raised the lower bound
+        of ``req2:loop2:band=11-12@initial`` (``[1.363 %, 3.040 %]`` against
+        ``[1.213 %, 2.869 %]`` without) but took the time of good proofs
+        (60 against 113), and on the MIMO ``req2:band=11-12@initial`` gave
+        ``[0.245 %, 13.452 %]`` against ``[0.500 %, 12.561 %]`` (412 covers,
+        31 pieces proved).  Where the peak moves across boxes that the
+        branch and bound would otherwise split many times (the moving-peak
+        toy of the tests), it proves far more at the same evaluations.
     """
 
     name = "prob-mu"
@@ -186,7 +215,8 @@ class ProbMu(Analyzer):
 
     def __init__(self, target_width: float = 0.005, fold: bool = True, marginals: dict | None = None,
                  points_per_box: int = 12, angle_boxes: int = 8, band_solves: int = 8,
-                 stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False):
+                 stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False,
+                 bad_cover: int = 0):
         self.target_width = target_width
         self.fold = fold
         self.marginals = {} if marginals is None else marginals
@@ -196,6 +226,7 @@ class ProbMu(Analyzer):
         self.stability_level = stability_level
         self.split = split
         self.band_frequency = band_frequency
+        self.bad_cover = bad_cover
         self._validate()
 
     def supports(self, problem) -> bool:
@@ -212,6 +243,8 @@ class ProbMu(Analyzer):
             v = getattr(self, key)
             if not (isinstance(v, int) and v >= 1):
                 raise ValueError(f"prob-mu: {key} must be an integer >= 1, got {v!r}")
+        if not (isinstance(self.bad_cover, int) and not isinstance(self.bad_cover, bool) and self.bad_cover >= 0):
+            raise ValueError(f"prob-mu: bad_cover must be an integer >= 0 (0: no bad covers), got {self.bad_cover!r}")
 
     def run(self, problem, budget) -> Result:
         clock = Clock(budget)

@@ -19,6 +19,10 @@ Bad proof (sufficient)
     input sensitivity, ``S(inf) = I``) with ``g < 1 / bound`` gives
     ``sigma_min(S(jw0)) > bound`` at every point of the box, so the
     requirement is violated everywhere (unstable points violate it too).
+    For a MIMO requirement, the same of the scalar ``u^H S(jw0) v``
+    (:meth:`Prover.bad_by_direction`).  Where no single frequency serves the
+    whole box, :meth:`Prover.bad_cover` proves pieces of it at frequencies
+    of their own.
 """
 
 from __future__ import annotations
@@ -43,6 +47,8 @@ MAX_CORNERS = 256
 #: proof tries before a D-G solve: 6 ms each against 0.6 s for a solve on Req2, and those of a box
 #: next to it in theta often prove a box (measured: 2 of 4).
 BAD_HINTS, BAD_HINTS_TRIED = 32, 4
+#: Candidate frequencies of a bad cover's pieces (:meth:`Prover.bad_cover`).
+COVER_FREQUENCIES = 12
 
 
 class Prover:
@@ -73,7 +79,8 @@ class Prover:
                        "failed band bounds": 0, "failed stability": 0, "failed bad": 0,
                        "bad proofs by reused scalings": 0, "bad proofs by direction": 0,
                        "direction failed at points": 0, "direction failed at vertices": 0,
-                       "direction failed in its solve": 0}
+                       "direction failed in its solve": 0, "bad covers": 0, "bad pieces": 0,
+                       "bad pieces failed at their vertices": 0, "bad pieces failed in their solve": 0}
         self.last_stability: list = []  # the certificates of the last stability cover that succeeded
         self.bad_hints: list = []  # (normalized centre, certificate) of the last bad proofs
         #: every proof made, as ``prob-boxes`` proof records (JSON); boxes refer to them by index
@@ -193,9 +200,9 @@ class Prover:
         F = freqresp_batch(*self.lfr.statespace_batch(self.normalize(X)), ws)
         return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
 
-    def bad_frequencies(self, box) -> np.ndarray:
+    def bad_frequencies(self, box, count: int = 8) -> np.ndarray:
         """Candidate frequencies of a single-frequency bad proof: the points' own peak frequencies
-        in the band (at most 8, by quantiles).
+        in the band (at most ``count``, by quantiles).
 
         A single-frequency bad proof needs every point of the box above the
         bound at one ``w0``; the peak frequency moves across a box (on Req2
@@ -205,9 +212,89 @@ class Prover:
         """
         lo, hi = self.problem.band
         cands = np.unique(np.round(np.clip(box.freqs[np.isfinite(box.freqs)], lo, hi), 6))
-        if cands.size > 8:
-            cands = np.unique(np.quantile(cands, np.linspace(0, 1, 8)))
+        if cands.size > count:
+            cands = np.unique(np.quantile(cands, np.linspace(0, 1, count)))
         return cands
+
+    def bad_cover(self, box, pieces: int) -> tuple[list, list]:
+        """Pieces of a violating box, each proved bad at a frequency of its own: ``(proved, left)``.
+
+        A box violates where at each of its points some frequency of the band
+        does; when no single frequency keeps the whole box above the bound
+        (the peak moves with the parameters: on Req2 loop 2, w1, theta and
+        JByy move it), the box is cut into pieces each proved bad at its own
+        frequency by the single-frequency proof of :meth:`prove_bad` (the
+        inverse's bound, or the direction proof for a MIMO requirement).
+        Without evaluating the pieces exactly: a piece's points are the
+        box's points inside it and its vertices, its frequency the candidate
+        (:meth:`bad_frequencies` of the box, :data:`COVER_FREQUENCIES` of
+        them) at which they are the most uniformly above the bound; a piece
+        that fails its pre-check or its solve is halved along
+        :func:`.splitting.bad_split` (where its worse half comes nearest a
+        proof at one frequency), depth first, until ``pieces`` pieces were
+        tried (the box counts as one: just tried by :meth:`prove_bad`, it is
+        only split).  A piece with a point (or vertex) below the bound at
+        every candidate frequency is left to the branch and bound, unsplit:
+        it may hold satisfying points.  A piece's solve is skipped where an ancestor's failed by
+        more than the piece's margin (:attr:`.boxes.ProbBox.excess_bad`).
+        The pieces proved and those left (never tried, or not proved)
+        partition the box, each inheriting what the box knew
+        (:meth:`.boxes.ProbBox.child`); ``([], [box])`` when the box is not
+        split (no candidate frequency, or the box itself left).
+        """
+        bound, mimo = self.problem.bound, min(self.lfr.shape) > 1
+        cands = self.bad_frequencies(box, COVER_FREQUENCIES)
+        proved, left, todo, tried = [], [], [box], 0
+        if not cands.size:
+            return proved, todo
+        while todo:
+            piece = todo.pop()
+            if tried >= pieces or not self.affordable(1):
+                left.append(piece)
+                continue
+            tried += 1
+            X = np.concatenate([piece.X, piece.vertices(MAX_CORNERS, self.rng)])
+            if mimo:
+                us, vs, gains = self.directions(piece.centre, cands)
+                G = gains(X)
+            else:
+                G = self.smallest_gains(X, cands)
+            k = int(np.argmax(G.min(axis=1)))
+            low = G[k].min()
+            # the box itself was just tried; a piece whose ancestor's solve failed by more than its
+            # points' margin (the excess, shrunk for the piece) is split without a solve
+            if low > bound and 1.0 / low + piece.excess_bad < 1.0 / bound and piece is not box:
+                sub = piece.restrict(self.lfr)
+                w0 = float(cands[k])
+                if mimo:
+                    proof, value = self._certify_direction(piece, sub, w0, us[k][:, None], vs[k][:, None])
+                else:
+                    try:
+                        proof, value = self._certify_inverse(piece, sub.inv(), w0)
+                    except ValueError:  # not biproper: no inverse, no proof of this kind
+                        return proved, left + todo + [piece]
+                if proof is not None:
+                    piece.bad_proof = proof
+                    proved.append(piece)
+                    self.counts["bad pieces"] += 1
+                    continue
+                if math.isfinite(value):
+                    piece.excess_bad = value - 1.0 / low
+                self.counts["bad pieces failed in their solve"] += 1
+            elif piece is not box:
+                self.counts["bad pieces failed at their vertices"] += 1
+            if not G.max(axis=0).min() > bound:
+                # a point below the bound at every candidate: the piece may hold satisfying points,
+                # which no cover at these frequencies can take (the branch and bound samples it)
+                left.append(piece)
+                continue
+            axis = bad_split(piece, X, G)
+            if axis is None:
+                left.append(piece)
+                continue
+            todo += piece.halve(axis)[::-1]  # the lower half first
+        self.counts["bad covers"] += 1
+        return proved, left
 
     def prove_bad(self, box, sub) -> bool:
         """The requirement violated at every point of the box: :meth:`bad_by_inverse`, then, for a
@@ -253,29 +340,41 @@ class Prover:
         if not allg.min() > bound:
             box.excess_bad = max(box.excess_bad, 1.0 / max(allg.min(), 1e-300) - 1.0 / gains.min())
             return False
+        proof, value = self._certify_inverse(box, inv, w0)
+        if proof is not None:
+            box.bad_proof = proof
+            return True
+        if math.isfinite(value):
+            box.excess_bad = value - 1.0 / allg.min()
+        return False
+
+    def _certify_inverse(self, box, inv, w0) -> tuple[int | None, float]:
+        """A bad proof of ``box`` at ``w0`` by a D-G bound of the inverse ``inv`` (its restricted LFR's):
+        ``(proof index or None, the bound's value)``, the value ``nan`` when no solve was made.
+
+        The scalings of the nearest earlier bad proofs are tried first
+        (:meth:`reused_bad`), then one single-frequency solve.
+        """
         st, M = inv.frequency_lft([w0])
         if not np.all(np.isfinite(M[0])):
-            return False
+            return None, math.nan
         centre = self.normalize(box.centre[None, :])[0]
         reused = self.reused_bad(inv, M[0], centre)
         if reused is not None:
             self.counts["bad proofs by reused scalings"] += 1
-            box.bad_proof = self._bad_proof(box, inv.structure, inv.shape, w0, reused)
-            return True
+            return self._bad_proof(box, inv.structure, inv.shape, w0, reused), reused.value
         if not self.affordable(1):
-            return False
+            return None, math.nan
         t0 = time.monotonic()
         try:
             ub = self.dg(inv.structure, *inv.shape).upper_bound(M[0])
         except (ValueError, np.linalg.LinAlgError):
-            return False
+            return None, math.nan
         self._timed(t0, 1)
-        if ub.value * bound < 1.0:
+        if ub.value * self.problem.bound < 1.0:
             self.bad_hints = (self.bad_hints + [(centre, ub.certificate)])[-BAD_HINTS:]
-            box.bad_proof = self._bad_proof(box, inv.structure, inv.shape, w0, ub.certificate)
-            return True
-        box.excess_bad = ub.value - 1.0 / allg.min()
-        return False
+            return self._bad_proof(box, inv.structure, inv.shape, w0, ub.certificate), ub.value
+        return None, ub.value
 
     def _bad_proof(self, box, structure, shape, w0, cert, kind="bad", u=None, v=None) -> int:
         """Record the single-frequency bound ``cert`` (scalings of the matrix itself: no balancing)
@@ -314,14 +413,7 @@ class Prover:
         bound = self.problem.bound
         if not cands.size:
             return False
-        Fc = freqresp_batch(*self.lfr.statespace_batch(self.normalize(box.centre[None, :])), cands)[0]
-        U, _, Vh = np.linalg.svd(Fc)
-        us, vs = U[:, :, 0], Vh[:, 0, :].conj()  # (frequencies, p), (frequencies, m)
-
-        def gains(X):  # |u_k^H F(jw_k) v_k| at the points X: (frequencies, points)
-            F = freqresp_batch(*self.lfr.statespace_batch(self.normalize(X)), cands)
-            return np.abs(np.einsum("kp,nkpm,km->kn", us.conj(), F, vs))
-
+        us, vs, gains = self.directions(box.centre, cands)
         G = gains(box.X)
         k = int(np.argmax(G.min(axis=1)))
         box.gains = G[k]
@@ -332,29 +424,51 @@ class Prover:
         if not gains(corners)[k].min() > bound:
             self.counts["direction failed at vertices"] += 1
             return False
-        if not self.affordable(1):
+        proof, _ = self._certify_direction(box, sub, float(cands[k]), us[k][:, None], vs[k][:, None])
+        if proof is None:
             return False
-        w0, u, v = float(cands[k]), us[k][:, None], vs[k][:, None]
+        box.bad_proof = proof
+        return True
+
+    def directions(self, centre, cands):
+        """``(us, vs, gains)``: the top singular vectors ``u_k, v_k`` of ``F(jw_k)`` at the physical
+        point ``centre``, for each candidate frequency ``w_k`` (rows), and the function giving
+        ``|u_k^H F(jw_k) v_k|`` at physical points ``X`` (rows), shape ``(frequencies, points)``."""
+        Fc = freqresp_batch(*self.lfr.statespace_batch(self.normalize(centre[None, :])), cands)[0]
+        U, _, Vh = np.linalg.svd(Fc)
+        us, vs = U[:, :, 0], Vh[:, 0, :].conj()  # (frequencies, p), (frequencies, m)
+
+        def gains(X):
+            F = freqresp_batch(*self.lfr.statespace_batch(self.normalize(X)), cands)
+            return np.abs(np.einsum("kp,nkpm,km->kn", us.conj(), F, vs))
+
+        return us, vs, gains
+
+    def _certify_direction(self, box, sub, w0, u, v) -> tuple[int | None, float]:
+        """A direction proof of ``box`` at ``w0`` with the unit columns ``u, v`` (:meth:`bad_by_direction`):
+        a D-G bound of the inverse of the scalar ``u^H F(jw0) v`` of the restricted LFR ``sub``:
+        ``(proof index or None, the bound's value)``, the value ``nan`` when no solve was made."""
+        if not self.affordable(1):
+            return None, math.nan
         st, M = sub.frequency_lft([w0])
         M = M[0]
         c, r = st.cols, st.rows
         d = (u.conj().T @ M[c:, r:] @ v)[0, 0]
         if not (np.all(np.isfinite(M)) and abs(d) > 0):
-            return False
+            return None, math.nan
         m12, m21 = M[:c, r:] @ v, u.conj().T @ M[c:, :r]
         Minv = np.block([[M[:c, :r] - m12 @ m21 / d, m12 / d], [-m21 / d, np.array([[1.0 / d]])]])
         t0 = time.monotonic()
         try:
             ub = self.dg(st, 1, 1).upper_bound(Minv)
         except (ValueError, np.linalg.LinAlgError):
-            return False
+            return None, math.nan
         self._timed(t0, 1)
-        if not ub.value * bound < 1.0:
+        if not ub.value * self.problem.bound < 1.0:
             self.counts["direction failed in its solve"] += 1
-            return False
-        box.bad_proof = self._bad_proof(box, st, (1, 1), w0, ub.certificate, "direction", u, v)
+            return None, ub.value
         self.counts["bad proofs by direction"] += 1
-        return True
+        return self._bad_proof(box, st, (1, 1), w0, ub.certificate, "direction", u, v), ub.value
 
     def reused_bad(self, inv, M, centre):
         """The certificate, if any, by which the scalings of one of the nearest earlier bad proofs

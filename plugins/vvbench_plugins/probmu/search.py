@@ -146,6 +146,11 @@ class BranchAndBound:
             elif np.all(box.vals > bound):
                 box.status = BAD if prover.prove_bad(box, sub) else UNDECIDED
                 counts["failed bad"] += box.status != BAD
+                if box.status != BAD and self.cfg.bad_cover and not self._out_of_budget():
+                    proved, left = prover.bad_cover(box, self.cfg.bad_cover)
+                    if box.children:  # the cover split the box: its pieces replace the split below
+                        self._covered(proved, left)
+                        continue
             key = {GOOD: "good proofs", BAD: "bad proofs"}.get(box.status)
             if key:
                 counts[key] += 1
@@ -162,6 +167,20 @@ class BranchAndBound:
             self._record()
         self.leaves.extend(b for _, _, b in self.queue)
         self.queue = []
+
+    def _covered(self, proved, left):
+        """The pieces of a bad cover (:meth:`.proofs.Prover.bad_cover`): those proved are bad leaves,
+        the others wait in the queue."""
+        for piece in proved + left:
+            piece.prob = self.folding.probability(piece.lo, piece.hi)
+        for piece in proved:
+            piece.status = BAD
+            self.prover.counts["bad proofs"] += 1
+            self.bad += piece.prob
+            self.leaves.append(piece)
+        for piece in left:
+            self._push(piece)
+        self._record()
 
     # ------------------------------------------------------------ result
     def state(self) -> dict:
