@@ -44,6 +44,8 @@ in which every member drew a full chunk.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 from scipy import stats
 from scipy.stats import qmc
@@ -81,9 +83,17 @@ class Sampler:
     distribution : {"uniform", "normal"}
     design : {"random", "lhs"}
     rng : numpy.random.Generator
+    marginals : dict or None
+        In the JSON of :class:`vvbench.lft.Distribution` (overrides ``distribution``).
+    shared : dict or None
+        Distributions built already, by parameters and marginals: the members
+        of a family, whose parameters are the same, build theirs once
+        (freezing a ``scipy.stats`` distribution costs about a millisecond:
+        seven per member of a 1001-member grid took more than the default
+        suite's 5 s).
     """
 
-    def __init__(self, problem, distribution: str, design: str, rng, marginals=None):
+    def __init__(self, problem, distribution: str, design: str, rng, marginals=None, shared=None):
         if distribution not in ("uniform", "normal") or design not in ("random", "lhs"):
             raise ValueError(f"unknown sampling {distribution!r}/{design!r}")
         self.params = problem.parameters
@@ -91,8 +101,12 @@ class Sampler:
         self.given = bool(marginals)
         if distribution == "normal":  # truncated normals around the nominal values, sd = range / 6
             marginals = {p.name: ["normal", (p.high - p.low) / 6.0] for p in self.params}
+        key = (tuple(self.params), json.dumps(marginals, sort_keys=True, default=repr))
+        shared = {} if shared is None else shared
+        if key not in shared:
+            shared[key] = Distribution(tuple(self.params), marginals)
         #: the marginals, in the JSON of vvbench.lft.Distribution (the same as prob-mu's)
-        self.marginals = Distribution(tuple(self.params), marginals)
+        self.marginals = shared[key]
 
     @property
     def label(self) -> str:
@@ -203,7 +217,9 @@ class MonteCarlo(Analyzer):
         clock = Clock(budget)
         rng = np.random.default_rng(budget.seed)
         targets = list(problem.members) if problem.is_family else [problem]
-        campaigns = [Campaign(t, Sampler(t, self.distribution, self.design, rng, self.marginals)) for t in targets]
+        shared = {}
+        campaigns = [Campaign(t, Sampler(t, self.distribution, self.design, rng, self.marginals, shared))
+                     for t in targets]
         chunk = FAMILY_CHUNK if problem.is_family else CHUNK
         spent, going = 0, True
         while going:

@@ -156,6 +156,24 @@ def test_family_gives_per_member_results():
     assert v.lower_bound_verified and not v.refuted
 
 
+def test_the_members_of_a_family_share_one_distribution(monkeypatch):
+    """The grid's members have the same parameters: their marginals are built once, not per member
+    (freezing scipy's distributions per member took more than the suite's 5 s on the 1001-member grid)."""
+    import vvbench_plugins.montecarlo as mc
+
+    built = []
+
+    class Counted(mc.Distribution):
+        def __init__(self, *a, **kw):
+            built.append(1)
+            super().__init__(*a, **kw)
+
+    monkeypatch.setattr(mc, "Distribution", Counted)
+    p = vvbench.problem("req2/grid72")
+    r = MonteCarloNormal().run(p, Budget(time_limit_s=HANG_GUARD_S, max_evaluations=72 * 8, seed=2))
+    assert len(r.members) == 72 and len(built) == 1
+
+
 def test_time_limit_is_honoured():
     import time
 
