@@ -235,8 +235,9 @@ class Prover:
         tried (the box counts as one: just tried by :meth:`prove_bad`, it is
         only split).  A piece with a point (or vertex) below the bound at
         every candidate frequency is left to the branch and bound, unsplit:
-        it may hold satisfying points.  A piece's solve is skipped where an ancestor's failed by
-        more than the piece's margin (:attr:`.boxes.ProbBox.excess_bad`).
+        it may hold satisfying points.  A piece's solve is skipped where an
+        ancestor's failed by more than the piece's margin
+        (:attr:`.boxes.ProbBox.excess_bad`).
         The pieces proved and those left (never tried, or not proved)
         partition the box, each inheriting what the box knew
         (:meth:`.boxes.ProbBox.child`); ``([], [box])`` when the box is not
