@@ -198,12 +198,13 @@ class ProbMu(Analyzer):
         into pieces, each proved bad at a frequency of its own
         (:meth:`.proofs.Prover.bad_cover`), instead of being halved once; the
         pieces proved are bad boxes, the others go back to the queue.  Off
-        by default: at 300 s with 2 workers, 16 pieces raised the lower bound
-        of ``req2:loop2:band=11-12@initial`` (``[1.363 %, 3.040 %]`` against
-        ``[1.213 %, 2.869 %]`` without) but took the time of good proofs
-        (60 against 113), and on the MIMO ``req2:band=11-12@initial`` gave
-        ``[0.245 %, 13.452 %]`` against ``[0.500 %, 12.561 %]`` (412 covers,
-        31 pieces proved).  Where the peak moves across boxes that the
+        by default: at 300 s with 2 workers, on ``req2:loop2:band=11-12@initial``
+        4 pieces gave ``[1.400 %, 2.919 %]`` and 16 ``[1.363 %, 3.040 %]``
+        against ``[1.213 %, 2.869 %]`` without (a higher lower bound, at the
+        cost of good proofs: 95 and 60 against 113), and on the MIMO
+        ``req2:band=11-12@initial`` ``[0.281 %, 13.062 %]`` and ``[0.245 %,
+        13.452 %]`` against ``[0.500 %, 12.561 %]`` (most pieces fail their
+        vertex pre-check).  Where the peak moves across boxes that the
         branch and bound would otherwise split many times (the moving-peak
         toy of the tests), it proves far more at the same evaluations.
     """
