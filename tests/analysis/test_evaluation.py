@@ -101,6 +101,18 @@ def test_evaluator_refuses_another_norm():
         Evaluator(Toy("l1"))
 
 
+def test_evaluator_refuses_parameters_out_of_the_lfrs_order():
+    """Points are normalized in the LFR's order of parameters: a problem that lists its parameters in
+    another order would be evaluated at the wrong points, so it is refused with both orders named."""
+    from ..toys import MovingPeakToy
+
+    toy = MovingPeakToy(6.0)
+    Evaluator(toy)  # in the LFR's order: accepted
+    toy.parameters = toy.parameters[::-1]
+    with pytest.raises(ValueError, match=r"parameters \['wn', 'b'\] are not its LFR's, in the LFR's order \['b', 'wn'\]"):
+        Evaluator(toy)
+
+
 def test_best_keeps_the_largest_finite_value_and_gives_a_result():
     toy = Toy()
     b = Best()

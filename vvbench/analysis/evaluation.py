@@ -49,6 +49,12 @@ class Evaluator:
     def __init__(self, problem):
         if problem.norm not in ("hinf", "h2"):
             raise ValueError(f"an Evaluator needs an 'hinf' or 'h2' requirement, got norm {problem.norm!r}")
+        # A normalized point's columns are the LFR's parameters in its order; a method that maps
+        # physical values through ``problem.parameters`` relies on the same order.
+        names = [p.name for p in getattr(problem, "parameters", None) or ()]
+        blocks = [n for n, _ in problem.lft.parameter_blocks]
+        if names and names != blocks:
+            raise ValueError(f"the problem's parameters {names} are not its LFR's, in the LFR's order {blocks}")
         self.problem = problem
         self.lft = problem.lft
         self.evaluations = 0
