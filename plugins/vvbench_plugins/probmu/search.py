@@ -149,38 +149,38 @@ class BranchAndBound:
                 if box.status != BAD and self.cfg.bad_cover and not self._out_of_budget():
                     proved, left = prover.bad_cover(box, self.cfg.bad_cover)
                     if box.children:  # the cover split the box: its pieces replace the split below
-                        self._covered(proved, left)
+                        for piece in proved:
+                            piece.status = BAD
+                            self._decided(piece)
+                        for piece in left:
+                            self._queued(piece)
+                        self._record()
                         continue
-            key = {GOOD: "good proofs", BAD: "bad proofs"}.get(box.status)
-            if key:
-                counts[key] += 1
-                self.good += box.prob if box.status == GOOD else 0.0
-                self.bad += box.prob if box.status == BAD else 0.0
-                self.leaves.append(box)
+            if box.status in (GOOD, BAD):
+                self._decided(box)
             elif self._out_of_budget():
                 self.leaves.append(box)
             else:
                 box.axis = split_axis(box, sub, self.cfg.split, bound, self.full)
                 for child in box.halve(box.axis):
-                    child.prob = self.folding.probability(child.lo, child.hi)
-                    self._push(child)
+                    self._queued(child)
             self._record()
         self.leaves.extend(b for _, _, b in self.queue)
         self.queue = []
 
-    def _covered(self, proved, left):
-        """The pieces of a bad cover (:meth:`.proofs.Prover.bad_cover`): those proved are bad leaves,
-        the others wait in the queue."""
-        for piece in proved + left:
-            piece.prob = self.folding.probability(piece.lo, piece.hi)
-        for piece in proved:
-            piece.status = BAD
-            self.prover.counts["bad proofs"] += 1
-            self.bad += piece.prob
-            self.leaves.append(piece)
-        for piece in left:
-            self._push(piece)
-        self._record()
+    def _decided(self, box: ProbBox):
+        """A good or bad box (its probability known): a leaf, its probability decided."""
+        self.prover.counts["good proofs" if box.status == GOOD else "bad proofs"] += 1
+        if box.status == GOOD:
+            self.good += box.prob
+        else:
+            self.bad += box.prob
+        self.leaves.append(box)
+
+    def _queued(self, box: ProbBox):
+        """A part of a box, its probability (with its images) computed, into the queue."""
+        box.prob = self.folding.probability(box.lo, box.hi)
+        self._push(box)
 
     # ------------------------------------------------------------ result
     def state(self) -> dict:
