@@ -146,15 +146,17 @@ def check_h2(problem, result) -> tuple[bool, str]:
     also bound ``mu(M11(jw)) < 1``, which with the stable centre proves the
     box robustly stable (Zhou, Doyle & Glover, 1996, thm. 11.8).
     """
-    cert = result.certificate
-    cert = cert if isinstance(cert, H2Cover) else H2Cover.from_json(cert)
+    return _check_h2(problem, result.upper_bound, result.certificate, ())
+
+
+def _h2_pieces(problem, cert: H2Cover) -> list[list[tuple]]:
+    """Per input column, the ``(lo, hi, value, power)`` of ``cert``'s pieces, each checked on
+    ``problem``'s box (:func:`vvbench.mu.check_interval` on ``s^power G e_j``)."""
     if problem.norm != "h2":
         raise Rejected(f"{problem.id} is not an H2 problem")
     structure = _structure(cert, problem)
     ss = problem.lft.interconnection()
-    if ss[0].size and not np.linalg.eigvals(ss[0]).real.max() < 0:
-        raise Rejected("the nominal system (the centre of the box) is not stable")
-    total, count = 0.0, 0
+    out = []
     for j, pieces in enumerate(cert.columns):
         systems, checked = {}, []
         for i, pc in enumerate(pieces):
@@ -163,14 +165,30 @@ def check_h2(problem, result) -> tuple[bool, str]:
             lo, hi, v = check_interval(systems[pc.power], structure, (cert.n_out, 1), pc.interval,
                                        f"{i} of column {j + 1}")
             checked.append((lo, hi, v, pc.power))
-        total += _column_integral(checked, j)
+        out.append(checked)
+    return out
+
+
+def _check_h2(problem, upper_bound, cert, inherited) -> tuple[bool, str]:
+    """:func:`check_h2`, the pieces of each column joined by those of ``inherited`` (per
+    ancestor, the checked pieces of :func:`_h2_pieces` on a box containing ``problem``'s)."""
+    cert = cert if isinstance(cert, H2Cover) else H2Cover.from_json(cert)
+    own = _h2_pieces(problem, cert)
+    ss = problem.lft.interconnection()
+    if ss[0].size and not np.linalg.eigvals(ss[0]).real.max() < 0:
+        raise Rejected("the nominal system (the centre of the box) is not stable")
+    total, count = 0.0, 0
+    for j, checked in enumerate(own):
+        joined = checked + [p for above in inherited for p in above[j]]
+        total += _column_integral(joined, j)
         count += len(checked)
     bound = math.sqrt(total / math.pi)
     if not bound <= cert.value * (1 + 1e-12):
         raise Rejected(f"the pieces bound the H2 norm by {bound:.12g}, above the claimed {cert.value:.12g}")
-    if result.upper_bound is None or not result.upper_bound >= bound:
-        raise Rejected(f"upper bound {result.upper_bound} is below the certified value {bound:.12g}")
-    return True, f"D-G scalings of {count} pieces on {len(cert.columns)} columns certify H2 <= {bound:.9g}"
+    if upper_bound is None or not upper_bound >= bound:
+        raise Rejected(f"upper bound {upper_bound} is below the certified value {bound:.12g}")
+    shared = f" and {sum(len(c) for above in inherited for c in above)} shared" if inherited else ""
+    return True, f"D-G scalings of {count} pieces{shared} on {len(cert.columns)} columns certify H2 <= {bound:.9g}"
 
 
 def _box(ranges) -> str:
@@ -192,17 +210,31 @@ def check_boxes(problem, result) -> tuple[bool, str]:
     """``(ok, why)`` for a ``"dg-boxes"`` certificate: a split tree of the box, a
     ``"dg-intervals"`` certificate on every leaf.  The boxes are rebuilt here
     from the problem's box and the split points
-    (:meth:`vvbench.certificates.DGBoxes.boxes`), so they cover it by construction."""
+    (:meth:`vvbench.certificates.DGBoxes.paths`), so they cover it by construction.
+
+    For an H2 bound (``"h2-cover"`` leaves) a split node's ``"shared"`` pieces are
+    checked once, on that node's box, and join the pieces of every leaf below it
+    (:func:`_check_h2`): the box contains the leaf, so they bound its gains too."""
     from vvbench import Result
 
     cert = result.certificate
     cert = cert if isinstance(cert, DGBoxes) else DGBoxes.from_json(cert)
     full = {p.name: (p.low, p.high) for p in problem.parameters}
-    leaves = 0
-    for ranges, leaf in cert.boxes(full):
+    leaves, shared = 0, {}  # id of a shared cover -> its checked pieces, checked once
+    for ranges, leaf, above in cert.paths(full):
         sub = _Box(problem, ranges) if ranges != full else problem
-        ok, why = (check_h2 if isinstance(leaf, H2Cover) else check)(
-            sub, Result(upper_bound=result.upper_bound, certificate=leaf))
+        if not isinstance(leaf, H2Cover):
+            if above:
+                return False, f"box {_box(ranges)}: shared pieces above a \"dg-intervals\" leaf"
+            ok, why = check(sub, Result(upper_bound=result.upper_bound, certificate=leaf))
+        else:
+            for box, cover in above:
+                if id(cover) not in shared:
+                    try:
+                        shared[id(cover)] = _h2_pieces(_Box(problem, box) if box != full else problem, cover)
+                    except Rejected as exc:
+                        return False, f"box {_box(box)}, its shared pieces: {exc}"
+            ok, why = answered(_check_h2)(sub, result.upper_bound, leaf, [shared[id(c)] for _, c in above])
         if not ok:
             return False, f"box {_box(ranges)}: {why}"
         leaves += 1

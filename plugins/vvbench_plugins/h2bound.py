@@ -12,12 +12,22 @@ at the box's centre), and both halves are covered; the bound of the set is
 the largest of its leaves'.  It stops when the bound is within ``tol`` of
 the lower bound, at ``max_boxes`` leaves, or at the deadline.
 
+A half's pieces need not be computed from scratch: its parent's bound it as
+well (a smaller box has a smaller envelope), so a half keeps them and covers
+anew only the frequencies where its own sampled envelope falls clearly below
+its parent's, or where a parent's piece stands out over the envelope
+(:func:`_windows`), keeping on each such window the better of the two
+(:func:`vvbench.mu.h2_cover`'s ``inherited``).  Halving w1 on the benchmark
+(``req3/theta=0deg``), the halves cover anew 212 and 271 of the box's 1509
+pieces.
+
 Lower bound: the worst-case search (:func:`vvbench.analysis.worst_case_search`)
 on :data:`SEARCH_SHARE` of the budget, its witness re-evaluated by the harness.
 
 Certificate: ``"h2-cover"`` for the box itself, ``"dg-boxes"`` with
-``"h2-cover"`` leaves after splits; ``dgcheck`` re-verifies either from the
-problem alone.  On a family (``req3/grid72``) the members are bounded one
+``"h2-cover"`` leaves after splits, each split box's own pieces shared with
+the leaves below it (``"shared"``); ``dgcheck`` re-verifies either from the
+problem alone, every shared piece on its own box.  On a family (``req3/grid72``) the members are bounded one
 after the other, each with its share of the time left.  With
 ``budget.workers > 1`` the input columns of each cover are shared among as
 many forked workers (:func:`vvbench.analysis.run_in_workers`).
@@ -33,7 +43,7 @@ import numpy as np
 
 from vvbench import Analyzer, Budget, Result, hookimpl
 from vvbench.analysis import Clock, family_result, run_in_workers, worst_case_search
-from vvbench.certificates import DGBoxes, H2Cover
+from vvbench.certificates import DGBoxes, H2Cover, piece_integral
 from vvbench.lft import Box
 from vvbench.mu import DGProblem, h2_cover, strictly_proper_degree
 
@@ -41,6 +51,15 @@ from vvbench.mu import DGProblem, h2_cover, strictly_proper_degree
 SEARCH_SHARE = 0.1
 #: Values per parameter and frequencies of the envelope that chooses the split.
 SPLIT_SAMPLES, SPLIT_FREQUENCIES = 5, 240
+#: Values of the split parameter, and random points of the other parameters (besides the box's
+#: centre), of the envelopes that choose the frequencies a half of the box covers anew.
+WINDOW_SAMPLES, WINDOW_POINTS = 32, 1
+#: A piece is covered anew where the envelope over the half is below the box's by more than
+#: ``WINDOW_RATIO x rel``, or where its level over the box's envelope is ``WINDOW_LOOSE`` times the
+#: column's median ratio.  (On req3/theta=0deg, halving w1: 3.4 s for the windows and 9 s for the
+#: cover, against 20 s from scratch, 0.2 % higher; marking pieces 1.03 times the median instead
+#: covered twice as many for 0.1 %.)
+WINDOW_RATIO, WINDOW_LOOSE = 3, 1.5
 
 
 class H2Bound(Analyzer):
@@ -57,14 +76,20 @@ class H2Bound(Analyzer):
         the lower bound.
     max_boxes : int
         Leaves of the branch and bound at most (1: the box alone).
+    inherit : bool
+        A half of a split box keeps its parent's pieces and covers anew only
+        the frequencies where its sampled envelope falls below the parent's
+        (:func:`_windows`); the certificate shares the parent's pieces with
+        both halves (``"dg-boxes"`` ``"shared"`` pieces).  ``False``: every
+        half is covered from scratch.
     """
 
     name = "h2-bound"
     description = ("worst-case H2 norm: D-G bounds of every input column on [0, inf] integrated (Parseval), "
                    "branch and bound on the box; certified upper bound, worst-case search lower bound")
 
-    def __init__(self, rel=0.01, tol=0.02, max_boxes=16):
-        self.rel, self.tol, self.max_boxes = rel, tol, max_boxes
+    def __init__(self, rel=0.01, tol=0.02, max_boxes=16, inherit=True):
+        self.rel, self.tol, self.max_boxes, self.inherit = rel, tol, max_boxes, inherit
 
     def supports(self, problem) -> bool:
         return problem.norm == "h2"
@@ -74,6 +99,8 @@ class H2Bound(Analyzer):
             raise ValueError(f"max_boxes must be a positive integer, got {self.max_boxes!r}")
         if not (0 < self.rel < 1):
             raise ValueError(f"rel must lie in (0, 1), got {self.rel!r}")
+        if not isinstance(self.inherit, bool):
+            raise ValueError(f"inherit must be true or false, got {self.inherit!r}")
         strictly_proper_degree(problem.lft)  # a clear message before any search
         clock = Clock(budget)
         targets = list(problem.members) if problem.is_family else [problem]
@@ -110,7 +137,7 @@ class H2Bound(Analyzer):
             msgs.append(f"no certified bound: {cover['message']}; {solves} D-G solves")
             return Result(lower_bound=lower, witness=search.witness, evaluations=search.evaluations + solves,
                           messages=msgs), solves
-        root.data.update(upper=cover["value"], certificate=cover["certificate"])
+        root.data.update(upper=cover["value"], certificate=cover["certificate"], effective=cover["effective"])
         heap = [(-cover["value"], 0, root)]
         count, why = 1, ""
         while heap:
@@ -126,8 +153,12 @@ class H2Bound(Analyzer):
             lo, hi = ranges[name]
             parts = []
             for r in ((lo, 0.5 * (lo + hi)), (0.5 * (lo + hi), hi)):
+                inherited = windows = None
+                if self.inherit:
+                    inherited = worst.data["effective"]
+                    windows = _windows(problem, ranges, name, r, inherited, self.rel, seed)
                 c = _cover(problem.lft.restrict(dict(ranges, **{name: r})), estimate, self.rel, deadline, workers,
-                           None if cap is None else cap - solves)
+                           None if cap is None else cap - solves, inherited, windows)
                 solves += c["solves"]
                 if c["message"]:
                     why = f"a half of the worst box along {name} was not covered ({c['message']})"
@@ -136,33 +167,38 @@ class H2Bound(Analyzer):
             if len(parts) < 2:
                 break
             heapq.heappop(heap)
+            if self.inherit:  # the box's pieces now serve both halves
+                worst.data["shared"] = worst.data["certificate"]
             for child, c in zip(worst.halve(name, 0.5 * (lo + hi)), parts):
-                child.data.update(upper=c["value"], certificate=c["certificate"])
+                child.data.update(upper=c["value"], certificate=c["certificate"], effective=c["effective"])
                 count += 1
                 heapq.heappush(heap, (-c["value"], count, child))
         upper = max(-u for u, _, _ in heap)
         leaves = list(root.leaves())
         cert = (root.data["certificate"] if len(leaves) == 1
                 else DGBoxes.from_split_tree(upper, root).to_json())
+        nodes = [n for n in _nodes(root) if "shared" in n.data or not n.children]
         msgs.append(f"{len(leaves)} boxes ({why or 'deadline'}), {solves} D-G solves, "
-                    f"{sum(len(col) for leaf in leaves for col in leaf.data['certificate']['columns'])} pieces")
+                    f"{sum(len(col) for n in nodes for col in n.data['certificate']['columns'])} pieces")
         return Result(lower_bound=lower, upper_bound=upper, witness=search.witness, certificate=cert,
                       evaluations=search.evaluations + solves, messages=msgs), solves
 
 
-def _cover(lfr, estimate, rel, deadline, workers, max_solves=None) -> dict:
-    """The ``"h2-cover"`` of ``lfr`` as ``{"value", "certificate", "solves", "message"}`` (a message
-    where it is incomplete), its columns shared among ``workers`` processes
+def _cover(lfr, estimate, rel, deadline, workers, max_solves=None, inherited=None, windows=None) -> dict:
+    """The ``"h2-cover"`` of ``lfr`` as ``{"value", "certificate", "effective", "solves", "message"}``
+    (a message where it is incomplete), its columns shared among ``workers`` processes
     (:func:`vvbench.analysis.run_in_workers`; the columns take about as long each), each with its
-    share of ``max_solves`` D-G solves."""
+    share of ``max_solves`` D-G solves.  With ``inherited`` (a parent box's ``effective`` pieces per
+    column) only the ``windows`` are covered anew (:func:`vvbench.mu.h2_cover`): the certificate
+    holds the new pieces, ``effective`` all those that bound each column, ``value`` their bound."""
     n_in = lfr.shape[1]
     k = max(1, min(int(workers), n_in))
     cap = None if max_solves is None else max(0, int(max_solves)) // k
-    tasks = [(lfr, estimate, rel, deadline, list(range(i, n_in, k)), cap) for i in range(k)]
+    tasks = [(lfr, estimate, rel, deadline, list(range(i, n_in, k)), cap, inherited, windows) for i in range(k)]
     # the workers stop by the deadline themselves; one that has not 5 s later is killed (its columns
     # count as not covered), so the run keeps the margin its Clock leaves before the time limit
     outcomes = run_in_workers(_cover_columns, tasks, max(1.0, deadline - time.monotonic() + 5))
-    columns, solves, why = [None] * n_in, 0, []
+    columns, effective, solves, why = [None] * n_in, [None] * n_in, 0, []
     for task, outcome in zip(tasks, outcomes):
         if outcome.kind != "ok":
             why.append(f"worker of columns {[j + 1 for j in task[4]]}: {outcome.kind} {outcome.message[:300]}")
@@ -171,22 +207,78 @@ def _cover(lfr, estimate, rel, deadline, workers, max_solves=None) -> dict:
         solves += got["solves"]
         if got["message"]:
             why.append(got["message"])
-        for j, col in zip(task[4], got["certificate"]["columns"]):
-            columns[j] = col
+        for j, col, eff in zip(task[4], got["certificate"]["columns"], got["effective"]):
+            columns[j], effective[j] = col, eff
     if why or any(c is None for c in columns):
-        return {"value": math.inf, "certificate": None, "solves": solves, "message": "; ".join(why) or "incomplete"}
-    cert = dict(outcomes[0].value["certificate"], n_in=n_in, columns=columns)
-    value = H2Cover.from_json(dict(cert, value=0.0)).bound()
-    return {"value": value, "certificate": dict(cert, value=value), "solves": solves, "message": ""}
+        return {"value": math.inf, "certificate": None, "effective": None, "solves": solves,
+                "message": "; ".join(why) or "incomplete"}
+    # rounded up: a checker sums the pieces in another order (and takes the least where they overlap)
+    value = math.sqrt(sum(piece_integral(*p) for col in effective for p in col) / math.pi) * (1 + 1e-10)
+    cert = dict(outcomes[0].value["certificate"], n_in=n_in, columns=columns, value=value)
+    return {"value": value, "certificate": cert, "effective": effective, "solves": solves, "message": ""}
 
 
-def _cover_columns(lfr, estimate, rel, deadline, columns, max_solves=None) -> dict:
+def _cover_columns(lfr, estimate, rel, deadline, columns, max_solves=None, inherited=None, windows=None) -> dict:
     """A worker's part of :func:`_cover`: the pieces of ``columns``, as JSON."""
     n_out = lfr.shape[0]
     dg = DGProblem(lfr.structure, n_out, 1, fallback=False)  # no solve ten times longer near the deadline
-    got = h2_cover(lfr, estimate, rel, deadline=deadline, max_solves=max_solves, dg=dg, columns=columns)
+    got = h2_cover(lfr, estimate, rel, deadline=deadline, max_solves=max_solves, dg=dg, columns=columns,
+                   inherited=inherited, windows=windows)
     part = H2Cover.from_pieces(0.0, [c.pieces for c in got.columns], lfr.structure, n_out, len(got.columns))
-    return {"certificate": part.to_json(), "solves": got.solves, "message": got.message}
+    return {"certificate": part.to_json(), "effective": [c.effective() for c in got.columns],
+            "solves": got.solves, "message": got.message}
+
+
+def _windows(problem, ranges, name, part, effective, rel, seed) -> dict:
+    """Per column, the runs of the parent's ``effective`` pieces worth covering anew on the part of
+    the box ``ranges`` where ``name`` lies in ``part``: where the gain's envelope over the part is
+    below the box's by more than ``WINDOW_RATIO x rel``, which the parent's pieces cannot follow,
+    and where a piece's level stands out over the box's envelope (:data:`WINDOW_LOOSE`).
+
+    The envelopes are sampled along ``name`` (:data:`WINDOW_SAMPLES` values across the box), the
+    other parameters at the box's centre and at :data:`WINDOW_POINTS` random points of it, at the
+    middle of each finite piece; each run is widened by a piece on either side, as the modes move
+    with the other parameters too.
+    """
+    rng = np.random.default_rng(seed)
+    centre = {n: 0.5 * (a + b) for n, (a, b) in ranges.items()}
+    others = [centre] + [{n: rng.uniform(a, b) for n, (a, b) in ranges.items()} for _ in range(WINDOW_POINTS)]
+    lo, hi = ranges[name]
+    xs = np.linspace(lo, hi, WINDOW_SAMPLES)
+    inside = (xs >= part[0]) & (xs <= part[1])
+    pts = [dict(o, **{name: x}) for o in others for x in xs]
+    mids = [np.array([0.5 * (p[0] + p[1]) for p in pieces if math.isfinite(p[1])]) for pieces in effective]
+    grid = np.unique(np.concatenate(mids))
+    H = np.linalg.norm(problem.freqresp(pts, grid), axis=-2)  # (points, frequencies, columns): one response
+    out = {}
+    for j, pieces in enumerate(effective):
+        finite = [i for i, p in enumerate(pieces) if math.isfinite(p[1])]
+        w = mids[j]
+        g = H[:, np.searchsorted(grid, w), j].reshape(len(others), len(xs), len(w))
+        ratio = (g.max(axis=1) / np.maximum(g[:, inside].max(axis=1), 1e-300)).max(axis=0)
+        # and where the parent's own level stands out over its sampled envelope (the pieces of a
+        # walk that recovers from a failed step carry the slack of the ladder's last rungs)
+        loose = np.array([pieces[i][2] * w[k] ** -pieces[i][3] for k, i in enumerate(finite)]) \
+            / np.maximum(g.max(axis=(0, 1)), 1e-300)
+        marked = set()
+        for k in np.flatnonzero((ratio > 1 + WINDOW_RATIO * rel) | (loose > WINDOW_LOOSE * np.median(loose))):
+            marked.update(range(max(0, k - 1), min(len(finite), k + 2)))
+        runs = []
+        for k in sorted(marked):
+            i = finite[k]
+            if runs and runs[-1][1] == pieces[i][0]:
+                runs[-1][1] = pieces[i][1]
+            else:
+                runs.append([pieces[i][0], pieces[i][1]])
+        if runs:
+            out[j] = [tuple(r) for r in runs]
+    return out
+
+
+def _nodes(node):
+    yield node
+    for c in node.children:
+        yield from _nodes(c)
 
 
 def _split_parameter(problem, box) -> str:

@@ -59,6 +59,51 @@ def test_damped_mode_envelope_shrinks_on_smaller_boxes():
     assert toy.truth() <= max(parts) < 0.85 * whole
 
 
+@pytest.fixture(scope="module")
+def damped_parent():
+    toy = DampedModeH2Toy()
+    parent = h2_cover(toy.lft, toy.truth(), rel=0.05)
+    return toy, parent, {0: parent.columns[0].effective()}
+
+
+def test_a_sub_box_keeps_its_parents_pieces_outside_its_windows(damped_parent):
+    """wn in [2, 2.2] re-covers [0, 2] only, where the parent's envelope holds the peaks of
+    wn < 2: the parent's pieces above stay, the bound falls and stays above the half's worst
+    member (wn = 2: 1 / sqrt(4 zeta wn^3))."""
+    toy, parent, inherited = damped_parent
+    pieces = inherited[0]
+    b = max(p[1] for p in pieces if p[1] <= 2.0)
+    got = h2_cover(toy.lft.restrict({"wn": (2.0, 2.2)}), toy.truth(), rel=0.05, inherited=inherited,
+                   windows={0: [(0.0, b)]})
+    col = got.columns[0]
+    assert got.complete and col.windows == col.improved == 1
+    assert col.kept == [p for p in pieces if p[0] >= b]            # untouched above the window
+    assert max(p.hi for p in col.pieces) == b and min(p.lo for p in col.pieces) == 0.0
+    eff = col.effective()
+    assert eff[0][0] == 0.0 and math.isinf(eff[-1][1]) and all(p[1] == q[0] for p, q in zip(eff, eff[1:]))
+    assert 1 / math.sqrt(4 * toy.zeta * 2.0**3) <= got.value < parent.value
+
+
+def test_no_window_keeps_every_inherited_piece(damped_parent):
+    toy, parent, inherited = damped_parent
+    got = h2_cover(toy.lft.restrict({"wn": (2.0, 2.2)}), toy.truth(), rel=0.05, inherited=inherited)
+    assert got.solves == 0 and got.columns[0].kept == inherited[0]
+    assert got.value == pytest.approx(parent.value, rel=1e-12)
+
+
+def test_bad_windows_and_inherited_pieces_are_named(damped_parent):
+    toy, _, inherited = damped_parent
+    pieces = inherited[0]
+    sub = toy.lft.restrict({"wn": (2.0, 2.2)})
+    with pytest.raises(ValueError, match=r"window \(0.0, 0.123\) is not a finite run of whole inherited pieces"):
+        h2_cover(sub, toy.truth(), rel=0.05, inherited=inherited, windows={0: [(0.0, 0.123)]})
+    with pytest.raises(ValueError, match="overlaps another"):
+        h2_cover(sub, toy.truth(), rel=0.05, inherited=inherited,
+                 windows={0: [(pieces[0][0], pieces[2][1]), (pieces[1][0], pieces[3][1])]})
+    with pytest.raises(ValueError, match=r"must cover \[0, inf\]"):
+        h2_cover(sub, toy.truth(), rel=0.05, inherited={0: pieces[1:]})
+
+
 def test_not_strictly_proper_is_refused_with_its_reason():
     lft = BiproperToy(2.0).lft
     assert lft.relative_degree() == 0

@@ -80,6 +80,69 @@ def test_branch_and_bound_closes_on_a_damped_mode():
     assert ubs[1] < 0.8 * ubs[0]  # measured: 3.33 -> 2.47
 
 
+@pytest.fixture(scope="module")
+def damped_trees():
+    """The damped mode's branch and bound at 4 boxes, its halves covered from scratch and with
+    their parents' pieces (the windows only)."""
+    toy = DampedModeH2Toy()
+    out = {}
+    for inherit in (False, True):
+        res, solves = H2Bound(rel=0.05, max_boxes=4, inherit=inherit)._bound(toy, time.monotonic() + 600, seed=0)
+        out[inherit] = res, solves
+    return toy, out
+
+
+def test_halves_that_keep_their_parents_pieces_are_checked_and_tighter(damped_trees):
+    """The halves covered on their windows alone are as sound (dgcheck re-verifies every node's
+    shared pieces on its own box) and, taking the least of theirs and their parents', tighter:
+    measured 2.258 with 127 solves against 2.492 with 172 from scratch (the worst case 1.46385)."""
+    toy, runs = damped_trees
+    (scratch, s0), (kept, s1) = runs[False], runs[True]
+    assert "shared" in kept.certificate["tree"] and "shared" not in scratch.certificate["tree"]
+    for res in (scratch, kept):
+        ok, why = check_boxes(toy, res)
+        assert ok, why
+        assert res.upper_bound >= toy.truth()
+    assert kept.upper_bound < scratch.upper_bound and s1 < s0
+    ok, why = check_boxes(toy, kept)
+    assert "on 4 boxes" in why
+
+
+def _shared(cert):
+    return cert["tree"]["shared"]["columns"][0]
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda c: _shared(c)[len(_shared(c)) // 2].update(value=0.9 * _shared(c)[len(_shared(c)) // 2]["value"]),
+     "its shared pieces"),                                                         # a shared piece lowered
+    (lambda c: c["tree"].pop("shared"), "not covered|gap"),                         # the root's pieces removed
+    # the root's pieces moved to its lower half: checked on the half's box, where its scalings fail
+    (lambda c: c["tree"]["children"][0].update(shared=c["tree"].pop("shared")), "its shared pieces"),
+])
+def test_tampered_shared_pieces_are_rejected(damped_trees, change, message):
+    toy, runs = damped_trees
+    res = runs[True][0]
+    cert = copy.deepcopy(res.certificate)
+    change(cert)
+    ok, why = check_boxes(toy, Result(upper_bound=res.upper_bound, certificate=cert))
+    assert not ok
+    assert any(m in why for m in message.split("|")), why
+
+
+def test_shared_pieces_above_a_mu_leaf_are_rejected(damped_trees):
+    from vvbench.certificates import DGBoxes
+
+    toy, runs = damped_trees
+    cert = copy.deepcopy(runs[True][0].certificate)
+    leaf = {"kind": "dg-intervals", "version": 1, "value": 1.0, "band": [0.0, 1.0], "n_out": 1, "n_in": 1,
+            "structure": cert["tree"]["shared"]["structure"], "intervals": []}
+    tree = {"split": "wn", "at": 2.0, "shared": cert["tree"]["shared"],
+            "children": [{"leaf": leaf}, {"leaf": leaf}]}
+    boxes = DGBoxes.from_json({"kind": "dg-boxes", "version": 1, "value": 1.0, "tree": tree})
+    ok, why = check_boxes(toy, Result(upper_bound=10.0, certificate=boxes))
+    assert not ok and "shared pieces above" in why
+
+
 def test_a_tampered_leaf_is_rejected():
     toy = DampedModeH2Toy()
     res, _ = H2Bound(rel=0.05, max_boxes=2)._bound(toy, time.monotonic() + 600, seed=0)
@@ -109,6 +172,8 @@ def test_bad_settings_are_named():
         H2Bound(max_boxes=0).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
     with pytest.raises(ValueError, match=r"rel must lie in \(0, 1\), got 2"):
         H2Bound(rel=2).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
+    with pytest.raises(ValueError, match="inherit must be true or false, got 'yes please'"):
+        H2Bound(inherit="yes please").run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
 
 
 def test_dg_validate_leaves_h2_trees_to_dgcheck():

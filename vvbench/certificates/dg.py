@@ -237,15 +237,23 @@ class DGSplit:
     """A split node of a ``"dg-boxes"`` tree: parameter ``split`` cut at ``at``.
 
     ``children`` are the parts below and above ``at``, each a :class:`DGSplit`
-    or a leaf :class:`DGIntervals`.
+    or a leaf :class:`DGIntervals`.  ``shared`` (an H2 bound only) is an
+    :class:`vvbench.certificates.H2Cover` of this node's box whose pieces
+    every leaf below it also uses: a leaf's pieces and its ancestors'
+    together cover ``[0, inf]``, each proved on its own node's box, which
+    contains the leaf.
     """
 
     split: str
     at: float
     children: tuple
+    shared: Any = None
 
     def to_json(self) -> dict:
-        return {"split": self.split, "at": self.at, "children": [_node_json(c) for c in self.children]}
+        out = {"split": self.split, "at": self.at, "children": [_node_json(c) for c in self.children]}
+        if self.shared is not None:
+            out["shared"] = self.shared.to_json()
+        return out
 
 
 def _node_json(node) -> dict:
@@ -273,13 +281,26 @@ def _node(obj, where):
     name = _string(_field(obj, "split", where), _join(where, "split"))
     at = _number(_field(obj, "at", where), _join(where, "at"))
     children = _list(_field(obj, "children", where), _join(where, "children"), 2)
-    return DGSplit(name, at, tuple(_node(c, f"{where}.children[{i}]") for i, c in enumerate(children)))
+    shared = obj.get("shared")
+    if shared is not None:
+        from .h2 import H2Cover
+
+        if not (isinstance(shared, Mapping) and shared.get("kind") == H2Cover.kind):
+            raise CertificateError(f"{_join(where, 'shared')}: expected an \"h2-cover\" certificate")
+        try:
+            shared = H2Cover.from_json(shared)
+        except CertificateError as exc:
+            raise CertificateError(f"{where}.shared.{exc}") from None
+    return DGSplit(name, at, tuple(_node(c, f"{where}.children[{i}]") for i, c in enumerate(children)), shared)
 
 
 @dataclass(frozen=True, eq=False)
 class DGBoxes(CertificateRecord):
     """Kind ``"dg-boxes"``: a split tree of the parameter box, a :class:`DGIntervals` (or, for an H2
     bound, a :class:`vvbench.certificates.H2Cover`) on every leaf.
+
+    For an H2 bound a split node may hold ``"shared"`` pieces (:class:`DGSplit`): a
+    leaf's ``"h2-cover"`` then need only cover, with its ancestors' shared pieces, ``[0, inf]``.
 
     Attributes
     ----------
@@ -307,7 +328,9 @@ class DGBoxes(CertificateRecord):
         (a :class:`DGIntervals` or its JSON)."""
         def build(n):
             if n.children:
-                return DGSplit(n.names[n.split], float(n.at), tuple(build(c) for c in n.children))
+                shared = n.data.get("shared")
+                return DGSplit(n.names[n.split], float(n.at), tuple(build(c) for c in n.children),
+                               None if shared is None else _leaf(shared))
             return _leaf(n.data["certificate"])
 
         return cls(float(value), build(node))
@@ -321,17 +344,25 @@ class DGBoxes(CertificateRecord):
         CertificateError
             A split names a parameter not in ``ranges`` or a point not strictly inside its range.
         """
-        stack = [(self.tree, dict(ranges), "tree")]
+        for box, leaf, _ in self.paths(ranges):
+            yield box, leaf
+
+    def paths(self, ranges: Mapping[str, tuple]) -> Iterator[tuple[dict, Any, tuple]]:
+        """``(ranges, leaf, shared)`` of every leaf, as :meth:`boxes`, with ``shared`` the
+        ``(ranges, H2Cover)`` of its ancestors that have :attr:`DGSplit.shared` pieces, root first."""
+        stack = [(self.tree, dict(ranges), "tree", ())]
         while stack:
-            node, box, where = stack.pop()
+            node, box, where, above = stack.pop()
             if not isinstance(node, DGSplit):
-                yield box, node
+                yield box, node, above
                 continue
+            if node.shared is not None:
+                above = above + ((box, node.shared),)
             if node.split not in box:
                 raise CertificateError(f"{where}.split: expected one of {sorted(box)}, got {node.split!r}")
             lo, hi = box[node.split]
             if not lo < node.at < hi:
                 raise CertificateError(f"{where}.at: expected a point strictly inside {node.split} "
                                        f"[{lo!r}, {hi!r}], got {node.at!r}")
-            stack += [(node.children[1], dict(box, **{node.split: (node.at, hi)}), f"{where}.children[1]"),
-                      (node.children[0], dict(box, **{node.split: (lo, node.at)}), f"{where}.children[0]")]
+            stack += [(node.children[1], dict(box, **{node.split: (node.at, hi)}), f"{where}.children[1]", above),
+                      (node.children[0], dict(box, **{node.split: (lo, node.at)}), f"{where}.children[0]", above)]

@@ -104,10 +104,23 @@ class ColumnCover:
     solves: int = 0
     reused: int = 0
     message: str = ""
+    #: Pieces ``(lo, hi, level, power)`` proved on a larger box and kept here (:func:`h2_cover`'s
+    #: ``inherited``): with ``pieces`` they cover ``[0, inf]``.
+    kept: list[tuple] = field(default_factory=list)
+    #: Windows covered anew on a sub-box, and those whose new pieces were kept.
+    windows: int = 0
+    improved: int = 0
 
     @property
     def integral(self) -> float:
-        return sum(p.integral for p in self.pieces) if self.complete else math.inf
+        if not self.complete:
+            return math.inf
+        return sum(p.integral for p in self.pieces) + sum(piece_integral(*k) for k in self.kept)
+
+    def effective(self) -> list[tuple]:
+        """Every piece bounding the column, ``(lo, hi, level, power)``, in order: what a sub-box
+        inherits."""
+        return sorted(self.kept + [(p.lo, p.hi, p.level, p.power) for p in self.pieces])
 
 
 @dataclass
@@ -162,7 +175,8 @@ def strictly_proper_degree(lfr) -> int:
 
 
 def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf, max_solves: int | None = None,
-             dg: DGProblem | None = None, floor_share: float = FLOOR_SHARE, columns=None) -> H2Result:
+             dg: DGProblem | None = None, floor_share: float = FLOOR_SHARE, columns=None, inherited=None,
+             windows=None) -> H2Result:
     """Certified upper bound of ``sup_delta ||G(., delta)||_2`` over the box of ``lfr``.
 
     Parameters
@@ -186,6 +200,20 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
         The input columns to cover (all by default): a part of the work, for
         a worker; the result's ``value`` then bounds only their share of the
         squared norm.
+    inherited : mapping of int to list of tuple, optional
+        Per input column, pieces ``(lo, hi, level, power)`` proved on a box
+        that contains ``lfr``'s (a parent's :meth:`ColumnCover.effective`),
+        in order and covering ``[0, inf]``: a sub-box of a branch and bound.
+        The column is then covered anew only on its ``windows`` and keeps
+        the inherited pieces elsewhere (:attr:`ColumnCover.kept`); the
+        result's certificate holds the new pieces only, and is checked with
+        the parent's.
+    windows : mapping of int to list of tuple, optional
+        With ``inherited``: per column, the finite intervals ``(a, b)`` to
+        cover anew, each a run of whole inherited pieces (a column not named
+        keeps all of its own).  The new pieces of a window replace the
+        inherited ones when their integral is smaller; a window whose walk
+        fails short of the deadline or the solve cap keeps the inherited ones.
 
     Returns
     -------
@@ -205,7 +233,11 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
     out = H2Result()
     for j in (range(n_in) if columns is None else columns):
         left = None if max_solves is None else max_solves - out.solves
-        col = cover_column(lfr[:, j], estimate, k, rel, deadline, left, dg, floor_share, w_ref, n_in)
+        if inherited is None:
+            col = cover_column(lfr[:, j], estimate, k, rel, deadline, left, dg, floor_share, w_ref, n_in)
+        else:
+            col = _recover_column(lfr[:, j], inherited[j], (windows or {}).get(j, ()), estimate, k, rel,
+                                  deadline, left, dg, floor_share, w_ref, n_in)
         col.column = j
         out.columns.append(col)
         if not col.complete:
@@ -215,7 +247,44 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
     return out
 
 
-def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w_ref, n_in=1) -> ColumnCover:
+def _recover_column(col, pieces, windows, estimate, k, rel, deadline, max_solves, dg, floor_share, w_ref,
+                    n_in) -> ColumnCover:
+    """A column of :func:`h2_cover` on a sub-box: the inherited ``pieces``, the ``windows`` covered anew
+    where that lowers their integral."""
+    pieces = [tuple(float(x) for x in p[:3]) + (int(p[3]),) for p in pieces]
+    ends = {p[0] for p in pieces} | {p[1] for p in pieces}
+    if not pieces or pieces[0][0] != 0.0 or not math.isinf(pieces[-1][1]) \
+            or any(p[1] != q[0] for p, q in zip(pieces, pieces[1:])):
+        raise ValueError("the inherited pieces must cover [0, inf] in order, end to start")
+    out = ColumnCover(0)
+    runs, seen = [], set()
+    for a, b in sorted(windows):
+        if not (a in ends and b in ends and a < b and math.isfinite(b)):
+            raise ValueError(f"window ({a!r}, {b!r}) is not a finite run of whole inherited pieces")
+        inside = [i for i, p in enumerate(pieces) if a <= p[0] and p[1] <= b]
+        if seen.intersection(inside):
+            raise ValueError(f"window ({a!r}, {b!r}) overlaps another")
+        seen.update(inside)
+        runs.append((a, b, inside))
+    replaced = set()
+    for a, b, inside in runs:
+        left = None if max_solves is None else max_solves - out.solves
+        c = cover_column(col, estimate, k, rel, deadline, left, dg, floor_share, w_ref, n_in, window=(a, b))
+        out.solves, out.reused, out.windows = out.solves + c.solves, out.reused + c.reused, out.windows + 1
+        if not c.complete and c.message.startswith(STOPS):
+            out.message = c.message
+            return out
+        if c.complete and sum(p.integral for p in c.pieces) < sum(piece_integral(*pieces[i]) for i in inside):
+            out.pieces += c.pieces
+            out.improved += 1
+            replaced.update(inside)
+    out.kept = [p for i, p in enumerate(pieces) if i not in replaced]
+    out.complete = True
+    return out
+
+
+def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w_ref, n_in=1,
+                 window=None) -> ColumnCover:
     """Pieces bounding ``sup_delta |G(jw, delta)|`` of the one-column LFR ``col`` on ``[0, inf]``.
 
     From ``x0 = w_ref / 100`` (``w_ref``: the median frequency of the
@@ -235,7 +304,8 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
     the next span double.  Below ``x0`` the first interval (or a few more,
     downwards) reaches 0.  The last piece, of power ``m >= 1``, reaches
     infinity once its integral is below the floor's share (or ``rel``) of
-    the column's so far.
+    the column's so far.  With ``window = (a, b)``, finite, only ``[a, b]``
+    is covered, from ``a`` up (:func:`h2_cover`'s ``windows``).
     """
     cover = ColumnCover(0)
     last = {}  # power -> (frequency, bound, certificate) of the last scalings kept
@@ -335,60 +405,77 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
             why.append(f"the interval at {x:.9g} rad/s does not reach {e:.9g} rad/s")
         return why[0] if len(why) == 1 else "; ".join(why[:2])
 
-    x0 = 1e-2 * w_ref
+    def up(reach, p, span, end):
+        """Pieces from ``reach`` (``p``: a bound whose interval contains it) to ``end`` (``inf``:
+        until the tail reaches infinity)."""
+        so_far = sum(pc.integral for pc in cover.pieces)
+        while len(cover.pieces) < MAX_PIECES:
+            _, m, v, iv = p
+            if math.isinf(end) and math.isinf(iv.hi) and m >= 1:
+                tail = piece_integral(reach, math.inf, iv.value, m)
+                if tail <= max(floor_share * total / n_in, rel * so_far):
+                    cover.pieces.append(Piece(reach, math.inf, m, iv.value, iv.certificate))
+                    cover.complete = True
+                    return
+            e = min(iv.hi, reach + span, end)
+            q = advance(e, reach, 2 * span)
+            if isinstance(q, str):
+                if q.startswith(STOPS) or span < 1e-9 * max(reach, 1.0):
+                    cover.message = q
+                    return
+                span /= 4
+                continue
+            here = iv.value * e**-m
+            there = q[2] * e**-q[1]
+            # kept when its excess over the bound at its end is within the relative slack, the floor
+            # and the budget per piece
+            excess = (here**2 - ((1 + rel) ** 4 * there**2 + 2 * floor(e))) * (e - reach)
+            if e >= iv.hi or excess <= tau:
+                piece = Piece(reach, e, m, iv.value, iv.certificate)
+                cover.pieces.append(piece)
+                so_far += piece.integral
+                span = 2 * (e - reach)
+                reach, p = e, q
+                if reach >= end:
+                    cover.complete = True
+                    return
+            else:
+                span = (e - reach) / 4
+        cover.message = f"{MAX_PIECES} pieces: stopped at {reach:.6g} rad/s"
+
+    def down(x0, p):
+        """Pieces from ``x0`` (``p``: its bound) down to 0, in order; whether they reach it."""
+        low, q = x0, p
+        for _ in range(50):
+            _, m, _, iv = q
+            lo = max(iv.lo, 0.0)
+            cover.pieces.append(Piece(lo, low, m, iv.value, iv.certificate))
+            low = lo
+            if low <= 0:
+                cover.pieces.reverse()
+                return True
+            q = step(0.5 * low, 0, low)
+            if isinstance(q, str):
+                cover.message = q
+                return False
+        cover.message = f"the walk down from {x0:.6g} rad/s did not reach 0"
+        return False
+
+    a, b = (0.0, math.inf) if window is None else window
+    if a > 0:
+        p = advance(a, a, (b - a) / 4)
+        if isinstance(p, str):
+            cover.message = p
+        else:
+            up(a, p, (b - a) / 8, b)
+        return cover
+    # from 0: the D-G problem at 0 rad/s may have no solution; the walk starts above it
+    x0 = min(1e-2 * w_ref, 0.5 * b)
     p = step(x0, power(x0), x0)
     if isinstance(p, str):
         cover.message = p
-        return cover
-    # downwards to 0
-    low, q = x0, p
-    for _ in range(50):
-        _, m, _, iv = q
-        lo = max(iv.lo, 0.0)
-        cover.pieces.append(Piece(lo, low, m, iv.value, iv.certificate))
-        low = lo
-        if low <= 0:
-            break
-        q = step(0.5 * low, 0, low)
-        if isinstance(q, str):
-            cover.message = q
-            return cover
-    else:
-        cover.message = f"the walk down from {x0:.6g} rad/s did not reach 0"
-        return cover
-    cover.pieces.reverse()
-    reach, span = x0, x0
-    so_far = sum(pc.integral for pc in cover.pieces)
-    while len(cover.pieces) < MAX_PIECES:
-        _, m, v, iv = p
-        if math.isinf(iv.hi) and m >= 1:
-            tail = piece_integral(reach, math.inf, iv.value, m)
-            if tail <= max(floor_share * total / n_in, rel * so_far):
-                cover.pieces.append(Piece(reach, math.inf, m, iv.value, iv.certificate))
-                cover.complete = True
-                return cover
-        e = min(iv.hi, reach + span)
-        q = advance(e, reach, 2 * span)
-        if isinstance(q, str):
-            if q.startswith(STOPS) or span < 1e-9 * max(reach, 1.0):
-                cover.message = q
-                return cover
-            span /= 4
-            continue
-        here = iv.value * e**-m
-        there = q[2] * e**-q[1]
-        # kept when its excess over the bound at its end is within the relative slack, the floor
-        # and the budget per piece
-        excess = (here**2 - ((1 + rel) ** 4 * there**2 + 2 * floor(e))) * (e - reach)
-        if e >= iv.hi or excess <= tau:
-            piece = Piece(reach, e, m, iv.value, iv.certificate)
-            cover.pieces.append(piece)
-            so_far += piece.integral
-            span = 2 * (e - reach)
-            reach, p = e, q
-        else:
-            span = (e - reach) / 4
-    cover.message = f"{MAX_PIECES} pieces: stopped at {reach:.6g} rad/s"
+    elif down(x0, p):
+        up(x0, p, x0, b)
     return cover
 
 
