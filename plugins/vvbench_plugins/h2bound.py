@@ -56,7 +56,7 @@ SPLIT_SAMPLES, SPLIT_FREQUENCIES = 5, 240
 WINDOW_SAMPLES, WINDOW_POINTS = 32, 1
 #: A piece is covered anew where the envelope over the half is below the box's by more than
 #: ``WINDOW_RATIO x rel``, or where its level over the box's envelope is ``WINDOW_LOOSE`` times the
-#: column's median ratio.  (On req3/theta=0deg, halving w1: 3.4 s for the windows and 9 s for the
+#: column's median ratio.  (On req3/theta=0deg, halving w1: 0.5 s for the windows and 9 s for the
 #: cover, against 20 s from scratch, 0.2 % higher; marking pieces 1.03 times the median instead
 #: covered twice as many for 0.1 %.)
 WINDOW_RATIO, WINDOW_LOOSE = 3, 1.5
@@ -249,7 +249,10 @@ def _windows(problem, ranges, name, part, effective, rel, seed) -> dict:
     pts = [dict(o, **{name: x}) for o in others for x in xs]
     mids = [np.array([0.5 * (p[0] + p[1]) for p in pieces if math.isfinite(p[1])]) for pieces in effective]
     grid = np.unique(np.concatenate(mids))
-    H = np.linalg.norm(problem.freqresp(pts, grid), axis=-2)  # (points, frequencies, columns): one response
+    # modal evaluation, its guard relaxed: the eigenvectors' condition numbers are about 4e3 on the
+    # benchmark (the default guard falls back to a solve per frequency, 7 times slower), and these
+    # values only choose the windows (measured: 3e-13 from the solves' relative to their peak)
+    H = np.linalg.norm(problem.lft.freqresp(pts, grid, method="eig", max_cond=1e8), axis=-2)
     out = {}
     for j, pieces in enumerate(effective):
         finite = [i for i, p in enumerate(pieces) if math.isfinite(p[1])]
