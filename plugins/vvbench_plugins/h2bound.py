@@ -145,6 +145,10 @@ class H2Bound(Analyzer):
             if lower is not None and -ub <= (1 + self.tol) * lower:
                 why = f"within {self.tol:.3g} of the lower bound"
                 break
+            # (halves that keep their parents' pieces stay complete past the deadline or the cap)
+            if time.monotonic() > deadline or (cap is not None and solves >= cap):
+                why = "deadline" if time.monotonic() > deadline else f"{solves} D-G solves"
+                break
             if len(heap) >= self.max_boxes:
                 why = f"{self.max_boxes} boxes"
                 break

@@ -91,6 +91,18 @@ def test_no_window_keeps_every_inherited_piece(damped_parent):
     assert got.value == pytest.approx(parent.value, rel=1e-12)
 
 
+def test_a_sub_box_out_of_solves_keeps_its_inherited_pieces(damped_parent):
+    """At the solve cap the windows left keep the parent's pieces: still a bound of the sub-box."""
+    toy, parent, inherited = damped_parent
+    b = max(p[1] for p in inherited[0] if p[1] <= 2.0)
+    got = h2_cover(toy.lft.restrict({"wn": (2.0, 2.2)}), toy.truth(), rel=0.05, inherited=inherited,
+                   windows={0: [(0.0, b)]}, max_solves=1)
+    col = got.columns[0]
+    assert got.complete and col.stopped.startswith("gave up after 1 D-G solves")
+    assert col.kept == inherited[0] and not col.pieces
+    assert got.value == pytest.approx(parent.value, rel=1e-12)
+
+
 def test_bad_windows_and_inherited_pieces_are_named(damped_parent):
     toy, _, inherited = damped_parent
     pieces = inherited[0]

@@ -110,6 +110,9 @@ class ColumnCover:
     #: Windows covered anew on a sub-box, and those whose new pieces were kept.
     windows: int = 0
     improved: int = 0
+    #: Why the windows of a sub-box stopped early (the deadline, the solve cap), keeping the
+    #: inherited pieces on those left: the cover is complete, its bound looser.
+    stopped: str = ""
 
     @property
     def integral(self) -> float:
@@ -213,7 +216,9 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
         cover anew, each a run of whole inherited pieces (a column not named
         keeps all of its own).  The new pieces of a window replace the
         inherited ones when their integral is smaller; a window whose walk
-        fails short of the deadline or the solve cap keeps the inherited ones.
+        fails keeps the inherited ones, and at the deadline or the solve cap
+        so do all the windows left (the cover stays complete; the columns'
+        :attr:`ColumnCover.stopped` say why).
 
     Returns
     -------
@@ -272,8 +277,9 @@ def _recover_column(col, pieces, windows, estimate, k, rel, deadline, max_solves
         c = cover_column(col, estimate, k, rel, deadline, left, dg, floor_share, w_ref, n_in, window=(a, b))
         out.solves, out.reused, out.windows = out.solves + c.solves, out.reused + c.reused, out.windows + 1
         if not c.complete and c.message.startswith(STOPS):
-            out.message = c.message
-            return out
+            # the inherited pieces still bound the sub-box: the windows left keep them
+            out.stopped = c.message
+            break
         if c.complete and sum(p.integral for p in c.pieces) < sum(piece_integral(*pieces[i]) for i in inside):
             out.pieces += c.pieces
             out.improved += 1
