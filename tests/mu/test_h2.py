@@ -54,7 +54,7 @@ def test_damped_mode_envelope_shrinks_on_smaller_boxes():
     for a, v in zip(cuts[:-1], parts):
         assert v >= 1 / math.sqrt(4 * toy.zeta * a**3)
     # the frequency-wise envelope of a quarter of the sweep is much closer to its worst member
-    # (measured: 3.33 for the whole box, 2.49 to 1.84 for the quarters; the walk's pieces differ
+    # (measured: 3.67 for the whole box, 2.46 to 1.84 for the quarters; the walk's pieces differ
     # from box to box, so a part's bound is not below its parent's by construction)
     assert toy.truth() <= max(parts) < 0.85 * whole
 
