@@ -220,7 +220,7 @@ def check_boxes(problem, result) -> tuple[bool, str]:
     cert = result.certificate
     cert = cert if isinstance(cert, DGBoxes) else DGBoxes.from_json(cert)
     full = {p.name: (p.low, p.high) for p in problem.parameters}
-    leaves, shared = 0, {}  # id of a shared cover -> its checked pieces, checked once
+    leaves, shared = 0, {}  # (shared cover, its box) -> its checked pieces, checked once
     for ranges, leaf, above in cert.paths(full):
         sub = _Box(problem, ranges) if ranges != full else problem
         if not isinstance(leaf, H2Cover):
@@ -228,13 +228,14 @@ def check_boxes(problem, result) -> tuple[bool, str]:
                 return False, f"box {_box(ranges)}: shared pieces above a \"dg-intervals\" leaf"
             ok, why = check(sub, Result(upper_bound=result.upper_bound, certificate=leaf))
         else:
-            for box, cover in above:
-                if id(cover) not in shared:
+            keys = [(id(cover), tuple(sorted(box.items()))) for box, cover in above]
+            for key, (box, cover) in zip(keys, above):
+                if key not in shared:
                     try:
-                        shared[id(cover)] = _h2_pieces(_Box(problem, box) if box != full else problem, cover)
+                        shared[key] = _h2_pieces(_Box(problem, box) if box != full else problem, cover)
                     except Rejected as exc:
                         return False, f"box {_box(box)}, its shared pieces: {exc}"
-            ok, why = answered(_check_h2)(sub, result.upper_bound, leaf, [shared[id(c)] for _, c in above])
+            ok, why = answered(_check_h2)(sub, result.upper_bound, leaf, [shared[k] for k in keys])
         if not ok:
             return False, f"box {_box(ranges)}: {why}"
         leaves += 1

@@ -146,8 +146,9 @@ class H2Bound(Analyzer):
                 why = f"within {self.tol:.3g} of the lower bound"
                 break
             # (halves that keep their parents' pieces stay complete past the deadline or the cap)
-            if time.monotonic() > deadline or (cap is not None and solves >= cap):
-                why = "deadline" if time.monotonic() > deadline else f"{solves} D-G solves"
+            late = time.monotonic() > deadline
+            if late or (cap is not None and solves >= cap):
+                why = "deadline" if late else f"{solves} D-G solves"
                 break
             if len(heap) >= self.max_boxes:
                 why = f"{self.max_boxes} boxes"
@@ -155,14 +156,13 @@ class H2Bound(Analyzer):
             name = _split_parameter(problem, worst)
             ranges = worst.ranges()
             lo, hi = ranges[name]
-            parts = []
-            for r in ((lo, 0.5 * (lo + hi)), (0.5 * (lo + hi), hi)):
-                inherited = windows = None
-                if self.inherit:
-                    inherited = worst.data["effective"]
-                    windows = _windows(problem, ranges, name, r, inherited, self.rel, seed)
+            parts, halves = [], ((lo, 0.5 * (lo + hi)), (0.5 * (lo + hi), hi))
+            inherited = worst.data["effective"] if self.inherit else None
+            windows = (_windows(problem, ranges, name, halves, inherited, self.rel, seed) if self.inherit
+                       else [None, None])
+            for r, win in zip(halves, windows):
                 c = _cover(problem.lft.restrict(dict(ranges, **{name: r})), estimate, self.rel, deadline, workers,
-                           None if cap is None else cap - solves, inherited, windows)
+                           None if cap is None else cap - solves, inherited, win)
                 solves += c["solves"]
                 if c["message"]:
                     why = f"a half of the worst box along {name} was not covered ({c['message']})"
@@ -233,9 +233,10 @@ def _cover_columns(lfr, estimate, rel, deadline, columns, max_solves=None, inher
             "solves": got.solves, "message": got.message}
 
 
-def _windows(problem, ranges, name, part, effective, rel, seed) -> dict:
-    """Per column, the runs of the parent's ``effective`` pieces worth covering anew on the part of
-    the box ``ranges`` where ``name`` lies in ``part``: where the gain's envelope over the part is
+def _windows(problem, ranges, name, parts, effective, rel, seed) -> list[dict]:
+    """For each of ``parts`` (ranges of ``name``), per column, the runs of the parent's ``effective``
+    pieces worth covering anew on the part of the box ``ranges`` where ``name`` lies in the part,
+    from one sampled response: where the gain's envelope over the part is
     below the box's by more than ``WINDOW_RATIO x rel``, which the parent's pieces cannot follow,
     and where a piece's level stands out over the box's envelope (:data:`WINDOW_LOOSE`).
 
@@ -249,7 +250,6 @@ def _windows(problem, ranges, name, part, effective, rel, seed) -> dict:
     others = [centre] + [{n: rng.uniform(a, b) for n, (a, b) in ranges.items()} for _ in range(WINDOW_POINTS)]
     lo, hi = ranges[name]
     xs = np.linspace(lo, hi, WINDOW_SAMPLES)
-    inside = (xs >= part[0]) & (xs <= part[1])
     pts = [dict(o, **{name: x}) for o in others for x in xs]
     mids = [np.array([0.5 * (p[0] + p[1]) for p in pieces if math.isfinite(p[1])]) for pieces in effective]
     grid = np.unique(np.concatenate(mids))
@@ -257,11 +257,16 @@ def _windows(problem, ranges, name, part, effective, rel, seed) -> dict:
     # benchmark (the default guard falls back to a solve per frequency, 7 times slower), and these
     # values only choose the windows (measured: 3e-13 from the solves' relative to their peak)
     H = np.linalg.norm(problem.lft.freqresp(pts, grid, method="eig", max_cond=1e8), axis=-2)
+    return [_part_windows(H, grid, mids, effective, (xs >= a) & (xs <= b), len(others), rel) for a, b in parts]
+
+
+def _part_windows(H, grid, mids, effective, inside, n_others, rel) -> dict:
+    """:func:`_windows` of one part, the samples of the split parameter in it marked ``inside``."""
     out = {}
     for j, pieces in enumerate(effective):
         finite = [i for i, p in enumerate(pieces) if math.isfinite(p[1])]
         w = mids[j]
-        g = H[:, np.searchsorted(grid, w), j].reshape(len(others), len(xs), len(w))
+        g = H[:, np.searchsorted(grid, w), j].reshape(n_others, inside.size, len(w))
         ratio = (g.max(axis=1) / np.maximum(g[:, inside].max(axis=1), 1e-300)).max(axis=0)
         # and where the parent's own level stands out over its sampled envelope (the pieces of a
         # walk that recovers from a failed step carry the slack of the ladder's last rungs)

@@ -84,6 +84,20 @@ def test_a_sub_box_keeps_its_parents_pieces_outside_its_windows(damped_parent):
     assert 1 / math.sqrt(4 * toy.zeta * 2.0**3) <= got.value < parent.value
 
 
+def test_a_window_above_0_is_covered_from_its_start(damped_parent):
+    """wn in [1.8, 2]: above 2 rad/s its gain falls where the parent's envelope still holds the
+    peaks of wn > 2; a window from about 2 to 2.34 rad/s is covered anew, end to end."""
+    toy, parent, inherited = damped_parent
+    ends = sorted({p[0] for p in inherited[0]})
+    a, b = min(ends, key=lambda x: abs(x - 2.0)), min(ends, key=lambda x: abs(x - 2.34))
+    got = h2_cover(toy.lft.restrict({"wn": (1.8, 2.0)}), toy.truth(), rel=0.05, inherited=inherited,
+                   windows={0: [(a, b)]})
+    col = got.columns[0]
+    assert got.complete and col.improved == 1 and not col.stopped
+    assert min(p.lo for p in col.pieces) == a and max(p.hi for p in col.pieces) == b
+    assert 1 / math.sqrt(4 * toy.zeta * 1.8**3) <= got.value < parent.value
+
+
 def test_no_window_keeps_every_inherited_piece(damped_parent):
     toy, parent, inherited = damped_parent
     got = h2_cover(toy.lft.restrict({"wn": (2.0, 2.2)}), toy.truth(), rel=0.05, inherited=inherited)

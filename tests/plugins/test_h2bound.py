@@ -101,11 +101,9 @@ def test_halves_that_keep_their_parents_pieces_are_checked_and_tighter(damped_tr
     assert "shared" in kept.certificate["tree"] and "shared" not in scratch.certificate["tree"]
     for res in (scratch, kept):
         ok, why = check_boxes(toy, res)
-        assert ok, why
+        assert ok and "on 4 boxes" in why, why
         assert res.upper_bound >= toy.truth()
     assert kept.upper_bound < scratch.upper_bound and s1 < s0
-    ok, why = check_boxes(toy, kept)
-    assert "on 4 boxes" in why
 
 
 def _shared(cert):
@@ -113,11 +111,13 @@ def _shared(cert):
 
 
 @pytest.mark.parametrize("change, message", [
-    (lambda c: _shared(c)[len(_shared(c)) // 2].update(value=0.9 * _shared(c)[len(_shared(c)) // 2]["value"]),
-     "its shared pieces"),                                                         # a shared piece lowered
+    # a shared piece lowered to 0.3 of its level: a level is at most 2.4 times its D-G bound (the
+    # ladder's slack 4 rel at rel 0.05, times the nominal's rise), so this one is below the gain
+    (lambda c: _shared(c)[len(_shared(c)) // 2].update(value=0.3 * _shared(c)[len(_shared(c)) // 2]["value"]),
+     "its shared pieces"),
     (lambda c: c["tree"].pop("shared"), "not covered|gap"),                         # the root's pieces removed
     # the root's pieces moved to its lower half: checked on the half's box, where its scalings fail
-    (lambda c: c["tree"]["children"][0].update(shared=c["tree"].pop("shared")), "its shared pieces"),
+    (lambda c: c["tree"]["children"][0].update(shared=c["tree"].pop("shared")), "its shared pieces|gap"),
 ])
 def test_tampered_shared_pieces_are_rejected(damped_trees, change, message):
     toy, runs = damped_trees

@@ -469,9 +469,12 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
 
     a, b = (0.0, math.inf) if window is None else window
     if a > 0:
-        p = advance(a, a, (b - a) / 4)
+        # at the window's start there is no piece below to step back into (advance's retries)
+        p = step(a, power(a), (b - a) / 4)
         if isinstance(p, str):
             cover.message = p
+        elif not p[3].lo <= a < p[3].hi:
+            cover.message = f"the interval at {a:.9g} rad/s does not contain it"
         else:
             up(a, p, (b - a) / 8, b)
         return cover
