@@ -112,6 +112,8 @@ def test_a_bad_cover_proves_a_violation_that_no_single_frequency_shows():
                                                                        seed=1)) for c in (0, 16)}
     for r in runs.values():
         assert r.probability.lower <= toy.truth() <= r.probability.upper
+        # the running totals (history, target-width stop) count every decided box, cover pieces too
+        assert r.certificate["history"][-1][1] == pytest.approx(r.probability.lower, rel=1e-9, abs=1e-12)
     r = runs[16]
     assert r.probability.lower > runs[0].probability.lower
     pieces = int(next(m for m in r.messages if "bad pieces" in m).split("bad pieces ")[1].split(",")[0])

@@ -149,8 +149,9 @@ class BranchAndBound:
                 if box.status != BAD and self.cfg.bad_cover and not self._out_of_budget():
                     proved, left = prover.bad_cover(box, self.cfg.bad_cover)
                     if box.children:  # the cover split the box: its pieces replace the split below
-                        for piece in proved:
+                        for piece in proved:  # new boxes: never queued, so not yet priced
                             piece.status = BAD
+                            piece.prob = self.folding.probability(piece.lo, piece.hi)
                             self._decided(piece)
                         for piece in left:
                             self._queued(piece)
