@@ -325,12 +325,16 @@ class DGBoxes(CertificateRecord):
     @classmethod
     def from_split_tree(cls, value: float, node) -> "DGBoxes":
         """From a :class:`vvbench.lft.Box` split tree whose leaves hold ``data["certificate"]``
-        (a :class:`DGIntervals` or its JSON)."""
+        (a :class:`DGIntervals` or its JSON), split nodes optionally ``data["shared"]`` (an
+        :class:`vvbench.certificates.H2Cover` or its JSON)."""
+        from .h2 import H2Cover
+
         def build(n):
             if n.children:
                 shared = n.data.get("shared")
-                return DGSplit(n.names[n.split], float(n.at), tuple(build(c) for c in n.children),
-                               None if shared is None else _leaf(shared))
+                if shared is not None and not isinstance(shared, H2Cover):
+                    shared = H2Cover.from_json(shared)  # an "h2-cover" only, as when read from JSON
+                return DGSplit(n.names[n.split], float(n.at), tuple(build(c) for c in n.children), shared)
             return _leaf(n.data["certificate"])
 
         return cls(float(value), build(node))

@@ -107,11 +107,6 @@ class H2Cover(CertificateRecord):
             columns.append(tuple(pieces))
         return cls(value, n_out, n_in, structure, tuple(columns))
 
-    def bound(self) -> float:
-        """``sqrt((1/pi) sum of the pieces' integrals)``: the value the pieces give (they do not overlap
-        when :func:`vvbench.mu.h2_cover` made them; a checker takes the least bound where they do)."""
-        return math.sqrt(sum(p.integral for col in self.columns for p in col) / math.pi)
-
     @classmethod
     def from_pieces(cls, value: float, columns, structure: BlockStructure, n_out: int, n_in: int) -> "H2Cover":
         """From the pieces of :func:`vvbench.mu.h2_cover` (objects with ``lo, hi, power, level, certificate``,
