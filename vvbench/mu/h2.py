@@ -307,7 +307,8 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
     excess over the bound at its end, beyond ``(1 + rel)^4`` in the square
     and the floor, is within the budget per piece ``rel x integral /
     (PIECES x columns)``; else the span is divided by 4.  A kept piece lets
-    the next span double.  Below ``x0`` the first interval (or a few more,
+    the next span double; one cut short by its own interval's end shrinks
+    it by 4 at most.  Below ``x0`` the first interval (or a few more,
     downwards) reaches 0.  The last piece, of power ``m >= 1``, reaches
     infinity once its integral is below the floor's share (or ``rel``) of
     the column's so far.  With ``window = (a, b)``, finite, only ``[a, b]``
@@ -440,7 +441,11 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
                 piece = Piece(reach, e, m, iv.value, iv.certificate)
                 cover.pieces.append(piece)
                 so_far += piece.integral
-                span = 2 * (e - reach)
+                # a piece cut short by its certificate's own interval says little of the next span
+                # (on the benchmark the next certificate's interval often ends 1e-8 rad/s further):
+                # a span that followed it would take some twenty doublings to grow back, so it
+                # shrinks by 4 at most
+                span = 2 * (e - reach) if e < iv.hi else max(span / 4, 2 * (e - reach))
                 reach, p = e, q
                 if reach >= end:
                     cover.complete = True
