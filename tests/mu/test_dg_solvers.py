@@ -67,6 +67,23 @@ def test_fast_at_least_as_tight_as_cvxpy(name, freqs):
         assert a.value >= lb
 
 
+def test_small_gain_bound_reaches_the_optimum():
+    """A gain of 1e-2 (gamma^2 ~ 1e-4) is solved to the optimum, not to a tolerance absolute in
+    gamma^2.  Req3's first noise column at 10.6 rad/s: the local search's lower bound of the
+    worst-case gain is 9.155e-3, Clarabel's D-G bound 9.156e-3, so the D-G optimum lies within
+    1e-4 of the lower bound; the fast solver's bound must be within 1e-3 of it (its tolerance is
+    1e-4 relative), where a tolerance absolute in gamma^2 gave 1.117e-2."""
+    from vvbench.mu import Sweeper
+
+    col = vvbench.problem("req3/theta=0deg@optimal").lft[:, 0]
+    n_out = col.shape[0]
+    fast = Sweeper(col, dg=DGProblem(col.structure, n_out, 1))
+    M = fast.matrix(10.6)
+    got = fast.solve(M, 10.6).value
+    lb = worst_case_gain_lower_bound(M, col.structure, n_out, 1).value
+    assert lb <= got <= (1 + 1e-3) * lb
+
+
 def test_clarabel_direct_is_certified():
     st, Mw, p, m = _case("req2/theta=-15deg", [11.73])
     a = DGProblem(st, p, m, solver="clarabel-direct").upper_bound(Mw[0])
