@@ -45,7 +45,7 @@ from vvbench import Analyzer, Budget, Result, hookimpl
 from vvbench.analysis import Clock, family_result, run_in_workers, worst_case_search
 from vvbench.certificates import DGBoxes, H2Cover, piece_integral
 from vvbench.lft import Box
-from vvbench.mu import DGProblem, h2_cover, strictly_proper_degree
+from vvbench.mu import h2_cover, strictly_proper_degree
 
 #: Share of a problem's time given to the worst-case search before the covers.
 SEARCH_SHARE = 0.1
@@ -225,8 +225,7 @@ def _cover(lfr, estimate, rel, deadline, workers, max_solves=None, inherited=Non
 def _cover_columns(lfr, estimate, rel, deadline, columns, max_solves=None, inherited=None, windows=None) -> dict:
     """A worker's part of :func:`_cover`: the pieces of ``columns``, as JSON."""
     n_out = lfr.shape[0]
-    dg = DGProblem(lfr.structure, n_out, 1, fallback=False)  # no solve ten times longer near the deadline
-    got = h2_cover(lfr, estimate, rel, deadline=deadline, max_solves=max_solves, dg=dg, columns=columns,
+    got = h2_cover(lfr, estimate, rel, deadline=deadline, max_solves=max_solves, columns=columns,
                    inherited=inherited, windows=windows)
     part = H2Cover.from_pieces(0.0, [c.pieces for c in got.columns], lfr.structure, n_out, len(got.columns))
     return {"certificate": part.to_json(), "effective": [c.effective() for c in got.columns],
