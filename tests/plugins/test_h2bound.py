@@ -195,3 +195,20 @@ def test_the_evaluation_budget_bounds_the_run():
     assert full.upper_bound >= toy.truth() and full.evaluations <= 2000
     ok, why = check_h2(toy, full)
     assert ok, why
+
+
+@pytest.mark.slow
+def test_a_benchmark_column_cover_is_accepted():
+    """Req3 at theta = 0, the first noise input, walked as in the member's cover (its estimate, the
+    worst case 0.122321, and the budget of six columns): the checker accepts every piece.  Its gain
+    falls to 1e-4 at low frequency, where scalings solved at scale 1 without their floor scaled
+    along came out 1e-12 small, and the checker rejected a piece at 0.028 rad/s."""
+    import types
+
+    p = vvbench.problem("req3/theta=0deg@optimal")
+    got = h2_cover(p.lft, 0.122321, columns=[0])
+    assert got.complete, got.message
+    col = p.lft[:, 0]
+    one = types.SimpleNamespace(id="req3/theta=0deg@optimal, column 1", norm="h2", lft=col)
+    ok, why = check_h2(one, Result(upper_bound=got.value, certificate=got.certificate(col.structure, *col.shape)))
+    assert ok, why

@@ -66,13 +66,6 @@ FLOOR_SHARE = 1e-3
 #: (whose output rows are C A^3, 1e11 times C's) were measured to have no finite solution above
 #: 477 rad/s; s^2 G, falling as 1/w there, reaches infinity as well.
 MAX_POWER = 2
-#: Stopping tolerance of the D-G solves (:class:`DGProblem`'s ``solver_opts``; the gain problem is
-#: solved at scale 1, so it is about relative in gamma^2).  Scalings short of the optimum by this
-#: much are more centred and hold on longer intervals.  Measured on the boxes of req3/theta=0deg
-#: and theta=90deg (rel 0.01, two workers): 0.136129 and 0.125372 in 28 and 20 s, against 0.136641
-#: and 0.125045 in 32 and 25 s at 1e-4; on theta=0deg's dominant column alone the integral was
-#: 5.053e-2, 5.031e-2 and 5.123e-2 at 1e-3, 3e-3 and 1e-2.
-SOLVER_TOL = 3e-3
 #: Guard against a walk that stalls.
 MAX_PIECES = 4000
 #: ``(inflation of the box, slack of the level in units of rel)`` tried per frequency, first to last:
@@ -205,8 +198,7 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
         D-G solves after which it stops, incomplete.
     dg : DGProblem, optional
         Compiled D-G problem of ``lfr``'s structure with one input column
-        (default: one without fallback solver, stopping at
-        :data:`SOLVER_TOL`).
+        (default: one without fallback solver).
     columns : sequence of int, optional
         The input columns to cover (all by default): a part of the work, for
         a worker; the result's ``value`` then bounds only their share of the
@@ -241,7 +233,7 @@ def h2_cover(lfr, estimate: float, rel: float = REL, deadline: float = math.inf,
     if dg is None or (dg.structure, dg.n_out, dg.n_in) != (lfr.structure, n_out, 1):
         # no fallback solver: where the IPM breaks down the next rung of LADDER is tried, rather
         # than a solve ten times longer that may overrun the deadline
-        dg = DGProblem(lfr.structure, n_out, 1, fallback=False, solver_opts={"tol": SOLVER_TOL})
+        dg = DGProblem(lfr.structure, n_out, 1, fallback=False)
     w_ref = _reference_frequency(lfr)
     out = H2Result()
     for j in (range(n_in) if columns is None else columns):

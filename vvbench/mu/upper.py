@@ -316,46 +316,21 @@ class DGProblem:
         def keep(c):
             return c if c is not None and (best is None or c.value < best.value) else best
 
-        # the solve at gain scale 1: the solvers' tolerances mix absolute and relative terms
-        # (``|p - d| / (1 + |p| + |d|)``), and with the objective gamma^2 ~ 1e-4 (Req3's columns)
-        # "solved" left the bound 20 % above the optimum (10.6 rad/s, column 1)
-        g0 = self._gain_scale(N0)
-        Ng = N0.copy()
-        Ng[self.structure.cols:] /= g0
-
-        def unscaled(D, G):
-            # (D, G) proving gamma for Ng prove g0 gamma for N0 as (g0^2 D, g0^2 G): the LMI
-            # multiplied by g0^2, G acting on the parameter channels only
-            return [g0**2 * x for x in D], [None if g is None else g0**2 * g for g in G]
-
-        D, G, status = self._solve(Ng, d=d)
+        D, G, status = self._solve(N0, d=d)
         statuses.append(status)
         if D is not None:
-            best = keep(self._gain_certificate(M, N0, scaling, *unscaled(D, G)))
+            best = keep(self._gain_certificate(M, N0, scaling, D, G))
         if self._direct() and self.fallback and (best is None or not np.isfinite(best.value)):
             # the IPM broke down (seen on req1): the same SDP through Clarabel
             if not hasattr(self, "_clarabel"):
                 self._clarabel = ClarabelSDP(self._basis, self._floor)
-            x, status, _ = self._clarabel.solve(Ng)
+            x, status, _ = self._clarabel.solve(N0)
             statuses.append(f"clarabel-direct: {status}")
             if x.size == self._basis.n and np.all(np.isfinite(x)):
-                best = keep(self._gain_certificate(M, N0, scaling, *unscaled(*self._basis.scalings(x))))
+                best = keep(self._gain_certificate(M, N0, scaling, *self._basis.scalings(x)))
         if best is None or not np.isfinite(best.value):
             best = keep(osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind))
         return best
-
-    def _gain_scale(self, N0) -> float:
-        """The scale of a small gain problem at ``N0``: the nominal gain ``||N0_22||`` (a lower bound
-        of the worst case), else the performance rows' norm, at most 1.
-
-        Only small gains are scaled up: there the tolerances are absolute in gamma^2.  (Scaling a
-        large one down would scale its ``D`` down towards the solver's floor ``D >= 1e-6 I``.)
-        """
-        r, c = self.structure.cols, self.structure.rows
-        for g in (np.linalg.norm(N0[r:, c:], 2), np.linalg.norm(N0[r:], 2)):
-            if np.isfinite(g) and g > 1e-150:
-                return min(1.0, float(g))
-        return 1.0
 
     def _mu_bisection(self, M, N0, scaling, best, lower, rtol, max_iter, statuses):
         """Bisection on the level ``beta`` of the homogeneous mu LMI, from ``[lower, best.value]``.
