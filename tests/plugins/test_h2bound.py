@@ -67,7 +67,7 @@ def test_checker_rejects_an_upper_bound_below_the_certificate(first_order):
 
 def test_branch_and_bound_closes_on_a_damped_mode():
     """1 / (s^2 + 2 zeta wn s + wn^2), wn in [1.8, 2.2]: the worst case 1.46385 lies far below the
-    frequency-wise envelope of the box (3.67 at rel = 0.05); the bound of the split boxes falls towards it."""
+    box's cover (3.09 at rel = 0.05); the bound of the split boxes falls towards it."""
     toy = DampedModeH2Toy()
     ubs = []
     for boxes in (1, 4):
@@ -77,7 +77,7 @@ def test_branch_and_bound_closes_on_a_damped_mode():
         ok, why = (check_boxes if boxes > 1 else check_h2)(toy, res)
         assert ok, why
         ubs.append(res.upper_bound)
-    assert ubs[1] < 0.8 * ubs[0]  # measured: 3.67 -> 2.26
+    assert ubs[1] < 0.8 * ubs[0]  # measured: 3.09 -> 2.08
 
 
 @pytest.fixture(scope="module")

@@ -52,7 +52,7 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
 LEFT_OUT: dict[str, tuple[str, ...]] = {
     "mu-grid": ("req2/grid1001@optimal",),
     # The suite's one H2 problem is the full set, theta free: a member's cover (theta fixed) takes
-    # 36 s of two cores, but the full set's did not end in 15 minutes, and a loose one (rel = 0.2)
+    # 30 to 45 s of two cores, but the full set's did not end in 15 minutes, and a loose one (rel = 0.2)
     # found no D-G bound at 6.12 rad/s after 949 s, so within the suite h2-bound would only repeat
     # wcsearch's lower bound (README: run a member alone).
     "h2-bound": ("req3@optimal",),
