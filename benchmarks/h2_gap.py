@@ -1,6 +1,6 @@
 """Where a frequency-domain bound of the worst-case H2 norm loses: sampled envelopes of one problem.
 
-Run (about 3 minutes on the project's 2-core machine)::
+Run (about 2 minutes on the project's 2-core machine, 2 more with ``--cover``)::
 
     python benchmarks/h2_gap.py [PROBLEM] [--points N] [--cover REL]
 
@@ -48,22 +48,20 @@ BATCH = 64
 
 
 def envelopes(problem, units, w):
-    """Per sample its squared norm's integrand, per frequency the maximum over samples of
-    ``||G||_F^2`` and of each column's ``|G e_j|^2``: ``(h2 per sample, env (F,), colenv (F, m))``."""
+    """Per sample the integrand ``||G(jw)||_F^2`` of its squared norm, and per frequency the
+    maximum over samples of each column's ``|G e_j|^2``: ``(f (N, F), colenv (F, m))``."""
     pars = problem.parameters
     lo = np.array([q.low for q in pars], float)
     hi = np.array([q.high for q in pars], float)
     X = lo + units * (hi - lo)
-    env, colenv, norms = np.zeros(len(w)), np.zeros((len(w), problem.shape[1])), []
+    colenv, f = np.zeros((len(w), problem.shape[1])), []
     for k in range(0, len(X), BATCH):
         batch = {q.name: X[k:k + BATCH, i] for i, q in enumerate(pars)}
         H = problem.lft.freqresp(batch, w, method="eig", max_cond=1e8)  # (B, F, p, m)
         c = (np.abs(H) ** 2).sum(axis=2)
-        f = c.sum(axis=2)
-        env = np.maximum(env, f.max(axis=0))
         colenv = np.maximum(colenv, c.max(axis=0))
-        norms.extend(np.sqrt(np.trapezoid(f, w, axis=1) / np.pi))
-    return np.array(norms), env, colenv
+        f.append(c.sum(axis=2))
+    return np.vstack(f), colenv
 
 
 def samples(rng, n_par, points, fixed=None):
@@ -96,11 +94,14 @@ def main(argv=None):
 
     t0 = time.perf_counter()
     u = samples(rng, len(names), args.points)
-    norms, env, colenv = envelopes(p, u, w)
+    f, colenv = envelopes(p, u, w)
+    env = f.max(axis=0)
+    norms = np.sqrt(np.trapezoid(f, w, axis=1) / np.pi)
     worst = float(norms.max())
     at = u[norms.argmax()]
     print(f"{args.problem}: {len(u)} samples, {len(w)} frequencies ({time.perf_counter() - t0:.0f} s)")
-    print("worst sample: " + ", ".join(f"{n}={q.low + a * (q.high - q.low):.6g}" for n, q, a in zip(names, p.parameters, at)))
+    print("worst sample: " + ", ".join(f"{q.name}={q.low + a * (q.high - q.low):.6g}"
+                                       for q, a in zip(p.parameters, at)))
     print()
     print("| quantity | value | over the worst sample |")
     print("|---|---|---|")
@@ -124,7 +125,8 @@ def main(argv=None):
             sampled = np.trapezoid(colenv[:, col.column], w)
             print(f"| {col.column + 1} | {np.sqrt(col.integral / sampled):.4f} | {len(col.pieces)} |")
 
-    # the halves along each parameter, from the same samples (the corners sit in both halves' ends)
+    # the halves along each parameter, from the same samples' responses (the corners sit in both
+    # halves' ends)
     print()
     print("| parameter | lower half | upper half | fixed (cumulative) at the worst sample's value |")
     print("|---|---|---|---|")
@@ -132,15 +134,14 @@ def main(argv=None):
     for i, n in enumerate(names):
         vals = []
         for inside in (u[:, i] <= 0.5, u[:, i] >= 0.5):
-            _, e, _ = envelopes(p, u[inside], w)
-            vals.append(value(e))
+            vals.append(value(f[inside].max(axis=0)))
         halves[n] = vals
     # fixed in the order of their worse halves, lowest first
     fixed, rows = {}, []
     for i in sorted(range(len(names)), key=lambda i: max(halves[names[i]])):
         fixed[i] = at[i]
-        _, e, _ = envelopes(p, samples(rng, len(names), args.points // 2, fixed), w)
-        rows.append((i, value(e)))
+        f_fixed, _ = envelopes(p, samples(rng, len(names), args.points // 2, fixed), w)
+        rows.append((i, value(f_fixed.max(axis=0))))
     cumulative = {i: v for i, v in rows}
     order = {i: k + 1 for k, (i, _) in enumerate(rows)}
     for i, n in enumerate(names):
