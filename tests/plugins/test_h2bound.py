@@ -201,8 +201,9 @@ def test_the_evaluation_budget_bounds_the_run():
 def test_a_benchmark_column_cover_is_accepted():
     """Req3 at theta = 0, the first noise input, walked as in the member's cover (its estimate, the
     worst case 0.122321, and the budget of six columns): the checker accepts every piece.  Its gain
-    falls to 1e-4 at low frequency, where scalings solved at scale 1 without their floor scaled
-    along came out 1e-12 small, and the checker rejected a piece at 0.028 rad/s."""
+    falls to 1e-4 at low frequency; with the gain problem solved at scale 1 the checker rejected a
+    piece at 0.028 rad/s there (the cover tested each certificate at its interval's sample points,
+    the checker tests each piece at its own)."""
     import types
 
     p = vvbench.problem("req3/theta=0deg@optimal")

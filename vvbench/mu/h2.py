@@ -435,8 +435,8 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
             here = iv.value * e**-m
             there = q[2] * e**-q[1]
             # kept when its excess over the bound at its end is within the relative slack, the floor
-            # and the budget per piece; also when it ends at its own interval's end, which need not
-            # be where the gain reaches the level (a crossing in the parameter channels, a pole)
+            # and the budget per piece, a piece that ends at its own interval's end as well: that
+            # end need not be where the gain reaches the level
             excess = (here**2 - ((1 + rel) ** 4 * there**2 + 2 * floor(e))) * (e - reach)
             if excess <= tau:
                 piece = Piece(reach, e, m, iv.value, iv.certificate)
