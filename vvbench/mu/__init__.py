@@ -34,7 +34,7 @@ from .upper import DGProblem, UpperBound, refine_certificate, upper_bound, worst
 from .cover import Cover, Sweeper, cover_band, cover_certificate  # noqa: E402
 from .h2 import ColumnCover, H2Result, Piece, h2_cover, strictly_proper_degree  # noqa: E402
 from .checking import (CertificateRejected, answered, check_band_cover, check_interval,  # noqa: E402
-                       check_record_at, scaled_system)
+                       check_record_at, sample_points, scaled_system)
 
 __all__ = [
     "FrequencyInterval", "certified_interval",
@@ -45,7 +45,8 @@ __all__ = [
     "lmi_matrix", "make_certificate",
     "Cover", "Sweeper", "cover_band", "cover_certificate",
     "ColumnCover", "H2Result", "Piece", "h2_cover", "strictly_proper_degree",
-    "CertificateRejected", "answered", "check_band_cover", "check_interval", "check_record_at", "scaled_system",
+    "CertificateRejected", "answered", "check_band_cover", "check_interval", "check_record_at", "sample_points",
+    "scaled_system",
     "DGProblem", "UpperBound", "channel_scaling", "osborne_scaling", "refine_certificate", "scaling_vectors",
     "upper_bound", "worst_case_gain_upper_bound",
 ]

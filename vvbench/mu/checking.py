@@ -121,6 +121,21 @@ def _check_frequency_interval(ss, structure, shape, iv, where):
     return iv.lo, iv.hi, iv.value
 
 
+def sample_points(lo: float, hi: float) -> tuple[float, list[float]]:
+    """``(mid, points)``: where :func:`check_interval` tests a record on ``[lo, hi]``: its centre
+    and :attr:`vvbench.certificates.DGIntervals.samples`; up to infinity, decades above ``lo`` and
+    ``inf`` itself (``M(j inf) = D``) last."""
+    from vvbench.certificates import DGIntervals
+
+    if math.isinf(hi):
+        mid = 2 * lo if lo > 0 else 1.0
+        return mid, [mid] + list(np.geomspace(max(lo, 1e-6), 1e8 * max(mid, 1.0), 17)) + [math.inf]
+    if hi == lo:
+        return lo, [lo]
+    mid = 0.5 * (lo + hi)
+    return mid, [mid] + [lo + t * (hi - lo) for t in DGIntervals.samples]
+
+
 def check_interval(ss, structure, shape, iv, where="") -> tuple[float, float, float]:
     """``(lo, hi, value)`` of the record ``iv`` once re-verified on the system ``ss`` (module docstring).
 
@@ -142,25 +157,16 @@ def check_interval(ss, structure, shape, iv, where="") -> tuple[float, float, fl
     """
     if iv.frequency is not None:
         return _check_frequency_interval(ss, structure, shape, iv, where)
-    from vvbench.certificates import DGIntervals  # the records' sample points
     from vvbench.numerics import freqresp
 
     lo, hi, value = iv.lo, iv.hi, iv.value
     cert = Certificate(structure, iv.D, iv.G, value, _kind(shape), *shape,
                        {"w0": iv.w0, "scaling": list(iv.scaling)})
     ss = scaled_system(ss, iv.scaling, structure, shape)
+    mid, points = sample_points(lo, hi)
+    Ms = list(freqresp(*ss, [w for w in points if math.isfinite(w)]))
     if math.isinf(hi):
-        mid = 2 * lo if lo > 0 else 1.0
-        points = [mid] + list(np.geomspace(max(lo, 1e-6), 1e8 * max(mid, 1.0), 17))
-        Ms = list(freqresp(*ss, points)) + [np.asarray(ss[3], complex)]
-        points = points + [math.inf]
-    elif hi == lo:
-        mid, points = lo, [lo]
-        Ms = list(freqresp(*ss, points))
-    else:
-        mid = 0.5 * (lo + hi)
-        points = [mid] + [lo + t * (hi - lo) for t in DGIntervals.samples]
-        Ms = list(freqresp(*ss, points))
+        Ms.append(np.asarray(ss[3], complex))
     for w, M in zip(points, Ms):
         if not np.all(np.isfinite(M)):
             raise CertificateRejected(f"interval {where}: M(s) has a pole at {w:.9g} rad/s")

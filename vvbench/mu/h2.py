@@ -51,7 +51,8 @@ import numpy as np
 from vvbench.certificates import H2Cover, piece_integral
 from vvbench.numerics import freqresp
 
-from .certificate import Certificate
+from .certificate import Certificate, certificate_holds_at
+from .checking import sample_points
 from .cover import Sweeper, _OutOfTime, unbounded
 from .upper import DGProblem
 
@@ -308,7 +309,8 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
     and the floor, is within the budget per piece ``rel x integral /
     (PIECES x columns)``; else the span is divided by 4.  A kept piece lets
     the next span double; one cut short by its own interval's end shrinks
-    it by 4 at most.  Below ``x0`` the first interval (or a few more,
+    it by 4 at most.  Every piece must also pass the eigenvalue test at the
+    points where a checker samples it (:func:`vvbench.mu.sample_points`).  Below ``x0`` the first interval (or a few more,
     downwards) reaches 0.  The last piece, of power ``m >= 1``, reaches
     infinity once its integral is below the floor's share (or ``rel``) of
     the column's so far.  With ``window = (a, b)``, finite, only ``[a, b]``
@@ -365,6 +367,22 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
             return x, m, c.value, iv
         return f"D-G kernel found no usable bound at {x:.9g} rad/s ({'; '.join(why)})"
 
+    def holds(m, c, lo, hi, level):
+        """Whether ``c`` proves ``level`` at the points where a checker tests the piece ``[lo, hi]``
+        (:func:`vvbench.mu.sample_points`).  The interval's own test sampled the certificate's
+        interval, and a piece is only a part of it: between the samples the LMI is negative
+        definite in exact arithmetic, but near a crossing its margin can fall below rounding."""
+        sw = sweepers[m]
+        pts = sample_points(lo, hi)[1]
+        ss = sw.scaled_ss(c.info["scaling"])
+        Ms = list(freqresp(*ss, [w for w in pts if math.isfinite(w)]))
+        if math.isinf(hi):
+            Ms.append(np.asarray(ss[3], complex))
+        if not all(np.all(np.isfinite(M)) for M in Ms):
+            return False
+        at = Certificate(c.structure, c.D, c.G, level, c.kind, c.n_out, c.n_in)
+        return bool(np.all(certificate_holds_at(np.asarray(Ms), c.structure, at)))
+
     def certificates(sw, M, x, m, why):
         """Scalings at ``x`` to try, with their level slack (in units of ``rel``): the last ones of
         power ``m`` rescaled, where their bound follows the nominal gain's trend within rel / 2 (so
@@ -420,7 +438,8 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
             _, m, v, iv = p
             if math.isinf(end) and math.isinf(iv.hi) and m >= 1:
                 tail = piece_integral(reach, math.inf, iv.value, m)
-                if tail <= max(floor_share * total / n_in, rel * so_far):
+                if tail <= max(floor_share * total / n_in, rel * so_far) \
+                        and holds(m, iv.certificate, reach, math.inf, iv.value):
                     cover.pieces.append(Piece(reach, math.inf, m, iv.value, iv.certificate))
                     cover.complete = True
                     return
@@ -438,7 +457,7 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
             # and the budget per piece, a piece that ends at its own interval's end as well: that
             # end need not be where the gain reaches the level
             excess = (here**2 - ((1 + rel) ** 4 * there**2 + 2 * floor(e))) * (e - reach)
-            if excess <= tau:
+            if excess <= tau and holds(m, iv.certificate, reach, e, iv.value):
                 piece = Piece(reach, e, m, iv.value, iv.certificate)
                 cover.pieces.append(piece)
                 so_far += piece.integral
@@ -451,6 +470,9 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
                 if reach >= end:
                     cover.complete = True
                     return
+            elif span < 1e-9 * max(reach, 1.0):
+                cover.message = f"no piece from {reach:.9g} rad/s passes the checker's sample points"
+                return
             else:
                 span = (e - reach) / 4
         cover.message = f"{MAX_PIECES} pieces: stopped at {reach:.6g} rad/s"
@@ -461,6 +483,21 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
         for _ in range(50):
             _, m, _, iv = q
             lo = max(iv.lo, 0.0)
+            if not holds(m, iv.certificate, lo, low, iv.value):
+                # scalings computed nearer the piece above, where this piece must join it
+                for f in (0.25, 0.05, 0.01):
+                    x = low - f * (low - lo)
+                    r = step(x, 0, low - x)
+                    if isinstance(r, str):
+                        continue
+                    lo2 = max(r[3].lo, 0.0)
+                    if r[3].hi >= low and holds(r[1], r[3].certificate, lo2, low, r[3].value):
+                        q, lo = r, lo2
+                        break
+                else:
+                    cover.message = f"no piece below {low:.9g} rad/s passes the checker's sample points"
+                    return False
+                _, m, _, iv = q
             cover.pieces.append(Piece(lo, low, m, iv.value, iv.certificate))
             low = lo
             if low <= 0:
