@@ -67,12 +67,6 @@ def test_fast_at_least_as_tight_as_cvxpy(name, freqs):
         assert a.value >= lb
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known gap: the IPM's stopping test |p - d| / (1 + |p| + |d|) <= 1e-4 is absolute in gamma^2 "
-    "for small gains: 1.117e-2 here against the optimum 9.156e-3.  Solving at scale 1 (the "
-    "performance rows over the nominal gain) reaches 9.155e-3; its covers pass dgcheck once every "
-    "piece is tested at the checker's own sample points, but the tests then took 32 minutes "
-    "against 10 (tests/plugins three times slower)"))
 def test_small_gain_bound_reaches_the_optimum():
     """A gain of 1e-2 (gamma^2 ~ 1e-4) is solved to the optimum, not to a tolerance absolute in
     gamma^2.  Req3's first noise column at 10.6 rad/s: the local search's lower bound of the

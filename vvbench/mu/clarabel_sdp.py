@@ -84,14 +84,15 @@ class ClarabelSDP:
         self.q = basis.objective()
         self.settings = dict(settings or {})
 
-    def solve(self, N):
+    def solve(self, N, floor_scale: float = 1.0):
+        """The SDP at ``N``, the floor of the D blocks times ``floor_scale``: ``(x, status, solution)``."""
         import clarabel
 
         C, A = self.basis.matrices(N)
         Al = self.sv(A).T           # L = C + sum x_k A_k <= 0  <=>  -L in PSD:
         bl = -self.sv(C)            # s = -svec(C) - Al x
         Afull = sp.csc_matrix(np.vstack([Al, self._Ablk]))
-        b = np.concatenate([bl, self._bblk])
+        b = np.concatenate([bl, self._bblk * floor_scale])  # the block rows' right side is -floor
         n = self.basis.n
         s = clarabel.DefaultSettings()
         s.verbose = False

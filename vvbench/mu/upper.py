@@ -119,22 +119,24 @@ class DGProblem:
                                  f"installed cvxpy solver {installed_solvers()}, got {solver!r}")
             self._reference = ReferenceSDP(self.structure, self.n_out, self.n_in, self.use_g)
 
-    def _solve(self, N, d=None):
+    def _solve(self, N, d=None, floor_scale=1.0):
         """One SDP solve at the pre-scaled matrix ``N``: ``(D, G, status)``, ``D`` None on failure.
 
         ``d`` (gain, IPM only): per-block size of the pre-scaling, see :meth:`_solve_ipm`.
+        ``floor_scale``: the floor ``D >= floor I`` times this (a gain problem solved at another
+        scale, :meth:`_gain_bound`; the cvxpy reference keeps its own).
         """
         if self.solver == "ipm":
-            return self._solve_ipm(N, d=d)
+            return self._solve_ipm(N, d=d, floor_scale=floor_scale)
         if self.solver == "clarabel-direct":
-            x, status, _ = self._clarabel.solve(N)
+            x, status, _ = self._clarabel.solve(N, floor_scale)
             if not np.all(np.isfinite(x)) or x.size != self._basis.n:
                 return None, None, status
             D, G = self._basis.scalings(x)
             return D, G, status
         return self._reference.solve(N, self.solver, self.solver_opts)
 
-    def _solve_ipm(self, N, d=None):
+    def _solve_ipm(self, N, d=None, floor_scale=1.0):
         """The SDP by the interior point method, from ``D = I`` shifted into the cone.
 
         With ``d`` (gain), a small trace weight prefers, among near-optimal
@@ -149,7 +151,7 @@ class DGProblem:
             d2 = np.asarray(d[:-1]) ** 2
             c = c + B.trace_weights(self.solver_opts.get("d_weight", 1e-6) * d2
                                     / max(1.0, d2.max()))
-        blocks = ipm_blocks(B, C, A, self._floor)
+        blocks = ipm_blocks(B, C, A, self._floor * floor_scale)
         D0 = [np.eye(b.rows if b.is_scalar else 1) for b in self.structure]
         x0 = B.coordinates(D0, [None] * len(self.structure), t=1 + np.linalg.norm(N, 2) ** 2)
         S0 = [b.value(x0) for b in blocks]
@@ -316,21 +318,47 @@ class DGProblem:
         def keep(c):
             return c if c is not None and (best is None or c.value < best.value) else best
 
-        D, G, status = self._solve(N0, d=d)
+        # the solve at gain scale 1: the solvers' tolerances mix absolute and relative terms
+        # (``|p - d| / (1 + |p| + |d|)``), and with the objective gamma^2 ~ 1e-4 (Req3's columns)
+        # "solved" left the bound 20 % above the optimum (10.6 rad/s, column 1).  The floor of D
+        # is scaled with it, so that the scalings mapped back obey the same floor.
+        g0 = self._gain_scale(N0)
+        Ng = N0.copy()
+        Ng[self.structure.cols:] /= g0
+
+        def unscaled(D, G):
+            # (D, G) proving gamma for Ng prove g0 gamma for N0 as (g0^2 D, g0^2 G): the LMI
+            # multiplied by g0^2, G acting on the parameter channels only
+            return [g0**2 * x for x in D], [None if g is None else g0**2 * g for g in G]
+
+        D, G, status = self._solve(Ng, d=d, floor_scale=g0**-2)
         statuses.append(status)
         if D is not None:
-            best = keep(self._gain_certificate(M, N0, scaling, D, G))
+            best = keep(self._gain_certificate(M, N0, scaling, *unscaled(D, G)))
         if self._direct() and self.fallback and (best is None or not np.isfinite(best.value)):
             # the IPM broke down (seen on req1): the same SDP through Clarabel
             if not hasattr(self, "_clarabel"):
                 self._clarabel = ClarabelSDP(self._basis, self._floor)
-            x, status, _ = self._clarabel.solve(N0)
+            x, status, _ = self._clarabel.solve(Ng, g0**-2)
             statuses.append(f"clarabel-direct: {status}")
             if x.size == self._basis.n and np.all(np.isfinite(x)):
-                best = keep(self._gain_certificate(M, N0, scaling, *self._basis.scalings(x)))
+                best = keep(self._gain_certificate(M, N0, scaling, *unscaled(*self._basis.scalings(x))))
         if best is None or not np.isfinite(best.value):
             best = keep(osborne_certificate(M, self.structure, self.n_out, self.n_in, self.kind))
         return best
+
+    def _gain_scale(self, N0) -> float:
+        """The scale of a small gain problem at ``N0``: the nominal gain ``||N0_22||`` (a lower bound
+        of the worst case), else the performance rows' norm, at most 1.
+
+        Only small gains are scaled up: there the tolerances are absolute in gamma^2.  (Scaling a
+        large one down would scale its ``D`` down towards the solver's floor ``D >= 1e-6 I``.)
+        """
+        r, c = self.structure.cols, self.structure.rows
+        for g in (np.linalg.norm(N0[r:, c:], 2), np.linalg.norm(N0[r:], 2)):
+            if np.isfinite(g) and g > 1e-150:
+                return min(1.0, float(g))
+        return 1.0
 
     def _mu_bisection(self, M, N0, scaling, best, lower, rtol, max_iter, statuses):
         """Bisection on the level ``beta`` of the homogeneous mu LMI, from ``[lower, best.value]``.
