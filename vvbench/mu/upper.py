@@ -27,6 +27,11 @@ from .clarabel_sdp import ClarabelSDP
 from .ipm import ipm_blocks, sdp_ipm, single_thread_blas
 from .lmi_basis import LMIBasis
 
+#: A gain problem whose nominal gain is below this is solved at scale 1 (:meth:`DGProblem._gain_scale`).
+#: The solvers stop at ``|p - d| / (1 + |p| + |d|) <= 1e-4`` with the objective ``gamma^2``: below
+#: ``gamma = 0.1`` that tolerance exceeds 1 % of ``gamma^2``, above it the solve is left as it is.
+SMALL_GAIN = 0.1
+
 
 @dataclass(frozen=True)
 class UpperBound:
@@ -349,7 +354,8 @@ class DGProblem:
 
     def _gain_scale(self, N0) -> float:
         """The scale of a small gain problem at ``N0``: the nominal gain ``||N0_22||`` (a lower bound
-        of the worst case), else the performance rows' norm, at most 1.
+        of the worst case), else the performance rows' norm, when it is below
+        :data:`SMALL_GAIN`; 1 otherwise.
 
         Only small gains are scaled up: there the tolerances are absolute in gamma^2.  (Scaling a
         large one down would scale its ``D`` down towards the solver's floor ``D >= 1e-6 I``.)
@@ -357,7 +363,7 @@ class DGProblem:
         r, c = self.structure.cols, self.structure.rows
         for g in (np.linalg.norm(N0[r:, c:], 2), np.linalg.norm(N0[r:], 2)):
             if np.isfinite(g) and g > 1e-150:
-                return min(1.0, float(g))
+                return float(g) if g < SMALL_GAIN else 1.0
         return 1.0
 
     def _mu_bisection(self, M, N0, scaling, best, lower, rtol, max_iter, statuses):
