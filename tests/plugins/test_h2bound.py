@@ -201,9 +201,9 @@ def test_the_evaluation_budget_bounds_the_run():
 def test_a_benchmark_column_cover_is_accepted():
     """Req3 at theta = 0, the first noise input, walked as in the member's cover (its estimate, the
     worst case 0.122321, and the budget of six columns): the checker accepts every piece.  Its gain
-    falls to 1e-4 at low frequency; with the gain problem solved at scale 1 the checker rejected a
-    piece at 0.028 rad/s there (the cover tested each certificate at its interval's sample points,
-    the checker tests each piece at its own)."""
+    falls to 1e-4 at low frequency, solved at scale 1 there, and near 0.028 rad/s a certificate that
+    passes at its interval's sample points can fail at a piece's own: the cover must test each piece
+    where the checker does."""
     import types
 
     p = vvbench.problem("req3/theta=0deg@optimal")
