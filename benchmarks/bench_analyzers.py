@@ -1,6 +1,6 @@
 """Speed of the analyzers montecarlo, vertex and wcsearch (pytest-benchmark).
 
-    python -m pytest benchmarks/bench_analyzers.py --benchmark-only -s
+    python -m pytest benchmarks/bench_analyzers.py --benchmark-only -n 0 -s
 
 ``-s`` shows a summary line per benchmark (also in ``extra_info`` of
 ``--benchmark-json``).  The machine has 2 cores shared with other work:

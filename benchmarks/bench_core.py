@@ -1,6 +1,6 @@
 """Timing of the core kernels (pytest-benchmark).
 
-Run: ``python -m pytest benchmarks/bench_core.py --benchmark-only``.
+Run: ``python -m pytest benchmarks/bench_core.py --benchmark-only -n 0``.
 """
 
 import numpy as np

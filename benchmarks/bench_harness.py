@@ -1,6 +1,6 @@
 """Timing runs of the harness (pytest-benchmark): what the harness itself costs per run.
 
-    python -m pytest benchmarks/bench_harness.py --benchmark-only --benchmark-json=results/bench.json
+    python -m pytest benchmarks/bench_harness.py --benchmark-only -n 0 --benchmark-json=results/bench.json
     vvbench leaderboard --benchmark-json results/bench.json
 
 The shipped analyzers add their own benchmarks beside this file.

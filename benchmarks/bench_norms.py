@@ -1,6 +1,6 @@
 """Speed of the system-norm kernels (pytest-benchmark).
 
-    python -m pytest benchmarks/bench_norms.py --benchmark-only
+    python -m pytest benchmarks/bench_norms.py --benchmark-only -n 0
 
 The system: 40 states, 3 inputs, 3 outputs, 12 modes of damping 0.005 with
 frequencies log-uniform in [0.3, 40] rad/s and 16 real poles, in a dense basis
