@@ -67,9 +67,15 @@ eigenvalue tests ask for ``-1e3 m eps`` times the size of the LMI's terms
 (``m`` its order), ``||R0||`` is bounded as ``||R0~|| / (1 - ||I - R0~ Z||)``
 for the computed inverse ``R0~`` (a Neumann series), and the errors of the
 ``R0^i B`` and ``C R0`` are bounded from their residuals and added to the
-Taylor coefficients'.  This is not interval arithmetic: it is a proof in
-exact arithmetic with margins for backward-stable rounding, as the
-eigenvalue tests of the producers are.
+Taylor coefficients'.  An error ``dX`` of ``R0^i B`` meets the LMI through
+``P^H Dl C`` and ``Gh C``; since ``(jcI - A) dX`` is bounded by the residuals
+alone, it is also met through ``P^H Dl C R0`` and ``Gh C R0``, and the
+smaller bound is taken: near a lightly damped pole ``||R0||`` is large, but
+large G scalings meet ``C R0`` where it is small (on a box of Req2, damping
+0.005: an error bound of 7e-6 of the LMI where the other gave 1.5e-4).
+This is not interval arithmetic: it is a proof in exact arithmetic with
+margins for backward-stable rounding, as the eigenvalue tests of the
+producers are.
 
 Frequency-parameter intervals.  An interval whose record has ``frequency``
 (the frequency a repeated real parameter of the interval: Ferreres &
@@ -410,11 +416,19 @@ class _LMI:
         self.fC, self.fD = np.linalg.norm(self.C), np.linalg.norm(self.D)
         self.m = len(self.Dr)
 
-    def _point_error(self, nNDlC, nDlN0, nGC, fC, d, rho):
+    def _point_error(self, nNDlC, nDlN0, nGC, fC, d, rho, through=None, r0=None):
         """Bound of ``||L(N0) - L(N0~)||`` at a point: ``N0 - N0~ = C dX + (rounding rho)``,
-        ``||dX|| <= d``, met through ``N0^H Dl C`` and ``Gh C`` (norms ``nNDlC``, ``nGC``)."""
+        ``||dX|| <= d``, met through ``N0^H Dl C`` and ``Gh C`` (norms ``nNDlC``, ``nGC``).
+
+        With ``through`` (a bound of ``||N0^H Dl C Z^-1|| + ||Gh C Z^-1||``) and ``r0 >=
+        ||Z^-1||``, the same terms are also bounded as ``through x d / r0``: ``d / r0`` bounds
+        ``||Z dX||`` (the residual's part of ``d``, see :meth:`enclose`), and near a lightly damped
+        pole, where ``||Z^-1||`` is large, the scalings meet ``C Z^-1`` where it is small."""
         e = fC * d + rho
-        return 2 * ((nNDlC + self.nDl * e * fC + nGC) * d + (nDlN0 + self.nGh) * rho) + self.nDl * e ** 2
+        met = (nNDlC + nGC) * d
+        if through is not None:
+            met = np.minimum(met, through * d / r0)
+        return 2 * (met + self.nDl * e * fC * d + (nDlN0 + self.nGh) * rho) + self.nDl * e ** 2
 
     def top(self, N):
         """``lambda_max(L(N))`` for a stack of ``N``, and the size of the LMI's terms."""
@@ -496,7 +510,16 @@ class _LMI:
             DlC = self.Dl[None] @ C
             PDlC = sum(hp[i] * _fro(NH[i] @ DlC) for i in range(K + 1)) + self.nDl * errP * fC
             GC = _fro(self.Gh[None] @ C)
-            ePi = 2 * (PDlC * dXP + DlP * rhoP) + 2 * (GC * dXP + self.nGh * rhoP) + self.nDl * errP ** 2
+            # the same factors met through C R0 (the remainder's, below): X_i - X~_i = Z^-1 (r_i +
+            # X_{i-1} - X~_{i-1}), r_i the exact residual, so ||Z dX_i|| <= ds[i] / r0 and
+            # P^H Dl C dX_i = (P^H Dl C Z^-1) (Z dX_i); C Z^-1 is the computed Y within dY
+            nY = _fro(Y) + dY
+            DlY = self.Dl[None] @ Y
+            nl = _fro(np.concatenate([NH[i] @ DlY for i in range(K + 1)] + [self.Gh[None] @ Y])).reshape(K + 2, k)
+            left = (sum(hp[i] * nl[i] for i in range(K + 1)) + nl[K + 1]
+                    + (DlP + self.nGh) * dY + self.nDl * errP * nY)
+            met = np.minimum((PDlC + GC) * dXP, left * dXP / r0)
+            ePi = 2 * met + 2 * (DlP + self.nGh) * rhoP + self.nDl * errP ** 2
             # the convex part, L(N0 + t N1), at the ends (its largest eigenvalue is largest there)
             lams, sizes = self.top(np.concatenate([Ns[0], Ns[0] - H * Ns[1], Ns[0] + H * Ns[1]]))
             lam0, lo_, hi_ = lams.reshape(3, k)
@@ -533,16 +556,12 @@ class _LMI:
             q = h * r0
             XK = _fro(Xs[K]) + ds[K]
             core = np.where(q < 1, h ** (K + 1) * XK / (1 - q), np.inf)
-            nY = _fro(Y) + dY
-            DlY = self.Dl[None] @ Y
-            nl = _fro(np.concatenate([NH[i] @ DlY for i in range(K + 1)] + [self.Gh[None] @ Y])).reshape(K + 2, k)
-            left = (sum(hp[i] * nl[i] for i in range(K + 1)) + nl[K + 1]
-                    + (DlP + self.nGh) * dY + self.nDl * errP * nY)
             e = nY * core
             rest = 2 * left * core + self.nDl * e ** 2 + 2 * e * self.nDl * errP + ePi
             bound = poly + rest + ROUNDING * _EPS * self.m * size
             # a counterexample needs the LMI's eigenvalue above zero by more than its rounding
-            e0 = self._point_error(_fro(NH[0] @ DlC), nDlN[0], GC, fC, ds[0], rho[0])
+            through0 = nl[0] + nl[K + 1] + (nDlN[0] + self.nGh) * dY
+            e0 = self._point_error(_fro(NH[0] @ DlC), nDlN[0], GC, fC, ds[0], rho[0], through0, r0)
             at_c = lam0 - ROUNDING * _EPS * self.m * size0 - e0
         bound = np.where(np.isfinite(bound), bound, np.inf)
         return bound, np.where(np.isfinite(r0), at_c, -np.inf)

@@ -363,3 +363,35 @@ def test_both_accept_the_frequency_cover_of_the_lightly_damped_box():
     for mutation in ("value lowered by 1e-2", "G of the frequency block removed"):
         for name, (ok, why) in _verdicts(sub, _tampered(r, FREQUENCY_MUTATIONS[mutation])).items():
             assert ok is False, f"{name} did not reject '{mutation}': {ok} {why}"
+
+
+DAMPED_POLE = Path(__file__).resolve().parents[1] / "data" / "req2_interval_at_a_damped_pole.json"
+
+
+def _pole_interval():
+    """The stored interval (tests/data) on its box of req2@optimal, as a problem whose band is the part
+    of it the checker must prove, and its certificate."""
+    data = json.loads(DAMPED_POLE.read_text())
+    p = vvbench.problem(data["problem"])
+    sub = types.SimpleNamespace(id="box", norm=p.norm, band=tuple(data["part"]), parameters=p.parameters,
+                                lft=p.lft.restrict({k: tuple(v) for k, v in data["box"].items()}))
+    leaf = data["leaf"]
+    return sub, Result(upper_bound=leaf["value"], certificate=leaf)
+
+
+def test_dg_validate_proves_an_interval_across_a_lightly_damped_pole():
+    """One interval of a real certificate of the default suite (mu-lmi on req2@optimal) that crosses
+    its box's lightly damped pole -0.030 + 5.7546j (damping 0.0052).  There the checker's scaled
+    LMI has the largest eigenvalue -1.49e-4; with the resolvent's rounding bounded through ``Gh C``
+    and ``N^H Dl C`` alone (the G scalings are large) its enclosures stayed 1.5e-4 above that, even
+    on sub-intervals of 1e-11 rad/s, and the checker could not decide ("margin below rounding")
+    what dgcheck accepted.  Met through ``C (jwI - A)^-1`` the excess is 7e-6, and it is proved."""
+    sub, r = _pole_interval()
+    ok, why = dgvalidate.check(sub, r)
+    assert ok is True, why
+    # still a test: with its G scalings negated the same interval fails, and is rejected
+    bad = copy.deepcopy(r.certificate)
+    iv = bad["intervals"][0]
+    iv["G"] = [None if g is None else {k: (-np.asarray(v)).tolist() for k, v in g.items()} for g in iv["G"]]
+    ok, why = dgvalidate.check(sub, Result(upper_bound=r.upper_bound, certificate=bad))
+    assert ok is False and "the LMI fails at" in why, why
