@@ -213,3 +213,27 @@ def test_a_benchmark_column_cover_is_accepted():
     one = types.SimpleNamespace(id="req3/theta=0deg@optimal, column 1", norm="h2", lft=col)
     ok, why = check_h2(one, Result(upper_bound=got.value, certificate=got.certificate(col.structure, *col.shape)))
     assert ok, why
+
+
+@pytest.mark.slow
+def test_grid_members_are_bounded_above_every_verified_lower_bound():
+    """req3/grid72@optimal, at two members drawn by a seeded generator: h2-bound's upper bound (the
+    box alone, ``rel = 0.1``, bounded by evaluations), accepted by dgcheck, is at least every
+    verified lower bound there, its own search's and vertex's, each witness's H2 norm recomputed
+    here (Gramian).  (The whole grid, every member at ``rel = 0.05``: README.)"""
+    import numpy as np
+
+    from vvbench_plugins.vertex import Vertex
+
+    family = vvbench.problem("req3/grid72@optimal")
+    for pid in np.random.default_rng(14).choice(family.member_ids, 2, replace=False):
+        p = vvbench.problem(str(pid))
+        r = H2Bound(rel=0.1, max_boxes=1).run(p, vvbench.Budget(time_limit_s=3600, max_evaluations=2000, seed=0))
+        assert r.upper_bound is not None, (pid, r.messages)
+        ok, why = check_h2(p, r)
+        assert ok is True, (pid, why)
+        v = Vertex().run(p, vvbench.Budget(time_limit_s=3600, max_evaluations=1000, seed=0))
+        for got in (r, v):
+            exact = p.h2norm(got.witness["parameters"])
+            assert exact == pytest.approx(got.lower_bound, rel=1e-9), pid
+            assert r.upper_bound >= exact, (pid, r.upper_bound, exact)

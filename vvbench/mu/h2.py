@@ -483,7 +483,8 @@ def cover_column(col, estimate, k, rel, deadline, max_solves, dg, floor_share, w
         for _ in range(50):
             _, m, _, iv = q
             lo = max(iv.lo, 0.0)
-            if not holds(m, iv.certificate, lo, low, iv.value):
+            # the interval of scalings computed at half the frequency need not reach the piece above
+            if iv.hi < low or not holds(m, iv.certificate, lo, low, iv.value):
                 # scalings computed nearer the piece above, where this piece must join it
                 for f in (0.25, 0.05, 0.01):
                     x = low - f * (low - lo)
