@@ -237,3 +237,27 @@ def test_grid_members_are_bounded_above_every_verified_lower_bound():
             exact = p.h2norm(got.witness["parameters"])
             assert exact == pytest.approx(got.lower_bound, rel=1e-9), pid
             assert r.upper_bound >= exact, (pid, r.upper_bound, exact)
+
+
+def test_the_committed_grid_campaign_bounds_every_certified_member_above_its_lower_bound():
+    """results/h2 (h2-bound on req3/grid72@optimal, every member's box alone): each member's witness
+    re-evaluated here (Gramian) gives its stored lower bound, every certified member's upper bound
+    is at least it, and dgcheck accepted as many members as carry an upper bound."""
+    import json
+    from pathlib import Path
+
+    import pandas as pd
+
+    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / "h2" / "results.parquet")
+    (_, row), = df.iterrows()
+    members = json.loads(row["members"]) if isinstance(row["members"], str) else row["members"]
+    assert row["problem"] == "req3/grid72@optimal" and len(members) == 72
+    bounded = 0
+    for pid, m in members.items():
+        exact = vvbench.problem(pid).h2norm(m["witness"]["parameters"])
+        assert m["lower_bound_verified"] and exact == pytest.approx(m["lower_bound"], rel=1e-9), pid
+        if m["upper_bound"] is not None:
+            assert m["upper_bound"] >= exact, (pid, m["upper_bound"], exact)
+            bounded += 1
+    checks = json.loads(row["checks"])["dgcheck"]
+    assert checks["verdict"] == "accepted" and checks["accepted"] == bounded > 0, (checks, bounded)
