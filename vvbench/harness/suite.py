@@ -48,7 +48,7 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
 #: certificate checks (both checkers at once) of a 1026 s suite (measured on 2026-12-17, on a
 #: machine where vertex took 21.2 s alone against 16.6 s two days before), and its bound is only
 #: checked partially (dg-validate cannot decide 4 of the 1001 members).  Run it alone:
-#: ``vvbench run req2/grid1001 -a mu-grid -j 1`` (README).
+#: ``vvbench run req2/grid1001 -a mu-grid -j 1 -t 720`` (README).
 LEFT_OUT: dict[str, tuple[str, ...]] = {
     "mu-grid": ("req2/grid1001@optimal",),
     # The suite's one H2 problem is the full set, theta free: a member's cover (theta fixed) takes
