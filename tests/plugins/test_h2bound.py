@@ -1,8 +1,12 @@
 """``h2-bound`` and its certificate: sound bounds on closed-form cases, checked by ``dgcheck``, tampering rejected."""
 
 import copy
+import json
 import time
+from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 
 import vvbench
@@ -11,6 +15,7 @@ from vvbench.harness.runner import plan
 from vvbench.mu import h2_cover
 from vvbench_plugins.dgcheck import check_boxes, check_h2
 from vvbench_plugins.h2bound import H2Bound
+from vvbench_plugins.vertex import Vertex
 
 from ..toys import BiproperToy, DampedModeH2Toy, FirstOrderH2Toy
 
@@ -221,10 +226,6 @@ def test_grid_members_are_bounded_above_every_verified_lower_bound():
     box alone, ``rel = 0.1``, bounded by evaluations), accepted by dgcheck, is at least every
     verified lower bound there, its own search's and vertex's, each witness's H2 norm recomputed
     here (Gramian).  (The whole grid, every member at ``rel = 0.05``: README.)"""
-    import numpy as np
-
-    from vvbench_plugins.vertex import Vertex
-
     family = vvbench.problem("req3/grid72@optimal")
     for pid in np.random.default_rng(14).choice(family.member_ids, 2, replace=False):
         p = vvbench.problem(str(pid))
@@ -243,14 +244,9 @@ def test_the_committed_grid_campaign_bounds_every_certified_member_above_its_low
     """results/h2 (h2-bound on req3/grid72@optimal, every member's box alone): each member's witness
     re-evaluated here (Gramian) gives its stored lower bound, every certified member's upper bound
     is at least it, and dgcheck accepted as many members as carry an upper bound."""
-    import json
-    from pathlib import Path
-
-    import pandas as pd
-
     df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / "h2" / "results.parquet")
     (_, row), = df.iterrows()
-    members = json.loads(row["members"]) if isinstance(row["members"], str) else row["members"]
+    members = json.loads(row["members"])
     assert row["problem"] == "req3/grid72@optimal" and len(members) == 72
     bounded = 0
     for pid, m in members.items():
