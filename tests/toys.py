@@ -221,6 +221,30 @@ class FirstOrderH2Toy(_H2Evaluations):
         return self.b / np.sqrt(2 * self.a.low)
 
 
+class FilteredFirstOrderH2Toy(_H2Evaluations):
+    """``b / ((s + a)(s + 1))``, ``a`` in ``[a1, a2]``: the inputs reach the uncertain state only
+    through the filter ``1 / (s + 1)``, as the storage bound of :mod:`vvbench.mu.h2_lmi` needs.
+
+    ``||1 / ((s + p1)(s + p2))||_2^2 = 1 / (2 p1 p2 (p1 + p2))`` (the Lyapunov equation of the
+    cascade, Zhou, Doyle & Glover, 1996, sec. 4.4), so the norm ``b / sqrt(2 a (1 + a))`` is
+    largest at ``a = a1``.
+    """
+
+    norm, band, fixed, is_family, members, id, bound = "h2", None, {}, False, (), "filtered-h2-toy", None
+
+    def __init__(self, b=2.0, a1=0.5, a2=2.0):
+        inner = FirstOrderH2Toy(b, a1, a2)
+        self.b, self.a = b, inner.a
+        self.lft = inner.lft @ LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.parameters = (self.a,)
+        self.parameter_names = ("a",)
+        self.structure = self.lft.structure
+
+    def truth(self, a=None):
+        a = self.a.low if a is None else a
+        return self.b / np.sqrt(2 * a * (1 + a))
+
+
 class DampedModeH2Toy(_H2Evaluations, DampedModeToy):
     """``1 / (s^2 + 2 zeta wn s + wn^2)``, ``zeta = 0.02``, ``wn`` in [1.8, 2.2], as an H2 problem.
 
@@ -242,3 +266,26 @@ class DampedModeH2Toy(_H2Evaluations, DampedModeToy):
 
     def truth(self):
         return float(np.sqrt(1 / (4 * self.zeta * 1.8**3)))
+
+
+class FilteredDampedModeH2Toy(_H2Evaluations):
+    """``1 / ((s^2 + 2 zeta wn s + wn^2)(s + 1))``, ``zeta = 0.02``, ``wn`` in [1.8, 2.2]: the damped
+    mode of :class:`DampedModeH2Toy` behind the filter ``1 / (s + 1)`` (the structure the storage
+    bound of :mod:`vvbench.mu.h2_lmi` needs).
+
+    Its worst case is computed, not known in closed form: the exact norm (the Lyapunov equation,
+    :meth:`h2norm`) on 401 values of ``wn``, largest at ``wn = 1.8`` (0.729969).
+    """
+
+    norm, band, fixed, is_family, members, id, bound = "h2", None, {}, False, (), "filtered-damped-h2-toy", None
+
+    def __init__(self):
+        inner = DampedModeH2Toy()
+        self.lft = inner.lft @ LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.parameters = inner.parameters
+        self.parameter_names = tuple(p.name for p in self.parameters)
+        self.structure = self.lft.structure
+
+    def truth(self):
+        p = self.parameters[0]
+        return max(self.h2norm({p.name: float(w)}) for w in np.linspace(p.low, p.high, 401))

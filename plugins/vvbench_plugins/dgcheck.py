@@ -1,4 +1,4 @@
-"""``dgcheck``: an independent checker of D-G certificates: ``"dg-intervals"`` (scalings on frequency intervals), their split trees ``"dg-boxes"``, and ``"h2-cover"`` (worst-case H2 bounds, :func:`check_h2`).
+"""``dgcheck``: an independent checker of D-G certificates: ``"dg-intervals"`` (scalings on frequency intervals), their split trees ``"dg-boxes"``, and the worst-case H2 bounds ``"h2-cover"`` (:func:`check_h2`) and ``"h2-dissipation"`` (:func:`check_dissipation`).
 
 It knows nothing of the analyzer that produced the certificate; from the
 problem alone it rebuilds ``M(s)`` (:meth:`vvbench.LFR.interconnection`) and
@@ -47,7 +47,7 @@ import math
 import numpy as np
 
 from vvbench import hookimpl
-from vvbench.certificates import DGBoxes, DGIntervals, H2Cover
+from vvbench.certificates import DGBoxes, DGIntervals, H2Cover, H2Dissipation
 from vvbench.mu import CertificateRejected, answered, check_band_cover, check_interval
 
 KIND = DGIntervals.kind
@@ -191,6 +191,121 @@ def _check_h2(problem, upper_bound, cert, inherited) -> tuple[bool, str]:
     return True, f"D-G scalings of {count} pieces{shared} on {len(cert.columns)} columns certify H2 <= {bound:.9g}"
 
 
+_EPS = np.finfo(float).eps
+
+
+def _sym(K):
+    return K + K.T
+
+
+def _dissipation_value(lfr, cert: H2Dissipation) -> float:
+    """The H2 bound that the storage and multipliers of ``cert`` prove on ``lfr``, recomputed here.
+
+    From ``lfr.interconnection()``, its states scaled by the certificate's powers of two (an
+    exact similarity: every product by a power of two is exact in floating point, which is
+    checked by the absence of underflow): the loop is well posed (``||D11|| < 1``), no input feeds a
+    parameter channel or an output directly (``C1 B2 = 0`` and no feedthrough, exactly), and,
+    writing every signal as a matrix acting on ``v = (x, p, pdot)``, the dissipation matrix
+    ``2 sym(x' P xdot) + z'z + 2 sym(p' H qdot) + sum_i [s_i' X_i s_i - t_i' X_i t_i + 2 sym(s_i'
+    Y_i t_i)]`` is negative definite, the storage matrix positive definite, and every ``X_i,
+    Xs_i`` positive definite, each by an eigenvalue test with a margin of ``1e3 eps`` times its
+    size and its terms' norms.  ``Y`` and ``Ys`` are taken by their
+    skew parts, ``P``, ``H``, ``X`` and ``Xs`` by their symmetric parts (exactly so in floating
+    point).  The value is ``sqrt(trace(B2' P B2))``, rounded up.
+    """
+    if cert.structure != lfr.structure:
+        raise Rejected(f"structure {cert.structure!r} is not the problem's {lfr.structure!r}")
+    if (cert.n_out, cert.n_in) != lfr.shape:
+        raise Rejected(f"channels {(cert.n_out, cert.n_in)} are not the problem's {lfr.shape}")
+    A, B, C, D = lfr.interconnection()
+    n, R = A.shape[0], cert.structure.rows
+    if np.any(D[:R, R:]) or np.any(D[R:, :]):
+        raise Rejected("the system has a feedthrough from its inputs; a storage bound does not apply")
+    if np.any(C[:R] @ B[:, R:]):
+        raise Rejected("an input feeds a parameter channel directly (C1 B2 is not 0); a storage bound does not apply")
+    D11 = D[:R, :R]
+    if not np.linalg.norm(D11, 2) * (1 + 1e3 * _EPS * R) < 1:
+        raise Rejected("||D11|| >= 1: the parameter loop's well-posedness is not shown")
+    t = np.asarray(cert.scaling, float)
+    if t.shape != (n,):
+        raise Rejected(f"the storage's state scaling has {t.size} entries, the system has {n} states")
+    if not np.all((t > 0) & (np.frexp(t)[0] == 0.5)):
+        raise Rejected("the storage's state scaling is not made of positive powers of two")
+    with np.errstate(all="ignore"):  # an overflow or underflow is refused just below
+        Ab, Bb, Cb = A * (t[None, :] / t[:, None]), B / t[:, None], C * t[None, :]
+    tiny = np.finfo(float).tiny
+    for M, M0 in ((Ab, A), (Bb, B), (Cb, C)):
+        if np.any((M0 != 0) & ~(np.abs(M) >= tiny)) or not np.all(np.isfinite(M)):
+            raise Rejected("the storage's state scaling underflows or overflows the system's entries")
+    B1, B2, C1, C2 = Bb[:, :R], Bb[:, R:], Cb[:R], Cb[R:]
+    N = n + 2 * R
+    O = np.zeros
+    x = np.hstack([np.eye(n), O((n, 2 * R))])
+    p = np.hstack([O((R, n)), np.eye(R), O((R, R))])
+    pd = np.hstack([O((R, n + R)), np.eye(R)])
+    xd = np.hstack([Ab, B1, O((n, R))])
+    q = np.hstack([C1, D11, O((R, R))])
+    qd = np.hstack([C1 @ Ab, C1 @ B1, D11])
+    z = np.hstack([C2, O((C2.shape[0], 2 * R))])
+    P = (cert.P + cert.P.T) / 2
+    H = np.zeros((R, R))
+    offsets = np.cumsum([0] + [b.rows for b in cert.structure])
+    for b, (i, j) in zip(cert.blocks, zip(offsets[:-1], offsets[1:])):
+        H[i:j, i:j] = (b.H + b.H.T) / 2
+    terms = [_sym(x.T @ P @ xd), z.T @ z, _sym(p.T @ H @ qd)]
+    # the storage's lower bound acts on (x, p): the first n + R columns
+    ux, up, uq = x[:, :n + R], p[:, :n + R], q[:, :n + R]
+    sterms = [ux.T @ P @ ux, (_sym(uq.T @ H @ up)) / 2]
+    names = [blk.name for blk in cert.structure]
+    for k, (b, (i, j)) in enumerate(zip(cert.blocks, zip(offsets[:-1], offsets[1:]))):
+        X, Y = (b.X + b.X.T) / 2, (b.Y - b.Y.T) / 2
+        Xs, Ys = (b.Xs + b.Xs.T) / 2, (b.Ys - b.Ys.T) / 2
+        for name, M in (("X", X), ("Xs", Xs)):
+            low = np.linalg.eigvalsh(M)[0]
+            if not low > 1e3 * _EPS * len(M) * np.linalg.norm(M, 2):
+                raise Rejected(f"block {k} ({names[k]}): {name} is not positive definite "
+                               f"(smallest eigenvalue {low:.3g})")
+        sv, tv = np.vstack([q[i:j], qd[i:j]]), np.vstack([p[i:j], pd[i:j]])
+        terms += [sv.T @ X @ sv, -(tv.T @ X @ tv), _sym(sv.T @ Y @ tv)]
+        sq, sp = uq[i:j], up[i:j]
+        sterms += [-(sq.T @ Xs @ sq), sp.T @ Xs @ sp, -_sym(sq.T @ Ys @ sp)]
+    for label, parts, sign in (("the dissipation inequality", terms, -1.0), ("the storage's lower bound", sterms, 1.0)):
+        M = sum(parts)
+        M = (M + M.T) / 2
+        tol = 1e3 * _EPS * len(M) * sum(np.linalg.norm(term, 2) for term in parts)
+        ev = np.linalg.eigvalsh(sign * M)[0]
+        if not ev > tol:
+            raise Rejected(f"{label} fails: its {'largest' if sign < 0 else 'smallest'} eigenvalue is "
+                           f"{sign * ev:.3g}, the rounding margin {tol:.3g}")
+    sq = float(np.trace(B2.T @ P @ B2))
+    sq += 1e3 * _EPS * n * np.linalg.norm(B2, 2) ** 2 * np.linalg.norm(P, 2)
+    return math.sqrt(max(sq, 0.0))
+
+
+def _check_dissipation(problem, upper_bound, cert) -> tuple[bool, str]:
+    cert = cert if isinstance(cert, H2Dissipation) else H2Dissipation.from_json(cert)
+    if problem.norm != "h2":
+        raise Rejected(f"{problem.id} is not an H2 problem")
+    ss = problem.lft.interconnection()
+    if ss[0].size and not np.linalg.eigvals(ss[0]).real.max() < 0:
+        raise Rejected("the nominal system (the centre of the box) is not stable")
+    bound = _dissipation_value(problem.lft, cert)
+    if not bound <= cert.value * (1 + 1e-12):
+        raise Rejected(f"the storage bounds the H2 norm by {bound:.12g}, above the claimed {cert.value:.12g}")
+    if upper_bound is None or not upper_bound >= bound:
+        raise Rejected(f"upper bound {upper_bound} is below the certified value {bound:.12g}")
+    return True, f"a storage with multipliers on {len(cert.blocks)} blocks certifies H2 <= {bound:.9g}"
+
+
+@answered
+def check_dissipation(problem, result) -> tuple[bool, str]:
+    """``(ok, why)`` for an ``"h2-dissipation"`` certificate of ``result.upper_bound`` on the H2
+    ``problem``: the inequalities of :func:`_dissipation_value`, rebuilt from the problem alone,
+    hold, the nominal system is stable, and the recomputed bound is at most the claimed one and
+    the result's.  (Why they bound the H2 norm: :mod:`vvbench.mu.h2_lmi`.)"""
+    return _check_dissipation(problem, result.upper_bound, result.certificate)
+
+
 def _box(ranges) -> str:
     """``mB [800, 1000], theta [-0.785398, 0]``: a box as a reader wants it in a message."""
     return ", ".join(f"{name} [{float(lo):.6g}, {float(hi):.6g}]" for name, (lo, hi) in ranges.items())
@@ -214,16 +329,22 @@ def check_boxes(problem, result) -> tuple[bool, str]:
 
     For an H2 bound (``"h2-cover"`` leaves) a split node's ``"shared"`` pieces are
     checked once, on that node's box, and join the pieces of every leaf below it
-    (:func:`_check_h2`): the box contains the leaf, so they bound its gains too."""
+    (:func:`_check_h2`): the box contains the leaf, so they bound its gains too.  An
+    ``"h2-dissipation"`` leaf is checked on its box alone (:func:`_check_dissipation`)."""
     from vvbench import Result
 
     cert = result.certificate
     cert = cert if isinstance(cert, DGBoxes) else DGBoxes.from_json(cert)
     full = {p.name: (p.low, p.high) for p in problem.parameters}
-    leaves, shared = 0, {}  # (shared cover, its box) -> its checked pieces, checked once
+    leaves, storages, shared = 0, 0, {}  # (shared cover, its box) -> its checked pieces, checked once
     for ranges, leaf, above in cert.paths(full):
         sub = _Box(problem, ranges) if ranges != full else problem
-        if not isinstance(leaf, H2Cover):
+        if isinstance(leaf, H2Dissipation):
+            if above:
+                return False, f"box {_box(ranges)}: shared pieces above an \"h2-dissipation\" leaf"
+            ok, why = answered(_check_dissipation)(sub, result.upper_bound, leaf)
+            storages += 1
+        elif not isinstance(leaf, H2Cover):
             if above:
                 return False, f"box {_box(ranges)}: shared pieces above a \"dg-intervals\" leaf"
             ok, why = check(sub, Result(upper_bound=result.upper_bound, certificate=leaf))
@@ -239,7 +360,9 @@ def check_boxes(problem, result) -> tuple[bool, str]:
         if not ok:
             return False, f"box {_box(ranges)}: {why}"
         leaves += 1
-    return True, f"D-G scalings certify {result.upper_bound:.9g} on {leaves} boxes covering the box"
+    what = "storages with multipliers" if storages == leaves else "D-G scalings" if not storages \
+        else "D-G scalings and storages with multipliers"
+    return True, f"{what} certify {result.upper_bound:.9g} on {leaves} boxes covering the box"
 
 
 @hookimpl
@@ -252,4 +375,6 @@ def vvbench_check_certificate(problem, result):
         return check_boxes(problem, result)
     if kind == H2Cover.kind:
         return check_h2(problem, result)
+    if kind == H2Dissipation.kind:
+        return check_dissipation(problem, result)
     return None

@@ -792,13 +792,14 @@ def vvbench_check_certificate(problem, result):
 
 
 def _has_h2_leaves(cert) -> bool:
-    """Whether a ``"dg-boxes"`` tree holds ``"h2-cover"`` leaves (checked by ``dgcheck`` alone)."""
+    """Whether a ``"dg-boxes"`` tree holds ``"h2-cover"`` or ``"h2-dissipation"`` leaves (worst-case H2
+    bounds, checked by ``dgcheck`` alone)."""
     if not isinstance(cert, Mapping):
         cert = cert.to_json()
     node = cert.get("tree")
     while isinstance(node, Mapping):
         if "leaf" in node:
-            return isinstance(node["leaf"], Mapping) and node["leaf"].get("kind") == "h2-cover"
+            return isinstance(node["leaf"], Mapping) and node["leaf"].get("kind") in ("h2-cover", "h2-dissipation")
         children = node.get("children")
         node = children[0] if isinstance(children, (list, tuple)) and children else None
     return False

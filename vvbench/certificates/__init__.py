@@ -51,6 +51,19 @@ dispatches on ``obj["kind"]``.  The formats are version 1:
 
     A ``"dg-boxes"`` tree may have ``"h2-cover"`` leaves (a branch and bound).
 
+``"h2-dissipation"`` (:class:`H2Dissipation`)
+    An upper bound of the worst-case H2 norm by one storage function with
+    multipliers for the parameters (:mod:`vvbench.mu.h2_lmi`): the storage's
+    ``P``, and per block the Popov term ``H`` and the multipliers ``X, Y``
+    (dissipation) and ``Xs, Ys`` (the storage's lower bound), the states
+    scaled by the powers of two ``scaling``; the bound is
+    ``sqrt(trace(B2' P B2))``::
+
+        {"kind": "h2-dissipation", "version": 1, "value": .., "n_out": p, "n_in": m, "structure": [..],
+         "scaling": [..], "P": [[..]], "blocks": [{"H": .., "X": .., "Y": .., "Xs": .., "Ys": ..}, ...]}
+
+    A ``"dg-boxes"`` tree may have ``"h2-dissipation"`` leaves too.
+
 ``"prob-boxes"`` (:class:`ProbBoxes`)
     A partition of the parameter box into boxes classified good (the
     requirement holds everywhere in it), bad (violated everywhere) or
@@ -82,15 +95,15 @@ the solver's object from a record's fields (``D``, ``G``, ``value``,
 """
 from .base import BOX_STATUSES, CertificateError, CertificateRecord, _field
 from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit, FrequencyBlocks, frequency_structure
-from .h2 import H2Cover, H2Piece, piece_integral
+from .h2 import DissipationBlock, H2Cover, H2Dissipation, H2Piece, piece_integral
 from .prob import KINDS_OF, PROOF_KINDS, PROOFS_OF, BoxProof, ProbBox, ProbBoxes
 
 __all__ = [
     "CertificateError", "CertificateRecord", "DGInterval", "DGIntervals", "DGSplit", "DGBoxes", "FrequencyBlocks", "frequency_structure",
-    "H2Cover", "H2Piece", "piece_integral", "BoxProof", "ProbBox", "ProbBoxes", "PROOF_KINDS", "PROOFS_OF", "KINDS_OF", "load_certificate", "KINDS", "BOX_STATUSES",
+    "H2Cover", "H2Piece", "piece_integral", "H2Dissipation", "DissipationBlock", "BoxProof", "ProbBox", "ProbBoxes", "PROOF_KINDS", "PROOFS_OF", "KINDS_OF", "load_certificate", "KINDS", "BOX_STATUSES",
 ]
 
-KINDS = {c.kind: c for c in (DGIntervals, DGBoxes, H2Cover, ProbBoxes)}
+KINDS = {c.kind: c for c in (DGIntervals, DGBoxes, H2Cover, H2Dissipation, ProbBoxes)}
 
 
 def load_certificate(obj) -> CertificateRecord:

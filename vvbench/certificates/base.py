@@ -100,6 +100,24 @@ def _complex_matrix(x, where, shape, hermitian: bool = True) -> np.ndarray:
     return _frozen(m)
 
 
+def _real_matrix(x, where, shape, symmetry: str = "") -> np.ndarray:
+    """A real ``shape`` matrix from nested lists; ``symmetry`` ``"symmetric"`` or ``"skew"`` checks it
+    up to :data:`HERMITIAN_RTOL` (a checker takes the exact symmetric or skew part)."""
+    try:
+        m = np.asarray(x, float)
+    except (TypeError, ValueError):
+        raise CertificateError(f"{where}: expected a {shape[0]}x{shape[1]} list of numbers") from None
+    if m.shape != tuple(shape):
+        raise CertificateError(f"{where}: expected a {shape[0]}x{shape[1]} matrix, got shape {m.shape}")
+    if not np.all(np.isfinite(m)):
+        raise CertificateError(f"{where}: expected finite entries")
+    if symmetry:
+        sign = 1.0 if symmetry == "symmetric" else -1.0
+        if np.abs(m - sign * m.T).max(initial=0.0) > HERMITIAN_RTOL * max(np.abs(m).max(initial=0.0), 1e-300):
+            raise CertificateError(f"{where}: expected a {symmetry} matrix")
+    return _frozen(m)
+
+
 def _complex_json(m) -> dict:
     return {"re": m.real.tolist(), "im": m.imag.tolist()}
 

@@ -261,13 +261,15 @@ def _node_json(node) -> dict:
 
 
 def _leaf(obj):
-    """A leaf's certificate: ``"dg-intervals"``, or ``"h2-cover"`` (a worst-case H2 bound of the box)."""
-    from .h2 import H2Cover
+    """A leaf's certificate: ``"dg-intervals"``, or ``"h2-cover"`` or ``"h2-dissipation"`` (a worst-case
+    H2 bound of the box)."""
+    from .h2 import H2Cover, H2Dissipation
 
-    if isinstance(obj, (DGIntervals, H2Cover)):
+    if isinstance(obj, (DGIntervals, H2Cover, H2Dissipation)):
         return obj
-    return H2Cover.from_json(obj) if isinstance(obj, Mapping) and obj.get("kind") == H2Cover.kind \
-        else DGIntervals.from_json(obj)
+    kind = obj.get("kind") if isinstance(obj, Mapping) else None
+    reader = {H2Cover.kind: H2Cover, H2Dissipation.kind: H2Dissipation}.get(kind, DGIntervals)
+    return reader.from_json(obj)
 
 
 def _node(obj, where):
@@ -297,7 +299,8 @@ def _node(obj, where):
 @dataclass(frozen=True, eq=False)
 class DGBoxes(CertificateRecord):
     """Kind ``"dg-boxes"``: a split tree of the parameter box, a :class:`DGIntervals` (or, for an H2
-    bound, a :class:`vvbench.certificates.H2Cover`) on every leaf.
+    bound, a :class:`vvbench.certificates.H2Cover` or :class:`vvbench.certificates.H2Dissipation`)
+    on every leaf.
 
     For an H2 bound a split node may hold ``"shared"`` pieces (:class:`DGSplit`): a
     leaf's ``"h2-cover"`` then need only cover, with its ancestors' shared pieces, ``[0, inf]``.

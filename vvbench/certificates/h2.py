@@ -1,4 +1,5 @@
-"""The certificate of a worst-case H2 bound: D-G pieces bounding every input column's gain on ``[0, inf]`` (``h2-cover``)."""
+"""The certificates of a worst-case H2 bound: D-G pieces bounding every input column's gain on ``[0, inf]``
+(``h2-cover``), and a storage function with multipliers (``h2-dissipation``)."""
 
 from __future__ import annotations
 
@@ -7,9 +8,12 @@ from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import ClassVar
 
+import numpy as np
+
 from vvbench.lft.structure import BlockStructure
 
-from .base import CertificateError, CertificateRecord, _block, _count, _field, _header, _join, _list, _number
+from .base import (CertificateError, CertificateRecord, _block, _count, _field, _header, _join, _list, _number,
+                   _real_matrix)
 from .dg import DGInterval
 
 
@@ -26,6 +30,20 @@ def piece_integral(lo: float, hi: float, level: float, power: int) -> float:
         return math.inf
     a = 2 * power - 1
     return level**2 * (lo**-a - (0.0 if math.isinf(hi) else hi**-a)) / a
+
+
+def _bound_json(cert) -> dict:
+    """The fields every H2 bound's record starts with: kind, version, value, channels, structure."""
+    return {"kind": cert.kind, "version": cert.version, "value": cert.value, "n_out": cert.n_out, "n_in": cert.n_in,
+            "structure": [{"name": b.name, "kind": b.kind, "rows": b.rows, "cols": b.cols} for b in cert.structure]}
+
+
+def _bound_fields(obj) -> tuple:
+    """``(value, n_out, n_in, structure)`` of an H2 bound's record, validated."""
+    value = _number(_field(obj, "value", ""), "value")
+    n_out, n_in = _count(_field(obj, "n_out", ""), "n_out"), _count(_field(obj, "n_in", ""), "n_in")
+    blocks = _list(_field(obj, "structure", ""), "structure")
+    return value, n_out, n_in, BlockStructure(_block(b, f"structure[{i}]") for i, b in enumerate(blocks))
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,18 +98,14 @@ class H2Cover(CertificateRecord):
 
     def to_json(self) -> dict:
         return {
-            "kind": self.kind, "version": self.version, "value": self.value, "n_out": self.n_out, "n_in": self.n_in,
-            "structure": [{"name": b.name, "kind": b.kind, "rows": b.rows, "cols": b.cols} for b in self.structure],
+            **_bound_json(self),
             "columns": [[p.to_json() for p in col] for col in self.columns],
         }
 
     @classmethod
     def from_json(cls, obj) -> "H2Cover":
         _header(cls, obj)
-        value = _number(_field(obj, "value", ""), "value")
-        n_out, n_in = _count(_field(obj, "n_out", ""), "n_out"), _count(_field(obj, "n_in", ""), "n_in")
-        blocks = _list(_field(obj, "structure", ""), "structure")
-        structure = BlockStructure(_block(b, f"structure[{i}]") for i, b in enumerate(blocks))
+        value, n_out, n_in, structure = _bound_fields(obj)
         columns = []
         for j, col in enumerate(_list(_field(obj, "columns", ""), "columns", n_in, " (one per input column)")):
             pieces = []
@@ -115,3 +129,84 @@ class H2Cover(CertificateRecord):
             SimpleNamespace(lo=p.lo, hi=p.hi, value=p.level, certificate=p.certificate))) for p in col)
             for col in columns)
         return cls(float(value), int(n_out), int(n_in), structure, cols)
+
+
+@dataclass(frozen=True, eq=False)
+class DissipationBlock:
+    """The multipliers of one repeated real parameter (``r`` repetitions) in an :class:`H2Dissipation`.
+
+    ``H`` (``r x r``, symmetric): the Popov term ``q_i' H p_i`` of the storage; ``X`` (``2r x 2r``,
+    positive semidefinite) and ``Y`` (skew) the multiplier of ``(q_i, qdot_i) -> (p_i, pdot_i)``
+    in the dissipation inequality; ``Xs`` (``r x r``) and ``Ys`` (skew) that of ``q_i -> p_i`` in
+    the storage's lower bound.
+    """
+
+    H: np.ndarray
+    X: np.ndarray
+    Y: np.ndarray
+    Xs: np.ndarray
+    Ys: np.ndarray
+
+    def to_json(self) -> dict:
+        return {k: getattr(self, k).tolist() for k in ("H", "X", "Y", "Xs", "Ys")}
+
+    @classmethod
+    def from_json(cls, obj, r: int, where: str) -> "DissipationBlock":
+        shapes = {"H": (r, "symmetric"), "X": (2 * r, "symmetric"), "Y": (2 * r, "skew"),
+                  "Xs": (r, "symmetric"), "Ys": (r, "skew")}
+        return cls(**{k: _real_matrix(_field(obj, k, where), _join(where, k), (n, n), sym)
+                      for k, (n, sym) in shapes.items()})
+
+
+@dataclass(frozen=True, eq=False)
+class H2Dissipation(CertificateRecord):
+    """Kind ``"h2-dissipation"``: an upper bound of the worst-case H2 norm over the box by one
+    storage function.
+
+    On the system seen by the parameters (:meth:`vvbench.LFR.interconnection`) with its states
+    scaled by the powers of two ``scaling`` (``x = diag(scaling) xb``, an exact similarity in
+    floating point), with ``xdot = A x + B1 p + B2 w``, ``q = C1 x + D11 p``,
+    ``z = C2 x`` and ``p = Delta q``: the storage ``V = x' P x + q' H p`` and the
+    multipliers of :class:`DissipationBlock` make ``dV/dt + z'z <= 0`` along every
+    trajectory for every constant ``Delta`` of the box, and ``V >= 0``; since
+    ``q(0) = 0`` after an impulse at each input (``C1 B2 = 0``),
+    ``||G||_2^2 <= trace(B2' P B2)`` (Feron, SIAM J. Control Optim. 35(1), 1997, for
+    the multiplier approach to robust H2 performance; :mod:`vvbench.mu.h2_lmi` for the
+    inequalities)::
+
+        {"kind": "h2-dissipation", "version": 1, "value": H2 bound, "n_out": p, "n_in": m,
+         "structure": [blocks, as in "dg-intervals"], "scaling": [n powers of two], "P": [[n x n]],
+         "blocks": [{"H": .., "X": .., "Y": .., "Xs": .., "Ys": ..} per block]}
+
+    ``P`` is given in the scaled states.
+    """
+
+    kind: ClassVar[str] = "h2-dissipation"
+
+    value: float
+    n_out: int
+    n_in: int
+    structure: BlockStructure
+    scaling: np.ndarray
+    P: np.ndarray
+    blocks: tuple
+
+    def to_json(self) -> dict:
+        return {
+            **_bound_json(self),
+            "scaling": self.scaling.tolist(), "P": self.P.tolist(), "blocks": [b.to_json() for b in self.blocks],
+        }
+
+    @classmethod
+    def from_json(cls, obj) -> "H2Dissipation":
+        _header(cls, obj)
+        value, n_out, n_in, structure = _bound_fields(obj)
+        scaling = [_number(x, f"scaling[{i}]") for i, x in enumerate(_list(_field(obj, "scaling", ""), "scaling"))]
+        for i, x in enumerate(scaling):
+            if not (x > 0 and math.frexp(x)[0] == 0.5):
+                raise CertificateError(f"scaling[{i}]: expected a positive power of two, got {x!r}")
+        n = len(scaling)
+        P = _real_matrix(_field(obj, "P", ""), "P", (n, n), "symmetric")
+        per = _list(_field(obj, "blocks", ""), "blocks", len(structure), " (one per block of the structure)")
+        mult = tuple(DissipationBlock.from_json(x, b.rows, f"blocks[{i}]") for i, (b, x) in enumerate(zip(structure, per)))
+        return cls(value, n_out, n_in, structure, np.array(scaling), P, mult)

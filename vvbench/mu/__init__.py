@@ -17,7 +17,9 @@ or :mod:`~vvbench.mu.clarabel_sdp`, tested against the cvxpy formulation of
 :mod:`~vvbench.mu.frequency` (the frequency as a repeated real parameter of
 an interval: one D-G bound for all of it); :mod:`~vvbench.mu.cover` (band
 covers); :mod:`~vvbench.mu.h2` (bounds of the worst-case H2 norm from
-covers of every input column on ``[0, inf]``); :mod:`~vvbench.mu.checking`
+covers of every input column on ``[0, inf]``); :mod:`~vvbench.mu.h2_lmi` (the
+same bound by one storage function with multipliers, one SDP per box);
+:mod:`~vvbench.mu.checking`
 (the re-verification of interval records from a state space alone, for the
 checkers).
 """
@@ -33,6 +35,8 @@ from .upper import DGProblem, UpperBound, refine_certificate, upper_bound, worst
 # last: the cover kernel is built on the names above
 from .cover import Cover, Sweeper, cover_band, cover_certificate  # noqa: E402
 from .h2 import ColumnCover, H2Result, Piece, h2_cover, strictly_proper_degree  # noqa: E402
+from .h2_lmi import DissipationResult, h2_dissipation  # noqa: E402
+from .h2_lmi import applicable as dissipation_applicable  # noqa: E402
 from .checking import (CertificateRejected, answered, check_band_cover, check_interval,  # noqa: E402
                        check_record_at, sample_points, scaled_system)
 
@@ -45,6 +49,7 @@ __all__ = [
     "lmi_matrix", "make_certificate",
     "Cover", "Sweeper", "cover_band", "cover_certificate",
     "ColumnCover", "H2Result", "Piece", "h2_cover", "strictly_proper_degree",
+    "DissipationResult", "h2_dissipation", "dissipation_applicable",
     "CertificateRejected", "answered", "check_band_cover", "check_interval", "check_record_at", "sample_points",
     "scaled_system",
     "DGProblem", "UpperBound", "channel_scaling", "osborne_scaling", "refine_certificate", "scaling_vectors",

@@ -1,0 +1,130 @@
+"""The storage-function bound of the worst-case H2 norm: sound on closed-form and computed worst cases,
+tight where it should be, re-verified by dgcheck, tampering and inapplicable systems refused."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from vvbench import Result
+from vvbench.certificates import CertificateError, H2Dissipation
+from vvbench.mu import dissipation_applicable, h2_dissipation
+from vvbench_plugins.dgcheck import check_dissipation
+
+from ..toys import FilteredDampedModeH2Toy, FilteredFirstOrderH2Toy, FirstOrderH2Toy
+
+
+@pytest.fixture(scope="module")
+def first_order():
+    toy = FilteredFirstOrderH2Toy()
+    got = h2_dissipation(toy.lft)
+    assert got.certificate is not None, got.status
+    return toy, got
+
+
+def test_first_order_chain_bound_is_its_closed_form_worst_case(first_order):
+    """b / ((s + a)(s + 1)), a in [0.5, 2]: the worst case b / sqrt(2 a1 (1 + a1)) = 1.632993.
+
+    The storage's Popov term follows ``a`` exactly here: measured 4e-7 above the truth with a
+    strictness of 1e-6 of the nominal squared norm, 5.6e-4 with the default 1e-3.  The slack is
+    that strictness (in the square, so about half of it in the norm, times the storage's size
+    over the nominal's) and the solver's tolerance (1e-8), so 2e-3 is a bound with room."""
+    toy, got = first_order
+    assert toy.truth() == pytest.approx(toy.h2norm({"a": 0.5}), rel=1e-12)  # the closed form
+    assert toy.truth() <= got.value <= toy.truth() * (1 + 2e-3)
+
+
+def test_the_checker_accepts_the_storage(first_order):
+    toy, got = first_order
+    ok, why = check_dissipation(toy, Result(upper_bound=got.value, certificate=got.certificate.to_json()))
+    assert ok, why
+    assert "certifies H2 <=" in why
+
+
+def test_damped_mode_bound_is_sound_and_closes_on_smaller_boxes():
+    """The damped mode behind a filter: the storage bound of the box is above the worst member
+    (0.729969, computed on 401 values of wn) and falls towards it as the box shrinks to its
+    worst end (measured: 0.8537 on [1.8, 2.2], 0.7932, 0.7618, 0.7459 on [1.8, 2.0], [1.8, 1.9],
+    [1.8, 1.85]); every bound is accepted by dgcheck."""
+    toy = FilteredDampedModeH2Toy()
+    truth = toy.truth()
+    values = []
+    for hi in (2.2, 2.0, 1.9, 1.85):
+        lfr = toy.lft.restrict({"wn": (1.8, hi)})
+        got = h2_dissipation(lfr)
+        sub = copy.copy(toy)
+        sub.lft = lfr
+        ok, why = check_dissipation(sub, Result(upper_bound=got.value, certificate=got.certificate))
+        assert ok, why
+        assert got.value >= truth
+        values.append(got.value)
+    assert all(b < a for a, b in zip(values, values[1:]))
+    # the gap over the worst member at least halves from the box to its eighth
+    assert values[-1] - truth < 0.5 * (values[0] - truth)
+
+
+def _tampered(got, change):
+    c = copy.deepcopy(got.certificate.to_json())
+    change(c)
+    return c
+
+
+def _scaled(key, factor):
+    def change(c):
+        c[key] = (np.asarray(c[key]) * factor).tolist()
+    return change
+
+
+def _block(key, factor):
+    def change(c):
+        c["blocks"][0][key] = (np.asarray(c["blocks"][0][key]) * factor).tolist()
+    return change
+
+
+@pytest.mark.parametrize("change, message", [
+    (_scaled("P", 0.9), "dissipation inequality fails|lower bound fails"),   # a smaller storage: a lower claim
+    (_block("X", -1.0), "not positive definite"),                             # a multiplier of the wrong sign
+    (_block("H", 50.0), "fails"),                                             # a Popov term that breaks both
+    (lambda c: c.update(value=0.99 * c["value"]), "above the claimed"),
+    (_scaled("scaling", 3.0), "power of two|powers of two"),
+    (_scaled("scaling", 2.0**-1030), "underflows|power of two"),
+    (lambda c: c["structure"][0].update(rows=2), "expected a 4x4|expected a 2x2|structure"),
+])
+def test_the_checker_rejects_a_tampered_storage(first_order, change, message):
+    toy, got = first_order
+    ok, why = check_dissipation(toy, Result(upper_bound=got.value, certificate=_tampered(got, change)))
+    assert not ok
+    assert any(m in why for m in message.split("|")), why
+
+
+def test_the_checker_rejects_an_upper_bound_below_the_certificate(first_order):
+    toy, got = first_order
+    ok, why = check_dissipation(toy, Result(upper_bound=0.99 * got.value, certificate=got.certificate))
+    assert not ok and "below the certified value" in why
+
+
+def test_a_malformed_certificate_names_its_field(first_order):
+    _, got = first_order
+    c = got.certificate.to_json()
+    c["blocks"][0]["Y"] = [[0.0, 1.0], [1.0, 0.0]]  # symmetric where a skew matrix is expected
+    with pytest.raises(CertificateError, match=r"blocks\[0\]\.Y: expected a skew matrix"):
+        H2Dissipation.from_json(c)
+
+
+def test_a_system_fed_directly_by_its_inputs_is_refused():
+    """b / (s + a): the input drives the uncertain state itself (C1 B2 = 1), so the storage at
+    the impulse depends on the parameter; the bound does not apply and says why."""
+    lfr = FirstOrderH2Toy().lft
+    assert "C1 B2" in dissipation_applicable(lfr)
+    with pytest.raises(ValueError, match="cannot bound this system: .*C1 B2"):
+        h2_dissipation(lfr)
+
+
+def test_a_box_with_unstable_members_has_no_bound():
+    """b / ((s + a)(s + 1)) with a in [-0.5, 2]: stable at its centre, unstable for a < 0
+    (infinite H2 norm there); no storage can exist (it would prove every member stable), and
+    none is claimed."""
+    toy = FilteredFirstOrderH2Toy(a1=-0.5, a2=2.0)
+    got = h2_dissipation(toy.lft)
+    assert got.certificate is None and math.isinf(got.value), got.status

@@ -1,0 +1,219 @@
+"""A worst-case H2 bound by one storage function with multipliers: one SDP per box.
+
+The frequency-domain bound of :mod:`vvbench.mu.h2` takes the supremum over
+the box frequency by frequency; this one bounds the H2 norm itself, by a
+dissipation inequality valid for every constant parameter of the box, in
+the multiplier approach to robust H2 performance of Feron ("Analysis of
+robust H2 performance using multiplier theory", SIAM J. Control Optim.
+35(1), 1997).  The storage has a Popov term (a parameter-dependent Lyapunov
+function: Haddad & Bernstein, "Parameter-dependent Lyapunov functions and the
+Popov criterion in robust analysis and synthesis", IEEE TAC 40(3), 1995), and
+the parameter channels and their derivatives carry D-G multipliers (the basis
+``[1, s]`` of the integral quadratic constraints of Megretski & Rantzer,
+"System analysis via integral quadratic constraints", IEEE TAC 42(6), 1997).
+
+On the system seen by the parameters, normalized to ``[-1, 1]``
+(:meth:`vvbench.LFR.interconnection`): ``xdot = A x + B1 p + B2 w``,
+``q = C1 x + D11 p``, ``z = C2 x``, ``p = Delta q``, ``Delta =
+blkdiag(delta_i I_ri)``.  Find ``P``, per block a symmetric ``H_i``,
+``X_i >= 0`` and skew ``Y_i`` (``2 r_i x 2 r_i``), ``Xs_i >= 0`` and skew
+``Ys_i`` (``r_i x r_i``), such that for every ``v = (x, p, pdot)``::
+
+    2 x' P xdot + 2 p' H qdot + z' z + sum_i [s_i' X_i s_i - t_i' X_i t_i + 2 s_i' Y_i t_i]  <=  -m |v|^2
+
+with ``s_i = (q_i, qdot_i)``, ``t_i = (p_i, pdot_i)``, ``qdot = C1 xdot + D11 pdot``,
+and for every ``(x, p)``::
+
+    x' P x + q' H p - sum_i [q_i' Xs_i q_i - p_i' Xs_i p_i + 2 q_i' Ys_i p_i]  >=  m |(x, p)|^2.
+
+Along a trajectory with constant ``Delta`` of the box, ``t_i = delta_i
+s_i`` makes each bracket ``(1 - delta_i^2) s_i' X_i s_i >= 0`` (the skew
+terms vanish), and ``V = x' P x + q' H p`` has ``dV/dt = 2 x' P xdot + 2
+p' H qdot``: so ``dV/dt <= -z'z`` and ``V >= 0``, and ``int z'z <= V(0)``.
+After an impulse at input ``j``, ``x(0) = B2 e_j`` and, with ``C1 B2 = 0``
+and the loop well posed, ``q(0) = 0``: ``||G||_2^2 <= trace(B2' P B2)``,
+which the SDP minimizes.  The first inequality also makes every constant
+``Delta`` of the box stable (``dV/dt <= -m |x|^2`` with ``V >= 0``).
+
+It needs ``C1 B2 = 0`` (no parameter channel fed at once by the inputs), no
+feedthrough from the inputs (to the channels or the outputs), and
+``||D11|| < 1`` (well-posedness); Req3's LFRs have all three.  The SDP is
+solved in states scaled by powers of two (:func:`state_scaling`), by
+Clarabel through cvxpy (compiling takes 0.3 s of a 30 s solve on a
+benchmark member).  The returned value is the one the multipliers give,
+recomputed from them; :mod:`vvbench_plugins.dgcheck` re-verifies it from the
+problem alone.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from vvbench.certificates import DissipationBlock, H2Dissipation
+
+#: Strictness of both inequalities, relative to the nominal ``||G||_2^2``: ``m`` above.  A checker
+#: needs the largest eigenvalue of the first below minus its rounding margin: about 1e-5 of the
+#: squared norm on a benchmark member (1.5e-7 against 0.0149), a hundred times below this.
+MARGIN = 1e-3
+#: Clarabel's equilibration makes these SDPs fail at their first iteration (measured on
+#: benchmark members: a NumericalError at step 0 with it; without it, the same boxes solve).
+SOLVER_SETTINGS = {"equilibrate_enable": False}
+
+
+@dataclass
+class DissipationResult:
+    """What :func:`h2_dissipation` found.
+
+    Attributes
+    ----------
+    value : float
+        The certified bound of the worst-case H2 norm, ``inf`` if none.
+    certificate : H2Dissipation or None
+    status : str
+        The solver's status, or why there is no bound.
+    seconds : float
+        Time of the solve.
+    """
+
+    value: float
+    certificate: H2Dissipation | None
+    status: str
+    seconds: float
+
+
+def applicable(lfr) -> str:
+    """Why :func:`h2_dissipation` cannot bound ``lfr``, or ``""`` if it can."""
+    A, B, C, D = lfr.interconnection()
+    R = sum(r for _, r in lfr.parameter_blocks)
+    if np.abs(D[:R, R:]).max(initial=0.0) or np.abs(D[R:, :]).max(initial=0.0):
+        return "a feedthrough from the inputs (to the parameter channels or the outputs)"
+    if np.abs(C[:R] @ B[:, R:]).max(initial=0.0):
+        return "a parameter channel fed at once by the inputs (C1 B2 is not 0)"
+    if not np.linalg.norm(D[:R, :R], 2) < 1:
+        return "||D11|| >= 1 (well-posedness of the parameter loop not shown)"
+    return ""
+
+
+def state_scaling(A, B, C) -> np.ndarray:
+    """Powers of two ``t`` such that ``x = diag(t) xb`` balances the diagonals of the Gramians of
+    ``(A, B, C)`` (all channels): ``t_i`` nearest ``(Wc_ii / Wo_ii)^(1/4)`` in the log.
+
+    The SDP needs the states scaled (in the LFR's own coordinates Clarabel fails: the Gramians'
+    condition numbers are 1e15 and 6e10 on a benchmark member); a square-root balanced
+    realization works too, but only a power-of-two scaling is an exact similarity in floating
+    point, which the checker can then apply without error.
+    """
+    Wc = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+    Wo = scipy.linalg.solve_continuous_lyapunov(A.T, -C.T @ C)
+    d = np.abs(np.diag(Wc)) / np.maximum(np.abs(np.diag(Wo)), 1e-300)
+    return 2.0 ** np.clip(np.round(np.log2(np.maximum(d, 1e-300)) / 4), -60, 60)
+
+
+def _skew(cp, m):
+    if m == 1:
+        return np.zeros((1, 1))
+    iu = np.triu_indices(m, 1)
+    E = np.zeros((m * m, len(iu[0])))
+    for k, (i, j) in enumerate(zip(*iu)):
+        E[i * m + j, k], E[j * m + i, k] = 1.0, -1.0
+    return cp.reshape(E @ cp.Variable(len(iu[0])), (m, m), order="C")
+
+
+def h2_dissipation(lfr, *, margin: float = MARGIN, threads: int = 1, time_limit: float | None = None) -> DissipationResult:
+    """A certified upper bound of ``sup ||G||_2`` over the box of ``lfr``, by the module's SDP.
+
+    Parameters
+    ----------
+    lfr : LFR
+        Stable at its centre, strictly proper, with the structure the module needs
+        (:func:`applicable`).
+    margin : float
+        Strictness of the inequalities, relative to the nominal squared norm.
+    threads : int
+        Clarabel's threads.
+    time_limit : float, optional
+        Seconds for the solve.
+
+    Returns
+    -------
+    DissipationResult
+        ``value = inf`` (and no certificate) where the SDP is infeasible, the solver fails, or
+        its answer does not satisfy the inequalities once recomputed.
+    """
+    import cvxpy as cp
+
+    why = applicable(lfr)
+    if why:
+        raise ValueError(f"h2_dissipation cannot bound this system: {why}")
+    A, B, C, D = lfr.interconnection()
+    sizes = [r for _, r in lfr.parameter_blocks]
+    R, n = sum(sizes), A.shape[0]
+    if n and not np.linalg.eigvals(A).real.max() < 0:
+        return DissipationResult(math.inf, None, "the centre of the box is not stable", 0.0)
+    t = state_scaling(A, B, C)
+    A, B, C = A * (t[None, :] / t[:, None]), B / t[:, None], C * t[None, :]
+    B1, B2, C1, C2, D11 = B[:, :R], B[:, R:], C[:R], C[R:], D[:R, :R]
+    nominal = float(np.trace(B2.T @ scipy.linalg.solve_continuous_lyapunov(A.T, -C2.T @ C2) @ B2))
+    m = margin * (nominal if nominal > 0 else 1.0)
+    Z = np.zeros
+    # v = (x, p, pdot) for the dissipation, u = (x, p) for the storage
+    Ex, Ep, Ed = (np.hstack([Z((k, o)), np.eye(k), Z((k, n + 2 * R - o - k))])
+                  for k, o in ((n, 0), (R, n), (R, n + R)))
+    xd = A @ Ex + B1 @ Ep
+    q, qd = C1 @ Ex + D11 @ Ep, C1 @ xd + D11 @ Ed
+    Fx, Fp = Ex[:, :n + R], Ep[:, :n + R]
+    qs = C1 @ Fx + D11 @ Fp
+
+    P = cp.Variable((n, n), symmetric=True)
+    Hs = [cp.Variable((r, r), symmetric=True) for r in sizes]
+    H = cp.bmat([[Hs[i] if i == j else Z((sizes[i], sizes[j])) for j in range(len(sizes))]
+                 for i in range(len(sizes))])
+    L = Ex.T @ P @ xd + Ep.T @ H @ qd
+    L = L + L.T + (C2 @ Ex).T @ (C2 @ Ex)
+    W = Fx.T @ P @ Fx + (qs.T @ H @ Fp + Fp.T @ H @ qs) / 2
+    mult, psd = [], []
+    k = 0
+    for r in sizes:
+        s = slice(k, k + r)
+        k += r
+        S, Tt = np.vstack([q[s], qd[s]]), np.vstack([Ep[s], Ed[s]])
+        X, Y = cp.Variable((2 * r, 2 * r), symmetric=True), _skew(cp, 2 * r)
+        cross = S.T @ Y @ Tt
+        L = L + S.T @ X @ S - Tt.T @ X @ Tt + cross + cross.T
+        Xs, Ys = cp.Variable((r, r), symmetric=True), _skew(cp, r)
+        cross = qs[s].T @ Ys @ Fp[s]
+        W = W - (qs[s].T @ Xs @ qs[s] - Fp[s].T @ Xs @ Fp[s] + cross + cross.T)
+        mult.append((Hs[len(mult)], X, Y, Xs, Ys))
+        psd += [X, Xs]
+    L, W = (L + L.T) / 2, (W + W.T) / 2
+    cons = [L << -m * np.eye(n + 2 * R), W >> m * np.eye(n + R)] + [X >> m * np.eye(X.shape[0]) for X in psd]
+    prob = cp.Problem(cp.Minimize(cp.trace(B2.T @ P @ B2)), cons)
+    settings = dict(SOLVER_SETTINGS, max_threads=int(threads))
+    if time_limit is not None:
+        settings["time_limit"] = max(1.0, float(time_limit))
+    t0 = time.perf_counter()
+    try:
+        prob.solve(solver="CLARABEL", **settings)
+    except cp.error.SolverError as exc:
+        return DissipationResult(math.inf, None, f"solver failed ({str(exc)[:120]})", time.perf_counter() - t0)
+    seconds = time.perf_counter() - t0
+    if prob.status not in ("optimal", "optimal_inaccurate") or P.value is None:
+        return DissipationResult(math.inf, None, str(prob.status), seconds)
+    worst = max(np.linalg.eigvalsh(L.value)[-1] / m, -np.linalg.eigvalsh(W.value)[0] / m,
+                *(-np.linalg.eigvalsh(X.value)[0] / m for X in psd))
+    if not worst < -0.5:  # each inequality holds with at least half its margin
+        return DissipationResult(math.inf, None, f"{prob.status}: the inequalities fail at the answer "
+                                 f"(margin {-worst:.3g} of the one asked)", seconds)
+    Pv = (P.value + P.value.T) / 2
+    # rounded up by ten times the allowance a checker makes for the trace's rounding
+    sq = float(np.trace(B2.T @ Pv @ B2)) + 1e4 * np.finfo(float).eps * n * np.linalg.norm(B2, 2) ** 2 * np.linalg.norm(Pv, 2)
+    value = math.sqrt(max(sq, 0.0)) * (1 + 1e-9)
+    blocks = tuple(DissipationBlock(*(np.asarray(v.value if hasattr(v, "value") else v, float)
+                                      for v in group)) for group in mult)
+    cert = H2Dissipation(value, lfr.shape[0], lfr.shape[1], lfr.structure, t, Pv, blocks)
+    return DissipationResult(value, cert, str(prob.status), seconds)
