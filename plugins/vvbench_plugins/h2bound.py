@@ -21,6 +21,18 @@ its parent's, or where a parent's piece stands out over the envelope
 (``req3/theta=0deg``), the halves cover anew 212 and 271 of the box's 1509
 pieces.
 
+With ``route="dissipation"`` each box is bounded instead by one storage
+function with multipliers (:func:`vvbench.mu.h2_dissipation`: Feron, SIAM J.
+Control Optim. 35(1), 1997), one SDP per box, which bounds the H2 norm
+itself rather than the integral of a frequency-wise supremum: on a small box
+it is close to the worst member, but on a large one it may be infeasible.
+The branch and bound then halves the box of the largest bound, an infeasible
+one first, along the widest parameter relative to the box (ties: the widest
+envelope) while it has no bound and along the widest envelope once it has;
+``split_first`` names parameters along which the box is halved before, and
+the two halves of a box are solved at once by two workers.  Its certificate
+is ``"h2-dissipation"``, or ``"dg-boxes"`` with such leaves.
+
 Lower bound: the worst-case search (:func:`vvbench.analysis.worst_case_search`)
 on :data:`SEARCH_SHARE` of the budget, its witness re-evaluated by the harness.
 
@@ -45,7 +57,7 @@ from vvbench import Analyzer, Budget, Result, hookimpl
 from vvbench.analysis import Clock, family_result, run_in_workers, worst_case_search
 from vvbench.certificates import DGBoxes, H2Cover, piece_integral
 from vvbench.lft import Box
-from vvbench.mu import h2_cover, strictly_proper_degree
+from vvbench.mu import dissipation_applicable, h2_cover, h2_dissipation, strictly_proper_degree
 
 #: Share of a problem's time given to the worst-case search before the covers.
 SEARCH_SHARE = 0.1
@@ -82,14 +94,22 @@ class H2Bound(Analyzer):
         (:func:`_windows`); the certificate shares the parent's pieces with
         both halves (``"dg-boxes"`` ``"shared"`` pieces).  ``False``: every
         half is covered from scratch.
+    route : {"cover", "dissipation"}
+        How a box is bounded: covers of its columns (``rel``, ``inherit``), or
+        one storage function with multipliers (:func:`vvbench.mu.h2_dissipation`).
+    split_first : str or sequence of str
+        ``route="dissipation"``: parameters (comma-separated) along which the
+        box is halved before the branch and bound.
     """
 
     name = "h2-bound"
     description = ("worst-case H2 norm: D-G bounds of every input column on [0, inf] integrated (Parseval), "
-                   "branch and bound on the box; certified upper bound, worst-case search lower bound")
+                   "or one storage function with multipliers per box (route=dissipation), branch and bound "
+                   "on the box; certified upper bound, worst-case search lower bound")
 
-    def __init__(self, rel=0.01, tol=0.02, max_boxes=16, inherit=True):
+    def __init__(self, rel=0.01, tol=0.02, max_boxes=16, inherit=True, route="cover", split_first=""):
         self.rel, self.tol, self.max_boxes, self.inherit = rel, tol, max_boxes, inherit
+        self.route, self.split_first = route, split_first
 
     def supports(self, problem) -> bool:
         return problem.norm == "h2"
@@ -101,7 +121,20 @@ class H2Bound(Analyzer):
             raise ValueError(f"rel must lie in (0, 1), got {self.rel!r}")
         if not isinstance(self.inherit, bool):
             raise ValueError(f"inherit must be true or false, got {self.inherit!r}")
+        if self.route not in ROUTES:
+            raise ValueError(f"route must be one of {', '.join(ROUTES)}, got {self.route!r}")
+        first = _names(self.split_first)
+        unknown = sorted(set(first) - {q.name for q in problem.parameters})
+        if unknown:
+            raise ValueError(f"split_first names {unknown}, not parameters of {problem.id} "
+                             f"({', '.join(q.name for q in problem.parameters)})")
+        if first and self.route != "dissipation":
+            raise ValueError("split_first is a setting of route=dissipation")
         strictly_proper_degree(problem.lft)  # a clear message before any search
+        if self.route == "dissipation":
+            why = dissipation_applicable(problem.lft)
+            if why:
+                raise ValueError(f"route=dissipation cannot bound {problem.id}: {why}")
         clock = Clock(budget)
         targets = list(problem.members) if problem.is_family else [problem]
         results, solves = {}, 0
@@ -129,6 +162,8 @@ class H2Bound(Analyzer):
         if not (estimate > 0 and math.isfinite(estimate)):
             search.messages.append(f"no bound: the nominal H2 norm is {estimate!r}")
             return search, 0
+        if self.route == "dissipation":
+            return self._dissipation(problem, search, deadline, workers, cap)
         root = Box.from_parameters(problem.parameters)
         cover = _cover(problem.lft, estimate, self.rel, deadline, workers, cap)
         solves = cover["solves"]
@@ -186,6 +221,107 @@ class H2Bound(Analyzer):
                     f"{sum(len(col) for n in nodes for col in n.data['certificate']['columns'])} pieces")
         return Result(lower_bound=lower, upper_bound=upper, witness=search.witness, certificate=cert,
                       evaluations=search.evaluations + solves, messages=msgs), solves
+
+    def _dissipation(self, problem, search, deadline, workers, cap) -> tuple[Result, int]:
+        """The branch and bound of ``route="dissipation"`` (the module's docstring): its result and
+        its SDP solves.  A box is split only once both halves are solved (a half the deadline cut
+        short leaves its parent whole)."""
+        lower, msgs = search.lower_bound, list(search.messages)
+        root = Box.from_parameters(problem.parameters)
+        full = root.widths
+        for name in _names(self.split_first):
+            for leaf in list(root.leaves()):
+                leaf.halve(name)
+        start = list(root.leaves())
+        got = _storage_bounds(problem.lft, [b.ranges() for b in start], deadline, workers)
+        solves, heap = len(start), []
+        for count, (b, (value, cert, status)) in enumerate(zip(start, got)):
+            b.data.update(upper=value, certificate=cert, status=status)
+            heap.append((-value, count, b))
+        heapq.heapify(heap)
+        count, why = len(heap), ""
+        while True:
+            ub, _, worst = heap[0]
+            if lower is not None and -ub <= (1 + self.tol) * lower:
+                why = f"within {self.tol:.3g} of the lower bound"
+                break
+            if time.monotonic() > deadline or (cap is not None and solves + 2 > cap):
+                why = "deadline" if time.monotonic() > deadline else f"{solves} SDP solves"
+                break
+            if len(heap) >= self.max_boxes:
+                why = f"{self.max_boxes} boxes"
+                break
+            if math.isfinite(-ub):
+                name = _split_parameter(problem, worst)
+            else:  # no bound yet: the widest relative to the box, ties by the envelope
+                rel = np.round(worst.widths / np.where(full > 0, full, 1.0), 9)
+                widest = [worst.names[i] for i in np.flatnonzero(rel == rel.max())]
+                name = widest[0] if len(widest) == 1 else _split_parameter(problem, worst, widest)
+            j = worst.index(name)
+            mid = 0.5 * (worst.lo[j] + worst.hi[j])
+            ranges = worst.ranges()
+            halves = [dict(ranges, **{name: (ranges[name][0], mid)}), dict(ranges, **{name: (mid, ranges[name][1])})]
+            got = _storage_bounds(problem.lft, halves, deadline, workers)
+            solves += 2
+            if time.monotonic() > deadline and any(not math.isfinite(v) for v, _, _ in got):
+                why = "deadline"
+                break
+            heapq.heappop(heap)
+            for child, (value, cert, status) in zip(worst.halve(name, mid), got):
+                child.data.update(upper=value, certificate=cert, status=status)
+                count += 1
+                heapq.heappush(heap, (-value, count, child))
+        upper = max(-u for u, _, _ in heap)
+        n_leaves = len(heap)
+        if not math.isfinite(upper):
+            open_ = [b for _, _, b in heap if not math.isfinite(b.data["upper"])]
+            statuses = sorted({b.data["status"] for b in open_})
+            msgs.append(f"no certified bound: {len(open_)} of {n_leaves} boxes without one ({why}; "
+                        f"{', '.join(statuses)}), {solves} SDP solves")
+            return Result(lower_bound=lower, witness=search.witness, evaluations=search.evaluations + solves,
+                          messages=msgs), solves
+        cert = root.data["certificate"] if n_leaves == 1 else DGBoxes.from_split_tree(upper, root).to_json()
+        msgs.append(f"{n_leaves} boxes ({why}), {solves} SDP solves (storage with multipliers)")
+        return Result(lower_bound=lower, upper_bound=upper, witness=search.witness, certificate=cert,
+                      evaluations=search.evaluations + solves, messages=msgs), solves
+
+
+#: How ``h2-bound`` bounds a box.
+ROUTES = ("cover", "dissipation")
+
+
+def _names(x) -> list[str]:
+    if isinstance(x, str):
+        return [n.strip() for n in x.split(",") if n.strip()]
+    return [str(n) for n in x]
+
+
+def _storage_bounds(lfr, boxes, deadline, workers) -> list[tuple]:
+    """``(value, certificate JSON or None, status)`` of :func:`vvbench.mu.h2_dissipation` on each
+    box (``ranges``), ``workers`` at a time in forked workers, each solve on one thread (a lone box
+    gets every thread)."""
+    out = []
+    k = max(1, int(workers))
+    for i in range(0, len(boxes), k):
+        part = boxes[i:i + k]
+        threads = k if len(part) == 1 else 1
+        left = deadline - time.monotonic()
+        if left <= 0:
+            out += [(math.inf, None, "deadline")] * (len(boxes) - i)
+            break
+        tasks = [(lfr, r, threads, left) for r in part]
+        for outcome in run_in_workers(_storage_bound, tasks, left + 5):
+            if outcome.kind == "ok":
+                out.append(tuple(outcome.value))
+            else:
+                out.append((math.inf, None, f"{outcome.kind}: {outcome.message[:200]}"))
+    return out
+
+
+def _storage_bound(lfr, ranges, threads, time_limit):
+    """A worker's :func:`vvbench.mu.h2_dissipation` on the sub-box ``ranges``, as JSON."""
+    got = h2_dissipation(lfr.restrict(ranges), threads=threads, time_limit=time_limit)
+    return [got.value, None if got.certificate is None else got.certificate.to_json(), got.status]
 
 
 def _cover(lfr, estimate, rel, deadline, workers, max_solves=None, inherited=None, windows=None) -> dict:
@@ -292,11 +428,14 @@ def _nodes(node):
         yield from _nodes(c)
 
 
-def _split_parameter(problem, box) -> str:
-    """The parameter whose values, the others at the box's centre, have the widest H2 envelope:
-    ``int max_k ||G(jw, p_k)||_F^2`` over the integral of the worst sample, on a log grid."""
+def _split_parameter(problem, box, among=None) -> str:
+    """The parameter (of ``among``, default all) whose values, the others at the box's centre, have
+    the widest H2 envelope: ``int max_k ||G(jw, p_k)||_F^2`` over the integral of the worst
+    sample, on a log grid."""
     ranges = box.ranges()
-    centre = {n: 0.5 * (a + b) for n, (a, b) in ranges.items()}
+    if among is not None:
+        ranges = {n: ranges[n] for n in among}
+    centre = {n: 0.5 * (a + b) for n, (a, b) in box.ranges().items()}
     A = problem.lft.interconnection()[0]
     top = float(np.abs(np.linalg.eigvals(A)).max()) if A.size else 1.0
     w = np.geomspace(1e-4 * top, 10 * top, SPLIT_FREQUENCIES)

@@ -13,11 +13,11 @@ import vvbench
 from vvbench import Result
 from vvbench.harness.runner import plan
 from vvbench.mu import h2_cover
-from vvbench_plugins.dgcheck import check_boxes, check_h2
+from vvbench_plugins.dgcheck import check_boxes, check_dissipation, check_h2
 from vvbench_plugins.h2bound import H2Bound
 from vvbench_plugins.vertex import Vertex
 
-from ..toys import BiproperToy, DampedModeH2Toy, FirstOrderH2Toy
+from ..toys import BiproperToy, DampedModeH2Toy, FilteredDampedModeH2Toy, FirstOrderH2Toy
 
 
 @pytest.fixture(scope="module")
@@ -221,6 +221,33 @@ def test_a_benchmark_column_cover_is_accepted():
 
 
 @pytest.mark.slow
+def test_a_benchmark_sub_box_storage_is_sound_and_accepted():
+    """Req3 at theta = 0, on the sub-box of half the range of every parameter at its worst vertex
+    (mB, JBxx, JByy, JBzz and w1 low, w2 and w3 high: docs/benchmark.md, section 8): one SDP,
+    accepted by dgcheck, at least the exact norm at that vertex (0.122321, recomputed here by the
+    Gramian), and within 5 % of it (measured: 1.0178 over 0.122321 on the half of every range
+    around the box's centre, whose worst member is lower)."""
+    import types
+
+    from vvbench.mu import h2_dissipation
+
+    p = vvbench.problem("req3/theta=0deg@optimal")
+    low = {"mB", "JBxx", "JByy", "JBzz", "w1"}
+    vertex = {q.name: q.low if q.name in low else q.high for q in p.parameters}
+    ranges = {q.name: (q.low, 0.5 * (q.low + q.high)) if q.name in low else (0.5 * (q.low + q.high), q.high)
+              for q in p.parameters}
+    sub = types.SimpleNamespace(id="req3/theta=0deg@optimal, the worst vertex's sub-box", norm="h2",
+                                lft=p.lft.restrict(ranges))
+    got = h2_dissipation(sub.lft, threads=2)
+    assert got.certificate is not None, got.status
+    ok, why = check_dissipation(sub, Result(upper_bound=got.value, certificate=got.certificate.to_json()))
+    assert ok, why
+    worst = p.h2norm(vertex)
+    assert worst == pytest.approx(0.122321, abs=1e-6)
+    assert worst <= got.value <= 1.05 * worst
+
+
+@pytest.mark.slow
 def test_grid_members_are_bounded_above_every_verified_lower_bound():
     """req3/grid72@optimal, at two members drawn by a seeded generator: h2-bound's upper bound (the
     box alone, ``rel = 0.1``, bounded by evaluations), accepted by dgcheck, is at least every
@@ -257,3 +284,72 @@ def test_the_committed_grid_campaign_bounds_every_certified_member_above_its_low
             bounded += 1
     checks = json.loads(row["checks"])["dgcheck"]
     assert checks["verdict"] == "accepted" and checks["accepted"] == bounded > 0, (checks, bounded)
+
+
+def test_the_committed_storage_campaign_is_certified_again_above_its_lower_bound():
+    """results/h2-dissipation (route=dissipation on req3/theta=0deg@optimal, 1500 s): dgcheck
+    accepts the stored tree again, from the problem alone, and its bound is at least the stored
+    witness's H2 norm, re-evaluated here (Gramian)."""
+    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / "h2-dissipation" / "results.parquet")
+    (_, row), = df.iterrows()
+    p = vvbench.problem(row["problem"])
+    cert = json.loads(row["certificate"])
+    assert row["upper_bound_status"] == "certified" and cert["kind"] == "dg-boxes"
+    ok, why = check_boxes(p, Result(upper_bound=float(row["upper_bound"]), certificate=cert))
+    assert ok and "storages with multipliers certify" in why, why
+    exact = p.h2norm(json.loads(row["witness"])["parameters"])
+    assert exact == pytest.approx(row["lower_bound"], rel=1e-9)
+    assert row["upper_bound"] >= exact
+
+
+@pytest.fixture(scope="module")
+def storage_tree():
+    """route=dissipation on the filtered damped mode, at most 4 boxes (two workers)."""
+    toy = FilteredDampedModeH2Toy()
+    res, solves = H2Bound(route="dissipation", max_boxes=4)._bound(toy, time.monotonic() + 300, seed=0, workers=2)
+    return toy, res, solves
+
+
+def test_the_storage_route_closes_on_a_damped_mode(storage_tree):
+    """The box alone bounds 0.8537 (the worst member 0.729969, computed on 401 values of wn);
+    4 boxes of the branch and bound bring it to 0.7459 (measured), every leaf checked."""
+    toy, res, solves = storage_tree
+    alone, _ = H2Bound(route="dissipation", max_boxes=1)._bound(toy, time.monotonic() + 300, seed=0)
+    ok, why = check_dissipation(toy, alone)
+    assert ok, why
+    assert res.lower_bound == pytest.approx(toy.truth(), rel=1e-6)  # the search finds wn = 1.8
+    ok, why = check_boxes(toy, res)
+    assert ok and "storages with multipliers certify" in why and "on 4 boxes" in why, why
+    assert toy.truth() <= res.upper_bound < alone.upper_bound
+    # the gap over the worst member shrinks by half at least (measured: 0.124 to 0.016)
+    assert res.upper_bound - toy.truth() < 0.5 * (alone.upper_bound - toy.truth())
+
+
+def test_dg_validate_leaves_storage_trees_to_dgcheck(storage_tree):
+    from vvbench_plugins import dgvalidate
+
+    toy, res, _ = storage_tree
+    assert res.certificate["kind"] == "dg-boxes"
+    assert dgvalidate.vvbench_check_certificate(problem=toy, result=res) is None
+
+
+def test_a_tampered_storage_leaf_is_rejected(storage_tree):
+    toy, res, _ = storage_tree
+    cert = copy.deepcopy(res.certificate)
+    node = cert["tree"]
+    while "leaf" not in node:
+        node = node["children"][0]
+    node["leaf"]["P"] = (0.9 * np.asarray(node["leaf"]["P"])).tolist()
+    ok, why = check_boxes(toy, Result(upper_bound=res.upper_bound, certificate=cert))
+    assert not ok and "fails" in why, why
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"route": "dissipation"}, "route=dissipation cannot bound h2-toy: .*C1 B2"),
+    ({"route": "lmi"}, "route must be one of cover, dissipation, got 'lmi'"),
+    ({"route": "dissipation", "split_first": "b"}, r"split_first names \['b'\], not parameters of h2-toy \(a\)"),
+    ({"split_first": "a"}, "split_first is a setting of route=dissipation"),
+])
+def test_bad_route_settings_are_refused_with_a_clear_message(settings, message):
+    with pytest.raises(ValueError, match=message):
+        H2Bound(**settings).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
