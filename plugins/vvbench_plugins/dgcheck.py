@@ -169,24 +169,35 @@ def _h2_pieces(problem, cert: H2Cover) -> list[list[tuple]]:
     return out
 
 
+def _stable_centre(problem):
+    """Raise unless the nominal system (the centre of the box) is stable."""
+    A = problem.lft.interconnection()[0]
+    if A.size and not np.linalg.eigvals(A).real.max() < 0:
+        raise Rejected("the nominal system (the centre of the box) is not stable")
+
+
+def _claims_hold(bound, claimed, upper_bound, what):
+    """Raise unless the certificate's ``claimed`` value and the result's ``upper_bound`` are at least
+    the ``bound`` recomputed here (``what`` names what bounds it, in the message)."""
+    if not bound <= claimed * (1 + 1e-12):
+        raise Rejected(f"{what} the H2 norm by {bound:.12g}, above the claimed {claimed:.12g}")
+    if upper_bound is None or not upper_bound >= bound:
+        raise Rejected(f"upper bound {upper_bound} is below the certified value {bound:.12g}")
+
+
 def _check_h2(problem, upper_bound, cert, inherited) -> tuple[bool, str]:
     """:func:`check_h2`, the pieces of each column joined by those of ``inherited`` (per
     ancestor, the checked pieces of :func:`_h2_pieces` on a box containing ``problem``'s)."""
     cert = cert if isinstance(cert, H2Cover) else H2Cover.from_json(cert)
     own = _h2_pieces(problem, cert)
-    ss = problem.lft.interconnection()
-    if ss[0].size and not np.linalg.eigvals(ss[0]).real.max() < 0:
-        raise Rejected("the nominal system (the centre of the box) is not stable")
+    _stable_centre(problem)
     total, count = 0.0, 0
     for j, checked in enumerate(own):
         joined = checked + [p for above in inherited for p in above[j]]
         total += _column_integral(joined, j)
         count += len(checked)
     bound = math.sqrt(total / math.pi)
-    if not bound <= cert.value * (1 + 1e-12):
-        raise Rejected(f"the pieces bound the H2 norm by {bound:.12g}, above the claimed {cert.value:.12g}")
-    if upper_bound is None or not upper_bound >= bound:
-        raise Rejected(f"upper bound {upper_bound} is below the certified value {bound:.12g}")
+    _claims_hold(bound, cert.value, upper_bound, "the pieces bound")
     shared = f" and {sum(len(c) for above in inherited for c in above)} shared" if inherited else ""
     return True, f"D-G scalings of {count} pieces{shared} on {len(cert.columns)} columns certify H2 <= {bound:.9g}"
 
@@ -238,7 +249,6 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
         if np.any((M0 != 0) & ~(np.abs(M) >= tiny)) or not np.all(np.isfinite(M)):
             raise Rejected("the storage's state scaling underflows or overflows the system's entries")
     B1, B2, C1, C2 = Bb[:, :R], Bb[:, R:], Cb[:R], Cb[R:]
-    N = n + 2 * R
     O = np.zeros
     x = np.hstack([np.eye(n), O((n, 2 * R))])
     p = np.hstack([O((R, n)), np.eye(R), O((R, R))])
@@ -286,14 +296,9 @@ def _check_dissipation(problem, upper_bound, cert) -> tuple[bool, str]:
     cert = cert if isinstance(cert, H2Dissipation) else H2Dissipation.from_json(cert)
     if problem.norm != "h2":
         raise Rejected(f"{problem.id} is not an H2 problem")
-    ss = problem.lft.interconnection()
-    if ss[0].size and not np.linalg.eigvals(ss[0]).real.max() < 0:
-        raise Rejected("the nominal system (the centre of the box) is not stable")
+    _stable_centre(problem)
     bound = _dissipation_value(problem.lft, cert)
-    if not bound <= cert.value * (1 + 1e-12):
-        raise Rejected(f"the storage bounds the H2 norm by {bound:.12g}, above the claimed {cert.value:.12g}")
-    if upper_bound is None or not upper_bound >= bound:
-        raise Rejected(f"upper bound {upper_bound} is below the certified value {bound:.12g}")
+    _claims_hold(bound, cert.value, upper_bound, "the storage bounds")
     return True, f"a storage with multipliers on {len(cert.blocks)} blocks certifies H2 <= {bound:.9g}"
 
 
@@ -342,7 +347,7 @@ def check_boxes(problem, result) -> tuple[bool, str]:
         if isinstance(leaf, H2Dissipation):
             if above:
                 return False, f"box {_box(ranges)}: shared pieces above an \"h2-dissipation\" leaf"
-            ok, why = answered(_check_dissipation)(sub, result.upper_bound, leaf)
+            ok, why = check_dissipation(sub, Result(upper_bound=result.upper_bound, certificate=leaf))
             storages += 1
         elif not isinstance(leaf, H2Cover):
             if above:

@@ -177,16 +177,9 @@ class H2Bound(Analyzer):
         count, why = 1, ""
         while heap:
             ub, _, worst = heap[0]
-            if lower is not None and -ub <= (1 + self.tol) * lower:
-                why = f"within {self.tol:.3g} of the lower bound"
-                break
             # (halves that keep their parents' pieces stay complete past the deadline or the cap)
-            late = time.monotonic() > deadline
-            if late or (cap is not None and solves >= cap):
-                why = "deadline" if late else f"{solves} D-G solves"
-                break
-            if len(heap) >= self.max_boxes:
-                why = f"{self.max_boxes} boxes"
+            why = self._stop(-ub, lower, len(heap), deadline, cap, solves, 1, "D-G solves")
+            if why:
                 break
             name = _split_parameter(problem, worst)
             ranges = worst.ranges()
@@ -222,6 +215,19 @@ class H2Bound(Analyzer):
         return Result(lower_bound=lower, upper_bound=upper, witness=search.witness, certificate=cert,
                       evaluations=search.evaluations + solves, messages=msgs), solves
 
+    def _stop(self, upper, lower, boxes, deadline, cap, solves, step, unit) -> str:
+        """Why a branch and bound at ``upper`` over ``boxes`` leaves stops before its next split
+        (which takes ``step`` solves of ``cap``), or ``""`` if it goes on."""
+        if lower is not None and upper <= (1 + self.tol) * lower:
+            return f"within {self.tol:.3g} of the lower bound"
+        if time.monotonic() > deadline:
+            return "deadline"
+        if cap is not None and solves + step > cap:
+            return f"{solves} {unit}"
+        if boxes >= self.max_boxes:
+            return f"{self.max_boxes} boxes"
+        return ""
+
     def _dissipation(self, problem, search, deadline, workers, cap) -> tuple[Result, int]:
         """The branch and bound of ``route="dissipation"`` (the module's docstring): its result and
         its SDP solves.  A box is split only once both halves are solved (a half the deadline cut
@@ -242,14 +248,8 @@ class H2Bound(Analyzer):
         count, why = len(heap), ""
         while True:
             ub, _, worst = heap[0]
-            if lower is not None and -ub <= (1 + self.tol) * lower:
-                why = f"within {self.tol:.3g} of the lower bound"
-                break
-            if time.monotonic() > deadline or (cap is not None and solves + 2 > cap):
-                why = "deadline" if time.monotonic() > deadline else f"{solves} SDP solves"
-                break
-            if len(heap) >= self.max_boxes:
-                why = f"{self.max_boxes} boxes"
+            why = self._stop(-ub, lower, len(heap), deadline, cap, solves, 2, "SDP solves")
+            if why:
                 break
             if math.isfinite(-ub):
                 name = _split_parameter(problem, worst)
@@ -432,10 +432,9 @@ def _split_parameter(problem, box, among=None) -> str:
     """The parameter (of ``among``, default all) whose values, the others at the box's centre, have
     the widest H2 envelope: ``int max_k ||G(jw, p_k)||_F^2`` over the integral of the worst
     sample, on a log grid."""
-    ranges = box.ranges()
-    if among is not None:
-        ranges = {n: ranges[n] for n in among}
-    centre = {n: 0.5 * (a + b) for n, (a, b) in box.ranges().items()}
+    full = box.ranges()
+    ranges = full if among is None else {n: full[n] for n in among}
+    centre = {n: 0.5 * (a + b) for n, (a, b) in full.items()}
     A = problem.lft.interconnection()[0]
     top = float(np.abs(np.linalg.eigvals(A)).max()) if A.size else 1.0
     w = np.geomspace(1e-4 * top, 10 * top, SPLIT_FREQUENCIES)
