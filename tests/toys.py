@@ -245,6 +245,51 @@ class FilteredFirstOrderH2Toy(_H2Evaluations):
         return self.b / np.sqrt(2 * a * (1 + a))
 
 
+class FilteredCubicH2Toy(_H2Evaluations):
+    """``b / ((s + a^3)(s + 1))``, ``a`` in ``[a1, a2]``: :class:`FilteredFirstOrderH2Toy` with the
+    pole at ``a^3``, realized as a product of three copies of ``a`` (a block repeated three times).
+
+    Its parameter loop's ``D11`` is strictly upper triangular (well posed for every ``a``) but
+    its norm exceeds 1 on ``[1, 3]`` (2.414): the small-gain test would not show the
+    well-posedness that the storage bound proves.  The norm ``b / sqrt(2 c (1 + c))`` with ``c =
+    a^3`` (the cascade's Lyapunov equation, as for :class:`FilteredFirstOrderH2Toy`) is largest at
+    ``a = a1``: 1 for ``b = 2``, ``a1 = 1``.
+    """
+
+    norm, band, fixed, is_family, members, id, bound = "h2", None, {}, False, (), "filtered-cubic-h2-toy", None
+
+    def __init__(self, b=2.0, a1=1.0, a2=3.0):
+        self.b, self.a = b, Parameter("a", 0.5 * (a1 + a2), a1, a2)
+        s = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        a = LFR.parameter(self.a)
+        self.lft = (b * s.feedback(a * a * a)) @ LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.parameters = (self.a,)
+        self.parameter_names = ("a",)
+        self.structure = self.lft.structure
+
+    def truth(self, a=None):
+        c = (self.a.low if a is None else a) ** 3
+        return self.b / np.sqrt(2 * c * (1 + c))
+
+
+class IllPosedH2Toy(_H2Evaluations):
+    """``b / ((s + f)(s + 1))`` with ``f = 1 + delta / (2 (1 - 2 delta))``, ``delta`` the normalized
+    ``a`` in ``[-1, 1]``: the parameter loop (``D11 = 2``) is ill posed at ``delta = 1/2``, and
+    ``f`` is negative (an unstable member) just above it, though the centre (``f = 1``) is stable."""
+
+    norm, band, fixed, is_family, members, id, bound = "h2", None, {}, False, (), "ill-posed-h2-toy", None
+
+    def __init__(self, b=2.0):
+        self.b, self.a = b, Parameter("a", 0.0, -1.0, 1.0)
+        s = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        d = LFR.normalized(self.a)
+        f = 1.0 + 0.5 * (d * (1.0 - 2.0 * d).inv())
+        self.lft = (b * s.feedback(f)) @ LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.parameters = (self.a,)
+        self.parameter_names = ("a",)
+        self.structure = self.lft.structure
+
+
 class DampedModeH2Toy(_H2Evaluations, DampedModeToy):
     """``1 / (s^2 + 2 zeta wn s + wn^2)``, ``zeta = 0.02``, ``wn`` in [1.8, 2.2], as an H2 problem.
 

@@ -214,8 +214,8 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
 
     From ``lfr.interconnection()``, its states scaled by the certificate's powers of two (an
     exact similarity: every product by a power of two is exact in floating point, which is
-    checked by the absence of underflow): the loop is well posed (``||D11|| < 1``), no input feeds a
-    parameter channel or an output directly (``C1 B2 = 0`` and no feedthrough, exactly), and,
+    checked by the absence of underflow): no input feeds a parameter channel or an output
+    directly (``C1 B2 = 0`` and no feedthrough, exactly), and,
     writing every signal as a matrix acting on ``v = (x, p, pdot)``, the dissipation matrix
     ``2 sym(x' P xdot) + z'z + 2 sym(p' H qdot) + sum_i [s_i' X_i s_i - t_i' X_i t_i + 2 sym(s_i'
     Y_i t_i)]`` is negative definite, the storage matrix positive definite, and every ``X_i,
@@ -223,6 +223,12 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
     size and its terms' norms.  ``Y`` and ``Ys`` are taken by their
     skew parts, ``P``, ``H``, ``X`` and ``Xs`` by their symmetric parts (exactly so in floating
     point).  The value is ``sqrt(trace(B2' P B2))``, rounded up.
+
+    The loop's well-posedness on the box needs no test of its own: were ``D11 Delta g = g`` with
+    ``g != 0`` for a ``Delta`` of the box, the direction ``v = (0, 0, Delta g)`` (no state, no
+    parameter output, ``qdot = g``, ``pdot = Delta qdot``) would give the dissipation matrix the
+    value ``sum_i (1 - delta_i^2) g_i' X_i^{22} g_i >= 0``, which its negative definiteness
+    excludes.
     """
     if cert.structure != lfr.structure:
         raise Rejected(f"structure {cert.structure!r} is not the problem's {lfr.structure!r}")
@@ -235,8 +241,6 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
     if np.any(C[:R] @ B[:, R:]):
         raise Rejected("an input feeds a parameter channel directly (C1 B2 is not 0); a storage bound does not apply")
     D11 = D[:R, :R]
-    if not np.linalg.norm(D11, 2) * (1 + 1e3 * _EPS * R) < 1:
-        raise Rejected("||D11|| >= 1: the parameter loop's well-posedness is not shown")
     t = np.asarray(cert.scaling, float)
     if t.shape != (n,):
         raise Rejected(f"the storage's state scaling has {t.size} entries, the system has {n} states")

@@ -12,7 +12,7 @@ from vvbench.certificates import CertificateError, H2Dissipation
 from vvbench.mu import dissipation_applicable, h2_dissipation
 from vvbench_plugins.dgcheck import check_dissipation
 
-from ..toys import FilteredDampedModeH2Toy, FilteredFirstOrderH2Toy, FirstOrderH2Toy
+from ..toys import FilteredCubicH2Toy, FilteredDampedModeH2Toy, FilteredFirstOrderH2Toy, FirstOrderH2Toy, IllPosedH2Toy
 
 
 @pytest.fixture(scope="module")
@@ -126,5 +126,34 @@ def test_a_box_with_unstable_members_has_no_bound():
     (infinite H2 norm there); no storage can exist (it would prove every member stable), and
     none is claimed."""
     toy = FilteredFirstOrderH2Toy(a1=-0.5, a2=2.0)
+    got = h2_dissipation(toy.lft)
+    assert got.certificate is None and math.isinf(got.value), got.status
+
+
+def test_a_loop_beyond_small_gain_is_bounded_and_checked():
+    """b / ((s + a^3)(s + 1)), a in [1, 3]: ||D11|| = 2.414 (a product of three copies of a), so the
+    small-gain test cannot show the loop well posed; the dissipation inequality does (the
+    module's docstring), and the bound is the closed form's 1 within the same allowance as the
+    first-order chain (measured 3.4e-4 above), accepted by dgcheck."""
+    toy = FilteredCubicH2Toy()
+    A, B, C, D = toy.lft.interconnection()
+    assert np.linalg.norm(D[:3, :3], 2) > 2.4
+    assert toy.truth() == pytest.approx(1.0, rel=1e-12)
+    assert toy.h2norm({"a": 1.0}) == pytest.approx(1.0, rel=1e-9)  # the closed form, computed
+    assert dissipation_applicable(toy.lft) == ""
+    got = h2_dissipation(toy.lft)
+    assert got.certificate is not None, got.status
+    assert 1.0 <= got.value <= 1.0 + 2e-3
+    ok, why = check_dissipation(toy, Result(upper_bound=got.value, certificate=got.certificate.to_json()))
+    assert ok, why
+
+
+def test_a_box_where_the_loop_is_ill_posed_has_no_bound():
+    """f = 1 + delta / (2 (1 - 2 delta)) on [-1, 1]: the loop is ill posed at delta = 1/2 and the
+    members just above it are unstable; a storage would prove the loop well posed on the box
+    (the module's docstring), so none exists, and none is claimed."""
+    toy = IllPosedH2Toy()
+    assert max(np.linalg.eigvals(toy.lft.statespace({"a": 0.6}).A).real) > 0
+    assert max(np.linalg.eigvals(toy.lft.statespace({"a": 0.0}).A).real) < 0
     got = h2_dissipation(toy.lft)
     assert got.certificate is None and math.isinf(got.value), got.status

@@ -30,14 +30,25 @@ Along a trajectory with constant ``Delta`` of the box, ``t_i = delta_i
 s_i`` makes each bracket ``(1 - delta_i^2) s_i' X_i s_i >= 0`` (the skew
 terms vanish), and ``V = x' P x + q' H p`` has ``dV/dt = 2 x' P xdot + 2
 p' H qdot``: so ``dV/dt <= -z'z`` and ``V >= 0``, and ``int z'z <= V(0)``.
-After an impulse at input ``j``, ``x(0) = B2 e_j`` and, with ``C1 B2 = 0``
-and the loop well posed, ``q(0) = 0``: ``||G||_2^2 <= trace(B2' P B2)``,
-which the SDP minimizes.  The first inequality also makes every constant
-``Delta`` of the box stable (``dV/dt <= -m |x|^2`` with ``V >= 0``).
+After an impulse at input ``j``, ``x(0) = B2 e_j`` and, with ``C1 B2 = 0``,
+``q(0) = 0``: ``||G||_2^2 <= trace(B2' P B2)``, which the SDP minimizes.  The
+first inequality also makes every constant ``Delta`` of the box stable
+(``dV/dt <= -m |x|^2`` with ``V >= 0``).
 
-It needs ``C1 B2 = 0`` (no parameter channel fed at once by the inputs), no
-feedthrough from the inputs (to the channels or the outputs), and
-``||D11|| < 1`` (well-posedness); Req3's LFRs have all three.  The SDP is
+The first inequality proves the loop well posed as well (``I - D11 Delta``
+invertible on the box), so no test of ``D11`` is needed: if ``D11 Delta g = g``
+for some ``g != 0``, the direction ``v = (0, 0, Delta g)`` has ``x = p = 0``,
+``qdot = g`` and ``pdot = Delta qdot``, so every term but the brackets
+vanishes and the brackets sum to ``(1 - delta_i^2) g_i' X_i^{22} g_i >= 0``,
+against ``<= -m |v|^2 < 0``.  The small-gain test ``||D11|| < 1`` is only
+sufficient: on Req3's full set theta's rotation gives ``||D11|| = 219``
+(and eigenvalues of modulus up to 1.71, none of them real) although every
+real theta gives a well-posed loop, and a repeated or multiplied parameter
+(``a^3``) makes strictly triangular terms of any size.
+
+It needs ``C1 B2 = 0`` (no parameter channel fed at once by the inputs) and no
+feedthrough from the inputs (to the channels or the outputs); Req3's LFRs
+have both.  The SDP is
 solved in states scaled by powers of two (:func:`state_scaling`), by
 Clarabel through cvxpy (compiling takes 0.3 s of a 30 s solve on a
 benchmark member).  The returned value is the one the multipliers give,
@@ -94,8 +105,6 @@ def applicable(lfr) -> str:
         return "a feedthrough from the inputs (to the parameter channels or the outputs)"
     if np.abs(C[:R] @ B[:, R:]).max(initial=0.0):
         return "a parameter channel fed at once by the inputs (C1 B2 is not 0)"
-    if not np.linalg.norm(D[:R, :R], 2) < 1:
-        return "||D11|| >= 1 (well-posedness of the parameter loop not shown)"
     return ""
 
 
