@@ -212,9 +212,10 @@ def _sym(K):
 def _dissipation_value(lfr, cert: H2Dissipation) -> float:
     """The H2 bound that the storage and multipliers of ``cert`` prove on ``lfr``, recomputed here.
 
-    From ``lfr.interconnection()``, its states scaled by the certificate's powers of two (an
-    exact similarity: every product by a power of two is exact in floating point, which is
-    checked by the absence of underflow): no input feeds a parameter channel or an output
+    From ``lfr.interconnection()``, its states and its parameter channels scaled by the
+    certificate's powers of two (exact similarities: every product by a power of two is exact in
+    floating point, which is checked by the absence of underflow; a diagonal channel scaling
+    commutes with every ``delta_i I``, so the scaled loop has the same uncertainty): no input feeds a parameter channel or an output
     directly (``C1 B2 = 0`` and no feedthrough, exactly), and,
     writing every signal as a matrix acting on ``v = (x, p, pdot)``, the dissipation matrix
     ``2 sym(x' P xdot) + z'z + 2 sym(p' H qdot) + sum_i [s_i' X_i s_i - t_i' X_i t_i + 2 sym(s_i'
@@ -253,6 +254,18 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
         if np.any((M0 != 0) & ~(np.abs(M) >= tiny)) or not np.all(np.isfinite(M)):
             raise Rejected("the storage's state scaling underflows or overflows the system's entries")
     B1, B2, C1, C2 = Bb[:, :R], Bb[:, R:], Cb[:R], Cb[R:]
+    if cert.channel_scaling is not None:
+        c = np.asarray(cert.channel_scaling, float)
+        if c.shape != (R,) or not np.all((c > 0) & (np.frexp(c)[0] == 0.5)):
+            raise Rejected(f"the channel scaling is not {R} positive powers of two")
+        if any(blk.kind != "real" for blk in cert.structure):
+            raise Rejected("a channel scaling needs repeated real scalar blocks only")
+        with np.errstate(all="ignore"):
+            B1s, C1s, D11s = B1 * c[None, :], C1 / c[:, None], D11 * (c[None, :] / c[:, None])
+        for M, M0 in ((B1s, B1), (C1s, C1), (D11s, D11)):
+            if np.any((M0 != 0) & ~(np.abs(M) >= tiny)) or not np.all(np.isfinite(M)):
+                raise Rejected("the channel scaling underflows or overflows the system's entries")
+        B1, C1, D11 = B1s, C1s, D11s
     O = np.zeros
     x = np.hstack([np.eye(n), O((n, 2 * R))])
     p = np.hstack([O((R, n)), np.eye(R), O((R, R))])

@@ -10,6 +10,7 @@ import pytest
 from vvbench import Result
 from vvbench.certificates import CertificateError, H2Dissipation
 from vvbench.mu import dissipation_applicable, h2_dissipation
+from vvbench.mu.h2_lmi import channel_scaling
 from vvbench_plugins.dgcheck import check_dissipation
 
 from ..toys import FilteredCubicH2Toy, FilteredDampedModeH2Toy, FilteredFirstOrderH2Toy, FirstOrderH2Toy, IllPosedH2Toy
@@ -26,8 +27,10 @@ def first_order():
 def test_first_order_chain_bound_is_its_closed_form_worst_case(first_order):
     """b / ((s + a)(s + 1)), a in [0.5, 2]: the worst case b / sqrt(2 a1 (1 + a1)) = 1.632993.
 
-    The storage's Popov term follows ``a`` exactly here: measured 4e-7 above the truth with a
-    strictness of 1e-6 of the nominal squared norm, 5.6e-4 with the default 1e-3.  The slack is
+    The storage's Popov term follows ``a`` exactly here: measured 9.5e-7 above the truth with a
+    strictness of 1e-6 of the nominal squared norm, 9.6e-4 with the default 1e-3 (in balanced
+    channels; 4e-7 and 5.6e-4 in the LFR's own, where the strictness weighs the channels
+    differently).  The slack is
     that strictness (in the square, so about half of it in the norm, times the storage's size
     over the nominal's) and the solver's tolerance (1e-8), so 2e-3 is a bound with room."""
     toy, got = first_order
@@ -90,6 +93,9 @@ def _block(key, factor):
     (_scaled("scaling", 3.0), "power of two|powers of two"),
     (_scaled("scaling", 2.0**-1030), "underflows|power of two"),
     (lambda c: c["structure"][0].update(rows=2), "expected a 4x4|expected a 2x2|structure"),
+    (lambda c: c.update(channel_scaling=[0.75]), "power of two"),
+    (lambda c: c.update(channel_scaling=[0.5, 0.5]), "expected 1 entries"),
+    (lambda c: c.update(channel_scaling=[2.0**-1070]), "underflows"),
 ])
 def test_the_checker_rejects_a_tampered_storage(first_order, change, message):
     toy, got = first_order
@@ -134,7 +140,9 @@ def test_a_loop_beyond_small_gain_is_bounded_and_checked():
     """b / ((s + a^3)(s + 1)), a in [1, 3]: ||D11|| = 2.414 (a product of three copies of a), so the
     small-gain test cannot show the loop well posed; the dissipation inequality does (the
     module's docstring), and the bound is the closed form's 1 within the same allowance as the
-    first-order chain (measured 3.4e-4 above), accepted by dgcheck."""
+    first-order chain (measured 1.4e-4 above in balanced channels, 3.4e-4 without), accepted by
+    dgcheck; the multipliers live in the certificate's channel scaling, and without it they
+    prove nothing (the dissipation inequality then fails by 415)."""
     toy = FilteredCubicH2Toy()
     A, B, C, D = toy.lft.interconnection()
     assert np.linalg.norm(D[:3, :3], 2) > 2.4
@@ -144,8 +152,60 @@ def test_a_loop_beyond_small_gain_is_bounded_and_checked():
     got = h2_dissipation(toy.lft)
     assert got.certificate is not None, got.status
     assert 1.0 <= got.value <= 1.0 + 2e-3
-    ok, why = check_dissipation(toy, Result(upper_bound=got.value, certificate=got.certificate.to_json()))
+    cert = got.certificate.to_json()
+    ok, why = check_dissipation(toy, Result(upper_bound=got.value, certificate=cert))
     assert ok, why
+    assert cert["channel_scaling"] != [1.0, 1.0, 1.0]
+    del cert["channel_scaling"]
+    ok, why = check_dissipation(toy, Result(upper_bound=got.value, certificate=cert))
+    assert not ok and "dissipation inequality fails" in why, why
+
+
+def _balanced(B1, C1, D11, c):
+    """Each channel's row and column norms (its diagonal entry left out) in the scaled loop."""
+    M = D11 * (c[None, :] / c[:, None])
+    M = M - np.diag(np.diag(M))
+    rows = np.hypot(np.linalg.norm(C1 / c[:, None], axis=1), np.linalg.norm(M, axis=1))
+    cols = np.hypot(np.linalg.norm(B1 * c[None, :], axis=0), np.linalg.norm(M, axis=0))
+    return rows, cols, np.linalg.norm(M + np.diag(np.diag(D11)), 2)
+
+
+def test_channel_scaling_balances_a_strictly_triangular_loop():
+    """A chain of three channels, each feeding the next with gain 1024, each seen once by the
+    states: Osborne's balancing leaves every channel's row and column norms within a factor of
+    two of each other (its stopping rule in powers of two), in powers of two, and takes the
+    loop's norm from 1024 down to 32 (the chain's gains spread over its channels)."""
+    A, B1, C1 = -np.eye(2), np.array([[1.0, 0, 0], [0, 0, 1.0]]), np.array([[1.0, 0], [0, 0], [0, 1.0]])
+    D11 = np.diag([1024.0, 1024.0], 1)
+    c = channel_scaling(A, B1, C1, D11)
+    assert np.all(np.frexp(c)[0] == 0.5)
+    rows, cols, norm = _balanced(B1, C1, D11, c)
+    assert np.all((rows / cols >= 0.5) & (rows / cols <= 2.0)), (rows, cols)
+    assert np.linalg.norm(D11, 2) == 1024 and norm <= 32
+
+
+def test_channel_scaling_tames_the_full_sets_rotation():
+    """Req3's full set on a sub-box (theta within 5 deg of 0, four parameters halved): theta's
+    nested rotations give ``||D11|| = 48.7`` with a spectral radius of 0.11, where Clarabel
+    stops on a numerical error; balanced, the loop's norm is below 1 (0.32 measured; a diagonal
+    similarity cannot go below the spectral radius, and no channel needs more)."""
+    import vvbench
+    from vvbench.mu.h2_lmi import state_scaling
+
+    lfr = vvbench.problem("req3@optimal").lft.restrict(
+        {"theta": (-math.radians(5), math.radians(5)), "mB": (800, 1000), "JBxx": (60, 75),
+         "JByy": (32, 40), "JBzz": (64, 80)})
+    A, B, C, D = lfr.interconnection()
+    R = lfr.structure.rows
+    t = state_scaling(A, B, C)
+    A, B, C = A * (t[None, :] / t[:, None]), B / t[:, None], C * t[None, :]
+    D11 = D[:R, :R]
+    c = channel_scaling(A, B[:, :R], C[:R], D11)
+    rows, cols, norm = _balanced(B[:, :R], C[:R], D11, c)
+    assert np.linalg.norm(D11, 2) > 40 and max(abs(np.linalg.eigvals(D11))) < 0.2
+    assert norm < 1
+    live = (rows > 0) & (cols > 0)
+    assert np.all((rows[live] / cols[live] >= 0.5) & (rows[live] / cols[live] <= 2.0))
 
 
 def test_a_box_where_the_loop_is_ill_posed_has_no_bound():

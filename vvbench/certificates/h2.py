@@ -164,8 +164,10 @@ class H2Dissipation(CertificateRecord):
     storage function.
 
     On the system seen by the parameters (:meth:`vvbench.LFR.interconnection`) with its states
-    scaled by the powers of two ``scaling`` (``x = diag(scaling) xb``, an exact similarity in
-    floating point), with ``xdot = A x + B1 p + B2 w``, ``q = C1 x + D11 p``,
+    scaled by the powers of two ``scaling`` (``x = diag(scaling) xb``) and its parameter channels
+    by the powers of two ``channel_scaling`` (``p = diag(c) pb``, ``qb = diag(c)^-1 q``, which
+    leaves every ``delta_i I`` unchanged; all ones where the key is absent), exact similarities
+    in floating point, with ``xdot = A x + B1 p + B2 w``, ``q = C1 x + D11 p``,
     ``z = C2 x`` and ``p = Delta q``: the storage ``V = x' P x + q' H p`` and the
     multipliers of :class:`DissipationBlock` make ``dV/dt + z'z <= 0`` along every
     trajectory for every constant ``Delta`` of the box, and ``V >= 0``; since
@@ -176,9 +178,10 @@ class H2Dissipation(CertificateRecord):
 
         {"kind": "h2-dissipation", "version": 1, "value": H2 bound, "n_out": p, "n_in": m,
          "structure": [blocks, as in "dg-intervals"], "scaling": [n powers of two], "P": [[n x n]],
-         "blocks": [{"H": .., "X": .., "Y": .., "Xs": .., "Ys": ..} per block]}
+         "blocks": [{"H": .., "X": .., "Y": .., "Xs": .., "Ys": ..} per block],
+         "channel_scaling": [R powers of two, optional]}
 
-    ``P`` is given in the scaled states.
+    ``P`` is given in the scaled states, the multipliers in the scaled channels.
     """
 
     kind: ClassVar[str] = "h2-dissipation"
@@ -190,23 +193,38 @@ class H2Dissipation(CertificateRecord):
     scaling: np.ndarray
     P: np.ndarray
     blocks: tuple
+    channel_scaling: np.ndarray | None = None
 
     def to_json(self) -> dict:
-        return {
+        out = {
             **_bound_json(self),
             "scaling": self.scaling.tolist(), "P": self.P.tolist(), "blocks": [b.to_json() for b in self.blocks],
         }
+        if self.channel_scaling is not None:
+            out["channel_scaling"] = self.channel_scaling.tolist()
+        return out
 
     @classmethod
     def from_json(cls, obj) -> "H2Dissipation":
         _header(cls, obj)
         value, n_out, n_in, structure = _bound_fields(obj)
-        scaling = [_number(x, f"scaling[{i}]") for i, x in enumerate(_list(_field(obj, "scaling", ""), "scaling"))]
-        for i, x in enumerate(scaling):
-            if not (x > 0 and math.frexp(x)[0] == 0.5):
-                raise CertificateError(f"scaling[{i}]: expected a positive power of two, got {x!r}")
+        scaling = _powers_of_two(_field(obj, "scaling", ""), "scaling")
         n = len(scaling)
         P = _real_matrix(_field(obj, "P", ""), "P", (n, n), "symmetric")
         per = _list(_field(obj, "blocks", ""), "blocks", len(structure), " (one per block of the structure)")
         mult = tuple(DissipationBlock.from_json(x, b.rows, f"blocks[{i}]") for i, (b, x) in enumerate(zip(structure, per)))
-        return cls(value, n_out, n_in, structure, np.array(scaling), P, mult)
+        channels = None
+        if "channel_scaling" in obj:
+            channels = _powers_of_two(obj["channel_scaling"], "channel_scaling")
+            if channels.size != structure.rows:
+                raise CertificateError(f"channel_scaling: expected {structure.rows} entries (the structure's "
+                                       f"channels), got {channels.size}")
+        return cls(value, n_out, n_in, structure, scaling, P, mult, channels)
+
+
+def _powers_of_two(obj, where: str) -> np.ndarray:
+    values = [_number(x, f"{where}[{i}]") for i, x in enumerate(_list(obj, where))]
+    for i, x in enumerate(values):
+        if not (x > 0 and math.frexp(x)[0] == 0.5):
+            raise CertificateError(f"{where}[{i}]: expected a positive power of two, got {x!r}")
+    return np.array(values, dtype=float)

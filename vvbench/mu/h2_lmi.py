@@ -49,7 +49,8 @@ real theta gives a well-posed loop, and a repeated or multiplied parameter
 It needs ``C1 B2 = 0`` (no parameter channel fed at once by the inputs) and no
 feedthrough from the inputs (to the channels or the outputs); Req3's LFRs
 have both.  The SDP is
-solved in states scaled by powers of two (:func:`state_scaling`), by
+solved in states and parameter channels scaled by powers of two
+(:func:`state_scaling`, :func:`channel_scaling`), by
 Clarabel through cvxpy (compiling takes 0.3 s of a 30 s solve on a
 benchmark member).  The returned value is the one the multipliers give,
 recomputed from them; :mod:`vvbench_plugins.dgcheck` re-verifies it from the
@@ -123,6 +124,37 @@ def state_scaling(A, B, C) -> np.ndarray:
     return 2.0 ** np.clip(np.round(np.log2(np.maximum(d, 1e-300)) / 4), -60, 60)
 
 
+def channel_scaling(A, B1, C1, D11) -> np.ndarray:
+    """Powers of two ``c`` such that ``p = diag(c) pb``, ``qb = diag(c)^-1 q`` balances the
+    parameter loop: Osborne's iteration (Osborne, "On pre-conditioning of matrices", J. ACM 7(4),
+    1960; the balancing of Parlett & Reinsch, Numer. Math. 13, 1969) on the channels of
+    ``[[A, B1], [C1, D11]]``, the states held fixed, each channel's row and column norms made
+    equal to within a factor of two.
+
+    Every ``delta_i I`` commutes with a diagonal matrix, so the scaled loop has the same
+    ``Delta`` and the same set of multipliers (each changes by a congruence): the bound is the
+    same, only the SDP's conditioning changes.  On Req3's full set theta's nested rotations give
+    ``||D11||`` of 49 on a sub-box 10 deg wide (and strictly triangular terms, whose spectral
+    radius is 0.11); balanced, 0.32, where Clarabel otherwise stops on a numerical error.
+    """
+    R = D11.shape[0]
+    c = np.ones(R)
+    if R == 0:
+        return c
+    off = ~np.eye(R, dtype=bool)
+    for _ in range(64):
+        M = D11 * (c[None, :] / c[:, None])
+        rows = np.sqrt(((C1 / c[:, None]) ** 2).sum(1) + ((M * off) ** 2).sum(1))
+        cols = np.sqrt(((B1 * c[None, :]) ** 2).sum(0) + ((M * off) ** 2).sum(0))
+        step = np.zeros(R)
+        live = (rows > 0) & (cols > 0)
+        step[live] = np.round(np.log2(rows[live] / cols[live]) / 2)
+        if not step.any():
+            break
+        c = c * 2.0 ** step
+    return 2.0 ** np.clip(np.log2(c), -60, 60)
+
+
 def _skew(cp, m):
     if m == 1:
         return np.zeros((1, 1))
@@ -167,6 +199,8 @@ def h2_dissipation(lfr, *, margin: float = MARGIN, threads: int = 1, time_limit:
     t = state_scaling(A, B, C)
     A, B, C = A * (t[None, :] / t[:, None]), B / t[:, None], C * t[None, :]
     B1, B2, C1, C2, D11 = B[:, :R], B[:, R:], C[:R], C[R:], D[:R, :R]
+    c = channel_scaling(A, B1, C1, D11)
+    B1, C1, D11 = B1 * c[None, :], C1 / c[:, None], D11 * (c[None, :] / c[:, None])
     nominal = float(np.trace(B2.T @ scipy.linalg.solve_continuous_lyapunov(A.T, -C2.T @ C2) @ B2))
     m = margin * (nominal if nominal > 0 else 1.0)
     Z = np.zeros
@@ -224,5 +258,5 @@ def h2_dissipation(lfr, *, margin: float = MARGIN, threads: int = 1, time_limit:
     value = math.sqrt(max(sq, 0.0)) * (1 + 1e-9)
     blocks = tuple(DissipationBlock(*(np.asarray(v.value if hasattr(v, "value") else v, float)
                                       for v in group)) for group in mult)
-    cert = H2Dissipation(value, lfr.shape[0], lfr.shape[1], lfr.structure, t, Pv, blocks)
+    cert = H2Dissipation(value, lfr.shape[0], lfr.shape[1], lfr.structure, t, Pv, blocks, c)
     return DissipationResult(value, cert, str(prob.status), seconds)
