@@ -249,12 +249,13 @@ def test_a_benchmark_sub_box_storage_is_sound_and_accepted():
 
 @pytest.mark.slow
 def test_grid_members_are_bounded_above_every_verified_lower_bound():
-    """req3/grid72@optimal, at two members drawn by a seeded generator: h2-bound's upper bound (the
+    """req3/grid72@optimal, at a member drawn by a seeded generator: h2-bound's upper bound (the
     box alone, ``rel = 0.1``, bounded by evaluations), accepted by dgcheck, is at least every
     verified lower bound there, its own search's and vertex's, each witness's H2 norm recomputed
-    here (Gramian).  (The whole grid, every member at ``rel = 0.05``: README.)"""
+    here (Gramian).  One member (82 s alone, 170 s beside the other tests): every member is re-checked against its lower
+    bounds in the committed grid campaign (the test below; the campaign's command: README)."""
     family = vvbench.problem("req3/grid72@optimal")
-    for pid in np.random.default_rng(14).choice(family.member_ids, 2, replace=False):
+    for pid in np.random.default_rng(14).choice(family.member_ids, 1, replace=False):
         p = vvbench.problem(str(pid))
         r = H2Bound(rel=0.1, max_boxes=1).run(p, vvbench.Budget(time_limit_s=3600, max_evaluations=2000, seed=0))
         assert r.upper_bound is not None, (pid, r.messages)
