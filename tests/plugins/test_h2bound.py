@@ -287,11 +287,14 @@ def test_the_committed_grid_campaign_bounds_every_certified_member_above_its_low
     assert checks["verdict"] == "accepted" and checks["accepted"] == bounded > 0, (checks, bounded)
 
 
-def test_the_committed_storage_campaign_is_certified_again_above_its_lower_bound():
-    """results/h2-dissipation (route=dissipation on req3/theta=0deg@optimal, 1500 s): dgcheck
-    accepts the stored tree again, from the problem alone, and its bound is at least the stored
-    witness's H2 norm, re-evaluated here (Gramian)."""
-    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / "h2-dissipation" / "results.parquet")
+@pytest.mark.parametrize("campaign", ["h2-dissipation", "h2-dissipation-90deg"])
+def test_the_committed_storage_campaign_is_certified_again_above_its_lower_bound(campaign):
+    """results/h2-dissipation (route=dissipation on req3/theta=0deg@optimal, 1500 s, states scaled
+    only) and results/h2-dissipation-90deg (req3/theta=90deg@optimal, its seven ranges halved
+    first, 128 boxes, states and channels scaled): dgcheck accepts the stored tree again, from the
+    problem alone, and its bound is at least the stored witness's H2 norm, re-evaluated here
+    (Gramian)."""
+    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / campaign / "results.parquet")
     (_, row), = df.iterrows()
     p = vvbench.problem(row["problem"])
     cert = json.loads(row["certificate"])
