@@ -209,6 +209,19 @@ def _sym(K):
     return K + K.T
 
 
+def _powers_of_two(v) -> bool:
+    return bool(np.all((v > 0) & (np.frexp(v)[0] == 0.5)))
+
+
+def _exactly_scaled(pairs, what):
+    """Raise unless no entry of the ``(scaled, original)`` matrices of ``pairs`` under- or overflowed,
+    so that every product by a power of two in them was exact."""
+    tiny = np.finfo(float).tiny
+    for M, M0 in pairs:
+        if np.any((M0 != 0) & ~(np.abs(M) >= tiny)) or not np.all(np.isfinite(M)):
+            raise Rejected(f"{what} underflows or overflows the system's entries")
+
+
 def _dissipation_value(lfr, cert: H2Dissipation) -> float:
     """The H2 bound that the storage and multipliers of ``cert`` prove on ``lfr``, recomputed here.
 
@@ -245,26 +258,21 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
     t = np.asarray(cert.scaling, float)
     if t.shape != (n,):
         raise Rejected(f"the storage's state scaling has {t.size} entries, the system has {n} states")
-    if not np.all((t > 0) & (np.frexp(t)[0] == 0.5)):
+    if not _powers_of_two(t):
         raise Rejected("the storage's state scaling is not made of positive powers of two")
     with np.errstate(all="ignore"):  # an overflow or underflow is refused just below
         Ab, Bb, Cb = A * (t[None, :] / t[:, None]), B / t[:, None], C * t[None, :]
-    tiny = np.finfo(float).tiny
-    for M, M0 in ((Ab, A), (Bb, B), (Cb, C)):
-        if np.any((M0 != 0) & ~(np.abs(M) >= tiny)) or not np.all(np.isfinite(M)):
-            raise Rejected("the storage's state scaling underflows or overflows the system's entries")
+    _exactly_scaled(((Ab, A), (Bb, B), (Cb, C)), "the storage's state scaling")
     B1, B2, C1, C2 = Bb[:, :R], Bb[:, R:], Cb[:R], Cb[R:]
     if cert.channel_scaling is not None:
         c = np.asarray(cert.channel_scaling, float)
-        if c.shape != (R,) or not np.all((c > 0) & (np.frexp(c)[0] == 0.5)):
+        if c.shape != (R,) or not _powers_of_two(c):
             raise Rejected(f"the channel scaling is not {R} positive powers of two")
         if any(blk.kind != "real" for blk in cert.structure):
             raise Rejected("a channel scaling needs repeated real scalar blocks only")
         with np.errstate(all="ignore"):
             B1s, C1s, D11s = B1 * c[None, :], C1 / c[:, None], D11 * (c[None, :] / c[:, None])
-        for M, M0 in ((B1s, B1), (C1s, C1), (D11s, D11)):
-            if np.any((M0 != 0) & ~(np.abs(M) >= tiny)) or not np.all(np.isfinite(M)):
-                raise Rejected("the channel scaling underflows or overflows the system's entries")
+        _exactly_scaled(((B1s, B1), (C1s, C1), (D11s, D11)), "the channel scaling")
         B1, C1, D11 = B1s, C1s, D11s
     O = np.zeros
     x = np.hstack([np.eye(n), O((n, 2 * R))])

@@ -56,11 +56,13 @@ dispatches on ``obj["kind"]``.  The formats are version 1:
     multipliers for the parameters (:mod:`vvbench.mu.h2_lmi`): the storage's
     ``P``, and per block the Popov term ``H`` and the multipliers ``X, Y``
     (dissipation) and ``Xs, Ys`` (the storage's lower bound), the states
-    scaled by the powers of two ``scaling``; the bound is
-    ``sqrt(trace(B2' P B2))``::
+    scaled by the powers of two ``scaling`` and the parameter channels by
+    those of ``channel_scaling`` (optional: all ones where absent); the
+    bound is ``sqrt(trace(B2' P B2))``::
 
         {"kind": "h2-dissipation", "version": 1, "value": .., "n_out": p, "n_in": m, "structure": [..],
-         "scaling": [..], "P": [[..]], "blocks": [{"H": .., "X": .., "Y": .., "Xs": .., "Ys": ..}, ...]}
+         "scaling": [..], "P": [[..]], "blocks": [{"H": .., "X": .., "Y": .., "Xs": .., "Ys": ..}, ...],
+         "channel_scaling": [..]}
 
     A ``"dg-boxes"`` tree may have ``"h2-dissipation"`` leaves too.
 
