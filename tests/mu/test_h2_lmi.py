@@ -10,6 +10,7 @@ import pytest
 from vvbench import Result
 from vvbench.certificates import CertificateError, H2Dissipation
 from vvbench.mu import dissipation_applicable, h2_dissipation
+from vvbench.lft.structure import Block, BlockStructure
 from vvbench.mu.h2_lmi import channel_scaling
 from vvbench_plugins.dgcheck import check_dissipation
 
@@ -172,23 +173,28 @@ def _balanced(B1, C1, D11, c):
 
 def test_channel_scaling_balances_a_strictly_triangular_loop():
     """A chain of three channels, each feeding the next with gain 1024, each seen once by the
-    states: Osborne's balancing leaves every channel's row and column norms within a factor of
-    two of each other (its stopping rule in powers of two), in powers of two, and takes the
-    loop's norm from 1024 down to 32 (the chain's gains spread over its channels)."""
+    states: Osborne's balancing (exact here: the balanced scales, 32, 1, 1/32, are powers of
+    two) leaves every channel's row and column norms equal, and takes the loop's norm from 1024
+    down to 32 (the chain's gains spread over its channels).  One repeated block of three
+    channels balances the same way, channel by channel."""
     A, B1, C1 = -np.eye(2), np.array([[1.0, 0, 0], [0, 0, 1.0]]), np.array([[1.0, 0], [0, 0], [0, 1.0]])
     D11 = np.diag([1024.0, 1024.0], 1)
-    c = channel_scaling(A, B1, C1, D11)
+    c = channel_scaling(A, B1, C1, D11, BlockStructure([Block(f"d{i}", "real", 1) for i in range(3)]))
+    assert np.array_equal(c, channel_scaling(A, B1, C1, D11, BlockStructure([Block("d", "real", 3)])))
     assert np.all(np.frexp(c)[0] == 0.5)
     rows, cols, norm = _balanced(B1, C1, D11, c)
-    assert np.all((rows / cols >= 0.5) & (rows / cols <= 2.0)), (rows, cols)
-    assert np.linalg.norm(D11, 2) == 1024 and norm <= 32
+    assert np.allclose(rows, cols), (rows, cols)
+    assert np.linalg.norm(D11, 2) == 1024 and norm == 32
 
 
 def test_channel_scaling_tames_the_full_sets_rotation():
     """Req3's full set on a sub-box (theta within 5 deg of 0, four parameters halved): theta's
     nested rotations give ``||D11|| = 48.7`` with a spectral radius of 0.11, where Clarabel
-    stops on a numerical error; balanced, the loop's norm is below 1 (0.32 measured; a diagonal
-    similarity cannot go below the spectral radius, and no channel needs more)."""
+    stops on a numerical error; balanced, the loop's norm is below 1 (0.25 measured; a diagonal
+    similarity cannot go below the spectral radius, and no channel needs more).  Osborne's
+    balance makes each channel's row and column norms equal; rounding every scale to a power of
+    two moves it by at most a factor sqrt(2), so an entry of the channel's row or column by at
+    most 2 (its own scale and the other end's), and their ratio stays within a factor of 4."""
     import vvbench
     from vvbench.mu.h2_lmi import state_scaling
 
@@ -200,12 +206,12 @@ def test_channel_scaling_tames_the_full_sets_rotation():
     t = state_scaling(A, B, C)
     A, B, C = A * (t[None, :] / t[:, None]), B / t[:, None], C * t[None, :]
     D11 = D[:R, :R]
-    c = channel_scaling(A, B[:, :R], C[:R], D11)
+    c = channel_scaling(A, B[:, :R], C[:R], D11, lfr.structure)
     rows, cols, norm = _balanced(B[:, :R], C[:R], D11, c)
     assert np.linalg.norm(D11, 2) > 40 and max(abs(np.linalg.eigvals(D11))) < 0.2
     assert norm < 1
     live = (rows > 0) & (cols > 0)
-    assert np.all((rows[live] / cols[live] >= 0.5) & (rows[live] / cols[live] <= 2.0))
+    assert np.all((rows[live] / cols[live] >= 0.25) & (rows[live] / cols[live] <= 4.0))
 
 
 def test_a_box_where_the_loop_is_ill_posed_has_no_bound():

@@ -68,6 +68,8 @@ import scipy.linalg
 
 from vvbench.certificates import DissipationBlock, H2Dissipation
 
+from .balance import channel_scaling as _balance
+
 #: Strictness of both inequalities, relative to the nominal ``||G||_2^2``: ``m`` above.  A checker
 #: needs the largest eigenvalue of the first below minus its rounding margin: about 1e-5 of the
 #: squared norm on a benchmark member (1.5e-7 against 0.0149), a hundred times below this.
@@ -124,35 +126,26 @@ def state_scaling(A, B, C) -> np.ndarray:
     return 2.0 ** np.clip(np.round(np.log2(np.maximum(d, 1e-300)) / 4), -60, 60)
 
 
-def channel_scaling(A, B1, C1, D11) -> np.ndarray:
+def channel_scaling(A, B1, C1, D11, structure) -> np.ndarray:
     """Powers of two ``c`` such that ``p = diag(c) pb``, ``qb = diag(c)^-1 q`` balances the
-    parameter loop: Osborne's iteration (Osborne, "On pre-conditioning of matrices", J. ACM 7(4),
-    1960; the balancing of Parlett & Reinsch, Numer. Math. 13, 1969) on the channels of
-    ``[[A, B1], [C1, D11]]``, the states held fixed, each channel's row and column norms made
-    equal to within a factor of two.
+    parameter loop: the channel-wise Osborne balancing of :func:`vvbench.mu.channel_scaling`
+    (Osborne, "On pre-conditioning of matrices", J. ACM 7(4), 1960) of ``[[D11, C1], [B1, A]]``
+    over ``structure``, the states its performance block (held fixed), each scale rounded to
+    the nearest power of two in the log.
 
     Every ``delta_i I`` commutes with a diagonal matrix, so the scaled loop has the same
     ``Delta`` and the same set of multipliers (each changes by a congruence): the bound is the
     same, only the SDP's conditioning changes.  On Req3's full set theta's nested rotations give
     ``||D11||`` of 49 on a sub-box 10 deg wide (and strictly triangular terms, whose spectral
-    radius is 0.11); balanced, 0.32, where Clarabel otherwise stops on a numerical error.
+    radius is 0.11); balanced, below 1, where Clarabel otherwise stops on a numerical error.
+    Only a power of two is an exact similarity in floating point, which the checker can then
+    apply without error.
     """
-    R = D11.shape[0]
-    c = np.ones(R)
+    R, n = D11.shape[0], A.shape[0]
     if R == 0:
-        return c
-    off = ~np.eye(R, dtype=bool)
-    for _ in range(64):
-        M = D11 * (c[None, :] / c[:, None])
-        rows = np.sqrt(((C1 / c[:, None]) ** 2).sum(1) + ((M * off) ** 2).sum(1))
-        cols = np.sqrt(((B1 * c[None, :]) ** 2).sum(0) + ((M * off) ** 2).sum(0))
-        step = np.zeros(R)
-        live = (rows > 0) & (cols > 0)
-        step[live] = np.round(np.log2(rows[live] / cols[live]) / 2)
-        if not step.any():
-            break
-        c = c * 2.0 ** step
-    return 2.0 ** np.clip(np.log2(c), -60, 60)
+        return np.ones(0)
+    d = np.concatenate(_balance(np.block([[D11, C1], [B1, A]]), structure, n, n))
+    return 2.0 ** np.clip(np.round(-np.log2(d)), -60, 60)
 
 
 def _skew(cp, m):
@@ -199,7 +192,7 @@ def h2_dissipation(lfr, *, margin: float = MARGIN, threads: int = 1, time_limit:
     t = state_scaling(A, B, C)
     A, B, C = A * (t[None, :] / t[:, None]), B / t[:, None], C * t[None, :]
     B1, B2, C1, C2, D11 = B[:, :R], B[:, R:], C[:R], C[R:], D[:R, :R]
-    c = channel_scaling(A, B1, C1, D11)
+    c = channel_scaling(A, B1, C1, D11, lfr.structure)
     B1, C1, D11 = B1 * c[None, :], C1 / c[:, None], D11 * (c[None, :] / c[:, None])
     nominal = float(np.trace(B2.T @ scipy.linalg.solve_continuous_lyapunov(A.T, -C2.T @ C2) @ B2))
     m = margin * (nominal if nominal > 0 else 1.0)
