@@ -230,13 +230,14 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
     floating point, which is checked by the absence of underflow; a diagonal channel scaling
     commutes with every ``delta_i I``, so the scaled loop has the same uncertainty): no input feeds a parameter channel or an output
     directly (``C1 B2 = 0`` and no feedthrough, exactly), and,
-    writing every signal as a matrix acting on ``v = (x, p, pdot)``, the dissipation matrix
-    ``2 sym(x' P xdot) + z'z + 2 sym(p' H qdot) + sum_i [s_i' X_i s_i - t_i' X_i t_i + 2 sym(s_i'
-    Y_i t_i)]`` is negative definite, the storage matrix positive definite, and every ``X_i,
-    Xs_i`` positive definite, each by an eigenvalue test with a margin of ``1e3 eps`` times its
-    size and its terms' norms.  ``Y`` and ``Ys`` are taken by their
-    skew parts, ``P``, ``H``, ``X`` and ``Xs`` by their symmetric parts (exactly so in floating
-    point).  The value is ``sqrt(trace(B2' P B2))``, rounded up.
+    writing every signal as a matrix acting on ``v = (x, p, pdot)``, with ``u = (x, p)`` and
+    ``udot = (xdot, pdot)``, the dissipation matrix ``2 sym(u' P udot) + z'z + sum_i [s_i' X_i
+    s_i - t_i' X_i t_i + 2 sym(s_i' Y_i t_i)]`` (version 1: ``2 sym(x' P xdot) + 2 sym(p' H
+    qdot)`` for the storage's term) is negative definite, the storage matrix positive definite,
+    and every ``X_i, Xs_i`` positive definite, each by an eigenvalue test with a margin of ``1e3
+    eps`` times its size and its terms' norms.  ``Y`` and ``Ys`` are taken by their skew parts,
+    ``P``, ``H``, ``X`` and ``Xs`` by their symmetric parts (exactly so in floating point).  The
+    value is ``sqrt(trace(B2' Px B2))``, ``Px`` the states' block of ``P``, rounded up.
 
     The loop's well-posedness on the box needs no test of its own: were ``D11 Delta g = g`` with
     ``g != 0`` for a ``Delta`` of the box, the direction ``v = (0, 0, Delta g)`` (no state, no
@@ -282,15 +283,20 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
     q = np.hstack([C1, D11, O((R, R))])
     qd = np.hstack([C1 @ Ab, C1 @ B1, D11])
     z = np.hstack([C2, O((C2.shape[0], 2 * R))])
-    P = (cert.P + cert.P.T) / 2
-    H = np.zeros((R, R))
     offsets = np.cumsum([0] + [b.rows for b in cert.structure])
+    # the storage u' S u on u = (x, p); a version 1 certificate's x' P x + q' H p is the same with
+    # S = blkdiag(P, 0) and its Popov terms added apart (no product is formed for them)
+    S = np.zeros((n + R, n + R))
+    S[:len(cert.P), :len(cert.P)] = (cert.P + cert.P.T) / 2
+    H = np.zeros((R, R))
     for b, (i, j) in zip(cert.blocks, zip(offsets[:-1], offsets[1:])):
-        H[i:j, i:j] = (b.H + b.H.T) / 2
-    terms = [_sym(x.T @ P @ xd), z.T @ z, _sym(p.T @ H @ qd)]
+        if b.H is not None:
+            H[i:j, i:j] = (b.H + b.H.T) / 2
+    u, ud = np.vstack([x, p]), np.vstack([xd, pd])
+    terms = [_sym(u.T @ S @ ud), z.T @ z, _sym(p.T @ H @ qd)]
     # the storage's lower bound acts on (x, p): the first n + R columns
-    ux, up, uq = x[:, :n + R], p[:, :n + R], q[:, :n + R]
-    sterms = [ux.T @ P @ ux, (_sym(uq.T @ H @ up)) / 2]
+    up, uq = p[:, :n + R], q[:, :n + R]
+    sterms = [S, (_sym(uq.T @ H @ up)) / 2]
     names = [blk.name for blk in cert.structure]
     for k, (b, (i, j)) in enumerate(zip(cert.blocks, zip(offsets[:-1], offsets[1:]))):
         X, Y = (b.X + b.X.T) / 2, (b.Y - b.Y.T) / 2
@@ -312,8 +318,9 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
         if not ev > tol:
             raise Rejected(f"{label} fails: its {'largest' if sign < 0 else 'smallest'} eigenvalue is "
                            f"{sign * ev:.3g}, the rounding margin {tol:.3g}")
-    sq = float(np.trace(B2.T @ P @ B2))
-    sq += 1e3 * _EPS * n * np.linalg.norm(B2, 2) ** 2 * np.linalg.norm(P, 2)
+    Px = S[:n, :n]
+    sq = float(np.trace(B2.T @ Px @ B2))
+    sq += 1e3 * _EPS * n * np.linalg.norm(B2, 2) ** 2 * np.linalg.norm(Px, 2)
     return math.sqrt(max(sq, 0.0))
 
 

@@ -28,10 +28,8 @@ def first_order():
 def test_first_order_chain_bound_is_its_closed_form_worst_case(first_order):
     """b / ((s + a)(s + 1)), a in [0.5, 2]: the worst case b / sqrt(2 a1 (1 + a1)) = 1.632993.
 
-    The storage's Popov term follows ``a`` exactly here: measured 9.5e-7 above the truth with a
-    strictness of 1e-6 of the nominal squared norm, 9.6e-4 with the default 1e-3 (in balanced
-    channels; 4e-7 and 5.6e-4 in the LFR's own, where the strictness weighs the channels
-    differently).  The slack is
+    The storage follows ``a`` exactly here: measured 9.6e-4 above the truth with the default
+    strictness of 1e-3 of the nominal squared norm.  The slack is
     that strictness (in the square, so about half of it in the norm, times the storage's size
     over the nominal's) and the solver's tolerance (1e-8), so 2e-3 is a bound with room."""
     toy, got = first_order
@@ -46,26 +44,28 @@ def test_the_checker_accepts_the_storage(first_order):
     assert "certifies H2 <=" in why
 
 
-def test_damped_mode_bound_is_sound_and_closes_on_smaller_boxes():
-    """The damped mode behind a filter: the storage bound of the box is above the worst member
-    (0.729969, computed on 401 values of wn) and falls towards it as the box shrinks to its
-    worst end (measured: 0.8537 on [1.8, 2.2], 0.7932, 0.7618, 0.7459 on [1.8, 2.0], [1.8, 1.9],
-    [1.8, 1.85]); every bound is accepted by dgcheck."""
+def test_damped_mode_bound_is_sound_and_exact_up_to_its_strictness():
+    """The damped mode behind a filter: the storage bound is above the worst member (0.729969,
+    computed on 401 values of wn) on the box and on sub-boxes at its worst end, every bound
+    accepted by dgcheck.  A storage quadratic in ``(x, p)`` bounds the whole box up to the
+    strictness of its inequalities: measured 1.0e-2, 1.0e-3, 1.0e-4, 1.0e-5 above the truth with
+    strictness 1e-3 (the default), 1e-4, 1e-5, 1e-6, a slack about ten times the strictness; at
+    1e-6 it must be within 1e-4 (ten times that again, for the solver's tolerance).  A Popov
+    storage gave 0.8537 on the box, 17 % above."""
     toy = FilteredDampedModeH2Toy()
     truth = toy.truth()
-    values = []
-    for hi in (2.2, 2.0, 1.9, 1.85):
+    for hi in (2.2, 2.0, 1.85):
         lfr = toy.lft.restrict({"wn": (1.8, hi)})
         got = h2_dissipation(lfr)
         sub = copy.copy(toy)
         sub.lft = lfr
         ok, why = check_dissipation(sub, Result(upper_bound=got.value, certificate=got.certificate))
         assert ok, why
-        assert got.value >= truth
-        values.append(got.value)
-    assert all(b < a for a, b in zip(values, values[1:]))
-    # the gap over the worst member at least halves from the box to its eighth
-    assert values[-1] - truth < 0.5 * (values[0] - truth)
+        assert truth <= got.value <= truth * (1 + 100 * 1e-3)
+    tight = h2_dissipation(toy.lft, margin=1e-6)
+    ok, why = check_dissipation(toy, Result(upper_bound=tight.value, certificate=tight.certificate))
+    assert ok, why
+    assert truth <= tight.value <= truth * (1 + 1e-4)
 
 
 def _tampered(got, change):
@@ -86,10 +86,21 @@ def _block(key, factor):
     return change
 
 
+def _coupling(factor):
+    """The storage's cross terms between the states and the parameter channels, times ``factor``."""
+    def change(c):
+        P, n = np.asarray(c["P"]), len(c["scaling"])
+        P[:n, n:] *= factor
+        P[n:, :n] *= factor
+        c["P"] = P.tolist()
+    return change
+
+
 @pytest.mark.parametrize("change, message", [
     (_scaled("P", 0.9), "dissipation inequality fails|lower bound fails"),   # a smaller storage: a lower claim
     (_block("X", -1.0), "not positive definite"),                             # a multiplier of the wrong sign
-    (_block("H", 50.0), "fails"),                                             # a Popov term that breaks both
+    (_coupling(50.0), "fails"),                                               # a storage coupling that breaks both
+    (lambda c: c["blocks"][0].update(H=[[1.0]]), "belongs to version 1"),      # a Popov term in version 2
     (lambda c: c.update(value=0.99 * c["value"]), "above the claimed"),
     (_scaled("scaling", 3.0), "power of two|powers of two"),
     (_scaled("scaling", 2.0**-1030), "underflows|power of two"),
@@ -141,9 +152,9 @@ def test_a_loop_beyond_small_gain_is_bounded_and_checked():
     """b / ((s + a^3)(s + 1)), a in [1, 3]: ||D11|| = 2.414 (a product of three copies of a), so the
     small-gain test cannot show the loop well posed; the dissipation inequality does (the
     module's docstring), and the bound is the closed form's 1 within the same allowance as the
-    first-order chain (measured 1.4e-4 above in balanced channels, 3.4e-4 without), accepted by
+    first-order chain (measured 4.7e-5 above), accepted by
     dgcheck; the multipliers live in the certificate's channel scaling, and without it they
-    prove nothing (the dissipation inequality then fails by 415)."""
+    prove nothing (the dissipation inequality then fails by 352)."""
     toy = FilteredCubicH2Toy()
     A, B, C, D = toy.lft.interconnection()
     assert np.linalg.norm(D[:3, :3], 2) > 2.4

@@ -225,8 +225,9 @@ def test_a_benchmark_sub_box_storage_is_sound_and_accepted():
     """Req3 at theta = 0, on the sub-box of half the range of every parameter at its worst vertex
     (mB, JBxx, JByy, JBzz and w1 low, w2 and w3 high: docs/benchmark.md, section 8): one SDP,
     accepted by dgcheck, at least the exact norm at that vertex (0.122321, recomputed here by the
-    Gramian), and within 5 % of it (measured: 1.0178 over 0.122321 on the half of every range
-    around the box's centre, whose worst member is lower)."""
+    Gramian), and within the member target's 2 % of it (measured 1.0121 in 28 s; a Popov
+    storage gave 1.0178 on the half of every range around the member's centre, whose worst member
+    is lower)."""
     import types
 
     from vvbench.mu import h2_dissipation
@@ -244,7 +245,7 @@ def test_a_benchmark_sub_box_storage_is_sound_and_accepted():
     assert ok, why
     worst = p.h2norm(vertex)
     assert worst == pytest.approx(0.122321, abs=1e-6)
-    assert worst <= got.value <= 1.05 * worst
+    assert worst <= got.value <= 1.02 * worst
 
 
 @pytest.mark.slow
@@ -306,17 +307,36 @@ def test_the_committed_storage_campaign_is_certified_again_above_its_lower_bound
     assert row["upper_bound"] >= exact
 
 
+def test_a_popov_storage_of_version_1_reads_back_as_written():
+    """The committed campaigns' leaves are version 1 (a storage on the states with a Popov term per
+    block): read and written again unchanged, so a tree that holds them re-serializes as stored."""
+    from vvbench.certificates import H2Dissipation
+
+    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / "h2-dissipation-90deg" / "results.parquet")
+    node = json.loads(df.iloc[0]["certificate"])["tree"]
+    while "leaf" not in node:
+        node = node["children"][0]
+    leaf = node["leaf"]
+    assert leaf["version"] == 1 and "H" in leaf["blocks"][0]
+    assert H2Dissipation.from_json(leaf).to_json() == leaf
+
+
 @pytest.fixture(scope="module")
 def storage_tree():
-    """route=dissipation on the filtered damped mode, at most 4 boxes (two workers)."""
+    """route=dissipation on the filtered damped mode, split to 4 boxes (``tol = 0``: the box alone is
+    within the default 2 % of its worst member already; two workers)."""
     toy = FilteredDampedModeH2Toy()
-    res, solves = H2Bound(route="dissipation", max_boxes=4)._bound(toy, time.monotonic() + 300, seed=0, workers=2)
+    res, solves = H2Bound(route="dissipation", tol=0.0, max_boxes=4)._bound(toy, time.monotonic() + 300, seed=0,
+                                                                          workers=2)
     return toy, res, solves
 
 
-def test_the_storage_route_closes_on_a_damped_mode(storage_tree):
-    """The box alone bounds 0.8537 (the worst member 0.729969, computed on 401 values of wn);
-    4 boxes of the branch and bound bring it to 0.7459 (measured), every leaf checked."""
+def test_the_storage_route_bounds_a_damped_mode_by_checked_boxes(storage_tree):
+    """The box alone bounds 0.7374, 1.0 % above the worst member (0.729969, computed on 401 values
+    of wn: the slack of the inequalities' strictness, :mod:`tests.mu.test_h2_lmi`); the branch and
+    bound's 4 boxes 0.7361 (measured), every leaf checked.  A half's SDP admits every storage of
+    its box (its constraint set is smaller), so up to the strictness (1e-3, relative to each
+    box's nominal norm) its bound is at most the box's."""
     toy, res, solves = storage_tree
     alone, _ = H2Bound(route="dissipation", max_boxes=1)._bound(toy, time.monotonic() + 300, seed=0)
     ok, why = check_dissipation(toy, alone)
@@ -324,9 +344,8 @@ def test_the_storage_route_closes_on_a_damped_mode(storage_tree):
     assert res.lower_bound == pytest.approx(toy.truth(), rel=1e-6)  # the search finds wn = 1.8
     ok, why = check_boxes(toy, res)
     assert ok and "storages with multipliers certify" in why and "on 4 boxes" in why, why
-    assert toy.truth() <= res.upper_bound < alone.upper_bound
-    # the gap over the worst member shrinks by half at least (measured: 0.124 to 0.016)
-    assert res.upper_bound - toy.truth() < 0.5 * (alone.upper_bound - toy.truth())
+    assert toy.truth() <= res.upper_bound <= alone.upper_bound * (1 + 1e-3)
+    assert alone.upper_bound <= toy.truth() * 1.02
 
 
 def test_dg_validate_leaves_storage_trees_to_dgcheck(storage_tree):

@@ -54,15 +54,19 @@ dispatches on ``obj["kind"]``.  The formats are version 1:
 ``"h2-dissipation"`` (:class:`H2Dissipation`)
     An upper bound of the worst-case H2 norm by one storage function with
     multipliers for the parameters (:mod:`vvbench.mu.h2_lmi`): the storage's
-    ``P``, and per block the Popov term ``H`` and the multipliers ``X, Y``
-    (dissipation) and ``Xs, Ys`` (the storage's lower bound), the states
-    scaled by the powers of two ``scaling`` and the parameter channels by
-    those of ``channel_scaling`` (optional: all ones where absent); the
-    bound is ``sqrt(trace(B2' P B2))``::
+    ``P`` (a quadratic form in the states and the parameter channels'
+    inputs), and per block the multipliers ``X, Y`` (dissipation) and
+    ``Xs, Ys`` (the storage's lower bound), the states scaled by the powers
+    of two ``scaling`` and the parameter channels by those of
+    ``channel_scaling`` (optional: all ones where absent); the bound is
+    ``sqrt(trace(B2' Px B2))``, ``Px`` the states' block of ``P``::
 
-        {"kind": "h2-dissipation", "version": 1, "value": .., "n_out": p, "n_in": m, "structure": [..],
-         "scaling": [..], "P": [[..]], "blocks": [{"H": .., "X": .., "Y": .., "Xs": .., "Ys": ..}, ...],
+        {"kind": "h2-dissipation", "version": 2, "value": .., "n_out": p, "n_in": m, "structure": [..],
+         "scaling": [..], "P": [[..]], "blocks": [{"X": .., "Y": .., "Xs": .., "Ys": ..}, ...],
          "channel_scaling": [..]}
+
+    Version 1 (still read) has a storage ``x' P x`` on the states alone and
+    a Popov term ``"H"`` in every block.
 
     A ``"dg-boxes"`` tree may have ``"h2-dissipation"`` leaves too.
 

@@ -135,25 +135,33 @@ class H2Cover(CertificateRecord):
 class DissipationBlock:
     """The multipliers of one repeated real parameter (``r`` repetitions) in an :class:`H2Dissipation`.
 
-    ``H`` (``r x r``, symmetric): the Popov term ``q_i' H p_i`` of the storage; ``X`` (``2r x 2r``,
-    positive semidefinite) and ``Y`` (skew) the multiplier of ``(q_i, qdot_i) -> (p_i, pdot_i)``
-    in the dissipation inequality; ``Xs`` (``r x r``) and ``Ys`` (skew) that of ``q_i -> p_i`` in
-    the storage's lower bound.
+    ``X`` (``2r x 2r``, positive semidefinite) and ``Y`` (skew) the multiplier of ``(q_i, qdot_i)
+    -> (p_i, pdot_i)`` in the dissipation inequality; ``Xs`` (``r x r``) and ``Ys`` (skew) that
+    of ``q_i -> p_i`` in the storage's lower bound; in a version 1 certificate, ``H`` (``r x r``,
+    symmetric) the Popov term ``q_i' H p_i`` of the storage (``None`` in version 2, whose storage
+    is a quadratic form in ``(x, p)``).
     """
 
-    H: np.ndarray
     X: np.ndarray
     Y: np.ndarray
     Xs: np.ndarray
     Ys: np.ndarray
+    H: np.ndarray | None = None
 
     def to_json(self) -> dict:
-        return {k: getattr(self, k).tolist() for k in ("H", "X", "Y", "Xs", "Ys")}
+        out = {k: getattr(self, k).tolist() for k in ("X", "Y", "Xs", "Ys")}
+        if self.H is not None:
+            out["H"] = self.H.tolist()
+        return out
 
     @classmethod
-    def from_json(cls, obj, r: int, where: str) -> "DissipationBlock":
-        shapes = {"H": (r, "symmetric"), "X": (2 * r, "symmetric"), "Y": (2 * r, "skew"),
-                  "Xs": (r, "symmetric"), "Ys": (r, "skew")}
+    def from_json(cls, obj, r: int, where: str, popov: bool = False) -> "DissipationBlock":
+        shapes = {"X": (2 * r, "symmetric"), "Y": (2 * r, "skew"), "Xs": (r, "symmetric"), "Ys": (r, "skew")}
+        if popov:
+            shapes["H"] = (r, "symmetric")
+        elif isinstance(obj, dict) and "H" in obj:
+            raise CertificateError(f"{_join(where, 'H')}: a Popov term belongs to version 1; version 2's "
+                                   "storage is a quadratic form in (x, p)")
         return cls(**{k: _real_matrix(_field(obj, k, where), _join(where, k), (n, n), sym)
                       for k, (n, sym) in shapes.items()})
 
@@ -168,23 +176,27 @@ class H2Dissipation(CertificateRecord):
     by the powers of two ``channel_scaling`` (``p = diag(c) pb``, ``qb = diag(c)^-1 q``, which
     leaves every ``delta_i I`` unchanged; all ones where the key is absent), exact similarities
     in floating point, with ``xdot = A x + B1 p + B2 w``, ``q = C1 x + D11 p``,
-    ``z = C2 x`` and ``p = Delta q``: the storage ``V = x' P x + q' H p`` and the
-    multipliers of :class:`DissipationBlock` make ``dV/dt + z'z <= 0`` along every
-    trajectory for every constant ``Delta`` of the box, and ``V >= 0``; since
-    ``q(0) = 0`` after an impulse at each input (``C1 B2 = 0``),
-    ``||G||_2^2 <= trace(B2' P B2)`` (Feron, SIAM J. Control Optim. 35(1), 1997, for
-    the multiplier approach to robust H2 performance; :mod:`vvbench.mu.h2_lmi` for the
-    inequalities)::
+    ``z = C2 x`` and ``p = Delta q``: the storage ``V = u' P u``, ``u = (x, p)`` (version 2;
+    version 1: ``V = x' P x + q' H p``, a Popov term per block) and the multipliers of
+    :class:`DissipationBlock` make ``dV/dt + z'z <= 0`` along every trajectory for every
+    constant ``Delta`` of the box, and ``V >= 0``; since ``p(0) = 0`` after an impulse at each
+    input (``C1 B2 = 0``), ``||G||_2^2 <= trace(B2' Px B2)``, ``Px`` the states' block of ``P``
+    (Feron, SIAM J. Control Optim. 35(1), 1997, for the multiplier approach to robust H2
+    performance; :mod:`vvbench.mu.h2_lmi` for the inequalities)::
 
-        {"kind": "h2-dissipation", "version": 1, "value": H2 bound, "n_out": p, "n_in": m,
-         "structure": [blocks, as in "dg-intervals"], "scaling": [n powers of two], "P": [[n x n]],
-         "blocks": [{"H": .., "X": .., "Y": .., "Xs": .., "Ys": ..} per block],
+        {"kind": "h2-dissipation", "version": 2, "value": H2 bound, "n_out": p, "n_in": m,
+         "structure": [blocks, as in "dg-intervals"], "scaling": [n powers of two],
+         "P": [[(n + R) x (n + R)]], "blocks": [{"X": .., "Y": .., "Xs": .., "Ys": ..} per block],
          "channel_scaling": [R powers of two, optional]}
 
-    ``P`` is given in the scaled states, the multipliers in the scaled channels.
+    Version 1 (still read) has ``"P": [[n x n]]`` and an ``"H"`` in every block.  ``P`` is given
+    in the scaled states and channels, the multipliers in the scaled channels.
     """
 
     kind: ClassVar[str] = "h2-dissipation"
+    version: ClassVar[int] = 2
+    #: The versions read: 1 has a Popov storage ``x' P x + q' H p``.
+    versions: ClassVar[tuple] = (1, 2)
 
     value: float
     n_out: int
@@ -194,10 +206,11 @@ class H2Dissipation(CertificateRecord):
     P: np.ndarray
     blocks: tuple
     channel_scaling: np.ndarray | None = None
+    source_version: int = 2
 
     def to_json(self) -> dict:
         out = {
-            **_bound_json(self),
+            **_bound_json(self), "version": self.source_version,
             "scaling": self.scaling.tolist(), "P": self.P.tolist(), "blocks": [b.to_json() for b in self.blocks],
         }
         if self.channel_scaling is not None:
@@ -206,20 +219,21 @@ class H2Dissipation(CertificateRecord):
 
     @classmethod
     def from_json(cls, obj) -> "H2Dissipation":
-        _header(cls, obj)
+        version = _header(cls, obj)
         value, n_out, n_in, structure = _bound_fields(obj)
         scaling = _powers_of_two(_field(obj, "scaling", ""), "scaling")
-        n = len(scaling)
+        n = len(scaling) + (structure.rows if version >= 2 else 0)
         P = _real_matrix(_field(obj, "P", ""), "P", (n, n), "symmetric")
         per = _list(_field(obj, "blocks", ""), "blocks", len(structure), " (one per block of the structure)")
-        mult = tuple(DissipationBlock.from_json(x, b.rows, f"blocks[{i}]") for i, (b, x) in enumerate(zip(structure, per)))
+        mult = tuple(DissipationBlock.from_json(x, b.rows, f"blocks[{i}]", popov=version == 1)
+                     for i, (b, x) in enumerate(zip(structure, per)))
         channels = None
         if "channel_scaling" in obj:
             channels = _powers_of_two(obj["channel_scaling"], "channel_scaling")
             if channels.size != structure.rows:
                 raise CertificateError(f"channel_scaling: expected {structure.rows} entries (the structure's "
                                        f"channels), got {channels.size}")
-        return cls(value, n_out, n_in, structure, scaling, P, mult, channels)
+        return cls(value, n_out, n_in, structure, scaling, P, mult, channels, version)
 
 
 def _powers_of_two(obj, where: str) -> np.ndarray:

@@ -5,35 +5,47 @@ the box frequency by frequency; this one bounds the H2 norm itself, by a
 dissipation inequality valid for every constant parameter of the box, in
 the multiplier approach to robust H2 performance of Feron ("Analysis of
 robust H2 performance using multiplier theory", SIAM J. Control Optim.
-35(1), 1997).  The storage has a Popov term (a parameter-dependent Lyapunov
-function: Haddad & Bernstein, "Parameter-dependent Lyapunov functions and the
-Popov criterion in robust analysis and synthesis", IEEE TAC 40(3), 1995), and
-the parameter channels and their derivatives carry D-G multipliers (the basis
-``[1, s]`` of the integral quadratic constraints of Megretski & Rantzer,
-"System analysis via integral quadratic constraints", IEEE TAC 42(6), 1997).
+35(1), 1997).  The storage is a quadratic form in the state and the
+parameter channels' inputs, ``V = u' P u`` with ``u = (x, p)``: on a
+trajectory of constant ``Delta``, ``p = Delta (I - D11 Delta)^-1 C1 x``, so
+``V = x' P(Delta) x`` is a Lyapunov function rational in the parameters (the
+parameter-dependent Lyapunov functions of LFR systems of Iwasaki & Shibata,
+"LPV system analysis via quadratic separator for uncertain implicit systems",
+IEEE TAC 46(8), 2001, and Dettori & Scherer, "New robust stability and
+performance conditions based on parameter dependent multipliers", IEEE CDC
+2000).  The Popov term ``q' H p`` of Haddad & Bernstein ("Parameter-dependent
+Lyapunov functions and the Popov criterion in robust analysis and synthesis",
+IEEE TAC 40(3), 1995) is the special case ``P = [[Px, C1' H / 2], [H C1 / 2,
+sym(D11' H)]]``; the full form is much tighter on the benchmark (on a member
+of Req3 one box of the whole set is bounded within 1.8 % of the worst member,
+where the Popov storage needs 128 boxes for 0.5 %).  The parameter channels
+and their derivatives carry D-G multipliers (the basis ``[1, s]`` of the
+integral quadratic constraints of Megretski & Rantzer, "System analysis via
+integral quadratic constraints", IEEE TAC 42(6), 1997).
 
 On the system seen by the parameters, normalized to ``[-1, 1]``
 (:meth:`vvbench.LFR.interconnection`): ``xdot = A x + B1 p + B2 w``,
 ``q = C1 x + D11 p``, ``z = C2 x``, ``p = Delta q``, ``Delta =
-blkdiag(delta_i I_ri)``.  Find ``P``, per block a symmetric ``H_i``,
+blkdiag(delta_i I_ri)``.  Find a symmetric ``P`` (``n + R`` square), per block
 ``X_i >= 0`` and skew ``Y_i`` (``2 r_i x 2 r_i``), ``Xs_i >= 0`` and skew
 ``Ys_i`` (``r_i x r_i``), such that for every ``v = (x, p, pdot)``::
 
-    2 x' P xdot + 2 p' H qdot + z' z + sum_i [s_i' X_i s_i - t_i' X_i t_i + 2 s_i' Y_i t_i]  <=  -m |v|^2
+    2 u' P udot + z' z + sum_i [s_i' X_i s_i - t_i' X_i t_i + 2 s_i' Y_i t_i]  <=  -m |v|^2
 
-with ``s_i = (q_i, qdot_i)``, ``t_i = (p_i, pdot_i)``, ``qdot = C1 xdot + D11 pdot``,
-and for every ``(x, p)``::
+with ``udot = (xdot, pdot)``, ``s_i = (q_i, qdot_i)``, ``t_i = (p_i, pdot_i)``,
+``qdot = C1 xdot + D11 pdot``, and for every ``u = (x, p)``::
 
-    x' P x + q' H p - sum_i [q_i' Xs_i q_i - p_i' Xs_i p_i + 2 q_i' Ys_i p_i]  >=  m |(x, p)|^2.
+    u' P u - sum_i [q_i' Xs_i q_i - p_i' Xs_i p_i + 2 q_i' Ys_i p_i]  >=  m |u|^2.
 
 Along a trajectory with constant ``Delta`` of the box, ``t_i = delta_i
 s_i`` makes each bracket ``(1 - delta_i^2) s_i' X_i s_i >= 0`` (the skew
-terms vanish), and ``V = x' P x + q' H p`` has ``dV/dt = 2 x' P xdot + 2
-p' H qdot``: so ``dV/dt <= -z'z`` and ``V >= 0``, and ``int z'z <= V(0)``.
-After an impulse at input ``j``, ``x(0) = B2 e_j`` and, with ``C1 B2 = 0``,
-``q(0) = 0``: ``||G||_2^2 <= trace(B2' P B2)``, which the SDP minimizes.  The
-first inequality also makes every constant ``Delta`` of the box stable
-(``dV/dt <= -m |x|^2`` with ``V >= 0``).
+terms vanish), and ``V = u' P u`` has ``dV/dt = 2 u' P udot``: so ``dV/dt <=
+-z'z`` and ``V >= 0``, and ``int z'z <= V(0)``.  After an impulse at input
+``j``, ``x(0) = B2 e_j`` and, with ``C1 B2 = 0``, ``p(0) = Delta (I - D11
+Delta)^-1 C1 B2 e_j = 0``: ``||G||_2^2 <= trace(B2' Px B2)`` (``Px`` the
+states' block of ``P``), which the SDP minimizes.  The first inequality also
+makes every constant ``Delta`` of the box stable (``dV/dt <= -m |x|^2`` with
+``V >= m |x|^2``).
 
 The first inequality proves the loop well posed as well (``I - D11 Delta``
 invertible on the box), so no test of ``D11`` is needed: if ``D11 Delta g = g``
@@ -205,13 +217,11 @@ def h2_dissipation(lfr, *, margin: float = MARGIN, threads: int = 1, time_limit:
     Fx, Fp = Ex[:, :n + R], Ep[:, :n + R]
     qs = C1 @ Fx + D11 @ Fp
 
-    P = cp.Variable((n, n), symmetric=True)
-    Hs = [cp.Variable((r, r), symmetric=True) for r in sizes]
-    H = cp.bmat([[Hs[i] if i == j else Z((sizes[i], sizes[j])) for j in range(len(sizes))]
-                 for i in range(len(sizes))])
-    L = Ex.T @ P @ xd + Ep.T @ H @ qd
+    P = cp.Variable((n + R, n + R), symmetric=True)
+    U, Ud = np.vstack([Ex, Ep]), np.vstack([xd, Ed])
+    L = U.T @ P @ Ud
     L = L + L.T + (C2 @ Ex).T @ (C2 @ Ex)
-    W = Fx.T @ P @ Fx + (qs.T @ H @ Fp + Fp.T @ H @ qs) / 2
+    W = P + 0
     mult, psd = [], []
     k = 0
     for r in sizes:
@@ -224,11 +234,11 @@ def h2_dissipation(lfr, *, margin: float = MARGIN, threads: int = 1, time_limit:
         Xs, Ys = cp.Variable((r, r), symmetric=True), _skew(cp, r)
         cross = qs[s].T @ Ys @ Fp[s]
         W = W - (qs[s].T @ Xs @ qs[s] - Fp[s].T @ Xs @ Fp[s] + cross + cross.T)
-        mult.append((Hs[len(mult)], X, Y, Xs, Ys))
+        mult.append((X, Y, Xs, Ys))
         psd += [X, Xs]
     L, W = (L + L.T) / 2, (W + W.T) / 2
     cons = [L << -m * np.eye(n + 2 * R), W >> m * np.eye(n + R)] + [X >> m * np.eye(X.shape[0]) for X in psd]
-    prob = cp.Problem(cp.Minimize(cp.trace(B2.T @ P @ B2)), cons)
+    prob = cp.Problem(cp.Minimize(cp.trace(B2.T @ P[:n, :n] @ B2)), cons)
     settings = dict(SOLVER_SETTINGS, max_threads=int(threads))
     if time_limit is not None:
         settings["time_limit"] = max(1.0, float(time_limit))
@@ -246,9 +256,11 @@ def h2_dissipation(lfr, *, margin: float = MARGIN, threads: int = 1, time_limit:
         return DissipationResult(math.inf, None, f"{prob.status}: the inequalities fail at the answer "
                                  f"(margin {-worst:.3g} of the one asked)", seconds)
     Pv = (P.value + P.value.T) / 2
+    Px = Pv[:n, :n]
     # rounded up by ten times the allowance a checker makes for the trace's rounding
-    sq = float(np.trace(B2.T @ Pv @ B2)) + 1e4 * np.finfo(float).eps * n * np.linalg.norm(B2, 2) ** 2 * np.linalg.norm(Pv, 2)
+    sq = float(np.trace(B2.T @ Px @ B2)) + 1e4 * np.finfo(float).eps * n * np.linalg.norm(B2, 2) ** 2 * np.linalg.norm(Px, 2)
     value = math.sqrt(max(sq, 0.0)) * (1 + 1e-9)
+    # a 1 x 1 skew part is the constant 0
     blocks = tuple(DissipationBlock(*(np.asarray(v.value if hasattr(v, "value") else v, float)
                                       for v in group)) for group in mult)
     cert = H2Dissipation(value, lfr.shape[0], lfr.shape[1], lfr.structure, t, Pv, blocks, c)
