@@ -28,7 +28,12 @@ itself rather than the integral of a frequency-wise supremum: on a small box
 it is close to the worst member, but on a large one it may be infeasible.
 The branch and bound then halves the box of the largest bound, an infeasible
 one first, along the widest parameter relative to the box (ties: the widest
-envelope) while it has no bound and along the widest envelope once it has;
+envelope) while it has no bound and, once it has, along the parameter whose
+range costs the bound most, to first order (the SDP's dual sensitivity,
+:attr:`vvbench.mu.h2_lmi.DissipationResult.sensitivity`; on the member
+``req3/theta=0deg`` it ranks JBzz first and mB, JByy last, as halving each
+in turn does (it ranks w2, second by halving, fourth), where the widest
+envelope picks w1 again and again);
 ``split_first`` names parameters along which the box is halved before, and
 the two halves of a box are solved at once by two workers.  Its certificate
 is ``"h2-dissipation"``, or ``"dg-boxes"`` with such leaves.
@@ -241,8 +246,8 @@ class H2Bound(Analyzer):
         start = list(root.leaves())
         got = _storage_bounds(problem.lft, [b.ranges() for b in start], deadline, workers)
         solves, heap = len(start), []
-        for count, (b, (value, cert, status)) in enumerate(zip(start, got)):
-            b.data.update(upper=value, certificate=cert, status=status)
+        for count, (b, (value, cert, status, sens)) in enumerate(zip(start, got)):
+            b.data.update(upper=value, certificate=cert, status=status, sensitivity=sens)
             heap.append((-value, count, b))
         heapq.heapify(heap)
         count, why = len(heap), ""
@@ -252,7 +257,7 @@ class H2Bound(Analyzer):
             if why:
                 break
             if math.isfinite(-ub):
-                name = _split_parameter(problem, worst)
+                name = _most_sensitive(worst.data["sensitivity"]) or _split_parameter(problem, worst)
             else:  # no bound yet: the widest relative to the box, ties by the envelope
                 rel = np.round(worst.widths / np.where(full > 0, full, 1.0), 9)
                 widest = [worst.names[i] for i in np.flatnonzero(rel == rel.max())]
@@ -263,12 +268,12 @@ class H2Bound(Analyzer):
             halves = [dict(ranges, **{name: (ranges[name][0], mid)}), dict(ranges, **{name: (mid, ranges[name][1])})]
             got = _storage_bounds(problem.lft, halves, deadline, workers)
             solves += 2
-            if time.monotonic() > deadline and any(not math.isfinite(v) for v, _, _ in got):
+            if time.monotonic() > deadline and any(not math.isfinite(v) for v, *_ in got):
                 why = "deadline"
                 break
             heapq.heappop(heap)
-            for child, (value, cert, status) in zip(worst.halve(name, mid), got):
-                child.data.update(upper=value, certificate=cert, status=status)
+            for child, (value, cert, status, sens) in zip(worst.halve(name, mid), got):
+                child.data.update(upper=value, certificate=cert, status=status, sensitivity=sens)
                 count += 1
                 heapq.heappush(heap, (-value, count, child))
         upper = max(-u for u, _, _ in heap)
@@ -297,7 +302,7 @@ def _names(x) -> list[str]:
 
 
 def _storage_bounds(lfr, boxes, deadline, workers) -> list[tuple]:
-    """``(value, certificate JSON or None, status)`` of :func:`vvbench.mu.h2_dissipation` on each
+    """``(value, certificate JSON or None, status, sensitivity)`` of :func:`vvbench.mu.h2_dissipation` on each
     box (``ranges``), ``workers`` at a time in forked workers, each solve on one thread (a lone box
     gets every thread)."""
     out = []
@@ -307,21 +312,28 @@ def _storage_bounds(lfr, boxes, deadline, workers) -> list[tuple]:
         threads = k if len(part) == 1 else 1
         left = deadline - time.monotonic()
         if left <= 0:
-            out += [(math.inf, None, "deadline")] * (len(boxes) - i)
+            out += [(math.inf, None, "deadline", {})] * (len(boxes) - i)
             break
         tasks = [(lfr, r, threads, left) for r in part]
         for outcome in run_in_workers(_storage_bound, tasks, left + 5):
             if outcome.kind == "ok":
                 out.append(tuple(outcome.value))
             else:
-                out.append((math.inf, None, f"{outcome.kind}: {outcome.message[:200]}"))
+                out.append((math.inf, None, f"{outcome.kind}: {outcome.message[:200]}", {}))
     return out
 
 
 def _storage_bound(lfr, ranges, threads, time_limit):
     """A worker's :func:`vvbench.mu.h2_dissipation` on the sub-box ``ranges``, as JSON."""
     got = h2_dissipation(lfr.restrict(ranges), threads=threads, time_limit=time_limit)
-    return [got.value, None if got.certificate is None else got.certificate.to_json(), got.status]
+    return [got.value, None if got.certificate is None else got.certificate.to_json(), got.status, got.sensitivity]
+
+
+def _most_sensitive(sensitivity) -> str | None:
+    """The parameter whose range costs the storage bound most (its largest first-order fall when
+    shrunk, :attr:`vvbench.mu.h2_lmi.DissipationResult.sensitivity`), or None if none is known."""
+    live = {n: g for n, g in (sensitivity or {}).items() if g > 0}
+    return max(live, key=live.get) if live else None
 
 
 def _cover(lfr, estimate, rel, deadline, workers, max_solves=None, inherited=None, windows=None) -> dict:

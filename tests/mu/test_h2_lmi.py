@@ -37,6 +37,17 @@ def test_first_order_chain_bound_is_its_closed_form_worst_case(first_order):
     assert toy.truth() <= got.value <= toy.truth() * (1 + 2e-3)
 
 
+def test_the_sensitivity_is_the_closed_form_slope_of_the_worst_case(first_order):
+    """The range of ``a`` shrunk to ``1 - eps`` of itself about its centre 1.25 moves the worst
+    case to ``a1 = 0.5 + 0.75 eps``; the bound follows the closed form ``b / sqrt(2 a1 (1 + a1))``
+    (within its 1e-3 slack), whose relative fall per unit ``eps`` is ``0.375 (1 / a1 + 1 / (1 +
+    a1)) = 1`` at ``eps = 0``.  The dual's first-order estimate must give it within 1 % (measured
+    1.00066; a finite difference of two solves, eps = 0.01, gives 0.988)."""
+    _, got = first_order
+    assert set(got.sensitivity) == {"a"}
+    assert got.sensitivity["a"] == pytest.approx(1.0, rel=1e-2)
+
+
 def test_the_checker_accepts_the_storage(first_order):
     toy, got = first_order
     ok, why = check_dissipation(toy, Result(upper_bound=got.value, certificate=got.certificate.to_json()))

@@ -376,3 +376,13 @@ def test_a_tampered_storage_leaf_is_rejected(storage_tree):
 def test_bad_route_settings_are_refused_with_a_clear_message(settings, message):
     with pytest.raises(ValueError, match=message):
         H2Bound(**settings).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
+
+
+def test_a_bounded_box_is_split_where_its_range_costs_most():
+    """The split of a bounded box follows the storage bound's sensitivity; with none known (every
+    value 0, or none reported) the widest envelope decides instead."""
+    from vvbench_plugins.h2bound import _most_sensitive
+
+    assert _most_sensitive({"mB": 1e-4, "JBzz": 0.066, "w2": 0.0055}) == "JBzz"
+    assert _most_sensitive({"mB": 0.0, "JBzz": 0.0}) is None
+    assert _most_sensitive({}) is None and _most_sensitive(None) is None
