@@ -286,6 +286,9 @@ def _dissipation_value(lfr, cert: H2Dissipation) -> float:
     offsets = np.cumsum([0] + [b.rows for b in cert.structure])
     # the storage u' S u on u = (x, p); a version 1 certificate's x' P x + q' H p is the same with
     # S = blkdiag(P, 0) and its Popov terms added apart (no product is formed for them)
+    if cert.P.shape not in ((n, n), (n + R, n + R)):
+        raise Rejected(f"the storage P is {cert.P.shape[0]}x{cert.P.shape[1]}: expected {n + R}x{n + R} "
+                       f"(the states and the parameter channels) or {n}x{n} (version 1, the states)")
     S = np.zeros((n + R, n + R))
     S[:len(cert.P), :len(cert.P)] = (cert.P + cert.P.T) / 2
     H = np.zeros((R, R))

@@ -245,3 +245,14 @@ def test_a_box_where_the_loop_is_ill_posed_has_no_bound():
     assert max(np.linalg.eigvals(toy.lft.statespace({"a": 0.0}).A).real) < 0
     got = h2_dissipation(toy.lft)
     assert got.certificate is None and math.isinf(got.value), got.status
+
+
+def test_the_checker_names_a_storage_of_the_wrong_size(first_order):
+    """A storage built as a record (not read from JSON, which checks its size) of neither the
+    states' size nor the states' and channels': refused with both sizes named."""
+    import dataclasses
+
+    toy, got = first_order
+    cert = dataclasses.replace(got.certificate, P=np.eye(len(got.certificate.P) + 1))
+    ok, why = check_dissipation(toy, Result(upper_bound=got.value, certificate=cert))
+    assert not ok and "the storage P is" in why and "expected" in why, why
