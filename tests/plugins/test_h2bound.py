@@ -307,6 +307,27 @@ def test_the_committed_storage_campaign_is_certified_again_above_its_lower_bound
     assert row["upper_bound"] >= exact
 
 
+def test_the_committed_storage_grid_certifies_every_member_run_within_the_member_target():
+    """results/h2-dissipation-grid72 (route=dissipation on members of req3/grid72@optimal, each its
+    own run of 300 s, ``-j 1``; the members not yet run are not in it): dgcheck accepts every
+    member's certificate again, from the problem alone; each bound is at least its witness's H2
+    norm, re-evaluated here (Gramian), and within the member target's 2 % of it; and each run
+    ended within its 300 s."""
+    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / "h2-dissipation-grid72" / "results.parquet")
+    members = set(vvbench.problem("req3/grid72@optimal").member_ids)
+    assert set(df["problem"]) <= members and df["problem"].is_unique and len(df) > 0
+    for _, row in df.iterrows():
+        p = vvbench.problem(row["problem"])
+        cert = json.loads(row["certificate"])
+        check = check_boxes if cert["kind"] == "dg-boxes" else check_dissipation
+        ok, why = check(p, Result(upper_bound=float(row["upper_bound"]), certificate=cert))
+        assert ok and "storage" in why, (row["problem"], why)
+        exact = p.h2norm(json.loads(row["witness"])["parameters"])
+        assert exact == pytest.approx(row["lower_bound"], rel=1e-9), row["problem"]
+        assert exact <= row["upper_bound"] <= 1.02 * exact, (row["problem"], row["upper_bound"], exact)
+        assert row["wall_s"] <= row["time_limit_s"] == 300, row["problem"]
+
+
 def test_a_popov_storage_of_version_1_reads_back_as_written():
     """The committed campaigns' leaves are version 1 (a storage on the states with a Popov term per
     block): read and written again unchanged, so a tree that holds them re-serializes as stored."""
