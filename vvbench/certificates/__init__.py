@@ -5,7 +5,7 @@ Each kind of certificate is a frozen dataclass with a JSON round trip:
 ``certificate`` column of a result table), ``from_json(obj)`` reads one back
 and validates it, raising :class:`CertificateError` (a one-line message
 naming the field and what was expected).  :func:`load_certificate`
-dispatches on ``obj["kind"]``.  The formats are version 1:
+dispatches on ``obj["kind"]``.  Each format names its version:
 
 ``"dg-intervals"`` (:class:`DGIntervals`)
     D-G scalings of a worst-case-gain upper bound on frequency intervals

@@ -242,7 +242,7 @@ def h2_dissipation(lfr, *, margin: float = MARGIN, threads: int = 1, time_limit:
         W = W - (qs[s].T @ Xs @ qs[s] - Fp[s].T @ Xs @ Fp[s] + cross + cross.T)
         mult.append((X, Y, Xs, Ys))
         psd += [X, Xs]
-        channel_terms.append(((S, X, Y, Tt), (qs[s], Xs, Ys, Fp[s])))
+        channel_terms.append((S, Tt, qs[s], Fp[s]))
     L, W = (L + L.T) / 2, (W + W.T) / 2
     cons = [L << -m * np.eye(n + 2 * R), W >> m * np.eye(n + R)] + [X >> m * np.eye(X.shape[0]) for X in psd]
     prob = cp.Problem(cp.Minimize(cp.trace(B2.T @ P[:n, :n] @ B2)), cons)
@@ -271,12 +271,12 @@ def h2_dissipation(lfr, *, margin: float = MARGIN, threads: int = 1, time_limit:
     blocks = tuple(DissipationBlock(*(np.asarray(v.value if hasattr(v, "value") else v, float)
                                       for v in group)) for group in mult)
     cert = H2Dissipation(value, lfr.shape[0], lfr.shape[1], lfr.structure, t, Pv, blocks, c)
-    sens = _sensitivity(cons[0].dual_value, cons[1].dual_value, channel_terms, value ** 2)
+    sens = _sensitivity(cons[0].dual_value, cons[1].dual_value, channel_terms, blocks, value ** 2)
     return DissipationResult(value, cert, str(prob.status), seconds,
                              {name: g for (name, _), g in zip(lfr.parameter_blocks, sens)})
 
 
-def _sensitivity(ZL, ZW, channel_terms, square) -> list[float]:
+def _sensitivity(ZL, ZW, channel_terms, blocks, square) -> list[float]:
     """Per block, ``-d(bound)/d(eps) / bound`` for the block's range shrunk to ``1 - eps`` of itself
     about the box's centre, to first order, from the SDP's dual (the sensitivity of an optimal value
     to its data: Boyd & Vandenberghe, "Convex Optimization", 2004, sec. 5.6).
@@ -286,17 +286,17 @@ def _sensitivity(ZL, ZW, channel_terms, square) -> list[float]:
     2 sym(s' Y t))`` in the dissipation matrix ``L`` and ``+eps (2 q' Xs q + 2 sym(q' Ys p))`` in
     the storage's ``W``.  With the duals ``ZL`` of ``L <= -m I`` and ``ZW`` of ``W >= m I``, the
     optimal squared bound moves by ``eps (<ZL, dL> - <ZW, dW>)``; halved by the square root.
+    ``channel_terms`` holds per block its ``(s, t, q, p)`` as matrices on the inequalities'
+    vectors, ``blocks`` its multipliers' values (:class:`~vvbench.certificates.DissipationBlock`).
     """
     if ZL is None or ZW is None or not square > 0:
         return [0.0] * len(channel_terms)
     out = []
-    for (S, X, Y, T), (q, Xs, Ys, p) in channel_terms:
-        Yv = Y.value if hasattr(Y, "value") else Y
-        Ysv = Ys.value if hasattr(Ys, "value") else Ys
-        cross = S.T @ Yv @ T
-        dL = -(2 * S.T @ X.value @ S + cross + cross.T)
-        cross = q.T @ Ysv @ p
-        dW = 2 * q.T @ Xs.value @ q + cross + cross.T
+    for (S, T, q, p), b in zip(channel_terms, blocks):
+        cross = S.T @ b.Y @ T
+        dL = -(2 * S.T @ b.X @ S + cross + cross.T)
+        cross = q.T @ b.Ys @ p
+        dW = 2 * q.T @ b.Xs @ q + cross + cross.T
         d_square = float(np.sum(ZL * dL) - np.sum(ZW * dW))
         out.append(max(0.0, -d_square / (2 * square)))
     return out
