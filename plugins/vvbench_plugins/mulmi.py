@@ -12,7 +12,7 @@ bound exceeds it.  This is the problem on which the paper's tools gave
 One LMI over the whole circle of angles is not solvable in practice: at low
 frequency the D-G problem of the full box is numerically infeasible for the
 solvers (``sigma4`` spans [-1, 1], a 360 deg rotation).  So the range of each
-angle parameter (map ``tan4``) is cut into :attr:`MuLMI.angle_boxes` equal
+angle parameter (map ``tan4`` or ``tan2``) is cut into :attr:`MuLMI.angle_boxes` equal
 sub-ranges, each an exact LFR (:meth:`vvbench.LFR.restrict`) covered on its
 own; the union of the boxes is the full set, so the largest of their bounds
 bounds the worst case on it, without a gap in the angle either.  That is a

@@ -88,3 +88,34 @@ def test_theta_and_theta_plus_pi_give_the_same_loop():
         a = p.freqresp({**v, "theta": th}, W_EXACT)
         b = p.freqresp({**v, "theta": th + math.pi}, W_EXACT)
         assert np.abs(a - b).max() / np.abs(a).max() < 1e-9
+
+
+@pytest.mark.parametrize("controller", ["optimal", "initial"])
+def test_folded_realization_equals_direct_evaluation_over_the_whole_circle(controller):
+    """docs/benchmark.md, section 4: the realization on one period of theta, at theta folded into
+    [-pi/2, pi/2], against the direct evaluation at theta itself, anywhere on the circle: the
+    exactness of the realization and the period it rests on, at once (tolerance as above)."""
+    pts = random_points(20, seed=7)
+    gains = Gains.named(controller)
+    for req in REQUIREMENTS:
+        p = vvbench.problem(f"{req}@{controller}").folded
+        assert p.id == f"{req}@{controller}#folded"
+        folded = [dict(v, theta=(v["theta"] + math.pi / 2) % math.pi - math.pi / 2) for v in pts]
+        H = p.freqresp(folded, W_EXACT)
+        for k, v in enumerate(pts):
+            ref = direct_responses(gains, v, W_EXACT)[req]
+            scale = np.linalg.norm(ref, axis=(1, 2))
+            scale = np.maximum(scale, 1e-4 * scale.max())
+            assert (np.linalg.norm(H[k] - ref, axis=(1, 2)) / scale).max() < 1e-9, (req, k)
+
+
+def test_folded_realization_halves_theta_and_is_for_theta_free():
+    p = vvbench.problem("req3").folded
+    reps = {q.name: q.repetitions for q in p.parameters}
+    assert reps == {"mB": 3, "JBxx": 1, "JByy": 1, "JBzz": 1, "w1": 4, "w2": 4, "w3": 4, "theta": 8}
+    theta = p.parameters[-1]
+    assert (theta.low, theta.high, theta.map, theta.period) == (-math.pi / 2, math.pi / 2, "tan2", math.pi)
+    assert p.folded is None and vvbench.problem("req3/theta=30deg").folded is None
+    assert vvbench.problem("req2:loop2:band=11-12@initial").folded.id == "req2:loop2:band=11-12@initial#folded"
+    with pytest.raises(ValueError, match="takes the minimal realization"):
+        vvbench.problem("req3/grid72#folded")

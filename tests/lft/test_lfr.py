@@ -1,5 +1,7 @@
 """The uncertain-system algebra against python-control and closed forms."""
 
+import math
+
 import control
 import numpy as np
 import pytest
@@ -197,3 +199,18 @@ def test_restrict_to_a_sub_box_is_exact():
     assert ps["theta"].denormalize(-1.0) == pytest.approx(-0.5) and ps["theta"].denormalize(1.0) == pytest.approx(-0.1)
     with pytest.raises(ValueError, match="outside its range"):
         L.restrict({"mB": (700.0, 900.0)})
+
+
+def test_a_tan2_angle_maps_and_restricts_exactly():
+    """``delta = tan(theta / 2)`` on [-pi/2, pi/2]; a sub-range is affine in it, as for 'tan4'."""
+    half = Parameter("phi", 0.0, -math.pi / 2, math.pi / 2, "rad", "tan2", period=math.pi)
+    for th in (-math.pi / 2, -0.7, 0.0, 0.3, math.pi / 2):
+        assert half.normalize(th) == pytest.approx(math.tan(th / 2), abs=1e-15)
+        assert half.denormalize(half.normalize(th)) == pytest.approx(th, abs=1e-14)
+    sub, c, h = half.restrict(0.2, 1.0)
+    assert sub.map == "tan2" and sub.period == math.pi
+    for d in (-1.0, 0.0, 0.5, 1.0):  # the old normalized value of the new one
+        assert half.normalize(sub.denormalize(d)) == pytest.approx(c + h * d, abs=1e-15)
+    assert sub.denormalize(-1.0) == pytest.approx(0.2) and sub.denormalize(1.0) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="'tan2' angle must lie inside \\(-pi, pi\\)"):
+        Parameter("phi", 0.0, -math.pi, 1.0, "rad", "tan2")

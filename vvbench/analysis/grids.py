@@ -4,7 +4,7 @@ Vertex enumeration evaluates a requirement at the ``2^k`` corners of the
 box of the parameters (the classical baseline of robustness analysis, e.g.
 Barmish, *New Tools for Robustness of Linear Systems*, 1994, ch. 4): exact at
 every point, with no claim that the worst case sits at a corner.  An angle
-(a parameter whose map is ``"tan4"``, :class:`vvbench.Parameter`) has no
+(a parameter whose map is ``"tan4"`` or ``"tan2"``, :class:`vvbench.Parameter`) has no
 meaningful corners -- the ends of its range may even be the same angle -- so
 it is gridded instead, in its physical value, and normalized by
 :meth:`vvbench.Parameter.normalize`.
@@ -71,7 +71,7 @@ def vertex_points(problem, angles: int = 72) -> np.ndarray:
         Has ``parameters``, a sequence of :class:`vvbench.Parameter` in the
         order of the normalized coordinates (a :class:`vvbench.Problem`).
     angles : int
-        Values per angle parameter (``map == "tan4"``), equally spaced over
+        Values per angle parameter (map ``"tan4"`` or ``"tan2"``), equally spaced over
         its range (:func:`angle_values`); the default 72 is every 5 degrees on
         a full turn.
 
@@ -93,8 +93,8 @@ def vertex_points(problem, angles: int = 72) -> np.ndarray:
     ((4608, 8), True)
     """
     params = tuple(problem.parameters)
-    angle = [i for i, p in enumerate(params) if p.map == "tan4"]
-    others = [i for i, p in enumerate(params) if p.map != "tan4"]
+    angle = [i for i, p in enumerate(params) if p.map != "affine"]
+    others = [i for i, p in enumerate(params) if p.map == "affine"]
     corners = _product([(-1.0, 1.0)] * len(others))
     combos = _product([np.atleast_1d(params[i].normalize(angle_values(params[i], angles))) for i in angle])
     out = np.zeros((len(combos) * len(corners), len(params)))

@@ -50,6 +50,11 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4", "array angle; LFT variable sigma4 = tan(theta/4)",
               period=math.pi, display_unit="deg", display_scale=180 / math.pi),
 )
+#: theta on one period, [-pi/2, pi/2], in the Cayley parameter tan(theta/2) itself (the realization
+#: "folded", docs/benchmark.md, section 4): by the period, the same set of closed loops as the whole circle
+THETA_ONE_PERIOD = Parameter("theta", 0.0, -math.pi / 2, math.pi / 2, "rad", "tan2",
+                             "array angle on one period; LFT variable tan(theta/2)",
+                             period=math.pi, display_unit="deg", display_scale=180 / math.pi)
 PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)
 PARAMETERS_BY_NAME = MappingProxyType({p.name: p for p in PARAMETERS})
 

@@ -12,7 +12,9 @@ A problem id is ``REQ[/VARIANT][@CONTROLLER][#REALIZATION]``:
 ``CONTROLLER``
     ``optimal`` (default) or ``initial``.
 ``REALIZATION``
-    ``minimal`` (default) or ``paper`` (the 62 repetitions of docs/benchmark.md, section 4).
+    ``minimal`` (default), ``paper`` (the 62 repetitions of docs/benchmark.md, section 4) or
+    ``folded`` (theta on one period, ``[-pi/2, pi/2]``, 26 repetitions: the same set of systems as
+    the whole circle by theta's period; theta free only, see :attr:`Problem.folded`).
 
 Options, after the variant, each ``:OPTION``:
 
@@ -150,7 +152,7 @@ def problem(pid: str, *, realization: str | None = None) -> "Problem":
     if not m:
         raise ValueError(
             f"unknown problem id {pid!r}; expected REQ[/grid72|/grid1001|/theta=VAL[deg]|/sigma4=VAL]"
-            f"[:loopK][:band=LO-HI][@optimal|@initial][#minimal|#paper] with REQ in {list(REQUIREMENTS)}, "
+            f"[:loopK][:band=LO-HI][@optimal|@initial][#minimal|#paper|#folded] with REQ in {list(REQUIREMENTS)}, "
             f"e.g. 'req2/grid72@initial'"
         )
     ctrl = m["ctrl"] or DEFAULT_CONTROLLER
@@ -162,6 +164,9 @@ def problem(pid: str, *, realization: str | None = None) -> "Problem":
     if real not in REALIZATIONS:
         raise ValueError(f"unknown realization {real!r}; expected one of {REALIZATIONS}")
     variant = m["variant"]
+    if real == "folded" and variant is not None:
+        raise ValueError(f"realization 'folded' in {pid!r} describes theta free on one period; a variant that "
+                         f"fixes theta ({variant!r}) takes the minimal realization")
     theta = None
     if m["theta"] is not None:
         theta = float(m["theta"])
@@ -256,6 +261,21 @@ class Problem:
     @property
     def member_ids(self) -> tuple[str, ...]:
         return tuple(self._member_ids)
+
+    @property
+    def folded(self) -> "Problem | None":
+        """The same problem on one period of theta (realization ``"folded"``), or None.
+
+        theta has period pi (:attr:`vvbench.Parameter.period`; docs/benchmark.md,
+        section 2), so over ``[-pi/2, pi/2]`` the closed loop takes the same
+        values as over the whole circle: a bound over the folded problem's box
+        holds over this one's, and its LFR has 26 repetitions instead of 34.
+        None when theta is fixed (a member or a family) or the problem is
+        already folded.
+        """
+        if self.variant is not None or self.realization == "folded":
+            return None
+        return problem(f"{self.requirement}{self._options}@{self.controller}#folded")
 
     @property
     def lft(self) -> LFR:

@@ -1,4 +1,4 @@
-"""The flexible spacecraft of docs/benchmark.md, section 3 as an exact LFR, in two realizations.
+"""The flexible spacecraft of docs/benchmark.md, section 3 as an exact LFR, in three realizations.
 
 ``D_SC(s) = blkdiag(mB I3, J_B) + sum_i tau(P_i - B)^T R6_i M_P(s) R6_i^T tau(P_i - B)``
 and the plant ``G(s) = D_SC(s)^-1`` (wrench at B -> acceleration at B, in R_b).
@@ -22,6 +22,13 @@ and the plant ``G(s) = D_SC(s)^-1`` (wrench at B -> acceleration at B, in R_b).
        rank 2 (``w I2`` per mode and array).
 
     Repetitions: mB 3, JBxx/JByy/JBzz 1 each, w1/w2/w3 4 each, theta 16: 34.
+``"folded"``
+    The minimal realization with theta on one period, ``[-pi/2, pi/2]``
+    (:data:`vvbench.benchmark.data.THETA_ONE_PERIOD`).  The closed loop has
+    period pi in theta (docs/benchmark.md, section 2), so this is the same
+    set of systems as the whole circle; on it ``tan(theta / 2)`` lies in
+    ``[-1, 1]`` and each rotation is one Cayley form instead of two
+    (:func:`vvbench.mechanics.rotation_lft`): theta 8, 26 in all.
 """
 
 from __future__ import annotations
@@ -35,7 +42,7 @@ from ..mechanics import FlexibleAppendage, dcm6, rigid_body_lft, rotation6_lft, 
 from ..mechanics.rotation import axis_rotation
 from . import data
 
-REALIZATIONS = ("minimal", "paper")
+REALIZATIONS = ("minimal", "paper", "folded")
 
 
 def solar_array() -> FlexibleAppendage:
@@ -67,7 +74,7 @@ def direct_model(realization: str = "minimal") -> LFR:
     """``D_SC(s)``: 6x6 LFR, acceleration at B -> wrench at B, in R_b."""
     if realization not in REALIZATIONS:
         raise ValueError(f"realization {realization!r} is not one of {REALIZATIONS}")
-    theta = data.PARAMETERS_BY_NAME["theta"]
+    theta = data.THETA_ONE_PERIOD if realization == "folded" else data.PARAMETERS_BY_NAME["theta"]
     arr = solar_array()
     body = _main_body()
     attach = (data.OB_P1, data.OB_P2)

@@ -14,6 +14,12 @@ value ``delta`` in ``[-1, 1]``; the uncertain-system algebra works with
     normalization of the solar-array angle (docs/benchmark.md, section 2), under which a
     rotation matrix is a rational, hence LFT, function of ``delta``
     (Dubanchet, *Modeling and control of a flexible space robot*, 2016).
+``"tan2"``
+    ``sigma = tan(p / 2)`` affine in ``delta`` over ``[tan(low/2),
+    tan(high/2)]``, for an angle strictly inside ``(-pi, pi)``: the Cayley
+    parameter of a rotation by ``p`` itself, so that a rotation needs half
+    the repetitions of ``"tan4"`` (its square root).  On ``[-pi/2, pi/2]``,
+    ``delta = sigma``: one period of an angle of period ``pi``.
 """
 
 from __future__ import annotations
@@ -24,7 +30,9 @@ from typing import Literal
 
 import numpy as np
 
-ParameterMap = Literal["affine", "tan4"]
+ParameterMap = Literal["affine", "tan4", "tan2"]
+#: The maps of an angle: its Cayley parameter, ``tan(p / k)``, is affine in ``delta``.
+ANGLE_MAPS = {"tan4": 4.0, "tan2": 2.0}
 
 
 @dataclass(frozen=True)
@@ -41,7 +49,7 @@ class Parameter:
         Bounds of the physical value.
     unit : str
         Physical unit of the value, e.g. ``"kg"``, ``"rad/s"``.
-    map : {"affine", "tan4"}
+    map : {"affine", "tan4", "tan2"}
         How the physical value maps to the normalized one (module docstring).
     description : str
         Free text.
@@ -106,11 +114,15 @@ class Parameter:
             raise ValueError(
                 f"parameter {self.name!r}: nominal {self.nominal} outside [{self.low}, {self.high}]"
             )
-        if self.map not in ("affine", "tan4"):
-            raise ValueError(f"parameter {self.name!r}: map {self.map!r} is not 'affine' or 'tan4'")
+        if self.map not in ("affine", *ANGLE_MAPS):
+            raise ValueError(f"parameter {self.name!r}: map {self.map!r} is not 'affine', 'tan4' or 'tan2'")
         if self.map == "tan4" and (self.low < -math.pi - 1e-12 or self.high > math.pi + 1e-12):
             raise ValueError(
                 f"parameter {self.name!r}: a 'tan4' angle must lie in [-pi, pi], got [{self.low}, {self.high}]"
+            )
+        if self.map == "tan2" and not (-math.pi < self.low and self.high < math.pi):
+            raise ValueError(
+                f"parameter {self.name!r}: a 'tan2' angle must lie inside (-pi, pi), got [{self.low}, {self.high}]"
             )
 
     @classmethod
@@ -148,12 +160,14 @@ class Parameter:
 
     @property
     def _affine(self) -> tuple[float, float]:
-        """``(center, half-width)`` of the affine map from ``delta`` to ``p`` (or to ``tan(p/4)``)."""
+        """``(center, half-width)`` of the affine map from ``delta`` to ``p`` (or to ``tan(p/k)``)."""
         if self.map == "affine":
             return self.mid, self.half
-        if abs(self.low + math.pi) < 1e-12 and abs(self.high - math.pi) < 1e-12:
-            return 0.0, 1.0  # the whole circle: delta is tan(p/4) itself (tan(pi/4) rounds below 1)
-        a, b = math.tan(self.low / 4.0), math.tan(self.high / 4.0)
+        k = ANGLE_MAPS[self.map]
+        unit = k * math.pi / 4.0  # the range on which delta is tan(p/k) itself
+        if abs(self.low + unit) < 1e-12 and abs(self.high - unit) < 1e-12:
+            return 0.0, 1.0  # (tan(pi/4) rounds below 1)
+        a, b = math.tan(self.low / k), math.tan(self.high / k)
         return 0.5 * (a + b), 0.5 * (b - a)
 
     def restrict(self, low: float, high: float) -> tuple["Parameter", float, float]:
@@ -197,7 +211,7 @@ class Parameter:
         """Normalized value ``delta`` in [-1, 1] of a physical value (checked)."""
         v = self.check(value)
         c, h = self._affine
-        d = ((v if self.map == "affine" else np.tan(v / 4.0)) - c) / h
+        d = ((v if self.map == "affine" else np.tan(v / ANGLE_MAPS[self.map])) - c) / h
         d = np.clip(d, -1.0, 1.0)  # rounding of tan at the range ends
         return float(d) if np.ndim(d) == 0 else d
 
@@ -207,7 +221,7 @@ class Parameter:
         if np.any(np.abs(d) > 1 + 1e-12) or not np.all(np.isfinite(d)):
             raise ValueError(f"parameter {self.name!r}: normalized value {delta!r} is outside [-1, 1]")
         c, h = self._affine
-        v = c + h * d if self.map == "affine" else 4.0 * np.arctan(c + h * d)
+        v = c + h * d if self.map == "affine" else ANGLE_MAPS[self.map] * np.arctan(c + h * d)
         return float(v) if np.ndim(v) == 0 else v
 
     @property
