@@ -334,3 +334,54 @@ class FilteredDampedModeH2Toy(_H2Evaluations):
     def truth(self):
         p = self.parameters[0]
         return max(self.h2norm({p.name: float(w)}) for w in np.linspace(p.low, p.high, 401))
+
+
+class RotatedH2Toy(_H2Evaluations):
+    """``c' R(theta) diag(1 / (s + 1), 3 / (s + 3)) R(theta)'``, filtered by ``1 / (s + 5)^2`` on the
+    input and ``1 / (s + 5)`` on the output; ``R`` the plane rotation by ``theta``, ``c`` the unit vector at 30 deg:
+    period pi in ``theta`` (``R(theta + pi) = -R(theta)``), as the benchmark's arrays.
+
+    ``c' R(theta)`` is the unit vector at ``30 deg - theta`` and the filters are scalar, so
+    ``||G||_2^2 = cos(30 deg - theta)^2 n1^2 + sin(30 deg - theta)^2 n2^2`` with ``n1, n2`` the
+    norms of the two filtered modes: the worst case is ``max(n1, n2)``, ``n2`` at theta = -60
+    and 120 deg (:meth:`truth`: the Lyapunov equations of the two SISO cascades).
+
+    On the whole circle ``theta`` is a ``'tan4'`` angle (``sigma I4`` per rotation, 8 in all); its
+    folded form (``folded``) has ``theta`` on ``[-pi/2, pi/2]`` as a ``'tan2'`` angle (4 in all),
+    the same set of systems.  The filters give ``C1 B2 = 0`` and no feedthrough (the storage route).
+    """
+
+    norm, band, fixed, is_family, members, bound = "h2", None, {}, False, (), None
+
+    def __init__(self, folded=False):
+        import math
+
+        from vvbench.mechanics import rotation_lft
+
+        if folded:
+            theta = Parameter("theta", 0.0, -math.pi / 2, math.pi / 2, "rad", "tan2", period=math.pi)
+        else:
+            theta = Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4", period=math.pi)
+        R = rotation_lft((0.0, 0.0, 1.0), theta)[0:2, 0:2]
+        modes = LFR.from_statespace(A=np.diag([-1.0, -3.0]), B=np.diag([1.0, 3.0]), C=np.eye(2), D=np.zeros((2, 2)))
+        one = LFR.from_statespace(A=-5.0 * np.eye(2), B=np.eye(2), C=np.eye(2), D=np.zeros((2, 2)))
+        filt = one @ one
+        out = LFR.from_statespace(A=[[-5.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        c = [[math.cos(math.pi / 6), math.sin(math.pi / 6)]]
+        self.lft = out @ LFR.constant(c) @ R @ modes @ R.T @ filt
+        self.parameters = tuple(self.lft.parameters)
+        self.parameter_names = ("theta",)
+        self.structure = self.lft.structure
+        self.id = "rotated-h2-toy" + ("#folded" if folded else "")
+        self.folded = None if folded else RotatedH2Toy(folded=True)
+
+    def truth(self):
+        import scipy.linalg
+
+        def norm(k, a):  # k / ((s + a)(s + 5)^3), by its controllability Gramian
+            A = np.diag([-a, -5.0, -5.0, -5.0]) + np.diag([1.0, 1.0, 1.0], -1)
+            B, C = np.array([[k], [0.0], [0.0], [0.0]]), np.array([[0.0, 0.0, 0.0, 1.0]])
+            W = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+            return float(np.sqrt((C @ W @ C.T)[0, 0]))
+
+        return max(norm(1.0, 1.0), norm(3.0, 3.0))

@@ -38,6 +38,10 @@ envelope picks w1 again and again);
 the two halves of a box are solved at once by two workers.  Its certificate
 is ``"h2-dissipation"``, or ``"dg-boxes"`` with such leaves.
 
+A problem with a folded form (:attr:`vvbench.Problem.folded`: Req3's full box, whose theta has
+period pi) is bounded on it, theta on one period with 8 repetitions instead of 16 (``fold``); the
+certificate is then ``"folded"``, its fold checked by the harness from the problem alone.
+
 Lower bound: the worst-case search (:func:`vvbench.analysis.worst_case_search`)
 on :data:`SEARCH_SHARE` of the budget, its witness re-evaluated by the harness.
 
@@ -60,7 +64,7 @@ import numpy as np
 
 from vvbench import Analyzer, Budget, Result, hookimpl
 from vvbench.analysis import Clock, family_result, run_in_workers, worst_case_search
-from vvbench.certificates import DGBoxes, H2Cover, piece_integral
+from vvbench.certificates import DGBoxes, Folded, H2Cover, load_certificate, piece_integral
 from vvbench.lft import Box
 from vvbench.mu import dissipation_applicable, h2_cover, h2_dissipation, strictly_proper_degree
 
@@ -105,6 +109,11 @@ class H2Bound(Analyzer):
     split_first : str or sequence of str
         ``route="dissipation"``: parameters (comma-separated) along which the
         box is halved before the branch and bound.
+    fold : bool
+        Bound the problem on one period of its periodic parameters instead
+        (:attr:`vvbench.Problem.folded`, where the problem has that form: the
+        full box's theta on ``[-pi/2, pi/2]``, 26 repetitions instead of 34),
+        the certificate wrapped as ``"folded"``; ``False``: the box as given.
     """
 
     name = "h2-bound"
@@ -112,9 +121,9 @@ class H2Bound(Analyzer):
                    "or one storage function with multipliers per box (route=dissipation), branch and bound "
                    "on the box; certified upper bound, worst-case search lower bound")
 
-    def __init__(self, rel=0.01, tol=0.02, max_boxes=16, inherit=True, route="cover", split_first=""):
+    def __init__(self, rel=0.01, tol=0.02, max_boxes=16, inherit=True, route="cover", split_first="", fold=True):
         self.rel, self.tol, self.max_boxes, self.inherit = rel, tol, max_boxes, inherit
-        self.route, self.split_first = route, split_first
+        self.route, self.split_first, self.fold = route, split_first, fold
 
     def supports(self, problem) -> bool:
         return problem.norm == "h2"
@@ -126,6 +135,8 @@ class H2Bound(Analyzer):
             raise ValueError(f"rel must lie in (0, 1), got {self.rel!r}")
         if not isinstance(self.inherit, bool):
             raise ValueError(f"inherit must be true or false, got {self.inherit!r}")
+        if not isinstance(self.fold, bool):
+            raise ValueError(f"fold must be true or false, got {self.fold!r}")
         if self.route not in ROUTES:
             raise ValueError(f"route must be one of {', '.join(ROUTES)}, got {self.route!r}")
         first = _names(self.split_first)
@@ -158,6 +169,14 @@ class H2Bound(Analyzer):
     def _bound(self, problem, deadline, seed, workers=1, cap=None) -> tuple[Result, int]:
         """The result of one problem by ``deadline`` and within ``cap`` D-G solves (and search
         evaluations), and its D-G solves."""
+        folded = getattr(problem, "folded", None) if self.fold else None
+        if folded is not None:
+            res, solves = self._bound(folded, deadline, seed, workers, cap)
+            res.messages.insert(0, f"bounded on one period: {folded.id} ({folded.structure.rows} parameter "
+                                   f"channels, {problem.structure.rows} unfolded)")
+            if res.certificate is not None:
+                res.certificate = Folded(res.upper_bound, folded.id, load_certificate(res.certificate)).to_json()
+            return res, solves
         share = SEARCH_SHARE * (deadline - time.monotonic())
         search = worst_case_search(problem, Budget(time_limit_s=max(share, 1.0), seed=seed,
                                                    max_evaluations=None if cap is None else max(1, cap // 10)))

@@ -17,7 +17,7 @@ from vvbench_plugins.dgcheck import check_boxes, check_dissipation, check_h2
 from vvbench_plugins.h2bound import H2Bound
 from vvbench_plugins.vertex import Vertex
 
-from ..toys import BiproperToy, DampedModeH2Toy, FilteredDampedModeH2Toy, FirstOrderH2Toy
+from ..toys import BiproperToy, DampedModeH2Toy, FilteredDampedModeH2Toy, FirstOrderH2Toy, RotatedH2Toy
 
 
 @pytest.fixture(scope="module")
@@ -406,3 +406,83 @@ def test_a_bounded_box_is_split_where_its_range_costs_most():
     assert _most_sensitive({"mB": 1e-4, "JBzz": 0.066, "w2": 0.0055}) == "JBzz"
     assert _most_sensitive({"mB": 0.0, "JBzz": 0.0}) is None
     assert _most_sensitive({}) is None and _most_sensitive(None) is None
+
+
+@pytest.fixture(scope="module")
+def folded_run():
+    """route=dissipation on the rotated toy (theta of period pi), 8 boxes, and the registry of dgcheck."""
+    from vvbench.harness.registry import load_registry
+
+    toy = RotatedH2Toy()
+    res, _ = H2Bound(route="dissipation", max_boxes=8, tol=0.0)._bound(toy, time.monotonic() + 300, seed=0)
+    hook = load_registry(extra=["vvbench_plugins.dgcheck"], entry_points=False).hook
+    return toy, res, hook
+
+
+def test_a_periodic_parameter_is_bounded_on_one_period_and_the_fold_is_checked(folded_run):
+    """The toy's theta has period pi: the bound runs on [-pi/2, pi/2] with 4 channels instead of 8
+    and the harness certifies the folded certificate.  The worst case, sqrt of the larger filtered
+    mode's squared norm (0.0065132, the Lyapunov equations of :meth:`RotatedH2Toy.truth`), lies
+    below the bound; 8 boxes reach 1.019 times it folded, 1.053 unfolded (measured), so 1.03 leaves
+    room for the solver's rounding and not for the unfolded bound."""
+    from vvbench.harness import certificates as hc
+
+    toy, res, hook = folded_run
+    assert res.certificate["kind"] == "folded" and res.certificate["problem"] == "rotated-h2-toy#folded"
+    assert "bounded on one period: rotated-h2-toy#folded (4 parameter channels, 8 unfolded)" in res.messages
+    assert toy.truth() <= res.upper_bound <= 1.03 * toy.truth()
+    assert res.lower_bound == pytest.approx(toy.truth(), rel=1e-6)
+    status, msgs, _, _ = hc.check_certificates(hook, toy, res, 120.0)
+    assert status == hc.CERTIFIED, msgs
+    assert any("storages with multipliers certify" in m for m in msgs), msgs
+
+
+def _with(res, edit):
+    cert = copy.deepcopy(res.certificate)
+    edit(cert)
+    return Result(upper_bound=res.upper_bound, lower_bound=res.lower_bound, certificate=cert)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda c: c.update(problem="rotated-h2-toy"), "is about 'rotated-h2-toy', not rotated-h2-toy's folded form"),
+    (lambda c: c["certificate"].update(kind="folded"), "a fold inside a fold"),
+    (lambda c: c.pop("problem"), "problem: missing"),
+])
+def test_a_tampered_fold_is_rejected(folded_run, edit, message):
+    from vvbench.harness import certificates as hc
+
+    toy, res, hook = folded_run
+    status, msgs, _, _ = hc.check_certificates(hook, toy, _with(res, edit), 120.0)
+    assert status == hc.REJECTED and any("the fold does not hold" in m and message in m for m in msgs), msgs
+
+
+def test_a_fold_onto_another_system_or_range_is_rejected(folded_run):
+    """The fold is checked on the problem's own systems: a folded form that is another system, or
+    whose angle spans less than a period, or a problem without one, is refused by name."""
+    from vvbench.harness.certificates import check_fold
+
+    toy, res, _ = folded_run
+    assert check_fold(toy, res.certificate)[0] is toy.folded
+    other = RotatedH2Toy()
+    other.folded.lft = 2.0 * other.folded.lft
+    folded, why = check_fold(other, res.certificate)
+    assert folded is None and "differ by 1.00e+00 relative at the same angles" in why, why
+    short = RotatedH2Toy()
+    short.folded.parameters = (short.folded.parameters[0].restrict(-1.0, 1.0)[0],)
+    folded, why = check_fold(short, res.certificate)
+    assert folded is None and "is not one period 3.14159" in why, why
+    folded, why = check_fold(FirstOrderH2Toy(), res.certificate)
+    assert folded is None and "h2-toy has no folded form" in why
+
+
+def test_the_benchmark_full_set_folds_onto_one_period(folded_run):
+    """Req3's full box and its folded realization agree at the fold's random points (the checker's
+    own test of the period, docs/benchmark.md, sections 2 and 4); a member has no folded form."""
+    from vvbench.harness.certificates import check_fold
+
+    _, res, _ = folded_run
+    cert = dict(res.certificate, problem="req3@optimal#folded")
+    folded, why = check_fold(vvbench.problem("req3@optimal"), cert)
+    assert folded is not None and folded.id == "req3@optimal#folded" and folded.structure.rows == 26, why
+    folded, why = check_fold(vvbench.problem("req3/theta=0deg"), cert)
+    assert folded is None and "has no folded form" in why

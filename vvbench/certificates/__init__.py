@@ -94,6 +94,17 @@ dispatches on ``obj["kind"]``.  Each format names its version:
     directions ``u, v`` (``"direction"``: a MIMO gain above the bound).
     Version 1 has the boxes and the history only.
 
+``"folded"`` (:class:`Folded`)
+    A certificate of another kind about the problem on one period of a
+    periodic parameter (:attr:`vvbench.Problem.folded`), the same bound over
+    the whole box::
+
+        {"kind": "folded", "version": 1, "value": .., "problem": "req3@optimal#folded",
+         "certificate": {..}}
+
+    The harness checks the fold from the problem alone and gives the inner
+    certificate, with the folded problem, to the checkers.
+
 The single-frequency scalings of :class:`vvbench.mu.Certificate` are the
 solver's object; :meth:`DGInterval.from_interval` reads one into a record; a checker rebuilds
 the solver's object from a record's fields (``D``, ``G``, ``value``,
@@ -101,15 +112,16 @@ the solver's object from a record's fields (``D``, ``G``, ``value``,
 """
 from .base import BOX_STATUSES, CertificateError, CertificateRecord, _field
 from .dg import DGBoxes, DGInterval, DGIntervals, DGSplit, FrequencyBlocks, frequency_structure
+from .fold import Folded
 from .h2 import DissipationBlock, H2Cover, H2Dissipation, H2Piece, piece_integral
 from .prob import KINDS_OF, PROOF_KINDS, PROOFS_OF, BoxProof, ProbBox, ProbBoxes
 
 __all__ = [
     "CertificateError", "CertificateRecord", "DGInterval", "DGIntervals", "DGSplit", "DGBoxes", "FrequencyBlocks", "frequency_structure",
-    "H2Cover", "H2Piece", "piece_integral", "H2Dissipation", "DissipationBlock", "BoxProof", "ProbBox", "ProbBoxes", "PROOF_KINDS", "PROOFS_OF", "KINDS_OF", "load_certificate", "KINDS", "BOX_STATUSES",
+    "H2Cover", "H2Piece", "piece_integral", "H2Dissipation", "DissipationBlock", "BoxProof", "ProbBox", "ProbBoxes", "PROOF_KINDS", "PROOFS_OF", "KINDS_OF", "load_certificate", "KINDS", "BOX_STATUSES", "Folded",
 ]
 
-KINDS = {c.kind: c for c in (DGIntervals, DGBoxes, H2Cover, H2Dissipation, ProbBoxes)}
+KINDS = {c.kind: c for c in (DGIntervals, DGBoxes, H2Cover, H2Dissipation, ProbBoxes, Folded)}
 
 
 def load_certificate(obj) -> CertificateRecord:

@@ -7,7 +7,10 @@ crashes or hangs costs one row's certificate status and nothing else.
 
 from __future__ import annotations
 
+import dataclasses
 import time
+
+import numpy as np
 
 from vvbench.harness.isolation import start
 from vvbench.harness.result import Result
@@ -132,10 +135,89 @@ def _checkable(result: Result) -> bool:
     return claim and result.certificate is not None
 
 
+#: Random points of the box, and frequencies, at which :func:`check_fold` compares the problem
+#: with its folded form, and the relative difference it allows (the realizations agree with the
+#: direct evaluation to 1e-9, docs/benchmark.md, section 4).
+FOLD_POINTS, FOLD_FREQUENCIES, FOLD_TOL = 8, np.geomspace(1e-2, 1e3, 11), 1e-7
+
+
+def check_fold(problem, cert):
+    """The one-period problem of a ``"folded"`` certificate about ``problem``, or why the fold fails.
+
+    Checked from the problem alone, not from the method that folded it: the
+    certificate names ``problem.folded`` (:attr:`vvbench.Problem.folded`); the
+    two boxes have the same parameters and ranges but for those that declare
+    a period (:attr:`vvbench.Parameter.period`), each of which spans a whole
+    number of periods in ``problem`` and exactly one period within it in the
+    folded problem; and the frequency responses at :data:`FOLD_POINTS` seeded
+    random points of ``problem``'s box equal the folded problem's at the same
+    points folded into its box, to :data:`FOLD_TOL` relative.
+
+    Returns
+    -------
+    (folded problem, "") or (None, why)
+    """
+    from vvbench.certificates import CertificateError, Folded
+
+    try:
+        cert = cert if isinstance(cert, Folded) else Folded.from_json(cert)
+    except CertificateError as exc:
+        return None, f"not a \"folded\" certificate: {exc}"
+    folded = getattr(problem, "folded", None)
+    if folded is None:
+        return None, f"{problem.id} has no folded form"
+    if folded.id != cert.problem:
+        return None, f"the certificate is about {cert.problem!r}, not {problem.id}'s folded form {folded.id!r}"
+    full, one = {p.name: p for p in problem.parameters}, {p.name: p for p in folded.parameters}
+    if list(full) != list(one):
+        return None, f"{folded.id} has parameters {list(one)}, {problem.id} {list(full)}"
+    periods = {}
+    for name, p in full.items():
+        q = one[name]
+        if not p.period:
+            if (p.low, p.high) != (q.low, q.high):
+                return None, f"{name} ranges over [{q.low}, {q.high}] in {folded.id}, [{p.low}, {p.high}] in {problem.id}"
+            continue
+        k = (p.high - p.low) / p.period
+        if round(k) < 1 or abs(k - round(k)) > 1e-9 or q.period != p.period \
+                or abs(q.high - q.low - p.period) > 1e-12 * p.period or q.low < p.low or q.high > p.high:
+            return None, (f"{name}: [{q.low}, {q.high}] in {folded.id} is not one period {p.period} within "
+                          f"[{p.low}, {p.high}], a whole number of periods, in {problem.id}")
+        periods[name] = q
+    rng = np.random.default_rng(0)
+    pts = [{n: float(rng.uniform(p.low, p.high)) for n, p in full.items()} for _ in range(FOLD_POINTS)]
+    back = [{n: (v - periods[n].low) % periods[n].period + periods[n].low if n in periods else v
+             for n, v in x.items()} for x in pts]
+    a, b = problem.freqresp(pts, FOLD_FREQUENCIES), folded.freqresp(back, FOLD_FREQUENCIES)
+    scale = np.maximum(np.abs(a).max(axis=(-2, -1), keepdims=True), 1e-300)
+    err = float((np.abs(a - b) / scale).max())
+    if not err <= FOLD_TOL:
+        return None, f"{problem.id} and {folded.id} differ by {err:.2e} relative at the same angles (> {FOLD_TOL:g})"
+    return folded, ""
+
+
+def _unfolded(problem, result):
+    """``(problem, result)`` a checker is given: for a ``"folded"`` certificate the folded problem
+    and the inner certificate, or ``(None, why)`` if the fold fails."""
+    cert = result.certificate
+    kind = cert.get("kind") if isinstance(cert, dict) else getattr(cert, "kind", None)
+    if kind != "folded":
+        return problem, result
+    folded, why = check_fold(problem, cert)
+    if folded is None:
+        return None, why
+    inner = cert["certificate"] if isinstance(cert, dict) else cert.certificate.to_json()
+    return folded, dataclasses.replace(result, certificate=inner)
+
+
 def _check_all(check, problem, members, tasks, extra):  # runs in the isolated child
     answers = {}
     for key, result in tasks.items():
-        answer = check(problem=members.get(key, problem) if key else problem, result=result, **extra)
+        target, result = _unfolded(members.get(key, problem) if key else problem, result)
+        if target is None:
+            answers[key] = [False, f"the fold does not hold: {result}"]
+            continue
+        answer = check(problem=target, result=result, **extra)
         if answer is not None:
             verdict = PARTIAL_ANSWER if answer[0] == PARTIAL_ANSWER else bool(answer[0])
             answer = [verdict, str(answer[1])]
