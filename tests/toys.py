@@ -336,6 +336,20 @@ class FilteredDampedModeH2Toy(_H2Evaluations):
         return max(self.h2norm({p.name: float(w)}) for w in np.linspace(p.low, p.high, 401))
 
 
+def _plane_rotation(folded):
+    """The plane rotation by ``theta`` as an LFR: on the circle (``'tan4'``, ``sigma I4``) or, folded,
+    on ``[-pi/2, pi/2]`` (``'tan2'``, ``I2``); theta declares its period pi either way."""
+    import math
+
+    from vvbench.mechanics import rotation_lft
+
+    if folded:
+        theta = Parameter("theta", 0.0, -math.pi / 2, math.pi / 2, "rad", "tan2", period=math.pi)
+    else:
+        theta = Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4", period=math.pi)
+    return rotation_lft((0.0, 0.0, 1.0), theta)[0:2, 0:2]
+
+
 class RotatedH2Toy(_H2Evaluations):
     """``c' R(theta) diag(1 / (s + 1), 3 / (s + 3)) R(theta)'``, filtered by ``1 / (s + 5)^2`` on the
     input and ``1 / (s + 5)`` on the output; ``R`` the plane rotation by ``theta``, ``c`` the unit vector at 30 deg:
@@ -354,20 +368,12 @@ class RotatedH2Toy(_H2Evaluations):
     norm, band, fixed, is_family, members, bound = "h2", None, {}, False, (), None
 
     def __init__(self, folded=False):
-        import math
-
-        from vvbench.mechanics import rotation_lft
-
-        if folded:
-            theta = Parameter("theta", 0.0, -math.pi / 2, math.pi / 2, "rad", "tan2", period=math.pi)
-        else:
-            theta = Parameter("theta", 0.0, -math.pi, math.pi, "rad", "tan4", period=math.pi)
-        R = rotation_lft((0.0, 0.0, 1.0), theta)[0:2, 0:2]
+        R = _plane_rotation(folded)
         modes = LFR.from_statespace(A=np.diag([-1.0, -3.0]), B=np.diag([1.0, 3.0]), C=np.eye(2), D=np.zeros((2, 2)))
         one = LFR.from_statespace(A=-5.0 * np.eye(2), B=np.eye(2), C=np.eye(2), D=np.zeros((2, 2)))
         filt = one @ one
         out = LFR.from_statespace(A=[[-5.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
-        c = [[math.cos(math.pi / 6), math.sin(math.pi / 6)]]
+        c = [[np.cos(np.pi / 6), np.sin(np.pi / 6)]]
         self.lft = out @ LFR.constant(c) @ R @ modes @ R.T @ filt
         self.parameters = tuple(self.lft.parameters)
         self.parameter_names = ("theta",)
@@ -385,3 +391,34 @@ class RotatedH2Toy(_H2Evaluations):
             return float(np.sqrt((C @ W @ C.T)[0, 0]))
 
         return max(norm(1.0, 1.0), norm(3.0, 3.0))
+
+
+class RotatedGainToy:
+    """``e1' R(theta) diag(1, 3) R(theta)' e1 / (s + 1)``, ``R`` the plane rotation by ``theta``,
+    uniform on the circle: period pi, with a folded form (``folded``: theta on ``[-pi/2, pi/2]``
+    as a ``'tan2'`` angle, 4 channels instead of 8) as :class:`RotatedH2Toy`.
+
+    The band norm on [0, 12] is the DC gain ``cos^2 + 3 sin^2 = 1 + 2 sin(theta)^2``; with the
+    bound 2 the requirement fails where ``sin(theta)^2 > 1/2``, on half the circle: ``P = 1/2``.
+    """
+
+    norm, band, fixed, is_family, members, bound = "hinf", (0.0, 12.0), {}, False, (), 2.0
+
+    def __init__(self, folded=False):
+        R = _plane_rotation(folded)
+        plant = LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        e1 = LFR.constant([[1.0], [0.0]])
+        self.lft = e1.T @ R @ LFR.constant(np.diag([1.0, 3.0])) @ R.T @ e1 @ plant
+        self.parameters = tuple(self.lft.parameters)
+        self.parameter_names = ("theta",)
+        self.id = "rotated-gain-toy" + ("#folded" if folded else "")
+        self.folded = None if folded else RotatedGainToy(folded=True)
+
+    def denormalize(self, d):
+        return [{"theta": float(self.parameters[0].denormalize(x[0]))} for x in np.atleast_2d(d)]
+
+    def freqresp(self, values, w):
+        return self.lft.freqresp(values, w)
+
+    def truth(self):
+        return 0.5

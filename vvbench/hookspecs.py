@@ -57,6 +57,12 @@ def vvbench_check_certificate(problem, result, full):
     method does not certify itself.  (``firstresult`` applies only to a
     direct call of the hook: the harness calls each implementation.)
 
+    A ``"folded"`` certificate (a certificate about the problem on one
+    period, :class:`vvbench.certificates.Folded`) never reaches a checker as
+    such: the harness checks the fold itself
+    (:func:`vvbench.harness.certificates.check_fold`) and asks the checkers
+    about the folded problem and the certificate inside.
+
     Parameters
     ----------
     problem : vvbench problem

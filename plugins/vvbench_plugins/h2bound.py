@@ -172,8 +172,8 @@ class H2Bound(Analyzer):
         folded = getattr(problem, "folded", None) if self.fold else None
         if folded is not None:
             res, solves = self._bound(folded, deadline, seed, workers, cap)
-            res.messages.insert(0, f"bounded on one period: {folded.id} ({folded.structure.rows} parameter "
-                                   f"channels, {problem.structure.rows} unfolded)")
+            res.messages.insert(0, f"bounded on one period: {folded.id} ({folded.lft.structure.rows} parameter "
+                                   f"channels, {problem.lft.structure.rows} unfolded)")
             if res.certificate is not None:
                 res.certificate = Folded(res.upper_bound, folded.id, load_certificate(res.certificate)).to_json()
             return res, solves

@@ -14,7 +14,7 @@ from vvbench_plugins.montecarlo import MonteCarlo
 from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, vvbench_plot_result
 from vvbench_plugins.probmu.splitting import bad_split
 
-from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy
+from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGainToy
 
 # Runs are bounded by evaluations (exact points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
@@ -321,3 +321,32 @@ def test_a_declared_period_is_checked_before_the_range_is_folded():
     edges = sorted((r[0][7], r[1][7]) for r in rows)
     assert edges[0][0] == -np.pi and edges[-1][1] == np.pi
     assert all(abs(a[1] - b[0]) < 1e-12 for a, b in zip(edges, edges[1:]))  # the images tile the circle
+
+
+def test_a_problem_with_a_folded_form_runs_on_it_when_its_angle_is_uniform():
+    """The rotated toy (theta uniform, period pi; P = 1/2 in closed form) runs on its folded form,
+    4 channels instead of 8, with its angle cut into pieces as wide as on the circle; the harness
+    checks the fold and probcheck the boxes.  A normal marginal on theta keeps the internal
+    folding: the image of a truncated normal on the circle is not the normal on one period, and a
+    folded certificate that states one is refused."""
+    import copy
+
+    from vvbench.harness import certificates as hc
+    from vvbench.harness.registry import load_registry
+
+    toy = RotatedGainToy()
+    r = ProbMu().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=600, seed=0))
+    assert r.certificate["kind"] == "folded" and r.certificate["problem"] == "rotated-gain-toy#folded"
+    assert r.messages[0].startswith("run on one period: rotated-gain-toy#folded (4 parameter channels, 8 unfolded; "
+                                    "4 angle pieces)")
+    assert r.probability.lower <= toy.truth() <= r.probability.upper < 1
+    hook = load_registry(extra=["vvbench_plugins.probcheck"], entry_points=False).hook
+    status, msgs, _, _ = hc.check_certificates(hook, toy, r, 120.0)
+    assert status == hc.CERTIFIED, msgs
+    bad = copy.deepcopy(r)
+    bad.certificate["certificate"]["distribution"] = {"theta": ["normal", 1.0, 0.0]}
+    status, msgs, _, _ = hc.check_certificates(hook, toy, bad, 120.0)
+    assert status == hc.REJECTED and any("needs its periodic parameters ['theta'] uniform" in m for m in msgs), msgs
+    normal = ProbMu(marginals={"theta": ["normal", 1.0]}).run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=300,
+                                                                          seed=0))
+    assert normal.certificate["kind"] == "prob-boxes"

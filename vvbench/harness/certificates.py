@@ -207,6 +207,14 @@ def _unfolded(problem, result):
     if folded is None:
         return None, why
     inner = cert["certificate"] if isinstance(cert, dict) else cert.certificate.to_json()
+    if result.probability is not None:
+        # a probability over one period is the whole box's only if the folded parameters are uniform
+        # (the image of a uniform marginal on whole periods; the marginal restricted otherwise is not)
+        stated = inner.get("distribution") if isinstance(inner, dict) else None
+        periodic = [p.name for p in problem.parameters if p.period]
+        if not isinstance(stated, dict) or any(n in stated for n in periodic):
+            return None, (f"a probability over a fold needs its periodic parameters {periodic} uniform; "
+                          f"the certificate states {stated!r}")
     return folded, dataclasses.replace(result, certificate=inner)
 
 

@@ -155,7 +155,11 @@ class ProbMu(Analyzer):
     target_width : float
         Stop once ``upper - lower`` is at most this.
     fold : bool
-        Fold each parameter with a ``period`` (:class:`vvbench.Parameter`)
+        Run on the problem's folded form where it has one
+        (:attr:`vvbench.Problem.folded`: the benchmark's full box, theta on
+        one period with 8 repetitions instead of 16) and the folded
+        parameters are uniform, the certificate wrapped as ``"folded"``;
+        otherwise fold each parameter with a ``period`` (:class:`vvbench.Parameter`)
         whose range is a whole number of periods: the branch and bound runs
         on one period and every box stands for its images too (Req2's theta,
         period pi: half the work); the period is checked first.
@@ -248,6 +252,9 @@ class ProbMu(Analyzer):
             raise ValueError(f"prob-mu: bad_cover must be an integer >= 0 (0: no bad covers), got {self.bad_cover!r}")
 
     def run(self, problem, budget) -> Result:
+        folded = self._folded(problem)
+        if folded is not None:
+            return self._on_one_period(problem, folded, budget)
         clock = Clock(budget)
         k = max(1, budget.workers)
         cap = None if budget.max_evaluations is None else max(1, budget.max_evaluations // k)
@@ -275,6 +282,41 @@ class ProbMu(Analyzer):
                 msgs.append(f"worker {i}: {outcome.kind} {outcome.message[:300]}")
                 parts.append(run.undecided_state(chunks[i], clock))
         return _result(self, problem, clock, parts, msgs + run.fold_messages + ([f"{k} workers"] if k > 1 else []))
+
+
+    def _folded(self, problem):
+        """The problem's folded form (:attr:`vvbench.Problem.folded`) to run on instead, or None:
+        only where every parameter it folds is uniform (the image of a uniform marginal on whole
+        periods is uniform on one; another marginal's is not the marginal restricted)."""
+        folded = getattr(problem, "folded", None) if self.fold else None
+        if folded is None:
+            return None
+        periodic = [p.name for p in problem.parameters if p.period]
+        if any(self.marginals.get(n, "uniform") not in ("uniform", ["uniform"], ("uniform",)) for n in periodic):
+            return None
+        return folded
+
+    def _on_one_period(self, problem, folded, budget) -> Result:
+        """The run on ``folded``, its certificate wrapped as ``"folded"``; each angle cut into pieces
+        as wide as on the full range (``angle_boxes`` scaled by the ranges' ratio)."""
+        from vvbench.certificates import Folded, load_certificate
+
+        def width(p, name):
+            q = {x.name: x for x in p.parameters}[name]
+            return q.high - q.low
+
+        angles = [p.name for p in folded.parameters if p.map != "affine"]
+        ratio = min((width(folded, n) / width(problem, n) for n in angles), default=1.0)
+        keys = ("target_width", "fold", "marginals", "points_per_box", "band_solves", "stability_level", "split",
+                "band_frequency", "bad_cover")
+        inner = ProbMu(**{k: getattr(self, k) for k in keys}, angle_boxes=max(1, round(self.angle_boxes * ratio)))
+        res = inner.run(folded, budget)
+        res.messages.insert(0, f"run on one period: {folded.id} ({folded.lft.structure.rows} parameter channels, "
+                               f"{problem.lft.structure.rows} unfolded; {inner.angle_boxes} angle pieces)")
+        if res.certificate is not None:
+            value = res.probability.upper if res.probability is not None else 0.0
+            res.certificate = Folded(value, folded.id, load_certificate(res.certificate)).to_json()
+        return res
 
 
 def _history(parts, t0) -> list:
@@ -348,11 +390,15 @@ def vvbench_analyzers():
 def vvbench_plot_result(problem, analyzer, result, path):
     """The picture of a prob-mu result: its leaf boxes and its interval against time.
 
-    Drawn from the ``prob-boxes`` certificate (:mod:`.plot`), the
+    Drawn from the ``prob-boxes`` certificate (:mod:`.plot`; inside a ``"folded"`` one, on the
+    folded problem's period), the
     axes in the display units of the problem's parameters; ``None`` for the
     results of other analyzers and for a prob-mu result without boxes.
     """
     cert = result.certificate
+    if isinstance(cert, dict) and cert.get("kind") == "folded":  # drawn on the period it was run on
+        cert = cert.get("certificate")
+        problem = getattr(problem, "folded", None) or problem
     if analyzer != ProbMu.name or not isinstance(cert, dict) or cert.get("kind") != "prob-boxes":
         return None
     from .plot import probability_boxes  # matplotlib only where a picture is drawn
