@@ -23,6 +23,7 @@ def test_probmu_interval(benchmark, pid):
     r = benchmark.pedantic(lambda: ProbMu().run(p, Budget(time_limit_s=SECONDS, seed=0)), rounds=1,
                            iterations=1)
     pr = r.probability
+    cert = r.certificate["certificate"] if r.certificate["kind"] == "folded" else r.certificate
     benchmark.extra_info.update(lower=pr.lower, upper=pr.upper, width=pr.upper - pr.lower,
-                                boxes=len(r.certificate["boxes"]), messages=r.messages)
+                                boxes=len(cert["boxes"]), messages=r.messages)
     assert 0.0 <= pr.lower <= pr.upper <= 1.0

@@ -62,3 +62,11 @@ def test_benchmark_grid_is_the_grid72_values():
     np.testing.assert_allclose(thetas, np.arange(-175, 181, 5))
     member = vertex_points(vvbench.problem("req2/theta=-15deg"))
     assert member.shape == (128, 7) and len({tuple(r) for r in member}) == 128
+
+
+def test_one_declared_period_is_gridded_as_a_turn():
+    """On one period the ends are the same system: one of them is kept, as on a full turn."""
+    half = Parameter("theta", 0.0, -math.pi / 2, math.pi / 2, "rad", "tan2", period=math.pi)
+    np.testing.assert_allclose(angle_values(half, 4), np.radians([-45.0, 0.0, 45.0, 90.0]), atol=1e-15)
+    arc = Parameter("theta", 0.0, -math.pi / 2, math.pi / 2, "rad", "tan2")  # no period declared
+    np.testing.assert_allclose(angle_values(arc, 3), np.radians([-90.0, 0.0, 90.0]), atol=1e-15)

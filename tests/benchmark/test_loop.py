@@ -119,3 +119,5 @@ def test_folded_realization_halves_theta_and_is_for_theta_free():
     assert vvbench.problem("req2:loop2:band=11-12@initial").folded.id == "req2:loop2:band=11-12@initial#folded"
     with pytest.raises(ValueError, match="takes the minimal realization"):
         vvbench.problem("req3/grid72#folded")
+    # the folded problem keeps the band exactly (an id writes it to 6 digits)
+    assert vvbench.problem("req2:band=11.1234567-12").folded.band == (11.1234567, 12.0)

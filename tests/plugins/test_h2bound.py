@@ -447,6 +447,7 @@ def _with(res, edit):
     (lambda c: c.update(problem="rotated-h2-toy"), "is about 'rotated-h2-toy', not rotated-h2-toy's folded form"),
     (lambda c: c["certificate"].update(kind="folded"), "a fold inside a fold"),
     (lambda c: c.pop("problem"), "problem: missing"),
+    (lambda c: c.update(value=0.5 * c["value"]), "is not the claim's"),
 ])
 def test_a_tampered_fold_is_rejected(folded_run, edit, message):
     from vvbench.harness import certificates as hc
@@ -473,6 +474,15 @@ def test_a_fold_onto_another_system_or_range_is_rejected(folded_run):
     assert folded is None and "is not one period 3.14159" in why, why
     folded, why = check_fold(FirstOrderH2Toy(), res.certificate)
     assert folded is None and "h2-toy has no folded form" in why
+    other = RotatedH2Toy()
+    other.folded.norm = "hinf"
+    folded, why = check_fold(other, res.certificate)
+    assert folded is None and "not the same requirement" in why, why
+    from vvbench.certificates import Folded, load_certificate
+
+    nested = Folded(res.upper_bound, "rotated-h2-toy#folded", load_certificate(res.certificate))
+    folded, why = check_fold(toy, Folded(res.upper_bound, "rotated-h2-toy#folded", nested))
+    assert folded is None and "a fold inside a fold" in why, why
 
 
 def test_the_benchmark_full_set_folds_onto_one_period(folded_run):

@@ -191,10 +191,14 @@ LOOP2 = "req2:loop2:band=11-12@initial"
 
 @pytest.fixture(scope="module")
 def loop2_run():
+    """The run on loop 2, with the folded problem it ran on and its certificate unwrapped (the
+    boxes are the folded problem's: theta on one period)."""
     p = vvbench.problem(LOOP2)
     # bounded by evaluations, in one process: the interval reached is the same on any machine
-    return p, ProbMu().run(p, Budget(time_limit_s=GUARD_S, max_evaluations=LOOP2_EVALUATIONS, seed=0,
-                                     workers=1))
+    r = ProbMu().run(p, Budget(time_limit_s=GUARD_S, max_evaluations=LOOP2_EVALUATIONS, seed=0, workers=1))
+    assert r.certificate["kind"] == "folded" and r.certificate["problem"] == p.folded.id
+    r.certificate = r.certificate["certificate"]
+    return p.folded, r
 
 
 @pytest.mark.slow

@@ -31,8 +31,9 @@ def angle_values(parameter, n: int) -> np.ndarray:
     Returns
     -------
     ndarray, shape (n,)
-        On a range of one full turn (``high - low = 2 pi``) the two ends are
-        the same angle: ``low + k (high - low) / n`` for ``k = 1 .. n`` (so
+        On a range of one full turn (``high - low = 2 pi``), or of one period
+        the parameter declares (:attr:`vvbench.Parameter.period`), the two ends
+        are the same system: ``low + k (high - low) / n`` for ``k = 1 .. n`` (so
         ``high`` is kept, ``low`` is not).  On a shorter range both ends are
         kept: ``linspace(low, high, n)`` (the midpoint when ``n = 1``).
 
@@ -48,7 +49,8 @@ def angle_values(parameter, n: int) -> np.ndarray:
         raise ValueError(f"parameter {parameter.name!r}: the number of angle values must be an integer >= 1, "
                          f"got {n!r}")
     lo, hi = parameter.low, parameter.high
-    if math.isclose(hi - lo, 2 * math.pi, rel_tol=0, abs_tol=1e-12):
+    turn = math.isclose(hi - lo, 2 * math.pi, rel_tol=0, abs_tol=1e-12)
+    if turn or (parameter.period and math.isclose(hi - lo, parameter.period, rel_tol=0, abs_tol=1e-12)):
         return lo + (hi - lo) * np.arange(1, n + 1) / n
     if n == 1:
         return np.array([0.5 * (lo + hi)])

@@ -216,6 +216,7 @@ class Problem:
         self.norm = self._req.norm
         self.band = self._req.band if band is None else (float(band[0]), float(band[1]))
         self.fixed = {} if theta is None else {"theta": float(theta)}
+        self._band_option = band
         self._options = (f":loop{loop}" if loop else "") + (f":band={band[0]:g}-{band[1]:g}" if band else "")
         tail = f"@{controller}" + ("" if realization == DEFAULT_REALIZATION else f"#{realization}")
         self.id = req + (f"/{variant}" if variant else "") + self._options + tail
@@ -275,7 +276,9 @@ class Problem:
         """
         if self.variant is not None or self.realization == "folded":
             return None
-        return problem(f"{self.requirement}{self._options}@{self.controller}#folded")
+        # built directly: the id writes a band to 6 digits, the folded problem keeps it exactly
+        return Problem(self.requirement, self.controller, "folded", None, None, loop=self.loop,
+                       band=self._band_option)
 
     @property
     def lft(self) -> LFR:

@@ -149,9 +149,13 @@ def check_fold(problem, cert):
     two boxes have the same parameters and ranges but for those that declare
     a period (:attr:`vvbench.Parameter.period`), each of which spans a whole
     number of periods in ``problem`` and exactly one period within it in the
-    folded problem; and the frequency responses at :data:`FOLD_POINTS` seeded
-    random points of ``problem``'s box equal the folded problem's at the same
-    points folded into its box, to :data:`FOLD_TOL` relative.
+    folded problem; the requirement (norm, bound, band, channels) is the same;
+    and the frequency responses at :data:`FOLD_POINTS` seeded random points of
+    ``problem``'s box equal the folded problem's at the same points folded
+    into its box, to :data:`FOLD_TOL` relative.  That last test confirms the
+    declared period, a statement of the problem's own definition (the
+    catalog's, tested against the direct evaluation); it samples, it does
+    not prove.
 
     Returns
     -------
@@ -159,8 +163,8 @@ def check_fold(problem, cert):
     """
     from vvbench.certificates import CertificateError, Folded
 
-    try:
-        cert = cert if isinstance(cert, Folded) else Folded.from_json(cert)
+    try:  # read from its JSON even when given the record: the reader refuses a fold inside a fold
+        cert = Folded.from_json(cert.to_json() if isinstance(cert, Folded) else cert)
     except CertificateError as exc:
         return None, f"not a \"folded\" certificate: {exc}"
     folded = getattr(problem, "folded", None)
@@ -168,6 +172,12 @@ def check_fold(problem, cert):
         return None, f"{problem.id} has no folded form"
     if folded.id != cert.problem:
         return None, f"the certificate is about {cert.problem!r}, not {problem.id}'s folded form {folded.id!r}"
+    for what in ("norm", "bound", "band"):
+        if getattr(folded, what, None) != getattr(problem, what, None):
+            return None, (f"{folded.id} has {what} {getattr(folded, what, None)!r}, {problem.id} "
+                          f"{getattr(problem, what, None)!r}: not the same requirement")
+    if folded.lft.shape != problem.lft.shape:
+        return None, f"{folded.id} has channels {folded.lft.shape}, {problem.id} {problem.lft.shape}"
     full, one = {p.name: p for p in problem.parameters}, {p.name: p for p in folded.parameters}
     if list(full) != list(one):
         return None, f"{folded.id} has parameters {list(one)}, {problem.id} {list(full)}"
@@ -206,6 +216,10 @@ def _unfolded(problem, result):
     folded, why = check_fold(problem, cert)
     if folded is None:
         return None, why
+    value = cert["value"] if isinstance(cert, dict) else cert.value
+    claim = result.upper_bound if result.upper_bound is not None else getattr(result.probability, "upper", None)
+    if claim is not None and value != claim:
+        return None, f"the certificate's value {value!r} is not the claim's {claim!r}"
     inner = cert["certificate"] if isinstance(cert, dict) else cert.certificate.to_json()
     if result.probability is not None:
         # a probability over one period is the whole box's only if the folded parameters are uniform

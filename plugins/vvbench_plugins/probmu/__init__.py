@@ -314,7 +314,7 @@ class ProbMu(Analyzer):
         res.messages.insert(0, f"run on one period: {folded.id} ({folded.lft.structure.rows} parameter channels, "
                                f"{problem.lft.structure.rows} unfolded; {inner.angle_boxes} angle pieces)")
         if res.certificate is not None:
-            value = res.probability.upper if res.probability is not None else 0.0
+            value = res.upper_bound if res.upper_bound is not None else res.probability.upper
             res.certificate = Folded(value, folded.id, load_certificate(res.certificate)).to_json()
         return res
 

@@ -20,10 +20,13 @@ COLOURS = {"good": "tab:green", "bad": "tab:red", "undecided": "0.6"}
 
 
 def _certificate(obj) -> dict:
-    """The ``prob-boxes`` certificate of a Result, of a Result's dict, or the certificate itself."""
+    """The ``prob-boxes`` certificate of a Result, of a Result's dict, or the certificate itself (the
+    one inside a ``"folded"`` certificate)."""
     cert = getattr(obj, "certificate", obj)
     if isinstance(cert, dict) and "certificate" in cert and "kind" not in cert:
         cert = cert["certificate"]
+    if isinstance(cert, dict) and cert.get("kind") == "folded":  # the boxes of the folded problem
+        cert = cert.get("certificate")
     if not isinstance(cert, dict) or cert.get("kind") != "prob-boxes":
         kind = cert.get("kind") if isinstance(cert, dict) else type(cert).__name__
         raise ValueError(f"need a prob-mu Result or its 'prob-boxes' certificate, got {kind!r}")
