@@ -55,6 +55,8 @@ class Folding:
                 continue
             width = p.high - p.low
             k = int(round(width / p.period))
+            if k == 1 and abs(p.period - width) <= 1e-9 * width:
+                continue  # one period already (a folded problem): nothing to fold
             if k < 2 or abs(k * p.period - width) > 1e-9 * width:
                 msgs.append(f"{p.name} not folded: its range [{p.low:.6g}, {p.high:.6g}] is not a whole "
                             f"number of periods {p.period:.6g}")
