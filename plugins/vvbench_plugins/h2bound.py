@@ -64,7 +64,7 @@ import numpy as np
 
 from vvbench import Analyzer, Budget, Result, hookimpl
 from vvbench.analysis import Clock, family_result, run_in_workers, worst_case_search
-from vvbench.certificates import DGBoxes, Folded, H2Cover, load_certificate, piece_integral
+from vvbench.certificates import DGBoxes, Folded, H2Cover, piece_integral
 from vvbench.lft import Box
 from vvbench.mu import dissipation_applicable, h2_cover, h2_dissipation, strictly_proper_degree
 
@@ -175,7 +175,7 @@ class H2Bound(Analyzer):
             res.messages.insert(0, f"bounded on one period: {folded.id} ({folded.lft.structure.rows} parameter "
                                    f"channels, {problem.lft.structure.rows} unfolded)")
             if res.certificate is not None:
-                res.certificate = Folded(res.upper_bound, folded.id, load_certificate(res.certificate)).to_json()
+                res.certificate = Folded.around(res, folded.id)
             return res, solves
         share = SEARCH_SHARE * (deadline - time.monotonic())
         search = worst_case_search(problem, Budget(time_limit_s=max(share, 1.0), seed=seed,

@@ -4,6 +4,7 @@ and "Controller tunable parameters").  SI units: kg, m, kg m^2, rad, rad/s, N m.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from types import MappingProxyType
 
 import numpy as np
@@ -52,9 +53,8 @@ PARAMETERS: tuple[Parameter, ...] = (
 )
 #: theta on one period, [-pi/2, pi/2], in the Cayley parameter tan(theta/2) itself (the realization
 #: "folded", docs/benchmark.md, section 4): by the period, the same set of closed loops as the whole circle
-THETA_ONE_PERIOD = Parameter("theta", 0.0, -math.pi / 2, math.pi / 2, "rad", "tan2",
-                             "array angle on one period; LFT variable tan(theta/2)",
-                             period=math.pi, display_unit="deg", display_scale=180 / math.pi)
+THETA_ONE_PERIOD = replace(PARAMETERS[-1], low=-math.pi / 2, high=math.pi / 2, map="tan2",
+                           description="array angle on one period; LFT variable tan(theta/2)")
 PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)
 PARAMETERS_BY_NAME = MappingProxyType({p.name: p for p in PARAMETERS})
 

@@ -38,6 +38,22 @@ class Folded(CertificateRecord):
         return {"kind": self.kind, "version": self.version, "value": self.value, "problem": self.problem,
                 "certificate": self.certificate.to_json()}
 
+    @staticmethod
+    def claim(result):
+        """What a folded certificate's ``value`` states of ``result``: its upper bound, else the
+        upper end of its probability (None if it claims neither)."""
+        if result.upper_bound is not None:
+            return result.upper_bound
+        return getattr(result.probability, "upper", None)
+
+    @classmethod
+    def around(cls, result, problem: str) -> dict:
+        """The JSON of ``result``'s certificate (any kind, about the problem ``problem`` on one
+        period) wrapped as ``"folded"``, its value the result's claim (:meth:`claim`)."""
+        from . import load_certificate
+
+        return cls(cls.claim(result), problem, load_certificate(result.certificate)).to_json()
+
     @classmethod
     def from_json(cls, obj) -> "Folded":
         from . import load_certificate

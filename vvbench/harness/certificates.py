@@ -216,8 +216,10 @@ def _unfolded(problem, result):
     folded, why = check_fold(problem, cert)
     if folded is None:
         return None, why
+    from vvbench.certificates import Folded
+
     value = cert["value"] if isinstance(cert, dict) else cert.value
-    claim = result.upper_bound if result.upper_bound is not None else getattr(result.probability, "upper", None)
+    claim = Folded.claim(result)
     if claim is not None and value != claim:
         return None, f"the certificate's value {value!r} is not the claim's {claim!r}"
     inner = cert["certificate"] if isinstance(cert, dict) else cert.certificate.to_json()

@@ -292,14 +292,15 @@ class ProbMu(Analyzer):
         if folded is None:
             return None
         periodic = [p.name for p in problem.parameters if p.period]
-        if any(self.marginals.get(n, "uniform") not in ("uniform", ["uniform"], ("uniform",)) for n in periodic):
-            return None
-        return folded
+        shaped = Distribution(tuple(problem.parameters), dict(self.marginals)).to_json()  # the non-uniform ones
+        return None if any(n in shaped for n in periodic) else folded
 
     def _on_one_period(self, problem, folded, budget) -> Result:
         """The run on ``folded``, its certificate wrapped as ``"folded"``; each angle cut into pieces
         as wide as on the full range (``angle_boxes`` scaled by the ranges' ratio)."""
-        from vvbench.certificates import Folded, load_certificate
+        import copy
+
+        from vvbench.certificates import Folded
 
         def width(p, name):
             q = {x.name: x for x in p.parameters}[name]
@@ -307,15 +308,13 @@ class ProbMu(Analyzer):
 
         angles = [p.name for p in folded.parameters if p.map != "affine"]
         ratio = min((width(folded, n) / width(problem, n) for n in angles), default=1.0)
-        keys = ("target_width", "fold", "marginals", "points_per_box", "band_solves", "stability_level", "split",
-                "band_frequency", "bad_cover")
-        inner = ProbMu(**{k: getattr(self, k) for k in keys}, angle_boxes=max(1, round(self.angle_boxes * ratio)))
+        inner = copy.copy(self)  # the same settings, validated already
+        inner.angle_boxes = max(1, round(self.angle_boxes * ratio))
         res = inner.run(folded, budget)
         res.messages.insert(0, f"run on one period: {folded.id} ({folded.lft.structure.rows} parameter channels, "
                                f"{problem.lft.structure.rows} unfolded; {inner.angle_boxes} angle pieces)")
         if res.certificate is not None:
-            value = res.upper_bound if res.upper_bound is not None else res.probability.upper
-            res.certificate = Folded(value, folded.id, load_certificate(res.certificate)).to_json()
+            res.certificate = Folded.around(res, folded.id)
         return res
 
 
