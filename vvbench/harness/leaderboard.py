@@ -16,6 +16,7 @@ from pathlib import Path
 import pandas as pd
 
 from vvbench.harness import plots
+from vvbench.harness.families import roll_up
 from vvbench.harness.baselines import load_best_known, load_paper
 from vvbench.harness.registry import default_registry
 from vvbench.harness.store import COLUMNS, frame
@@ -59,6 +60,8 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
     missing = [c for c in COLUMNS if c not in df.columns]
     if missing:  # rows of an older vvbench: what they lack is shown empty, and said so
         df = frame(df.to_dict("records"))
+    runs = len(df)
+    df = roll_up(df)
     best_known = load_best_known(baselines)
     paper = load_paper(baselines)
     registry = registry or default_registry()
@@ -72,7 +75,7 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
     members = plots.member_bounds(df, problems)
     own = plots.analyzer_figures(df, figures_dir, registry.hook, problems)
     probs = probability_table(df)
-    blocks = [("h1", "vvbench leaderboard"), ("p", _provenance(df))]
+    blocks = [("h1", "vvbench leaderboard"), ("p", _provenance(df, runs))]
     if missing:
         blocks.append(("p", f"These rows lack the columns {', '.join(missing)} (written by an older vvbench): "
                             "what depends on them is left empty."))
@@ -111,7 +114,8 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
             with_members = set(members.loc[members["problem"] == pid, "analyzer"])
             order = [a for a in table.loc[table["problem"] == pid, "analyzer"] if a in with_members]
             shown = order[:plots.MAX_METHODS]
-            fig = plots.bounds_vs_parameter(members, pid, figures_dir / name, bound, methods=shown)
+            fig = plots.bounds_vs_parameter(members, pid, figures_dir / name, bound, methods=shown,
+                                            ylabel=plots.quantity(problems.get(pid)))
             if fig is not None:
                 rest = order[plots.MAX_METHODS:]
                 blocks.append(("figure", (fig, plots.bounds_caption(members, pid, shown, swept[0], left_out=rest))))
@@ -334,12 +338,12 @@ def _installed_defaults(registry) -> dict:
     return out
 
 
-def _provenance(df: pd.DataFrame) -> str:
+def _provenance(df: pd.DataFrame, runs: int) -> str:
     def one(col):
-        vals = sorted(set(df[col].dropna().astype(str)))
+        vals = sorted({v.strip() for text in df[col].dropna().astype(str) for v in text.split(",")})
         return ", ".join(vals) if vals else "?"
 
-    return (f"{len(df)} runs; vvbench {one('vvbench_version')}, commit {one('git_commit')}; "
+    return (f"{runs} runs; vvbench {one('vvbench_version')}, commit {one('git_commit')}; "
             f"Python {one('python')}, NumPy {one('numpy')}; machine {one('machine')}; "
             f"finished {df['finished_at'].min()} to {df['finished_at'].max()}.")
 

@@ -147,8 +147,13 @@ def _finished(g: pd.DataFrame) -> pd.Series:
     return g["lower"].notna()
 
 
+def quantity(problem) -> str:
+    """What a bound of ``problem`` (a problem object, or ``None``) bounds, for an axis label."""
+    return "worst-case H2 norm" if getattr(problem, "norm", None) == "h2" else "worst-case gain"
+
+
 def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = None,
-                  methods=None) -> Figure | None:
+                  methods=None, ylabel: str = "worst-case gain") -> Figure | None:
     """Lower and upper bounds per member against the swept parameter of a family (the paper's mu-bound figures).
 
     Parameters
@@ -161,6 +166,8 @@ def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = Non
         The requirement's bound, drawn as a horizontal line.
     methods : sequence of str, optional
         The methods to draw, in this order (default: every one, by name).
+    ylabel : str
+        What the bounds bound (:func:`quantity`).
 
     Returns
     -------
@@ -202,10 +209,13 @@ def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = Non
         ax.axhline(bound, color="k", lw=0.8, ls=":", label="requirement")
     ax.ticklabel_format(axis="y", useOffset=False, style="plain")
     ax.set_xlabel(m["label"].iloc[0])
-    ax.set_ylabel("worst-case gain")
+    ax.set_ylabel(ylabel)
     ax.set_title(problem)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
+    # below the axes: the methods' labels are long, and inside they hid the bounds
+    longest = max((len(t) for t in ax.get_legend_handles_labels()[1]), default=0)
+    ax.legend(fontsize=7, ncol=2 if longest < 45 else 1, loc="upper center", bbox_to_anchor=(0.5, -0.16),
+              frameon=False)
     fig.tight_layout()
     return fig
 
@@ -259,9 +269,9 @@ def bounds_caption(members: pd.DataFrame, problem: str, methods, parameter: str,
 
 
 def bounds_vs_parameter(members: pd.DataFrame, problem: str, path: Path, bound: float | None = None,
-                        methods=None) -> Path | None:
+                        methods=None, ylabel: str = "worst-case gain") -> Path | None:
     """Write :func:`bounds_figure` as a PNG at ``path``; ``None`` (nothing written) when there is no figure."""
-    fig = bounds_figure(members, problem, bound, methods)
+    fig = bounds_figure(members, problem, bound, methods, ylabel)
     if fig is None:
         return None
     fig.savefig(path, dpi=110)

@@ -102,14 +102,39 @@ def verify(problem, result: Result) -> Verdict:
         verdict.lower_bound, verdict.witness = result.lower_bound, result.witness
         _check_lower_bound(problem, verdict)
     elif verdict.members:
-        _best_member_lower_bound(verdict)
-    if verdict.upper_bound is None and members and set(verdict.members) == set(members):
-        ubs = [m["upper_bound"] for m in verdict.members.values()]
-        if all(u is not None for u in ubs):
-            verdict.upper_bound = max(ubs)  # the family's worst case is the max over members
+        best_member_lower_bound(verdict)
+    if verdict.upper_bound is None:
+        verdict.upper_bound = family_upper_bound(verdict.members, members)
     if verdict.refuted:
         verdict.lower_bound_verified = False
     return verdict
+
+
+def family_upper_bound(reached: dict, members) -> float | None:
+    """The family's upper bound from its members' (``reached``: member id to its verdict's dict):
+    the largest, where every one of ``members`` (ids) has one, else ``None``.
+
+    The family's worst case is the largest of its members'; a member without a bound leaves it
+    unbounded.
+    """
+    if not members or set(reached) != set(members):
+        return None
+    ubs = [m["upper_bound"] for m in reached.values()]
+    return max(ubs) if all(u is not None for u in ubs) else None
+
+
+def best_member_lower_bound(verdict: Verdict):
+    """Give ``verdict`` (of a family without its own lower bound) its best verified member's
+    lower bound, witness (naming the member) and value."""
+    verified = [(m["lower_bound"], key, m) for key, m in verdict.members.items()
+                if m["lower_bound_verified"]]
+    if not verified:
+        return
+    lb, key, member = max(verified, key=lambda t: t[0])
+    verdict.lower_bound = lb
+    verdict.witness = dict(member["witness"], member=key)
+    verdict.lower_bound_value = member["lower_bound_value"]
+    verdict.lower_bound_verified = True
 
 
 def _check_lower_bound(problem, verdict: Verdict):
@@ -127,15 +152,3 @@ def _check_lower_bound(problem, verdict: Verdict):
         verdict.refuted, verdict.lower_bound_verified = True, False
         verdict.messages.append(f"lower bound {verdict.lower_bound:.9g} refuted: its witness "
                                 f"achieves {value:.9g}")
-
-
-def _best_member_lower_bound(verdict: Verdict):
-    verified = [(m["lower_bound"], key, m) for key, m in verdict.members.items()
-                if m["lower_bound_verified"]]
-    if not verified:
-        return
-    lb, key, member = max(verified, key=lambda t: t[0])
-    verdict.lower_bound = lb
-    verdict.witness = dict(member["witness"], member=key)
-    verdict.lower_bound_value = member["lower_bound_value"]
-    verdict.lower_bound_verified = True
