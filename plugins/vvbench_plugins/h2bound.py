@@ -63,8 +63,8 @@ import time
 import numpy as np
 
 from vvbench import Analyzer, Budget, Result, hookimpl
-from vvbench.analysis import Clock, family_result, run_in_workers, worst_case_search
-from vvbench.certificates import DGBoxes, Folded, H2Cover, piece_integral
+from vvbench.analysis import Clock, family_result, folded_result, run_in_workers, worst_case_search
+from vvbench.certificates import DGBoxes, H2Cover, piece_integral
 from vvbench.lft import Box
 from vvbench.mu import dissipation_applicable, h2_cover, h2_dissipation, strictly_proper_degree
 
@@ -172,11 +172,7 @@ class H2Bound(Analyzer):
         folded = getattr(problem, "folded", None) if self.fold else None
         if folded is not None:
             res, solves = self._bound(folded, deadline, seed, workers, cap)
-            res.messages.insert(0, f"bounded on one period: {folded.id} ({folded.lft.structure.rows} parameter "
-                                   f"channels, {problem.lft.structure.rows} unfolded)")
-            if res.certificate is not None:
-                res.certificate = Folded.around(res, folded.id)
-            return res, solves
+            return folded_result(problem, folded, res), solves
         share = SEARCH_SHARE * (deadline - time.monotonic())
         search = worst_case_search(problem, Budget(time_limit_s=max(share, 1.0), seed=seed,
                                                    max_evaluations=None if cap is None else max(1, cap // 10)))

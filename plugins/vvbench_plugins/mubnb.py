@@ -16,7 +16,9 @@ to robustness analysis with aeronautical applications*, 1999, ch. 6).
 Certificate (kind ``"dg-boxes"``): the split tree, ``{"split": name, "at":
 value, "children": [low, high]}`` down to ``{"leaf": <dg-intervals
 certificate of the restricted LFR>}``, so that a checker rebuilds every box
-itself from the full box and the split points.
+itself from the full box and the split points.  A problem with a folded form
+(:attr:`vvbench.Problem.folded`: theta on one period, 8 repetitions instead of 16)
+is bounded on it by default (``fold``), the tree then wrapped as ``"folded"``.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ import math
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import DEFAULT_TOL, certify, search_first, solves_left
+from vvbench.analysis import DEFAULT_TOL, certify, folded_result, search_first, solves_left
 from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
@@ -50,21 +52,32 @@ class MuBnB(Analyzer):
     max_boxes : int or None
         Stop splitting before more boxes than this have been bounded
         (None: the budget decides).
+    fold : bool
+        Bound the problem's folded form where it has one; ``False``: the box as given.
     """
 
     name = "mu-bnb"
     description = ("branch and bound on the parameter box (theta included): D-G band covers per box "
                    "(LFR.restrict), the box with the largest bound split until upper/lower <= 1 + tol")
 
-    def __init__(self, tol=DEFAULT_TOL, angle_boxes=8, max_boxes=None):
+    def __init__(self, tol=DEFAULT_TOL, angle_boxes=8, max_boxes=None, fold=True):
         self.tol = tol
         self.angle_boxes = angle_boxes
         self.max_boxes = max_boxes
+        self.fold = fold
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and not problem.is_family
 
     def run(self, problem, budget) -> Result:
+        if not isinstance(self.fold, bool):
+            raise ValueError(f"fold must be true or false, got {self.fold!r}")
+        folded = getattr(problem, "folded", None) if self.fold else None
+        if folded is None:
+            return self._bound(problem, budget)
+        return folded_result(problem, folded, self._bound(folded, budget))
+
+    def _bound(self, problem, budget) -> Result:
         deadline, search = search_first(problem, budget, SEARCH_SHARE)
         dg = DGProblem(problem.structure, *problem.shape)
         reps = {b.name: b.rows for b in problem.structure}

@@ -23,8 +23,15 @@ With ``budget.workers > 1`` that many forked workers
 the order of the angle, from a shared counter (a worker's previous box, a
 neighbour, gives its hints).
 
+A problem with a folded form (:attr:`vvbench.Problem.folded`: the benchmark's full box, whose
+theta has period pi) is bounded on it by default (``fold``): theta on one period, ``tan(theta/2)``
+repeated 8 times instead of ``tan(theta/4)`` 16 times, so each D-G solve is about five times
+cheaper (``benchmarks/folded_realization.py``), and the same number of angle boxes is half as wide.
+
 Certificate: kind ``"dg-boxes"`` (the split tree of :class:`vvbench.lft.Box`, checked by
-``dgcheck``) when the angle is partitioned, ``"dg-intervals"`` otherwise.
+``dgcheck``) when the angle is partitioned, ``"dg-intervals"`` otherwise; wrapped as
+``"folded"`` (:class:`vvbench.certificates.Folded`, its fold checked by the harness from the
+problem alone) when the bound is of the folded problem.
 """
 
 from __future__ import annotations
@@ -34,7 +41,7 @@ import multiprocessing
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import certify, run_in_workers, search_first, solves_left
+from vvbench.analysis import certify, folded_result, run_in_workers, search_first, solves_left
 from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
@@ -50,22 +57,28 @@ class MuLMI(Analyzer):
     ----------
     tol : float
         Relative slack of the certified level over the lower bound: wider
-        means fewer D-G solves.  0.9 % keeps the bound within 1 % of the
-        lower bound (measured, -j 1: Req1 1.009199 in 13 s, Req2 1.514000 in
-        164 s, 16 boxes); at 0.5 % Req1 gets 1.004935 in 55 s (one core).
+        means fewer D-G solves.  On the folded problem 0.1 % costs little
+        more than 0.9 % (measured, -j 1, beside another campaign: Req1 33
+        D-G solves against 15, Req2 174 against 130, 16 boxes each), and
+        gives Req1 1.001197 and Req2 1.501996; unfolded, 0.9 % took Req2 175
+        solves.
     angle_boxes : int
         Number of equal sub-ranges of each angle parameter (a power of two:
         a binary split tree).  Smaller boxes, smaller D-G bounds: on Req1 at
-        0.9 %, 8 boxes fail near w = 0 where 16 are certified.
+        0.9 %, 8 boxes of the whole circle fail near w = 0 where 16 are certified.
+    fold : bool
+        Bound the problem's folded form where it has one (:attr:`vvbench.Problem.folded`),
+        the angle boxes then cutting one period; ``False``: the box as given.
     """
 
     name = "mu-lmi"
     description = ("D-G scalings (full D, G on repeated reals) covering the band without gaps on the full set, "
                    "the angle cut in equal sub-ranges: certified upper bound, worst-case search lower bound")
 
-    def __init__(self, tol=0.009, angle_boxes=16):
+    def __init__(self, tol=1e-3, angle_boxes=16, fold=True):
         self.tol = tol
         self.angle_boxes = angle_boxes
+        self.fold = fold
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and not problem.is_family
@@ -73,6 +86,14 @@ class MuLMI(Analyzer):
     def run(self, problem, budget) -> Result:
         if self.angle_boxes < 1 or self.angle_boxes & (self.angle_boxes - 1):
             raise ValueError(f"angle_boxes must be a power of two >= 1, got {self.angle_boxes}")
+        if not isinstance(self.fold, bool):
+            raise ValueError(f"fold must be true or false, got {self.fold!r}")
+        folded = getattr(problem, "folded", None) if self.fold else None
+        if folded is None:
+            return self._bound(problem, budget)
+        return folded_result(problem, folded, self._bound(folded, budget))
+
+    def _bound(self, problem, budget) -> Result:
         deadline, search = search_first(problem, budget, SEARCH_SHARE)
         angles = [p.name for p in problem.parameters if p.map != "affine"]
         root = Box.from_parameters(problem.parameters).partition(angles, int(math.log2(self.angle_boxes)))

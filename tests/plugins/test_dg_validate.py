@@ -129,13 +129,20 @@ def test_unknown_malformed_and_foreign_certificates_get_a_verdict(member):
 
 def _committed(directory):
     """The D-G certificates stored in a committed campaign (its parquet holds every row, also where
-    its JSON rows were dropped for their size): ``(problem id, upper bound, status, JSON)``."""
+    its JSON rows were dropped for their size): ``(problem id, upper bound, status, JSON)``.  A
+    ``"folded"`` certificate gives the one inside it, with the folded problem's id (the harness
+    checked the fold; the D-G checkers check what it wraps)."""
     df = pd.read_parquet(RESULTS / directory / "results.parquet")
     out = []
     for _, row in df.iterrows():
-        cert = row["certificate"]
-        if isinstance(cert, str) and json.loads(cert).get("kind") in dgvalidate.KINDS:
-            out.append((row["problem"], float(row["upper_bound"]), row["upper_bound_status"], json.loads(cert)))
+        cert, pid = row["certificate"], row["problem"]
+        if not isinstance(cert, str):
+            continue
+        cert = json.loads(cert)
+        if cert.get("kind") == "folded":
+            cert, pid = cert["certificate"], cert["problem"]
+        if cert.get("kind") in dgvalidate.KINDS:
+            out.append((pid, float(row["upper_bound"]), row["upper_bound_status"], cert))
     return out
 
 
@@ -206,8 +213,8 @@ def test_recheck_marks_a_stored_bound_the_checkers_no_longer_accept(member, tmp_
 
 @pytest.fixture(scope="module")
 def stored_boxes():
-    """The dg-boxes certificate of mu-lmi on Req1, full set, as the main job stored it."""
-    (pid, ub, status, cert), = [c for c in _committed("latest") if c[0] == "req1@optimal"]
+    """The dg-boxes certificate of mu-lmi on Req1, full set (folded or not), as the main job stored it."""
+    (pid, ub, status, cert), = [c for c in _committed("latest") if c[0] in ("req1@optimal", "req1@optimal#folded")]
     return vvbench.problem(pid), ub, cert
 
 

@@ -1,9 +1,13 @@
 """mu-grid, mu-lmi, mu-bnb: conformance, the paper's worst cases, and certified upper bounds."""
 
+import re
+
 import pytest
 
 import vvbench
 from vvbench import Budget, check_analyzer
+from vvbench.harness.certificates import CERTIFIED, check_certificates
+from vvbench.harness.registry import load_registry
 from vvbench.harness.verification import verify
 from vvbench_plugins.dgcheck import vvbench_check_certificate
 from vvbench_plugins.mubnb import MuBnB
@@ -29,8 +33,10 @@ def bounds(cls, pid, max_evaluations=20_000, workers=1, **settings):
     v = verify(p, r)
     assert v.lower_bound_verified and not v.refuted, v
     assert r.upper_bound is not None, r.messages
-    ok, why = vvbench_check_certificate(problem=p, result=r)
-    assert ok, why
+    # through the harness, which checks a folded certificate's fold before dgcheck checks its inside
+    hook = load_registry(extra=["vvbench_plugins.dgcheck"], entry_points=False).hook
+    status, messages, _, _ = check_certificates(hook, p, r, GUARD_S)
+    assert status == CERTIFIED, messages
     assert r.upper_bound >= r.lower_bound
     return r
 
@@ -92,11 +98,14 @@ def test_bnb_splits_and_its_tree_certificate_checks():
 def test_lmi_full_set_req1_below_smac():
     """Req1 on the full set (theta included): an upper bound <= 1.05, far below SMAC's
     1.2092 (docs/benchmark.md, section 8), certified on every box of the angle partition,
-    the boxes shared by two workers (the second half covered in a forked process)."""
+    the boxes shared by two workers (the second half covered in a forked process).  The bound
+    is of the folded problem (theta on one period), the harness checking the fold."""
     r = bounds(MuLMI, "req1", workers=2)
-    assert r.certificate["kind"] == "dg-boxes"
-    # within 1 % of the lower bound: the slack asked for (0.9 %), unless a local D-G bound exceeds it
-    assert r.upper_bound <= 1.01 * r.lower_bound
+    assert r.certificate["kind"] == "folded" and r.certificate["problem"] == "req1@optimal#folded"
+    assert r.certificate["certificate"]["kind"] == "dg-boxes"
+    assert "bounded on one period: req1@optimal#folded (26 parameter channels, 34 unfolded)" in r.messages
+    # the slack asked for (0.1 %) over the lower bound: no local D-G bound exceeds it here
+    assert r.upper_bound <= (1 + MuLMI().tol) * r.lower_bound * (1 + 1e-9)
     assert any(m.startswith("16 of 16 boxes certified") for m in r.messages), r.messages
     assert REQ1_90_WORST * (1 - 1e-6) <= r.lower_bound <= r.upper_bound <= 1.05
 
@@ -123,3 +132,15 @@ def test_a_tolerance_that_certifies_nothing_is_a_one_line_error(tol):
     """A negative, NaN or infinite slack: refused before any solve, naming the value."""
     with pytest.raises(ValueError, match=r"tol must be a finite number >= 0 .*got"):
         MuGrid(tol=tol).run(vvbench.problem("req1/theta=90deg"), Budget(time_limit_s=GUARD_S, max_evaluations=50))
+
+
+def test_lmi_bounds_the_box_as_given_without_the_fold():
+    """fold=false: no folded problem, and a fold setting that is not a boolean is refused by name.
+    (40 evaluations: a few boxes of the whole circle certified, not all, so no bound.)"""
+    p = vvbench.problem("req1")
+    r = MuLMI(fold=False).run(p, Budget(time_limit_s=GUARD_S, max_evaluations=40, seed=5))
+    assert not any("one period" in m for m in r.messages), r.messages
+    assert any(re.match(r"\d+ of 16 boxes certified", m) for m in r.messages), r.messages
+    assert r.certificate is None and r.upper_bound is None
+    with pytest.raises(ValueError, match="fold must be true or false, got 'yes'"):
+        MuLMI(fold="yes").run(p, Budget(time_limit_s=GUARD_S, max_evaluations=40))

@@ -203,3 +203,32 @@ def family_result(problem, members: dict, messages: list[str], **kw) -> Result:
     best = bounded[key]
     return Result(lower_bound=best.lower_bound, witness=dict(best.witness, member=key),
                   members=members, messages=messages, **kw)
+
+
+def folded_result(problem, folded, result: Result, verb: str = "bounded", detail: str = "") -> Result:
+    """``result``, found on ``folded`` (``problem.folded``: the problem on one period of its periodic
+    parameters), stated for ``problem``: its certificate wrapped as ``"folded"``
+    (:meth:`vvbench.certificates.Folded.around`, whose fold the harness checks from the problem
+    alone) and a first message saying on what it was found.
+
+    A witness needs no change: a point of the folded box is a point of the problem's, with the
+    same value (the period).
+
+    Parameters
+    ----------
+    problem, folded : vvbench.Problem
+    result : vvbench.Result
+        Changed in place and returned.
+    verb : str
+        The message's first word (``"bounded"``, ``"run"``).
+    detail : str
+        Appended to the message's parenthesis (``"; 4 angle pieces"``).
+    """
+    from vvbench.certificates import Folded
+
+    result.messages.insert(0, f"{verb} on one period: {folded.id} ({folded.lft.structure.rows} parameter "
+                              f"channels, {problem.lft.structure.rows} unfolded{detail})")
+    if result.certificate is not None:
+        result.certificate = Folded.around(result, folded.id)
+    return result
+

@@ -32,12 +32,13 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
     "montecarlo-lhs": 5.0,
     "montecarlo-normal": 5.0,
     # the certified bounds, about twice what each needs in the suite (two cores, -j 1, alone:
-    # req1/grid72 11 s, req2/grid72 23 s, req2/grid1001 228 s, req1 13 s, req2 164 s; in the suite
+    # req1/grid72 11 s, req2/grid72 23 s, req2/grid1001 228 s; req1 10 s and req2 22 s on the folded
+    # problem, beside another campaign; in the suite
     # a run has about one core, req2/grid72 less: it runs beside req2/grid1001's two workers, and
     # at 120 s it certified 63 of its 72 members)
     "mu-grid": {"req1/grid72@optimal": 60.0, "req2/grid72@optimal": 240.0, "req2/grid1001@optimal": 720.0,
                 "*": 30.0},
-    "mu-lmi": {"req1@optimal": 90.0, "req2@optimal": 480.0, "*": 120.0},
+    "mu-lmi": {"req1@optimal": 60.0, "req2@optimal": 120.0, "*": 120.0},
     # no certified bound within minutes on the full sets: their lower bounds and what they reach
     "mu-bnb": 15.0,
     "prob-mu": 15.0,

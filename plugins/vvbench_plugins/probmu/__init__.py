@@ -136,7 +136,7 @@ import time
 import numpy as np
 
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
-from vvbench.analysis import Best, Clock, run_in_workers
+from vvbench.analysis import Best, Clock, folded_result, run_in_workers
 from vvbench.certificates import ProbBoxes
 from vvbench.lft import Distribution
 
@@ -300,8 +300,6 @@ class ProbMu(Analyzer):
         as wide as on the full range (``angle_boxes`` scaled by the ranges' ratio)."""
         import copy
 
-        from vvbench.certificates import Folded
-
         def width(p, name):
             q = {x.name: x for x in p.parameters}[name]
             return q.high - q.low
@@ -310,12 +308,8 @@ class ProbMu(Analyzer):
         ratio = min((width(folded, n) / width(problem, n) for n in angles), default=1.0)
         inner = copy.copy(self)  # the same settings, validated already
         inner.angle_boxes = max(1, round(self.angle_boxes * ratio))
-        res = inner.run(folded, budget)
-        res.messages.insert(0, f"run on one period: {folded.id} ({folded.lft.structure.rows} parameter channels, "
-                               f"{problem.lft.structure.rows} unfolded; {inner.angle_boxes} angle pieces)")
-        if res.certificate is not None:
-            res.certificate = Folded.around(res, folded.id)
-        return res
+        return folded_result(problem, folded, inner.run(folded, budget), "run",
+                             f"; {inner.angle_boxes} angle pieces")
 
 
 def _history(parts, t0) -> list:
