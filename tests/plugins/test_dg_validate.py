@@ -127,12 +127,14 @@ def test_unknown_malformed_and_foreign_certificates_get_a_verdict(member):
         assert ok is False and why, f"{name}: {ok} {why}"
 
 
-def _committed(directory):
+def _committed(directory, analyzer=None):
     """The D-G certificates stored in a committed campaign (its parquet holds every row, also where
     its JSON rows were dropped for their size): ``(problem id, upper bound, status, JSON)``.  A
     ``"folded"`` certificate gives the one inside it, with the folded problem's id (the harness
-    checked the fold; the D-G checkers check what it wraps)."""
+    checked the fold; the D-G checkers check what it wraps).  ``analyzer``: only its rows."""
     df = pd.read_parquet(RESULTS / directory / "results.parquet")
+    if analyzer is not None:
+        df = df[df["analyzer"] == analyzer]
     out = []
     for _, row in df.iterrows():
         cert, pid = row["certificate"], row["problem"]
@@ -214,7 +216,8 @@ def test_recheck_marks_a_stored_bound_the_checkers_no_longer_accept(member, tmp_
 @pytest.fixture(scope="module")
 def stored_boxes():
     """The dg-boxes certificate of mu-lmi on Req1, full set (folded or not), as the main job stored it."""
-    (pid, ub, status, cert), = [c for c in _committed("latest") if c[0] in ("req1@optimal", "req1@optimal#folded")]
+    (pid, ub, status, cert), = [c for c in _committed("latest", "mu-lmi")
+                                if c[0] in ("req1@optimal", "req1@optimal#folded")]
     return vvbench.problem(pid), ub, cert
 
 
@@ -231,8 +234,13 @@ def _first_leaf(cert):
     return node["leaf"]
 
 
-def _scale_leaf_D(cert):
-    _scale_D(_first_leaf(cert))
+def _flip_leaf_G(cert):
+    """The G scalings of the first leaf negated.  (Scaling its D by 1 + 1e-3, as for a single cover,
+    is no corruption of mu-lmi's folded Req1 tree: the LMI then fails only on [0.0854829,
+    0.0854908] rad/s of its second interval, where the next interval covers the band; dgcheck,
+    which holds every interval to its whole claim, rejects it, dg-validate, which proves the
+    band, rightly does not.)"""
+    _flip_G(_first_leaf(cert))
 
 
 def _lower_leaf_value(cert):
@@ -241,7 +249,7 @@ def _lower_leaf_value(cert):
     return cert["value"]
 
 
-BOX_MUTATIONS = {"split point moved": _move_split, "a leaf's D scaled by 1 + 1e-3": _scale_leaf_D,
+BOX_MUTATIONS = {"split point moved": _move_split, "a leaf's G negated": _flip_leaf_G,
                  "value lowered by 1e-4": _lower_leaf_value}
 
 
