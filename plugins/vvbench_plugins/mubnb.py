@@ -28,7 +28,7 @@ import math
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import DEFAULT_TOL, certify, folded_result, search_first, solves_left
+from vvbench.analysis import DEFAULT_TOL, certify, on_one_period, search_first, solves_left
 from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
@@ -70,12 +70,7 @@ class MuBnB(Analyzer):
         return problem.norm == "hinf" and not problem.is_family
 
     def run(self, problem, budget) -> Result:
-        if not isinstance(self.fold, bool):
-            raise ValueError(f"fold must be true or false, got {self.fold!r}")
-        folded = getattr(problem, "folded", None) if self.fold else None
-        if folded is None:
-            return self._bound(problem, budget)
-        return folded_result(problem, folded, self._bound(folded, budget))
+        return on_one_period(problem, self.fold, lambda p: self._bound(p, budget))
 
     def _bound(self, problem, budget) -> Result:
         deadline, search = search_first(problem, budget, SEARCH_SHARE)

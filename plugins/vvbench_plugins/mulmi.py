@@ -41,7 +41,7 @@ import multiprocessing
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import certify, folded_result, run_in_workers, search_first, solves_left
+from vvbench.analysis import certify, on_one_period, run_in_workers, search_first, solves_left
 from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
@@ -86,12 +86,7 @@ class MuLMI(Analyzer):
     def run(self, problem, budget) -> Result:
         if self.angle_boxes < 1 or self.angle_boxes & (self.angle_boxes - 1):
             raise ValueError(f"angle_boxes must be a power of two >= 1, got {self.angle_boxes}")
-        if not isinstance(self.fold, bool):
-            raise ValueError(f"fold must be true or false, got {self.fold!r}")
-        folded = getattr(problem, "folded", None) if self.fold else None
-        if folded is None:
-            return self._bound(problem, budget)
-        return folded_result(problem, folded, self._bound(folded, budget))
+        return on_one_period(problem, self.fold, lambda p: self._bound(p, budget))
 
     def _bound(self, problem, budget) -> Result:
         deadline, search = search_first(problem, budget, SEARCH_SHARE)

@@ -25,7 +25,7 @@ a third-party analyzer can use them the same way::
     A run's budget: the time left (with a margin) and the evaluations left.
 :func:`family_result`
     A family problem's result from its members' results.
-:func:`folded_result`
+:func:`folded_result`, :func:`on_one_period`
     A result found on a problem's folded form (one period of theta), stated for the problem.
 :func:`vertex_points`, :func:`angle_values`
     The corners of the box times a grid of the angle parameters.
@@ -38,7 +38,7 @@ a third-party analyzer can use them the same way::
     The first task here, the others in forked workers (``budget.workers``).
 """
 
-from .evaluation import Best, Clock, Evaluator, family_result, folded_result
+from .evaluation import Best, Clock, Evaluator, family_result, folded_result, on_one_period
 from .grids import angle_values, vertex_points
 from .search import worst_case_search
 from .bands import DEFAULT_TOL, certify, local_witness, search_first, solves_left
@@ -46,6 +46,6 @@ from .workers import Outcome, run_in_workers
 
 __all__ = [
     "DEFAULT_TOL", "Best", "Clock", "Evaluator", "Outcome", "angle_values", "certify", "family_result",
-    "folded_result", "local_witness", "run_in_workers", "search_first", "solves_left", "vertex_points",
-    "worst_case_search",
+    "folded_result", "local_witness", "on_one_period", "run_in_workers", "search_first", "solves_left",
+    "vertex_points", "worst_case_search",
 ]

@@ -232,3 +232,26 @@ def folded_result(problem, folded, result: Result, verb: str = "bounded", detail
         result.certificate = Folded.around(result, folded.id)
     return result
 
+
+def on_one_period(problem, fold, bound) -> Result:
+    """``bound(problem.folded)`` stated for ``problem`` (:func:`folded_result`) where ``fold`` is
+    true and the problem has a folded form, else ``bound(problem)``.
+
+    Parameters
+    ----------
+    problem : vvbench.Problem
+    fold : bool
+        An analyzer's ``fold`` setting; anything but a boolean is refused by name.
+    bound : callable
+        The analysis: a problem to its :class:`vvbench.Result`.
+
+    Raises
+    ------
+    ValueError
+        ``fold`` is not a boolean.
+    """
+    if not isinstance(fold, bool):
+        raise ValueError(f"fold must be true or false, got {fold!r}")
+    folded = getattr(problem, "folded", None) if fold else None
+    return bound(problem) if folded is None else folded_result(problem, folded, bound(folded))
+
