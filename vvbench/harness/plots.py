@@ -212,12 +212,22 @@ def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = Non
     ax.set_ylabel(ylabel)
     ax.set_title(problem)
     ax.grid(alpha=0.3)
-    # below the axes: the methods' labels are long, and inside they hid the bounds
-    longest = max((len(t) for t in ax.get_legend_handles_labels()[1]), default=0)
-    ax.legend(fontsize=7, ncol=2 if longest < 45 else 1, loc="upper center", bbox_to_anchor=(0.5, -0.16),
-              frameon=False)
-    fig.tight_layout()
+    _legend_below(fig, ax)  # inside the axes, the methods' long labels hid the bounds
     return fig
+
+
+#: Labels longer than this (a method with its settings) get a legend of one column.
+LONG_LABEL = 45
+
+
+def _legend_below(fig, ax):
+    """The legend of ``ax`` under everything else of ``fig`` (the constrained layout makes room for
+    it below the axis label), in two columns unless a label is long."""
+    handles, labels = ax.get_legend_handles_labels()
+    longest = max((len(t) for t in labels), default=0)
+    fig.set_layout_engine("constrained")
+    fig.legend(handles, labels, fontsize=7, ncol=2 if longest < LONG_LABEL else 1, loc="outside lower center",
+               frameon=False)
 
 
 def small_multiples(members: pd.DataFrame, problem: str, methods, path: Path, bound: float | None = None) -> Path | None:
@@ -306,8 +316,11 @@ def time_vs_tightness(ranking: pd.DataFrame, path: Path, title: str | None = Non
     ax.set_xlabel("median wall time per run [s]")
     ax.set_ylabel("bound / best verified worst case")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))  # beside the points, not on them
-    fig.tight_layout()
+    if max((len(t) for t in ax.get_legend_handles_labels()[1]), default=0) < LONG_LABEL:
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))  # beside the points, not on them
+        fig.tight_layout()
+    else:  # beside, long labels leave the axes too narrow for their tick labels
+        _legend_below(fig, ax)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
