@@ -177,6 +177,32 @@ def cmd_list(args):
         print(f"  {plugin.name}{dist}: {status}")
 
 
+def _interrupt_on_term(signum, frame):
+    """SIGTERM (``kill``, ``timeout``, a batch scheduler) ends a campaign as Ctrl-C does: through
+    the SIGINT handler of the moment, which the harness holds back across a fork."""
+    import signal
+
+    handler = signal.getsignal(signal.SIGINT)
+    if callable(handler):
+        handler(signal.SIGINT, frame)
+    else:
+        raise KeyboardInterrupt
+
+
+def _interruptible():
+    """Make ``kill -INT`` and ``kill -TERM`` stop a campaign cleanly (its finished rows kept and
+    exported).  A job a non-interactive shell starts in the background inherits SIGINT ignored;
+    no terminal's Ctrl-C reaches a background job, so restoring it only lets ``kill -INT`` work."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, _interrupt_on_term)
+
+
 def cmd_run(args):
     from vvbench.harness.campaign import run
 
@@ -185,6 +211,7 @@ def cmd_run(args):
     registry = _registry(args)
     _warn_plugin_errors(registry)
     log = lambda msg: print(f"vvbench: {msg}", file=sys.stderr)  # noqa: E731
+    _interruptible()
     try:
         df = run(args.problems or None, args.analyzer, repetitions=args.repetitions,
                  time_limit_s=args.time_limit, max_evaluations=args.max_evaluations, jobs=args.jobs,

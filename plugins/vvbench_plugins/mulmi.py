@@ -58,10 +58,10 @@ class MuLMI(Analyzer):
     tol : float
         Relative slack of the certified level over the lower bound: wider
         means fewer D-G solves.  On the folded problem 0.1 % costs little
-        more than 0.9 % (measured, -j 1, beside another campaign: Req1 33
-        D-G solves against 15, Req2 174 against 130, 16 boxes each), and
-        gives Req1 1.001197 and Req2 1.501996; unfolded, 0.9 % took Req2 175
-        solves.
+        more than 0.9 % (D-G solves, measured beside another campaign: Req1 33
+        against 15, Req2 174 against 130, 16 boxes each).  Measured alone
+        (-j 1): Req1 1.001197 in 4.3 s (35 solves), Req2 1.501996 in 14.5 s
+        (177 solves); unfolded at 0.1 %, 17.4 s (85) and 81.1 s (238).
     angle_boxes : int
         Number of equal sub-ranges of each angle parameter (a power of two:
         a binary split tree).  Smaller boxes, smaller D-G bounds: on Req1 at

@@ -26,25 +26,49 @@ def _default_sigint():  # in the child, before exec: Python then installs its ow
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-@pytest.mark.slow
-def test_sigint_then_resume(tmp_path):
+def _ignore_sigint():  # as in a job a non-interactive shell starts in the background
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _interrupted(tmp_path, sig, preexec):
+    """A campaign of 4 slow runs sent ``sig`` once its first row is written: ``(cmd, env, out, log)``,
+    after checking that it stopped as interrupted with 1 to 3 rows kept."""
     log = tmp_path / "started.txt"
     env = dict(os.environ, PYTHONPATH=str(HERE), VVBENCH_PLUGINS="vvbench_testplugins",
                VVBENCH_TEST_LOG=str(log), VVBENCH_TEST_SLEEP="0.7")
     out = tmp_path / "c"
     cmd = [sys.executable, "-m", "vvbench.cli", "run", "req1", "-a", "test-slow", "-r", "4", "-j", "1",
            "-o", str(out), "--no-progress"]
-    proc = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
+    proc = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True, preexec_fn=preexec)
     rows = out / "runs.jsonl"
     deadline = time.time() + 60
     while time.time() < deadline and not (rows.exists() and rows.read_text().count("\n") >= 1):
         time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     kept = rows.read_text().count("\n")
     assert 1 <= kept < 4
+    return cmd, env, out, log
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, preexec", [(signal.SIGTERM, _default_sigint), (signal.SIGINT, _ignore_sigint)],
+                         ids=["sigterm", "sigint-ignored-at-start"])
+def test_kill_stops_a_campaign_as_ctrl_c_does(tmp_path, sig, preexec):
+    """``kill -TERM``, and ``kill -INT`` of a campaign started with SIGINT ignored (in the background
+    by a script): the campaign stops as interrupted, its finished rows kept and exported."""
+    import pandas as pd
+
+    _, _, out, _ = _interrupted(tmp_path, sig, preexec)
+    kept = (out / "runs.jsonl").read_text().count("\n")
+    assert len(pd.read_parquet(out / "results.parquet")) == kept
+
+
+@pytest.mark.slow
+def test_sigint_then_resume(tmp_path):
+    cmd, env, out, log = _interrupted(tmp_path, signal.SIGINT, _default_sigint)
     done = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert "4 runs (ok 4)" in done.stdout

@@ -111,6 +111,18 @@ def test_lmi_full_set_req1_below_smac():
 
 
 @pytest.mark.slow
+def test_bnb_bounds_the_full_set_on_one_period():
+    """mu-bnb on Req1's full set folds it by default: its tree is of the folded problem, the fold
+    checked by the harness; the bound closes within its tol (1e-3) of its own lower bound and is
+    not below the worst case known (docs/benchmark.md, section 8)."""
+    r = bounds(MuBnB, "req1")
+    assert r.certificate["kind"] == "folded" and r.certificate["problem"] == "req1@optimal#folded"
+    assert r.certificate["certificate"]["kind"] == "dg-boxes"
+    assert "bounded on one period: req1@optimal#folded (26 parameter channels, 34 unfolded)" in r.messages
+    assert REQ1_90_WORST * (1 - 1e-6) <= r.upper_bound <= (1 + MuBnB().tol) * r.lower_bound * (1 + 1e-9)
+
+
+@pytest.mark.slow
 def test_grid_with_two_workers_certifies_every_member():
     """budget.workers = 2: the second half of the members is covered in a forked worker;
     the family's bounds are those of one process (req1/grid72: 1.000197, 1.001197)."""
@@ -136,7 +148,7 @@ def test_a_tolerance_that_certifies_nothing_is_a_one_line_error(tol):
 
 def test_lmi_bounds_the_box_as_given_without_the_fold():
     """fold=false: no folded problem, and a fold setting that is not a boolean is refused by name.
-    (40 evaluations: a few boxes of the whole circle certified, not all, so no bound.)"""
+    (40 evaluations: not every box of the whole circle certified, so no bound.)"""
     p = vvbench.problem("req1")
     r = MuLMI(fold=False).run(p, Budget(time_limit_s=GUARD_S, max_evaluations=40, seed=5))
     assert not any("one period" in m for m in r.messages), r.messages

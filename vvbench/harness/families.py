@@ -7,7 +7,9 @@ with a time of its own (the only way some analyzers reach every member:
 of campaign holds one row per member; :func:`roll_up` turns the rows of
 every complete set of members into the one row a run of the family would
 have made, so a leaderboard ranks the family, draws its bounds against the
-swept parameter and compares them with the family's runs.
+swept parameter and compares them with the family's runs.  Roll up scored rows: a member's
+upper bound is judged (:func:`vvbench.harness.scoring.flag_unsound`) against every lower bound known
+of that member, which only its own row can meet.
 
 The rules are a family run's (:func:`vvbench.harness.verification.verify`):
 the lower bound is the best verified member's, with its witness naming the
@@ -28,8 +30,10 @@ import pandas as pd
 from vvbench.harness import certificates
 from vvbench.harness.verification import Verdict, best_member_lower_bound, family_upper_bound
 
-#: Column of a rolled-up row: how many member runs it stands for (missing on the other rows).
+#: Columns of a rolled-up row: how many member runs it stands for, and their statuses counted
+#: (``"ok 70, timeout 2"``); missing on the other rows.
 MEMBER_RUNS = "member_runs"
+MEMBER_STATUSES = "member_statuses"
 #: The checkers' verdicts, the one that outweighs the others first.
 _VERDICTS = ("rejected", "error", "timeout", "partial", "accepted")
 _PROVENANCE = ("host", "plugin", "plugin_version", "vvbench_version", "python", "numpy", "machine", "git_commit")
@@ -88,36 +92,54 @@ def _checks(rows) -> tuple[str | None, str | None]:
             json.dumps(seconds, sort_keys=True) if seconds else None)
 
 
+def _value(x):
+    """``x``, or ``None`` for a missing value (``None``, ``NaN``, ``pd.NA``)."""
+    if x is None or x is pd.NA:
+        return None
+    if isinstance(x, float) and math.isnan(x):
+        return None
+    return x
+
+
+def _total(col: pd.Series) -> float:
+    """The sum, missing where one of the members' values is."""
+    return math.nan if col.isna().any() else float(col.sum())
+
+
 def _joined(values) -> str | None:
     vals = sorted({str(v) for v in values if not pd.isna(v)})
     return ", ".join(vals) if vals else None
 
 
-def _family_row(fid: str, members: tuple[str, ...], rows: pd.DataFrame) -> dict:
+def _family_row(fid: str, members: tuple[str, ...], rows: pd.DataFrame, note: str = "") -> dict:
     """The row of family ``fid`` from ``rows``, one per member (in any order)."""
     import vvbench
 
     by_id = {r["problem"]: r for _, r in rows.iterrows()}
     verdict = Verdict()
-    statuses, notes = [], []
+    statuses, notes, counts = [], [], {}
     for key in members:
         r = by_id[key]
-        ok = r["status"] == "ok"
+        status = _value(r["status"]) or "error"
+        counts[status] = counts.get(status, 0) + 1
+        ok = status == "ok"
         if not ok:
-            notes.append(f"member {key}: {r['status']}")
-        verdict.refuted |= r["status"] == "refuted"
-        verified = bool(ok and not pd.isna(r["lower_bound_verified"]) and r["lower_bound_verified"])
-        has_ub = ok and not pd.isna(r["upper_bound"]) and r["upper_bound_status"] != certificates.NONE
+            notes.append(f"member {key}: {status}")
+        verdict.refuted |= status == "refuted"
+        lb, witness = _value(r["lower_bound"]), _value(r["witness"])
+        verified = bool(ok and _value(r["lower_bound_verified"]) and lb is not None and witness)
+        ub_status = _value(r["upper_bound_status"]) or certificates.NONE
+        has_ub = ok and _value(r["upper_bound"]) is not None and ub_status != certificates.NONE
         verdict.members[key] = {
             "fixed": dict(getattr(vvbench.problem(key), "fixed", {}) or {}),
-            "lower_bound": None if pd.isna(r["lower_bound"]) else float(r["lower_bound"]),
+            "lower_bound": None if lb is None else float(lb),
             "lower_bound_verified": verified,
-            "lower_bound_value": None if pd.isna(r["lower_bound_value"]) else float(r["lower_bound_value"]),
-            "witness": json.loads(r["witness"]) if isinstance(r["witness"], str) and r["witness"] else None,
+            "lower_bound_value": None if _value(r["lower_bound_value"]) is None else float(r["lower_bound_value"]),
+            "witness": json.loads(witness) if verified else None,
             "upper_bound": float(r["upper_bound"]) if has_ub else None,
         }
         if has_ub:
-            statuses.append(r["upper_bound_status"])
+            statuses.append(ub_status)
     best_member_lower_bound(verdict)
     ub = family_upper_bound(verdict.members, members)
     first = by_id[members[0]]
@@ -125,11 +147,17 @@ def _family_row(fid: str, members: tuple[str, ...], rows: pd.DataFrame) -> dict:
     certified = sum(s == certificates.CERTIFIED for s in statuses)
     summary = (f"the family's {len(members)} members, each run on its own and shown as the family "
                f"(times and evaluations summed): {certified} of them certified")
+    if verdict.refuted:
+        status = "refuted"
+    elif counts.get("ok"):
+        status = "ok"  # a member that failed leaves the family without an upper bound, not without the others'
+    else:
+        status = "error" if counts.get("error") else max(counts, key=counts.get)
     row = {
         "problem": fid, "analyzer": first["analyzer"], "settings": first["settings"],
         "repetition": int(first["repetition"]), "seed": int(first["seed"]),
-        "status": "refuted" if verdict.refuted else "ok",
-        "message": "\n".join([summary] + notes),
+        "status": status,
+        "message": "\n".join([summary] + ([note] if note else []) + notes),
         "lower_bound": verdict.lower_bound,
         "lower_bound_verified": None if verdict.lower_bound is None
         else bool(verdict.lower_bound_verified) and not verdict.refuted,
@@ -141,14 +169,12 @@ def _family_row(fid: str, members: tuple[str, ...], rows: pd.DataFrame) -> dict:
         "probability_lower": None, "probability_upper": None, "probability_confidence": None,
         "members": json.dumps(verdict.members),
         "evaluations": int(rows["evaluations"].fillna(0).sum()),
-        "wall_s": float(rows["wall_s"].sum()), "cpu_s": float(rows["cpu_s"].sum()),
-        "time_limit_s": float(rows["time_limit_s"].sum()),
-        "max_evaluations": float(rows["max_evaluations"].sum()) if rows["max_evaluations"].notna().all()
-        else math.nan,
+        "wall_s": _total(rows["wall_s"]), "cpu_s": _total(rows["cpu_s"]),
+        "time_limit_s": _total(rows["time_limit_s"]), "max_evaluations": _total(rows["max_evaluations"]),
         "finished_at": rows["finished_at"].max(),
-        MEMBER_RUNS: len(members),
     }
     row.update({c: _joined(rows[c]) for c in _PROVENANCE if c in rows})
+    row[MEMBER_STATUSES] = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
     return row
 
 
@@ -158,7 +184,9 @@ def roll_up(df: pd.DataFrame, family_ids=None) -> pd.DataFrame:
     Parameters
     ----------
     df : pandas.DataFrame
-        Result rows.
+        Result rows, already scored (:func:`vvbench.harness.scoring.flag_unsound`: a member's bound
+        is judged against the lower bounds known of that member, which the family's row no longer
+        shows).
     family_ids : iterable of str, optional
         The families to look for (default: every family of the catalog, :func:`vvbench.problem_ids`).
 
@@ -167,25 +195,31 @@ def roll_up(df: pd.DataFrame, family_ids=None) -> pd.DataFrame:
     pandas.DataFrame
         The rows not rolled up, then one row per family x analyzer x settings x repetition whose
         every member has a row (with no probability: a family's probability is not its members'),
-        with the column :data:`MEMBER_RUNS` (the number of member rows it replaces; missing on the
-        other rows).  A set of members with one missing stays as it is.
+        with the columns :data:`MEMBER_RUNS` and :data:`MEMBER_STATUSES` (missing on the other
+        rows).  Where a member has two rows of one run (two campaigns read together), the later
+        one counts, and the message says so.  A set with a member missing stays as it is.
     """
+    from vvbench.harness.store import frame
+
     if df.empty:
         return df
     families = _families(df["problem"].unique(), family_ids)
     if not families:
         return df
-    used, rows = set(), []
+    used, rows, counts = set(), [], []
     for fid, members in families.items():
         mine = df[df["problem"].isin(members)]
         for _, g in mine.groupby(["analyzer", "settings", "repetition"], sort=True):
-            if g["problem"].nunique() != len(members) or len(g) != len(members):
+            if g["problem"].nunique() != len(members) or g["probability_lower"].notna().any():
                 continue
-            if g["probability_lower"].notna().any():
-                continue
-            rows.append(_family_row(fid, members, g))
+            latest = g.sort_values("finished_at", na_position="first").groupby("problem").tail(1)
+            extra = len(g) - len(latest)
+            note = f"{extra} member rows of a run met twice: the later of each kept" if extra else ""
+            row = _family_row(fid, members, latest, note)
+            counts.append((len(members), row.pop(MEMBER_STATUSES)))
+            rows.append(row)
             used.update(g.index)
     if not rows:
         return df
-    rest = df.drop(index=list(used))
-    return pd.concat([rest, pd.DataFrame(rows)], ignore_index=True)
+    new = frame(rows).assign(**{MEMBER_RUNS: [n for n, _ in counts], MEMBER_STATUSES: [t for _, t in counts]})
+    return pd.concat([df.drop(index=list(used)), new], ignore_index=True)

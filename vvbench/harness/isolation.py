@@ -314,6 +314,7 @@ def _child_setup(log_fd):  # pragma: no cover - child side
     _one_blas_thread()
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the harness's handler: a run is killed, not interrupted
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()

@@ -60,13 +60,13 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
     missing = [c for c in COLUMNS if c not in df.columns]
     if missing:  # rows of an older vvbench: what they lack is shown empty, and said so
         df = frame(df.to_dict("records"))
-    runs = len(df)
-    df = roll_up(df)
     best_known = load_best_known(baselines)
     paper = load_paper(baselines)
     registry = registry or default_registry()
     defaults = _installed_defaults(registry) if defaults is None else defaults
-    df = flag_unsound(df, best_known)
+    runs = len(df)
+    # members' bounds judged on their own rows first: a family's row meets only its members' lower bounds
+    df = flag_unsound(roll_up(flag_unsound(df, best_known)), best_known)
     table = ranking(df, best_known, defaults)
     df = df.assign(analyzer_name=df["analyzer"], analyzer=method_labels(df, defaults))
     best = best_lower_bounds(df, best_known)

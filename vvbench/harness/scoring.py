@@ -201,6 +201,8 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None, defaults: dict | N
     for (pid, name), g in df.groupby(["problem", "analyzer"], sort=True):
         # a family's row rolled up from its members' runs (vvbench.harness.families) says so
         rolled = int(g["member_runs"].fillna(0).sum()) if "member_runs" in g else 0
+        if rolled:
+            rolled_text = f" (of {rolled} member runs: {'; '.join(g['member_statuses'].dropna())})"
         lb = g["_lb"].max()
         ub = g["_ub"].min()
         claimed = g["_claimed"].min()
@@ -212,7 +214,7 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None, defaults: dict | N
             "runs": len(g),
             "ok": int((g["status"] == "ok").sum()),
             "statuses": ", ".join(f"{k} {v}" for k, v in g["status"].value_counts().sort_index().items())
-            + (f" (of {rolled} member runs)" if rolled else ""),
+            + (rolled_text if rolled else ""),
             "lower_bound": lb,
             "gap": (ref - lb) / abs(ref) if ref and not pd.isna(lb) else np.nan,
             "upper_bound": ub,
