@@ -307,13 +307,16 @@ def test_the_committed_storage_campaign_is_certified_again_above_its_lower_bound
     assert row["upper_bound"] >= exact
 
 
-def test_the_committed_storage_grid_certifies_every_member_run_within_the_member_target():
-    """results/h2-dissipation-grid72 (route=dissipation on members of req3/grid72@optimal, each its
-    own run of 300 s, ``-j 1``; all 72 members): dgcheck accepts every member's certificate again, from the problem alone; each bound is at least its witness's H2
+@pytest.mark.parametrize("campaign, family", [("h2-dissipation-grid72", "req3/grid72@optimal"),
+                                              ("h2-dissipation-grid72-initial", "req3/grid72@initial")])
+def test_the_committed_storage_grid_certifies_every_member_run_within_the_member_target(campaign, family):
+    """results/h2-dissipation-grid72 and -initial (route=dissipation on the members of req3/grid72 of
+    each controller, each its own run of 300 s, ``-j 1``; all 72 members): dgcheck accepts every
+    member's certificate again, from the problem alone; each bound is at least its witness's H2
     norm, re-evaluated here (Gramian), and within the member target's 2 % of it; and each run
     ended within its 300 s."""
-    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / "h2-dissipation-grid72" / "results.parquet")
-    members = set(vvbench.problem("req3/grid72@optimal").member_ids)
+    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / campaign / "results.parquet")
+    members = set(vvbench.problem(family).member_ids)
     assert set(df["problem"]) == members and df["problem"].is_unique
     for _, row in df.iterrows():
         p = vvbench.problem(row["problem"])
