@@ -52,9 +52,18 @@ def test_matches_python_control(method):
     rng = np.random.default_rng(5)
     A, B, C, D = random_modal(rng, modes=6, reals=3, p=3, m=2, zeta=0.05, feedthrough=True)
     ref = np.moveaxis(control.ss(A, B, C, D).horner(1j * W), -1, 0)
-    # two backward-stable evaluations (LU here, Hessenberg in SLICOT tb05ad): they agree to
-    # eps * cond(jwI - A), below 1e-12 for damping 0.05
-    np.testing.assert_allclose(freqresp(A, B, C, D, W, method=method), ref, rtol=1e-12, atol=0)
+    H = freqresp(A, B, C, D, W, method=method)
+    # Two backward-stable evaluations (LU here, Hessenberg in SLICOT tb05ad): each X = (jwI - A)^-1 B
+    # is within about eps * cond(jwI - A) * ||X|| of the truth, so each H = C X + D within that
+    # times ||C|| (Higham, "Accuracy and Stability of Numerical Algorithms", 2nd ed., 2002,
+    # sec. 7.1), and the two within twice it; 4 leaves a factor 2 for the constants (measured
+    # here: 0.18 of the first-order bound, its largest part eps * cond = 3.8e-12 at damping 0.05).
+    eps, n = np.finfo(float).eps, A.shape[0]
+    for k, w in enumerate(W):
+        R = 1j * w * np.eye(n) - A
+        X = np.linalg.solve(R, B)
+        bound = 4 * eps * np.linalg.cond(R) * np.linalg.norm(C, 2) * np.linalg.norm(X, 2)
+        assert np.linalg.norm(H[k] - ref[k], 2) <= bound, (w, np.linalg.norm(H[k] - ref[k], 2), bound)
 
 
 def test_batch_equals_single_and_shapes():
