@@ -43,12 +43,10 @@ def _families(problem_ids, family_ids=None) -> dict[str, tuple[str, ...]]:
     """``{family id: member ids}`` of the families some of whose members are among ``problem_ids``."""
     import vvbench
 
-    if family_ids is None:
-        family_ids = [pid for pid in vvbench.problem_ids() if vvbench.problem(pid).is_family]
     ids = set(problem_ids)
     out = {}
-    for fid in family_ids:
-        members = vvbench.problem(fid).member_ids
+    for fid in vvbench.problem_ids() if family_ids is None else family_ids:
+        members = vvbench.problem(fid).member_ids  # () for a problem that is not a family
         if ids.intersection(members):
             out[fid] = tuple(members)
     return out

@@ -220,13 +220,17 @@ def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = Non
 LONG_LABEL = 45
 
 
+def _long_labels(ax) -> bool:
+    """Whether a label of ``ax``'s legend is longer than :data:`LONG_LABEL`."""
+    return max((len(t) for t in ax.get_legend_handles_labels()[1]), default=0) >= LONG_LABEL
+
+
 def _legend_below(fig, ax):
     """The legend of ``ax`` under everything else of ``fig`` (the constrained layout makes room for
     it below the axis label), in two columns unless a label is long."""
     handles, labels = ax.get_legend_handles_labels()
-    longest = max((len(t) for t in labels), default=0)
     fig.set_layout_engine("constrained")
-    fig.legend(handles, labels, fontsize=7, ncol=2 if longest < LONG_LABEL else 1, loc="outside lower center",
+    fig.legend(handles, labels, fontsize=7, ncol=1 if _long_labels(ax) else 2, loc="outside lower center",
                frameon=False)
 
 
@@ -316,7 +320,7 @@ def time_vs_tightness(ranking: pd.DataFrame, path: Path, title: str | None = Non
     ax.set_xlabel("median wall time per run [s]")
     ax.set_ylabel("bound / best verified worst case")
     ax.grid(alpha=0.3, which="both")
-    if max((len(t) for t in ax.get_legend_handles_labels()[1]), default=0) < LONG_LABEL:
+    if not _long_labels(ax):
         ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))  # beside the points, not on them
         fig.tight_layout()
     else:  # beside, long labels leave the axes too narrow for their tick labels

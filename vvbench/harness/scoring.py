@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from vvbench.harness import certificates
+from vvbench.harness.families import MEMBER_RUNS, MEMBER_STATUSES
 from vvbench.harness.verification import REL_TOL
 
 
@@ -200,9 +201,8 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None, defaults: dict | N
     lines = []
     for (pid, name), g in df.groupby(["problem", "analyzer"], sort=True):
         # a family's row rolled up from its members' runs (vvbench.harness.families) says so
-        rolled = int(g["member_runs"].fillna(0).sum()) if "member_runs" in g else 0
-        if rolled:
-            rolled_text = f" (of {rolled} member runs: {'; '.join(g['member_statuses'].dropna())})"
+        rolled = int(g[MEMBER_RUNS].fillna(0).sum()) if MEMBER_RUNS in g else 0
+        members_text = f" (of {rolled} member runs: {'; '.join(g[MEMBER_STATUSES].dropna())})" if rolled else ""
         lb = g["_lb"].max()
         ub = g["_ub"].min()
         claimed = g["_claimed"].min()
@@ -214,7 +214,7 @@ def ranking(df: pd.DataFrame, best_known: dict | None = None, defaults: dict | N
             "runs": len(g),
             "ok": int((g["status"] == "ok").sum()),
             "statuses": ", ".join(f"{k} {v}" for k, v in g["status"].value_counts().sort_index().items())
-            + (rolled_text if rolled else ""),
+            + members_text,
             "lower_bound": lb,
             "gap": (ref - lb) / abs(ref) if ref and not pd.isna(lb) else np.nan,
             "upper_bound": ub,
