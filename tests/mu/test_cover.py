@@ -54,3 +54,20 @@ def test_a_tight_target_needs_more_solves_than_a_loose_one():
 def test_a_band_that_is_not_an_interval_is_a_one_line_error(band):
     with pytest.raises(ValueError, match=r"band must satisfy 0 <= wmin < wmax .*got"):
         cover_band(Sweeper(ResonantToy().lft), band, 10.0)
+
+
+def test_stop_above_ends_a_cover_at_the_first_frequency_above_the_target():
+    """Below the resonance's peak (5.0063) no cover is complete at the target; ``stop_above`` stops
+    the walk where the local bound first exceeds it and records that bound, spending fewer solves
+    than the walk that goes on at the local bounds (which here runs out of its 300 solves)."""
+    toy = ResonantToy()
+    target = 0.9 * _truth()
+    on = cover_band(Sweeper(toy.lft), toy.band, target, max_solves=300)
+    stopped = cover_band(Sweeper(toy.lft), toy.band, target, max_solves=300, stop_above=True)
+    # without it the walk goes on at local bounds above the target
+    assert math.isnan(on.above) and max(iv.value for iv in on.intervals) > target
+    assert not stopped.complete and stopped.value == math.inf
+    assert stopped.above > target and "exceeds the target" in stopped.message
+    assert stopped.solves < on.solves
+    # every interval kept lies below the target, as a proof's must
+    assert stopped.intervals and all(iv.value <= target for iv in stopped.intervals)

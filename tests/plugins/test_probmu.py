@@ -226,8 +226,9 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
 def test_req2_loop2_inside_the_paper_interval(loop2_run):
     """docs/benchmark.md, section 8 (STOWAT): loop 2 of the initial gains on [11, 12] rad/s in [0.5 %, 3.7 %].
 
-    Measured at 12 000 evaluations (one process, on the folded realization): [0.751 %, 3.015 %]
-    (11 752 exact points, 252 D-G solves); on the whole circle folded inside the run, as before,
+    Measured at 12 000 evaluations (one process, on the folded realization): [0.751 %, 3.021 %]
+    (11 778 exact points, 234 D-G solves; [0.751 %, 3.015 %] with 252 solves when a band cover
+    went on past a frequency above the bound, within 8 solves); on the whole circle folded inside the run, as before,
     [0.916 %, 3.088 %] (11 726 points, 283 solves), and at 6 000 [0.525 %, 3.223 %].  At equal
     evaluations the folded realization is not tighter: it makes each solve cheaper, not fewer."""
     _, r = loop2_run

@@ -94,6 +94,8 @@ class Cover:
     solves: int = 0
     reused: int = 0
     message: str = ""
+    #: where a cover with ``stop_above`` stopped: the local bound that exceeded the target (else nan)
+    above: float = math.nan
 
     @property
     def value(self) -> float:
@@ -318,7 +320,8 @@ class Sweeper:
 
 def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf,
                hints=(), on_excess=None, max_failures: int | None = None,
-               max_solves: int | None = None, frequency: bool | str = False) -> Cover:
+               max_solves: int | None = None, frequency: bool | str = False,
+               stop_above: bool = False) -> Cover:
     """Cover ``band`` with certified intervals of value ``max(target, local bound)``.
 
     Parameters
@@ -363,6 +366,14 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         ``"fallback"``: the pointwise walk first (within ``max_solves``);
         if it stops incomplete, the parts of the band it left uncovered by
         frequency-parameter intervals, within ``max_solves`` more solves.
+    stop_above : bool
+        Give up (incomplete) at the first frequency whose local bound, the
+        best of its solves, exceeds the target, and record that bound in
+        :attr:`Cover.above`.  For a caller that needs the target on the whole
+        band (a proof that a box satisfies a requirement), the rest of the
+        walk cannot help: no interval through that frequency certifies less
+        than its D-G bound there.  Without it the walk goes on at the local
+        bound (the cover's value then bounds the worst-case gain).
 
     Notes
     -----
@@ -432,6 +443,8 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
                 break
         if best is None:
             return f"D-G kernel found no usable bound at {w:.9g} rad/s ({'; '.join(tried)})"
+        if stop_above and best.value > state["target"]:
+            raise _Above(w, best.value)
         return best
 
 
@@ -460,12 +473,21 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
     except _OutOfTime:
         out.message = "deadline: no time left for another D-G solve"
         return out
+    except _Above as exc:
+        w, out.above = exc.args
+        out.complete = False
+        out.message = f"the local bound {out.above:.9g} at {w:.9g} rad/s exceeds the target {state['target']:.9g}"
+        return out
     finally:
         sweeper.deadline = math.inf  # the guard belongs to this cover only
 
 
 class _OutOfTime(Exception):
     """A D-G solve (not interruptible) would end after the deadline."""
+
+
+class _Above(Exception):
+    """``(w, value)``: the local bound at ``w`` exceeds the target of a cover with ``stop_above``."""
 
 
 def _walk(out, step, wmin, wmax, width, state, deadline):

@@ -57,7 +57,11 @@ Good proof
     stable point of the box.  A band bound is inherited too: a box whose
     stability failed keeps it when split.  A cover that needs more than
     :attr:`ProbMu.band_solves` solves gives up (the box is split: its parts
-    lie further from the bound).
+    lie further from the bound), and so does one that meets a frequency
+    whose local D-G bound exceeds the bound (``stop_above`` of
+    :func:`vvbench.mu.cover_band`); its parts then wait, as after a failed
+    solve at the peak, until their points lie that far below the bound
+    (the excess shrunk with the box).
 
 Bad proof (sufficient)
     At a frequency ``w0`` in the band, a certified worst-case gain bound
@@ -181,8 +185,14 @@ class ProbMu(Analyzer):
         usable D-G bound at low frequency).
     band_solves : int
         D-G solves a band cover of a box may take before the box is split
-        instead (successful covers took 1 to 4 on Req2 loop 2; one that
-        failed took 139).
+        instead.  Successful covers took 1 to 4 on Req2 loop 2's band
+        ``[11, 12]`` rad/s (one that failed took 139), 19 to 32 on the whole
+        band ``[0, 12]`` of ``req2@optimal``, where a cover crosses the
+        flexible modes.  Measured at 300 s (two workers, one run each):
+        ``req2@optimal`` reached ``[0 %, 24.2 %]`` with 8, ``[0 %, 17.3 %]``
+        with 16, ``[0 %, 3.42 %]`` with 32, ``[0 %, 5.08 %]`` with 48 and 96;
+        loop 2 ``[1.752 %, 2.679 %]`` with 8 and ``[1.772 %, 2.665 %]`` with
+        32 (a failed cover there costs more, but is rare).
     stability_level : float
         The mu level a stability cover certifies (any level below 1 proves it).
     band_frequency : bool
@@ -219,7 +229,7 @@ class ProbMu(Analyzer):
                    "the inverse; guaranteed P(violation) interval")
 
     def __init__(self, target_width: float = 0.005, fold: bool = True, marginals: dict | None = None,
-                 points_per_box: int = 12, angle_boxes: int = 8, band_solves: int = 8,
+                 points_per_box: int = 12, angle_boxes: int = 8, band_solves: int = 32,
                  stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False,
                  bad_cover: int = 0):
         self.target_width = target_width

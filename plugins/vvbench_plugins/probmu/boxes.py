@@ -27,8 +27,9 @@ class ProbBox(Box):
     stable : bool
         No closed-loop pole crosses the imaginary axis over the box.
     excess_good, excess_bad : float
-        How far the last single-frequency D-G bound of an ancestor was above
-        its points' worst value (good) or the inverse's bound above its
+        How far the last single-frequency D-G bound of an ancestor (at its
+        worst point's peak, or where its band cover stopped above the bound)
+        was above its points' worst value (good) or the inverse's bound above its
         points' (bad), shrunk by each split since: a proof is attempted when
         the box's own points plus that excess would pass.
     band_proof, stab_proof, bad_proof : int or None

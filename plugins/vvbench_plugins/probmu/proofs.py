@@ -159,11 +159,15 @@ class Prover:
             except (ValueError, np.linalg.LinAlgError):
                 pass
         t0 = time.monotonic()
+        # stopped at the first frequency above the bound: the rest of the band cannot make it a proof
+        # (on req2@optimal, 100 s, a quarter of the covers' solves came after it)
         cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints, max_failures=2,
                            max_solves=self.cfg.band_solves,
-                           frequency="fallback" if self.cfg.band_frequency else False)
+                           frequency="fallback" if self.cfg.band_frequency else False, stop_above=True)
         self._timed(t0, cover.solves)
         box.hints = [iv.certificate for iv in cover.intervals][-8:]
+        if math.isfinite(cover.above):  # as for the solve at the peak: the parts wait until they are nearer
+            box.excess_good = max(box.excess_good, cover.above - top)
         if not (cover.complete and cover.value <= p.bound):
             return False
         box.band_proof = self._proof("band", box, DGIntervals.from_intervals(p.band, cover.intervals,
