@@ -80,8 +80,9 @@ VALUE_RTOL = 1e-7
 #: Points evaluated per decided box (its centre first) and in all.
 POINTS_PER_BOX, MAX_POINTS = 2, 64
 #: Proofs of good boxes re-verified without ``full``: all of them up to this many, else a seeded
-#: sample of this many (measured on Req2 loop 2: 144 proofs, most of one interval, in 7.4 s).
-GOOD_PROOFS_CHECKED = 1000
+#: sample of this many.  Measured on Req2 loop 2's run of 300 s (two workers): all its 2847 proofs
+#: (998 of good boxes, most of one interval) in 13.6 s, so a run of that length is checked whole.
+GOOD_PROOFS_CHECKED = 4000
 
 Rejected = CertificateRejected
 
