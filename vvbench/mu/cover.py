@@ -368,7 +368,8 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         frequency-parameter intervals, within ``max_solves`` more solves.
     stop_above : bool
         Give up (incomplete) at the first frequency whose local bound, the
-        best of its solves, exceeds the target, and record that bound in
+        solve of the box itself (not of an inflated box), exceeds the
+        target, and record that bound in
         :attr:`Cover.above`.  For a caller that needs the target on the whole
         band (a proof that a box satisfies a requirement), the rest of the
         walk cannot help: no interval through that frequency certifies less
@@ -403,7 +404,7 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         if iv is not None:
             out.reused += 1
             return iv
-        best, tried = None, []
+        best, tried, own = None, [], None  # own: the interval of the ladder's last rung (the box itself)
         ladder = (_inflations(state["inflation"]) if sweeper.kind == "gain"
                   else [x for x in STABILITY_INFLATIONS if x <= state["inflation"]])
         for k in ladder:
@@ -435,6 +436,8 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
                 continue
             if best is None or iv.value < best.value:
                 best = iv
+            if k == ladder[-1]:
+                own = iv
             if c.value <= state["target"]:
                 if sweeper.kind == "mu":  # next time one rung higher: the widest intervals
                     state["inflation"] = max([x for x in STABILITY_INFLATIONS if x <= 1.3 * k] or [k])
@@ -443,8 +446,10 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
                 break
         if best is None:
             return f"D-G kernel found no usable bound at {w:.9g} rad/s ({'; '.join(tried)})"
-        if stop_above and best.value > state["target"]:
-            raise _Above(w, best.value)
+        # only the box's own solve shows the local bound: an inflated rung's may exceed the target where
+        # the box's would not (the ladder can give up before reaching it)
+        if stop_above and own is not None and own.value > state["target"]:
+            raise _Above(w, own.value)
         return best
 
 
@@ -475,7 +480,6 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         return out
     except _Above as exc:
         w, out.above = exc.args
-        out.complete = False
         out.message = f"the local bound {out.above:.9g} at {w:.9g} rad/s exceeds the target {state['target']:.9g}"
         return out
     finally:
