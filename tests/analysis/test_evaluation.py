@@ -68,6 +68,22 @@ def test_values_equal_the_pole_started_kernel_and_problem_hinfnorm(req2_samples)
     np.testing.assert_allclose(vals, peaks, rtol=1e-12)  # one path: the same numbers
 
 
+def test_uncertified_values_are_lower_bounds_that_reproduce_at_their_frequency(req2_samples):
+    """``certified=False``: each value is the gain at its frequency (the witness reproduces it),
+    so at most the certified band norm; on these req2 samples the modal sweep finds the peak
+    itself (agreement to the certificate, the method's documented measurement)."""
+    p, d, vals, _ = req2_samples
+    ev = Evaluator(p, certified=False)
+    low, freqs = ev(d)
+    assert ev.evaluations == len(d)
+    assert np.all(low <= vals * (1 + 1e-12))
+    for point, v, w in zip(p.denormalize(d), low, freqs):
+        assert p.value(point, frequency=w) == pytest.approx(v, rel=1e-12)
+    np.testing.assert_allclose(low, vals, rtol=CERT)
+    with pytest.raises(ValueError, match="certified must be true or false, got 'no'"):
+        Evaluator(p, certified="no")
+
+
 class Toy:
     """``1 / (s + c)``, ``c`` in [-0.5, 1.5]: band norm ``1 / c`` at w = 0, unstable for ``c < 0``."""
 

@@ -284,3 +284,36 @@ def test_unstable_systems_give_inf_on_request():
 def test_option_errors(kw, match):
     with pytest.raises(ValueError, match=match):
         hinf_norm(*second_order(1.0, 0.1), **kw)
+
+
+# ------------------------------------------------------------ the uncertified modal value
+@pytest.mark.parametrize("band", [(0.0, 2.0), (0.0, 12.0), (3.0, 30.0)])
+def test_modal_method_is_a_lower_bound_exact_at_its_frequency(band):
+    """``method="modal"`` returns the gain at a frequency of the band: at most the certified
+    norm (which is at least the true one), and reproduced there as the harness re-checks it."""
+    for A, B, C, D in CASES:
+        Ab, Bb, Cb, Db = (X[None] for X in (A, B, C, D))
+        cert, _ = hinf_norm_batch(Ab, Bb, Cb, Db, band=band, tol=TOL)
+        peak, w = hinf_norm_batch(Ab, Bb, Cb, Db, band=band, method="modal")
+        assert band[0] <= w[0] <= band[1]
+        assert peak[0] <= cert[0] * (1 + 1e-12)
+        _recheck(A, B, C, D, peak[0], w[0])
+
+
+def test_modal_method_on_benchmark_samples_and_unbounded_bands():
+    """On the closed loops of the narrow-band problem the modal sweep finds the certified peak
+    (as measured when the method was introduced: the Hamiltonian test then finds no higher
+    crossing, so both return the same evaluation); on an unbounded band the method is the
+    certified one."""
+    import vvbench
+
+    p = vvbench.problem("req2:loop2:band=11-12@initial")
+    d = np.random.default_rng(5).uniform(-1, 1, (24, len(p.parameters)))
+    A, B, C, D = p.lft.statespace_batch(d)
+    cert, _ = hinf_norm_batch(A, B, C, D, band=p.band, unstable="inf")
+    peak, _ = hinf_norm_batch(A, B, C, D, band=p.band, unstable="inf", method="modal")
+    np.testing.assert_allclose(peak, cert, rtol=CERT)
+    sys = [random_modal(np.random.default_rng(7), modes=4, reals=2, p=2, m=2) for _ in range(3)]
+    A, B, C, D = (np.stack(x) for x in zip(*sys))
+    np.testing.assert_array_equal(hinf_norm_batch(A, B, C, D, method="modal")[0],
+                                  hinf_norm_batch(A, B, C, D)[0])

@@ -16,10 +16,10 @@ from vvbench_plugins.probmu.splitting import bad_split
 
 from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGainToy
 
-# Runs are bounded by evaluations (exact points and D-G solves): what they reach does not depend on
+# Runs are bounded by evaluations (sampled points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
 GUARD_S = 3600.0
-#: The loop-2 run: 12 000 evaluations (exact points and D-G solves), about 330 s on one loaded core.
+#: The loop-2 run: 12 000 evaluations (sampled points and D-G solves), about 95 s on a loaded core.
 LOOP2_EVALUATIONS = 12_000
 
 
@@ -136,6 +136,18 @@ def test_bad_cover_setting_is_checked(value):
         ProbMu(bad_cover=value)
 
 
+def test_certified_points_setting_is_checked_and_gives_the_same_run_on_a_toy():
+    """The points' values only guide the search: on the toy, whose peak the modal sweep finds
+    exactly, certified and modal points make the same boxes (bit for bit the same values)."""
+    with pytest.raises(ValueError, match="certified_points must be true or false, got 1"):
+        ProbMu(certified_points=1)
+    toy = BiproperToy(2.0)
+    runs = [ProbMu(target_width=1e-4, certified_points=c).run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=200,
+                                                                         seed=1)) for c in (True, False)]
+    assert runs[0].certificate["boxes"] == runs[1].certificate["boxes"]
+    assert "certified points" in runs[0].messages[2] and "modal points" in runs[1].messages[2]
+
+
 @pytest.mark.parametrize("high, stable", [(0.8, True), (1.2, False)])
 def test_stability_cover_proves_exactly_the_robustly_stable_boxes(high, stable):
     """The pole ``k - 1`` of the feedback toy: robustly stable on ``[-0.5, high]`` iff ``high < 1``.
@@ -227,7 +239,7 @@ def test_req2_loop2_inside_the_paper_interval(loop2_run):
     """docs/benchmark.md, section 8 (STOWAT): loop 2 of the initial gains on [11, 12] rad/s in [0.5 %, 3.7 %].
 
     Measured at 12 000 evaluations (one process, on the folded realization): [0.751 %, 3.021 %]
-    (11 778 exact points, 234 D-G solves; [0.751 %, 3.015 %] with 252 solves when a band cover
+    (11 778 points, 234 D-G solves; [0.751 %, 3.015 %] with 252 solves when a band cover
     went on past a frequency above the bound, within 8 solves); on the whole circle folded inside the run, as before,
     [0.916 %, 3.088 %] (11 726 points, 283 solves), and at 6 000 [0.525 %, 3.223 %].  At equal
     evaluations the folded realization is not tighter: it makes each solve cheaper, not fewer."""

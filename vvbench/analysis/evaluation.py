@@ -8,7 +8,10 @@ requirement the Gramian norm (Zhou, Doyle and Glover, *Robust and Optimal
 Control*, 1996, sec. 4.6; :func:`vvbench.numerics.h2_norm`).  Both are exact
 (the band norm to its certificate ``[peak, (1 + 2 tol) peak]``), so the worst
 value an analyzer finds with them is a lower bound of the worst case that the
-harness can re-evaluate at its witness.
+harness can re-evaluate at its witness.  An evaluator that is not
+``certified`` gives, for H-infinity, the gain at the modal sweep's best
+frequency: still a lower bound of the worst case at its witness, but not
+certified as the point's band norm.
 """
 
 from __future__ import annotations
@@ -31,6 +34,14 @@ class Evaluator:
         Has ``lft`` (with ``statespace_batch``), ``norm`` (``"hinf"`` or
         ``"h2"``) and, for ``"hinf"``, ``band``: a :class:`vvbench.Problem` or
         any object with these.
+    certified : bool
+        ``True`` (default): the band norm certified to ``[peak, (1 + 2 tol)
+        peak]`` (the Hamiltonian iteration).  ``False``: the modal sweep's
+        value alone (:func:`vvbench.numerics.hinf_norm_batch` with
+        ``method="modal"``), the gain at a frequency of the band, so a lower
+        bound of the band norm, exact where it was evaluated but not
+        certified as the peak, at about a third of the cost: for a search
+        whose sampled values only guide it.  H2 values are exact either way.
 
     Attributes
     ----------
@@ -46,9 +57,12 @@ class Evaluator:
     True
     """
 
-    def __init__(self, problem):
+    def __init__(self, problem, certified: bool = True):
         if problem.norm not in ("hinf", "h2"):
             raise ValueError(f"an Evaluator needs an 'hinf' or 'h2' requirement, got norm {problem.norm!r}")
+        if not isinstance(certified, bool):
+            raise ValueError(f"certified must be true or false, got {certified!r}")
+        self.method = "hamiltonian" if certified else "modal"
         # A normalized point's columns are the LFR's parameters in its order; a method that maps
         # physical values through ``problem.parameters`` relies on the same order.
         names = [p.name for p in getattr(problem, "parameters", None) or ()]
@@ -72,7 +86,7 @@ class Evaluator:
         A, B, C, D = self.lft.statespace_batch(d)
         self.evaluations += len(d)
         if self.problem.norm == "hinf":
-            return hinf_norm_batch(A, B, C, D, band=self.problem.band, unstable="inf")
+            return hinf_norm_batch(A, B, C, D, band=self.problem.band, unstable="inf", method=self.method)
         vals = np.full(len(d), np.inf)
         stable = np.linalg.eigvals(A).real.max(axis=1) < 0
         for k in np.flatnonzero(stable):

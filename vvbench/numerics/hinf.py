@@ -60,6 +60,19 @@ it is both faster (about 5-6 ms against 13-22 ms for the sweep, whose 280-point
 grid of 40x40 solves costs more than the three or four 80x80 eigenvalue
 problems) and certified; the sweep agreed with it to 1e-11 on 200 such systems.
 
+``"modal"``
+    The modal start below and nothing more: the best frequency of the modal
+    sweep, its gain re-evaluated with the backward-stable solve.  That value
+    is the gain at a frequency of the band, so a lower bound of the band
+    norm, exact to rounding where it is evaluated; that it is the peak is
+    not certified (no Hamiltonian test).  For the points of a search whose
+    values only guide it (a branch and bound's sampled points): on 520
+    closed loops of ``req2:loop2:band=11-12@initial`` (39 states, the band
+    ``[11, 12]`` rad/s) it agreed with the certified value to the last bit
+    at 0.29 of its cost (0.48 against 1.65 ms a point, a loaded 2-core
+    machine).  On an unbounded band, where ``V`` is singular, or from a
+    given ``start_w``, the certified Hamiltonian value is returned instead.
+
 The returned frequency is the one where ``sigma_max(H(jw))`` was evaluated to
 give the returned peak: re-evaluating it reproduces the peak to rounding.
 """
@@ -83,7 +96,7 @@ _R_RCOND_MIN = 1e-8
 #: Golden ratio conjugate.
 _INVPHI = (np.sqrt(5.0) - 1.0) / 2.0
 
-METHODS = ("hamiltonian", "sweep")
+METHODS = ("hamiltonian", "sweep", "modal")
 STARTS = ("modal", "poles")
 
 
@@ -103,7 +116,7 @@ def hinf_norm(A, B=None, C=None, D=None, band=(0.0, np.inf), tol=1e-9,
     tol : float
         Relative tolerance: the true band norm lies in
         ``[peak, (1 + 2 tol) peak]`` (``method="hamiltonian"``).
-    method : {"hamiltonian", "sweep"}
+    method : {"hamiltonian", "sweep", "modal"}
         See the module docstring.
     start : {"modal", "poles"}
         Where the Hamiltonian iteration starts (module docstring); ``"modal"``
@@ -206,12 +219,12 @@ def _hinf(A, B, C, D, band, tol, method, start="modal", unstable="raise", start_
         raise ValueError(f"unstable must be 'raise' or 'inf', got {unstable!r}")
     if not 0 < tol < 1:
         raise ValueError(f"tol must be in (0, 1), got {tol!r}")
-    if start_w is not None and method == "hamiltonian":
+    if start_w is not None and method in ("hamiltonian", "modal"):
         w0 = np.asarray(start_w, dtype=float).reshape(-1)
         if w0.shape != (A.shape[0],) or np.any(~np.isfinite(w0)) or np.any((w0 < wmin) | (w0 > wmax)):
             raise ValueError(f"start_w must hold one finite frequency in the band per system, got {start_w!r}")
-    modal = (method == "hamiltonian" and start == "modal" and start_w is None
-             and np.isfinite(wmax) and A.shape[-1] > 0)
+    modal = (method in ("hamiltonian", "modal") and (start == "modal" or method == "modal")
+             and start_w is None and np.isfinite(wmax) and A.shape[-1] > 0)
     # the modal start needs the eigenvectors; its eigenvalues are also the stability test
     lam, V = np.linalg.eig(A) if modal else (None, None)
     poles = require_stable(A, poles=lam, unstable=unstable)
@@ -231,6 +244,11 @@ def _hinf(A, B, C, D, band, tol, method, start="modal", unstable="raise", start_
             start_w = modal_start(B, C, D, poles, V, wmin, wmax)
         except np.linalg.LinAlgError:  # a defective A (singular V): the pole frequencies instead
             start_w = None
+        if start_w is not None and method == "modal":  # the gain there, not certified as the peak
+            peak[ok], w[ok] = _start_from(A, B, C, D, poles, start_w, wmin, wmax)
+            return peak, w
+    if method == "modal":  # no modal sweep here (an unbounded band, a defective A): certified
+        method = "hamiltonian"
     if start_w is not None and method == "hamiltonian":
         p0, w0 = _start_from(A, B, C, D, poles, start_w, wmin, wmax)
         peak[ok], w[ok] = _bruinsma_steinbuch(A, B, C, D, p0, w0, wmin, wmax, tol)

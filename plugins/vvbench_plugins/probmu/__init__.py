@@ -92,7 +92,7 @@ Bad cover (several frequencies)
     queue in place of the box's halves.
 
 Branching: the undecided box carrying the most probability first, split at
-its midpoint along the axis along which the exact values of its points
+its midpoint along the axis along which the values of its points
 (its own and those its parent had inside it) vary most, by least squares
 in the box's normalized coordinates (:attr:`ProbMu.split`; on Req2 loop 2
 that finds w1, theta and JByy: mB, JBxx, JBzz and w2 have no effect on
@@ -177,8 +177,19 @@ class ProbMu(Analyzer):
         (:attr:`vvbench.lft.Distribution.label`), and ``montecarlo`` given
         the same ``marginals`` samples the same distribution.
     points_per_box : int
-        Random points evaluated exactly per box, besides its centre (the
-        parent's points in it are kept).
+        Random points evaluated per box, besides its centre (the parent's
+        points in it are kept).
+    certified_points : bool
+        Evaluate the points with the certified band norm (the Hamiltonian
+        test of :class:`vvbench.analysis.Evaluator`).  Off by default: a
+        point's value is then the gain at the modal sweep's best frequency
+        (``Evaluator(certified=False)``), a lower bound of its band norm,
+        exact where evaluated.  The points only choose what to try and where
+        to split (every decided box has a D-G proof) and give the run's
+        witness, which the harness re-evaluates, so a value found a little
+        low costs at most a failed proof.  On Req2 loop 2's band ``[11,
+        12]`` rad/s the two agree to the last bit, and a point costs 0.29 of
+        the certified one.
     angle_boxes : int
         Equal pieces each angle parameter is cut into before the branch and
         bound (as mu-lmi: the restricted LFRs of a whole circle give no
@@ -231,7 +242,7 @@ class ProbMu(Analyzer):
     def __init__(self, target_width: float = 0.005, fold: bool = True, marginals: dict | None = None,
                  points_per_box: int = 12, angle_boxes: int = 8, band_solves: int = 32,
                  stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False,
-                 bad_cover: int = 0):
+                 bad_cover: int = 0, certified_points: bool = False):
         self.target_width = target_width
         self.fold = fold
         self.marginals = {} if marginals is None else marginals
@@ -242,6 +253,7 @@ class ProbMu(Analyzer):
         self.split = split
         self.band_frequency = band_frequency
         self.bad_cover = bad_cover
+        self.certified_points = certified_points
         self._validate()
 
     def supports(self, problem) -> bool:
@@ -250,8 +262,9 @@ class ProbMu(Analyzer):
     def _validate(self):
         if self.split not in RULES:
             raise ValueError(f"prob-mu: split must be one of {RULES}, got {self.split!r}")
-        if not isinstance(self.band_frequency, bool):
-            raise ValueError(f"prob-mu: band_frequency must be true or false, got {self.band_frequency!r}")
+        for key in ("band_frequency", "certified_points"):
+            if not isinstance(getattr(self, key), bool):
+                raise ValueError(f"prob-mu: {key} must be true or false, got {getattr(self, key)!r}")
         if not 0 < self.stability_level < 1:
             raise ValueError(f"prob-mu: stability_level must be in (0, 1), got {self.stability_level!r}")
         for key in ("points_per_box", "angle_boxes", "band_solves"):
@@ -371,7 +384,7 @@ def _result(cfg, problem, clock, parts, msgs) -> Result:
             f"{sum(b[2] == BAD for b in boxes)} bad, {sum(b[2] == UNDECIDED for b in boxes)} undecided",
             f"P(violation) in [{lower:.4%}, {upper:.4%}] (guaranteed); probability left undecided "
             f"{upper - lower:.4%}",
-            f"{points} exact points, {solves} D-G solves; " + ", ".join(f"{k} {v}" for k, v in counts.items()),
+            f"{points} {'certified' if cfg.certified_points else 'modal'} points, {solves} D-G solves; " + ", ".join(f"{k} {v}" for k, v in counts.items()),
             clock.rate(points, "points")] + msgs
     cert = ProbBoxes.from_rows(problem.parameters, boxes, _history(parts, clock.t0), proofs, problem.bound,
                                problem.band, dist.to_json()).to_json()

@@ -45,7 +45,7 @@ class ProbBox(Box):
     bad_axis, axis : int or None
         The split a failed bad attempt chose; the axis to split along.
     X, vals, freqs : arrays or None
-        Points known in the box (physical), their exact values and peak frequencies.
+        Points known in the box (physical), their values and peak frequencies.
     """
 
     def __init__(self, names, lo, hi, prob: float = 0.0):

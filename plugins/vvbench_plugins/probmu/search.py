@@ -38,7 +38,7 @@ class BranchAndBound:
         self.params = tuple(problem.parameters)
         self.names = tuple(p.name for p in self.params)
         self.dist = Distribution(self.params, dict(cfg.marginals))
-        self.evaluate = Evaluator(problem)
+        self.evaluate = Evaluator(problem, certified=cfg.certified_points)
         self.best = Best()
         self.good = self.bad = 0.0
         self.leaves: list[ProbBox] = []
@@ -61,7 +61,8 @@ class BranchAndBound:
             if self.params else np.zeros((len(X), 0))
 
     def sample(self, box: ProbBox):
-        """Exact values at the centre and random points of ``box``, added to those it inherited."""
+        """Values at the centre and random points of ``box`` (:attr:`ProbMu.certified_points`), added to
+        those it inherited."""
         c = box.centre
         X = np.array([c] + [box.lo + self.rng.random(len(c)) * (box.hi - box.lo)
                             for _ in range(self.cfg.points_per_box)], float).reshape(-1, len(c))

@@ -3,7 +3,7 @@
 The box is halved at its midpoint along one axis, chosen by :func:`split_axis`:
 
 ``"regression"`` (default)
-    the axis along which the exact values of the box's points (its own and
+    the axis along which the values of the box's points (its own and
     those its parent had inside it) vary most, by least squares in the box's
     normalized coordinates, a widest-side term breaking ties (on Req2 loop 2
     that finds w1, theta and JByy: mB, JBxx, JBzz and w2 have no effect on
