@@ -51,7 +51,7 @@ def _naive_loop(A, B, C, D):
     return best
 
 
-@pytest.mark.parametrize("method", ["hamiltonian", "sweep"])
+@pytest.mark.parametrize("method", ["hamiltonian", "sweep", "modal"])
 def test_hinf_one(benchmark, one, exact_one, method):
     peak, _ = benchmark(hinf_norm, *one, band=BAND, method=method)
     benchmark.extra_info["rel_gap"] = float(abs(peak - exact_one) / exact_one)
@@ -62,7 +62,7 @@ def test_hinf_one_naive_control_loop(benchmark, one, exact_one):
     benchmark.extra_info["rel_gap"] = float(abs(peak - exact_one) / exact_one)
 
 
-@pytest.mark.parametrize("method", ["hamiltonian", "sweep"])
+@pytest.mark.parametrize("method", ["hamiltonian", "sweep", "modal"])
 def test_hinf_batch(benchmark, batch, method):
     peaks, _ = benchmark.pedantic(hinf_norm_batch, args=batch, kwargs=dict(band=BAND, method=method),
                                   rounds=3, iterations=1)
@@ -99,4 +99,25 @@ def test_h2_one(benchmark, one):
 
 def test_h2_batch(benchmark, batch):
     benchmark.pedantic(h2_norm_batch, args=batch[:3], rounds=3, iterations=1)
+    benchmark.extra_info["systems_per_s"] = N_BATCH / benchmark.stats.stats.mean
+
+
+@pytest.fixture(scope="module")
+def loop2_batch():
+    """200 closed loops of ``req2:loop2:band=11-12@initial`` (39 states, SISO), with its band."""
+    import vvbench
+
+    p = vvbench.problem("req2:loop2:band=11-12@initial")
+    d = np.random.default_rng(2).uniform(-1, 1, (N_BATCH, len(p.parameters)))
+    return p.lft.statespace_batch(d), p.band
+
+
+@pytest.mark.parametrize("method", ["hamiltonian", "modal"])
+def test_hinf_batch_benchmark_loops(benchmark, loop2_batch, method):
+    """What prob-mu's points cost: certified against the modal value alone (``gap`` to the certified)."""
+    sys, band = loop2_batch
+    peaks, _ = benchmark.pedantic(hinf_norm_batch, args=sys, kwargs=dict(band=band, method=method),
+                                  rounds=5, iterations=1)
+    exact, _ = hinf_norm_batch(*sys, band=band)
+    benchmark.extra_info["max_rel_gap"] = float(np.max(np.abs(peaks - exact) / exact))
     benchmark.extra_info["systems_per_s"] = N_BATCH / benchmark.stats.stats.mean

@@ -19,7 +19,7 @@ from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGain
 # Runs are bounded by evaluations (sampled points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
 GUARD_S = 3600.0
-#: The loop-2 run: 12 000 evaluations (sampled points and D-G solves), about 95 s on a loaded core.
+#: The loop-2 run: 12 000 evaluations (sampled points and D-G solves), about 25 s on one core alone.
 LOOP2_EVALUATIONS = 12_000
 
 
@@ -53,8 +53,9 @@ def test_mimo_toy_interval_contains_the_exact_probability_and_shrinks():
     through a direction (its ``sigma_min`` never exceeds the bound where a ``k`` is below it), and
     the independent checker re-verifies every proof.
 
-    Measured (seed 1): [25 %, 75 %] at 100 evaluations, [60.9 %, 65.6 %] at 400,
-    [63.98 %, 64.01 %] at 1600."""
+    Measured (seed 1, six points a box): [43.75 %, 75 %] at 100 evaluations, [63.48 %, 64.45 %]
+    at 400, [64.00 %, 64.01 %] at 1600 (with twelve: [25 %, 75 %], [60.9 %, 65.6 %],
+    [63.98 %, 64.01 %])."""
     from vvbench_plugins.probcheck import check
 
     toy = MimoToy(2.0)
@@ -103,8 +104,8 @@ def test_a_bad_cover_proves_a_violation_that_no_single_frequency_shows():
     frequencies of their own; at the same evaluations they prove more than the branch and bound
     alone, every bad box holds violating points only, and probcheck re-verifies every proof.
 
-    Measured (seed 1, 300 evaluations): lower bound 42.2 % with bad covers (17 pieces), 6.25 %
-    without."""
+    Measured (seed 1, 300 evaluations, six points a box): lower bound 42.2 % with bad covers,
+    18.75 % without (6.25 % with twelve points a box)."""
     from vvbench_plugins.probcheck import check
 
     toy = MovingPeakToy(6.0)
@@ -238,8 +239,9 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
 def test_req2_loop2_inside_the_paper_interval(loop2_run):
     """docs/benchmark.md, section 8 (STOWAT): loop 2 of the initial gains on [11, 12] rad/s in [0.5 %, 3.7 %].
 
-    Measured at 12 000 evaluations (one process, on the folded realization): [0.751 %, 3.021 %]
-    (11 778 points, 234 D-G solves; [0.751 %, 3.015 %] with 252 solves when a band cover
+    Measured at 12 000 evaluations (one process, on the folded realization, 24 modal points a box):
+    [0.977 %, 3.125 %] (11 825 points, 182 D-G solves); with 12 certified points a box
+    [0.751 %, 3.021 %] (11 778 points, 234 D-G solves; [0.751 %, 3.015 %] with 252 solves when a band cover
     went on past a frequency above the bound, within 8 solves); on the whole circle folded inside the run, as before,
     [0.916 %, 3.088 %] (11 726 points, 283 solves), and at 6 000 [0.525 %, 3.223 %].  At equal
     evaluations the folded realization is not tighter: it makes each solve cheaper, not fewer."""

@@ -176,9 +176,17 @@ class ProbMu(Analyzer):
         certificate states them, the row's probability names them
         (:attr:`vvbench.lft.Distribution.label`), and ``montecarlo`` given
         the same ``marginals`` samples the same distribution.
-    points_per_box : int
+    points_per_box : int or None
         Random points evaluated per box, besides its centre (the parent's
-        points in it are kept).
+        points in it are kept); ``None`` (default): three per parameter, at
+        least six (24 on the benchmark's eight).  The split's least-squares
+        fit needs more points than parameters.  Measured at 150 s on one core (one run
+        each, the modal points): on ``req2:loop2:band=11-12@initial`` 6, 12,
+        24 and 36 points left 2.48, 1.23, 1.11 and 1.13 points of
+        probability undecided; 24 against 12 gave 10.10 against 10.51 on the
+        MIMO ``req2:band=11-12@initial`` and 10.35 against 10.55 on
+        ``req2@optimal``.  Fewer points let more boxes that cannot be proved
+        reach a solve, which fails; more cost more than they save.
     certified_points : bool
         Evaluate the points with the certified band norm (the Hamiltonian
         test of :class:`vvbench.analysis.Evaluator`).  Off by default: a
@@ -240,7 +248,7 @@ class ProbMu(Analyzer):
                    "the inverse; guaranteed P(violation) interval")
 
     def __init__(self, target_width: float = 0.005, fold: bool = True, marginals: dict | None = None,
-                 points_per_box: int = 12, angle_boxes: int = 8, band_solves: int = 32,
+                 points_per_box: int | None = None, angle_boxes: int = 8, band_solves: int = 32,
                  stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False,
                  bad_cover: int = 0, certified_points: bool = False):
         self.target_width = target_width
@@ -267,7 +275,12 @@ class ProbMu(Analyzer):
                 raise ValueError(f"prob-mu: {key} must be true or false, got {getattr(self, key)!r}")
         if not 0 < self.stability_level < 1:
             raise ValueError(f"prob-mu: stability_level must be in (0, 1), got {self.stability_level!r}")
-        for key in ("points_per_box", "angle_boxes", "band_solves"):
+        if self.points_per_box is not None and not (isinstance(self.points_per_box, int)
+                                                    and not isinstance(self.points_per_box, bool)
+                                                    and self.points_per_box >= 1):
+            raise ValueError(f"prob-mu: points_per_box must be an integer >= 1 or null (three per parameter), "
+                             f"got {self.points_per_box!r}")
+        for key in ("angle_boxes", "band_solves"):
             v = getattr(self, key)
             if not (isinstance(v, int) and v >= 1):
                 raise ValueError(f"prob-mu: {key} must be an integer >= 1, got {v!r}")

@@ -45,6 +45,8 @@ class BranchAndBound:
         self.queue: list = []
         self.pushed = 0
         self.history: list = []
+        #: random points a box gets besides its centre (:attr:`ProbMu.points_per_box`)
+        self.points = cfg.points_per_box or max(6, 3 * len(self.params))
         self.full = np.array([[p.low, p.high] for p in self.params], float).reshape(-1, 2)
         self.folding = Folding(problem, self.dist, cfg.fold, self.normalized)
         self.prover = Prover(cfg, problem, clock, rng, self.normalized, lambda: self.evaluate.evaluations,
@@ -65,7 +67,7 @@ class BranchAndBound:
         those it inherited."""
         c = box.centre
         X = np.array([c] + [box.lo + self.rng.random(len(c)) * (box.hi - box.lo)
-                            for _ in range(self.cfg.points_per_box)], float).reshape(-1, len(c))
+                            for _ in range(self.points)], float).reshape(-1, len(c))
         d = self.normalized(X)
         vals, freqs = self.evaluate(d)
         # the worst point, ties at rounding level broken by order (Req1's value at w = 0 is the same
