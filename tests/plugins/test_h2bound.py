@@ -501,20 +501,23 @@ def test_the_benchmark_full_set_folds_onto_one_period(folded_run):
     assert folded is None and "has no folded form" in why
 
 
-def test_the_committed_full_set_bound_is_certified_again_through_its_fold():
-    """results/h2-dissipation-full (route=dissipation on req3@optimal, theta free, 2400 s, ``-j 1``):
-    bounded on the folded problem (theta on one period, 26 channels), cut into 32 slabs of theta
-    first; the harness checks the fold and dgcheck every leaf storage again, from the problem
-    alone; the bound is at least its witness's H2 norm, re-evaluated here on the full box."""
+@pytest.mark.parametrize("campaign, pid", [("h2-dissipation-full", "req3@optimal"),
+                                           ("h2-dissipation-full-initial", "req3@initial")])
+def test_the_committed_full_set_bound_is_certified_again_through_its_fold(campaign, pid):
+    """results/h2-dissipation-full and -full-initial (route=dissipation on the full set of each
+    controller, theta free, 2400 s, ``-j 1``): bounded on the folded problem (theta on one period,
+    26 channels), cut into 32 slabs of theta first; the harness checks the fold and dgcheck every
+    leaf storage again, from the problem alone; the bound is at least its witness's H2 norm,
+    re-evaluated here on the full box."""
     from vvbench.harness import certificates as hc
     from vvbench.harness.registry import load_registry
 
-    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / "h2-dissipation-full" / "results.parquet")
+    df = pd.read_parquet(Path(__file__).resolve().parents[2] / "results" / campaign / "results.parquet")
     row = df.iloc[0]
     p = vvbench.problem(row["problem"])
-    assert p.id == "req3@optimal" and len(df) == 1
+    assert p.id == pid and len(df) == 1
     cert = json.loads(row["certificate"])
-    assert cert["kind"] == "folded" and cert["problem"] == "req3@optimal#folded"
+    assert cert["kind"] == "folded" and cert["problem"] == f"{pid}#folded"
     res = Result(upper_bound=float(row["upper_bound"]), certificate=cert)
     hook = load_registry(extra=["vvbench_plugins.dgcheck"], entry_points=False).hook
     status, msgs, _, _ = hc.check_certificates(hook, p, res, 600.0)
