@@ -68,9 +68,11 @@ problems) and certified; the sweep agreed with it to 1e-11 on 200 such systems.
     not certified (no Hamiltonian test).  For the points of a search whose
     values only guide it (a branch and bound's sampled points): on 520
     closed loops of ``req2:loop2:band=11-12@initial`` (39 states, the band
-    ``[11, 12]`` rad/s) it agreed with the certified value to the last bit
-    at 0.29 of its cost (0.48 against 1.65 ms a point, a loaded 2-core
-    machine).  On an unbounded band, where ``V`` is singular, or from a
+    ``[11, 12]`` rad/s) it agreed with the certified value to the last bit,
+    at 0.27 of its cost (0.26 against 0.96 ms a point, alone on a 2-core
+    machine: ``benchmarks/bench_norms.py``).  On the 200 random 40-state
+    systems there (12 modes of damping 0.005, band ``[0, 12]``) it was up
+    to 0.96 % low, at 0.28 of the cost.  On an unbounded band, where ``V`` is singular, or from a
     given ``start_w``, the certified Hamiltonian value is returned instead.
 
 The returned frequency is the one where ``sigma_max(H(jw))`` was evaluated to

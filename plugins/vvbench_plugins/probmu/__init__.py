@@ -196,7 +196,7 @@ class ProbMu(Analyzer):
         to split (every decided box has a D-G proof) and give the run's
         witness, which the harness re-evaluates, so a value found a little
         low costs at most a failed proof.  On Req2 loop 2's band ``[11,
-        12]`` rad/s the two agree to the last bit, and a point costs 0.29 of
+        12]`` rad/s the two agree to the last bit, and a point costs 0.27 of
         the certified one.
     angle_boxes : int
         Equal pieces each angle parameter is cut into before the branch and
