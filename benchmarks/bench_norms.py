@@ -114,7 +114,8 @@ def loop2_batch():
 
 @pytest.mark.parametrize("method", ["hamiltonian", "modal"])
 def test_hinf_batch_benchmark_loops(benchmark, loop2_batch, method):
-    """What prob-mu's points cost: certified against the modal value alone (``gap`` to the certified)."""
+    """What prob-mu's points cost: certified against the modal value alone (``max_rel_gap``: how far
+    below the certified norm)."""
     sys, band = loop2_batch
     peaks, _ = benchmark.pedantic(hinf_norm_batch, args=sys, kwargs=dict(band=band, method=method),
                                   rounds=5, iterations=1)

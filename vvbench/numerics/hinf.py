@@ -1,6 +1,6 @@
 """H-infinity norm of a stable continuous-time system on a frequency band.
 
-Two methods share one batched core (a single system is a batch of one):
+Three methods share one batched core (a single system is a batch of one):
 
 ``"hamiltonian"`` (default)
     The two-step algorithm of Bruinsma and Steinbuch, "A fast algorithm to
@@ -22,6 +22,21 @@ Two methods share one batched core (a single system is a batch of one):
     (Kiefer, "Sequential minimax search for a maximum", Proc. AMS 4(3), 1953)
     of every sampled local maximum within a factor 2 of the best sample.  Cheaper, but with no certificate: a peak
     that falls between samples and away from every pole frequency is missed.
+``"modal"``
+    The modal start below and nothing more: the best frequency of the modal
+    sweep, its gain re-evaluated with the backward-stable solve.  That value
+    is the gain at a frequency of the band, so a lower bound of the band
+    norm, exact to rounding where it is evaluated; that it is the peak is
+    not certified (no Hamiltonian test).  For the points of a search whose
+    values only guide it (a branch and bound's sampled points): on 520
+    closed loops of ``req2:loop2:band=11-12@initial`` (39 states, the band
+    ``[11, 12]`` rad/s) it agreed with the certified value to the last bit,
+    at 0.27 of its cost (0.26 against 0.96 ms a point, alone on a 2-core
+    machine: ``benchmarks/bench_norms.py``).  On the 200 random 40-state
+    systems there (12 modes of damping 0.005, band ``[0, 12]``) it was up
+    to 0.96 % low, at 0.28 of the cost.  On an unbounded band, where ``V``
+    is singular, or from a given ``start_w``, the certified Hamiltonian
+    value is returned instead.
 
 Where the Hamiltonian iteration starts (``start``) only changes how many
 iterations it needs; it certifies its result from any lower bound:
@@ -59,21 +74,6 @@ Why the Hamiltonian is the default: on the benchmark-sized case (40 states,
 it is both faster (about 5-6 ms against 13-22 ms for the sweep, whose 280-point
 grid of 40x40 solves costs more than the three or four 80x80 eigenvalue
 problems) and certified; the sweep agreed with it to 1e-11 on 200 such systems.
-
-``"modal"``
-    The modal start below and nothing more: the best frequency of the modal
-    sweep, its gain re-evaluated with the backward-stable solve.  That value
-    is the gain at a frequency of the band, so a lower bound of the band
-    norm, exact to rounding where it is evaluated; that it is the peak is
-    not certified (no Hamiltonian test).  For the points of a search whose
-    values only guide it (a branch and bound's sampled points): on 520
-    closed loops of ``req2:loop2:band=11-12@initial`` (39 states, the band
-    ``[11, 12]`` rad/s) it agreed with the certified value to the last bit,
-    at 0.27 of its cost (0.26 against 0.96 ms a point, alone on a 2-core
-    machine: ``benchmarks/bench_norms.py``).  On the 200 random 40-state
-    systems there (12 modes of damping 0.005, band ``[0, 12]``) it was up
-    to 0.96 % low, at 0.28 of the cost.  On an unbounded band, where ``V`` is singular, or from a
-    given ``start_w``, the certified Hamiltonian value is returned instead.
 
 The returned frequency is the one where ``sigma_max(H(jw))`` was evaluated to
 give the returned peak: re-evaluating it reproduces the peak to rounding.
@@ -122,7 +122,8 @@ def hinf_norm(A, B=None, C=None, D=None, band=(0.0, np.inf), tol=1e-9,
         See the module docstring.
     start : {"modal", "poles"}
         Where the Hamiltonian iteration starts (module docstring); ``"modal"``
-        falls back to ``"poles"`` on an unbounded band.  Ignored by the sweep.
+        falls back to ``"poles"`` on an unbounded band.  Ignored by the sweep
+        and by the modal method.
     unstable : {"raise", "inf"}
         What a system whose ``A`` is not Hurwitz gives: a ``ValueError``, or
         the value ``(inf, nan)`` (for samplers, to which an unstable point is
@@ -221,12 +222,16 @@ def _hinf(A, B, C, D, band, tol, method, start="modal", unstable="raise", start_
         raise ValueError(f"unstable must be 'raise' or 'inf', got {unstable!r}")
     if not 0 < tol < 1:
         raise ValueError(f"tol must be in (0, 1), got {tol!r}")
-    if start_w is not None and method in ("hamiltonian", "modal"):
+    # the modal method is the Hamiltonian path from the modal start, stopped before the iteration
+    certify = method != "modal"
+    if not certify:
+        method, start = "hamiltonian", "modal"
+    if start_w is not None and method == "hamiltonian":
         w0 = np.asarray(start_w, dtype=float).reshape(-1)
         if w0.shape != (A.shape[0],) or np.any(~np.isfinite(w0)) or np.any((w0 < wmin) | (w0 > wmax)):
             raise ValueError(f"start_w must hold one finite frequency in the band per system, got {start_w!r}")
-    modal = (method in ("hamiltonian", "modal") and (start == "modal" or method == "modal")
-             and start_w is None and np.isfinite(wmax) and A.shape[-1] > 0)
+    modal = (method == "hamiltonian" and start == "modal" and start_w is None
+             and np.isfinite(wmax) and A.shape[-1] > 0)
     # the modal start needs the eigenvectors; its eigenvalues are also the stability test
     lam, V = np.linalg.eig(A) if modal else (None, None)
     poles = require_stable(A, poles=lam, unstable=unstable)
@@ -246,11 +251,11 @@ def _hinf(A, B, C, D, band, tol, method, start="modal", unstable="raise", start_
             start_w = modal_start(B, C, D, poles, V, wmin, wmax)
         except np.linalg.LinAlgError:  # a defective A (singular V): the pole frequencies instead
             start_w = None
-        if start_w is not None and method == "modal":  # the gain there, not certified as the peak
+        if start_w is not None and not certify:  # the gain there, not certified as the peak
             peak[ok], w[ok] = _start_from(A, B, C, D, poles, start_w, wmin, wmax)
             return peak, w
-    if method == "modal":  # no modal sweep here (an unbounded band, a defective A): certified
-        method = "hamiltonian"
+    # without a modal sweep (an unbounded band, a defective A, a given start_w) every method but the
+    # sweep certifies
     if start_w is not None and method == "hamiltonian":
         p0, w0 = _start_from(A, B, C, D, poles, start_w, wmin, wmax)
         peak[ok], w[ok] = _bruinsma_steinbuch(A, B, C, D, p0, w0, wmin, wmax, tol)

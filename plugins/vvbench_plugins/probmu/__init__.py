@@ -397,7 +397,8 @@ def _result(cfg, problem, clock, parts, msgs) -> Result:
             f"{sum(b[2] == BAD for b in boxes)} bad, {sum(b[2] == UNDECIDED for b in boxes)} undecided",
             f"P(violation) in [{lower:.4%}, {upper:.4%}] (guaranteed); probability left undecided "
             f"{upper - lower:.4%}",
-            f"{points} {'certified' if cfg.certified_points else 'modal'} points, {solves} D-G solves; " + ", ".join(f"{k} {v}" for k, v in counts.items()),
+            f"{points} {'certified' if cfg.certified_points else 'modal'} points, {solves} D-G solves; "
+            + ", ".join(f"{k} {v}" for k, v in counts.items()),
             clock.rate(points, "points")] + msgs
     cert = ProbBoxes.from_rows(problem.parameters, boxes, _history(parts, clock.t0), proofs, problem.bound,
                                problem.band, dist.to_json()).to_json()
