@@ -37,6 +37,19 @@ def test_dg_fast_ipm(benchmark, key):
         assert check_certificate(M, s, res.certificate)[0]
 
 
+def test_dg_fast_ipm_loop_box(benchmark):
+    """One worst-case gain SDP of prob-mu's size: the folded loop-2 problem (26 parameter
+    channels) restricted to a small box near its violating set, at 11.6 rad/s (a bound of
+    about 1.12, proved below the requirement's 1.5)."""
+    lfr = vvbench.problem("req2:loop2:band=11-12@initial").folded.lft.restrict(
+        {"JByy": (40.0, 41.0), "w1": (5.0, 5.07), "w3": (35.0, 35.9), "theta": (1.2, 1.25)})
+    st, Mw = lfr.frequency_lft([11.6])
+    prob = DGProblem(st, *lfr.shape)
+    res = benchmark.pedantic(lambda: prob.upper_bound(Mw[0]), rounds=20, iterations=1)
+    benchmark.extra_info.update(value=res.value, status=res.status)
+    assert check_certificate(Mw[0], st, res.certificate)[0] and res.value < 1.5
+
+
 @pytest.mark.parametrize("key", ["18", "34"])
 def test_dg_cvxpy_from_scratch(benchmark, key):
     s, M = _case(key)

@@ -116,10 +116,12 @@ def test_warm_start_from_previous_frequency():
     assert cheap.value <= again.value * 1.01
 
 
+@pytest.mark.parametrize("gathered", [True, False])
 @pytest.mark.parametrize("n_out, n_in", [(0, 0), (1, 1)])
-def test_schur_complements_are_the_trace_formula(n_out, n_in):
-    """Both Schur complements of the interior point method (the LMI's, from one real rank-k
-    update; the D >= floor block's, gathered from its elementary matrices) equal the definition
+def test_schur_complements_are_the_trace_formula(n_out, n_in, gathered):
+    """Both Schur complements of the interior point method (the LMI's, gathered from its
+    coefficients as congruences of elementary matrices or formed from one real rank-k update;
+    the D >= floor block's, gathered from its elementary matrices) equal the definition
     ``H_kj = Re tr(F_k Z F_j S^-1)`` on random positive definite Z and S, to rounding (1e-12
     relative; the entries are sums of ~10^3 products of O(1) numbers)."""
     from vvbench.mu.ipm import _ElementaryBlock, ipm_blocks
@@ -130,8 +132,9 @@ def test_schur_complements_are_the_trace_formula(n_out, n_in):
     rng = np.random.default_rng(3)
     B = LMIBasis(st, n_out, n_in)
     N = rng.standard_normal((B.nz, B.nw)) + 1j * rng.standard_normal((B.nz, B.nw))
-    sdp = ipm_blocks(B, *B.matrices(N), 1e-6)
+    sdp = ipm_blocks(B, *B.matrices(N), 1e-6, N if gathered else None)
     assert isinstance(sdp[1], _ElementaryBlock)
+    assert isinstance(sdp[0], _ElementaryBlock) == gathered
     for blk in sdp:
         m = len(blk.F0)
         Z, S = (X @ X.conj().T + np.eye(m) for X in
@@ -142,6 +145,30 @@ def test_schur_complements_are_the_trace_formula(n_out, n_in):
         Lz, Ls = np.linalg.cholesky(Z), np.linalg.cholesky(S)
         got = blk.schur(Z, V, Lz, np.linalg.inv(Ls))[np.ix_(k, k)]
         assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+
+
+@pytest.mark.parametrize("n_out, n_in", [(0, 0), (2, 1)])
+def test_lifted_coefficients_are_congruences_of_elementary_matrices(n_out, n_in):
+    """``A_k = Phi^H E_k Phi`` with ``Phi = [N; I]`` for every coordinate, on a random ``N`` (to
+    rounding of O(1) sums), and each ``E_k`` has at most four nonzero entries here (an
+    off-diagonal coordinate of a repeated scalar's D: an entry and its transpose in each of the
+    two diagonal blocks; of its G: in each off-diagonal block; the 2 x 2 full block's D: its
+    identity in both diagonal blocks)."""
+    from vvbench.mu.lmi_basis import LMIBasis
+
+    st = blocks(("real", 3), ("real", 1), ("complex", 2), ("full", 2))
+    rng = np.random.default_rng(5)
+    B = LMIBasis(st, n_out, n_in)
+    N = rng.standard_normal((B.nz, B.nw)) + 1j * rng.standard_normal((B.nz, B.nw))
+    C, A = B.matrices(N)
+    a, b, E = B.lifted()
+    Phi = np.vstack([N, np.eye(B.nw)])
+    for k in range(B.n):
+        Ek = np.zeros((B.nz + B.nw,) * 2, complex)
+        row = E.getrow(k).toarray()[0]
+        Ek[a, b] = row
+        assert np.count_nonzero(row) <= 4
+        assert np.abs(Phi.conj().T @ Ek @ Phi - A[k]).max() <= 1e-12 * max(1.0, np.abs(A[k]).max())
 
 
 def test_single_thread_blas_limits_the_blas_and_restores_it():

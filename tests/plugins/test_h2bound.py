@@ -97,10 +97,12 @@ def damped_trees():
     return toy, out
 
 
-def test_halves_that_keep_their_parents_pieces_are_checked_and_tighter(damped_trees):
+def test_halves_that_keep_their_parents_pieces_are_checked_and_cheaper(damped_trees):
     """The halves covered on their windows alone are as sound (dgcheck re-verifies every node's
-    shared pieces on its own box) and, taking the least of theirs and their parents', tighter:
-    measured 2.258 with 127 solves against 2.492 with 172 from scratch (the worst case 1.46385)."""
+    shared pieces on its own box) and take far fewer solves for as tight a bound: measured 2.103
+    with 136 solves against 2.095 with 239 from scratch (the worst case 1.46385).  Which of the
+    two bounds is lower depends on the rounding of the D-G solves (summing the IPM's Schur
+    complement in another order gave 2.085 against 2.102), so they are compared within 1 %."""
     toy, runs = damped_trees
     (scratch, s0), (kept, s1) = runs[False], runs[True]
     assert "shared" in kept.certificate["tree"] and "shared" not in scratch.certificate["tree"]
@@ -108,7 +110,7 @@ def test_halves_that_keep_their_parents_pieces_are_checked_and_tighter(damped_tr
         ok, why = check_boxes(toy, res)
         assert ok and "on 4 boxes" in why, why
         assert res.upper_bound >= toy.truth()
-    assert kept.upper_bound < scratch.upper_bound and s1 < s0
+    assert kept.upper_bound < 1.01 * scratch.upper_bound and s1 < 0.75 * s0
 
 
 def _shared(cert):

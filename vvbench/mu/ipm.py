@@ -7,7 +7,7 @@ Wolkowicz, SIAM J. Optim. 6(2), 1996; Kojima, Shindoh & Hara, SIAM J. Optim.
 predictor-corrector (SIAM J. Optim. 2(4), 1992), as in SDPT3 (Toh, Todd &
 Tutuncu, Optim. Methods Softw. 11, 1999).  The D-G problem is small (tens of
 rows) but solved at thousands of frequencies: the blocks are kept few and
-their Schur complements are formed from batched products
+their Schur complements are gathered from the LMI's structure
 (:func:`ipm_blocks`), with BLAS on one thread (:func:`single_thread_blas`).
 """
 
@@ -17,11 +17,10 @@ import contextlib
 
 import numpy as np
 import scipy.linalg
-import scipy.sparse as sp
 from threadpoolctl import ThreadpoolController
 
 from ._core import herm
-from .lmi_basis import LMIBasis
+from .lmi_basis import LMIBasis, elementary_pairs
 
 #: The process's BLAS libraries, found once: scanning the loaded libraries costs
 #: 1.5 ms a call (threadpool_limits), a solve's few percent; the libraries that
@@ -84,36 +83,50 @@ class _Block:
 
 
 class _ElementaryBlock(_Block):
-    """A block whose basis matrices have few nonzero entries (``D_i >= floor I``).
+    """A block whose basis matrices are congruences of matrices with few nonzero entries.
 
-    With ``F_k = sum_p B[p, k] e_{a_p} e_{b_p}^T`` over the index pairs ``p``
-    where some ``F_k`` is nonzero, ``tr(F_k Z F_j V) = sum_{p,q} B[p,k] B[q,j]
-    Z[b_p, a_q] V[b_q, a_p]``: the Schur complement is gathered from ``Z``
-    and ``V = S^-1`` in ``O(P^2)`` instead of formed from ``n`` products of
-    ``m x m`` matrices (the Kronecker form of the Schur complement of
-    structured SDPs; Vandenberghe, Balakrishnan, Wallin, Hansson & Roh,
-    "Interior-point algorithms for semidefinite programming problems derived
-    from the KYP lemma", LNCIS 312, 2005).  The same numbers as
-    :meth:`_Block.schur` (tested).
+    With ``F_k = Phi^H E_k Phi`` and ``E_k = sum_p B[k, p] e_{a_p}
+    e_{b_p}^T`` over the index pairs ``p`` where some ``E_k`` is nonzero,
+    ``tr(F_k Z F_j V) = sum_{p,q} B[k,p] B[j,q] Zh[b_p, a_q] Vh[b_q, a_p]``
+    with ``Zh = Phi Z Phi^H`` and ``Vh = Phi V Phi^H``: the Schur complement
+    is gathered from ``Zh`` and ``Vh = Phi S^-1 Phi^H`` in ``O(P^2)``
+    instead of formed from ``n`` products of ``m x m`` matrices (the
+    Kronecker form of the Schur complement of structured SDPs; Vandenberghe,
+    Balakrishnan, Wallin, Hansson & Roh, "Interior-point algorithms for
+    semidefinite programming problems derived from the KYP lemma", LNCIS
+    312, 2005).  ``Phi`` is the identity for the ``D_i >= floor I`` block
+    (``E_k = F_k``) and ``[N; I]`` for the D-G LMI
+    (:meth:`vvbench.mu.lmi_basis.LMIBasis.lifted`).  The same numbers as
+    :meth:`_Block.schur` (tested); on the 26-channel Req2 loop LMI (249
+    coordinates, 497 pairs) 0.37 of its time.
+
+    Parameters
+    ----------
+    idx, F0, F
+        As for :class:`_Block`.
+    pairs : (a, b, B), optional
+        Of the ``E_k`` (:func:`vvbench.mu.lmi_basis.elementary_pairs`); of
+        ``F`` itself by default.
+    Phi : (L, m) ndarray, optional
+        The congruence; the identity by default.
     """
 
-    __slots__ = ("a", "b", "B")
+    __slots__ = ("B", "flat", "shape", "Phi")
 
-    def __init__(self, idx, F0, F):
+    def __init__(self, idx, F0, F, pairs=None, Phi=None):
         super().__init__(idx, F0, F)
-        self.a, self.b, self.B = _pairs(self.F)
+        a, b, B = elementary_pairs(self.F) if pairs is None else pairs
+        self.B, self.Phi = B.tocsr(), Phi
+        size = len(self.F0) if Phi is None else Phi.shape[0]
+        self.flat = (b[:, None] * size + a[None, :]).ravel()  # Zh[b_p, a_q] at [p, q]
+        self.shape = (len(a), len(a))
 
     def schur(self, Z, Sinv, Lz, Li):
-        T = Z[np.ix_(self.b, self.a)] * Sinv[np.ix_(self.b, self.a)].T
-        return np.real(self.B.T @ (self.B.T @ T.T).T)
-
-
-def _pairs(E):
-    """``(a, b, B)``: the index pairs where any of the matrices ``E[k]`` is nonzero, and the
-    sparse ``(pairs, k)`` matrix of their entries."""
-    nz = np.any(E != 0, axis=0)
-    a, b = np.nonzero(nz)
-    return a, b, sp.csr_matrix(E[:, a, b].T)
+        if self.Phi is not None:
+            PhiH = self.Phi.conj().T
+            Z, Sinv = self.Phi @ Z @ PhiH, self.Phi @ Sinv @ PhiH
+        T = Z.ravel()[self.flat].reshape(self.shape) * Sinv.ravel()[self.flat].reshape(self.shape).T
+        return np.real(self.B @ (self.B @ T.T).T)
 
 
 def _max_step(X, dX, Lx=None):
@@ -159,9 +172,11 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
     """Primal-dual path following (HKM direction, Mehrotra predictor-corrector)
     for ``min c^T x  s.t.  S_b(x) >= 0`` over Hermitian blocks.
 
-    The Schur complement ``H_kj = sum_b Re tr(F_k Z F_j S^-1)`` is formed as
-    ``Re(U^H U)`` with ``U_k = Lz^H F_k Ls^-H`` (Cholesky factors of Z and S),
-    so it is symmetric positive semidefinite by construction.  An infeasible
+    The Schur complement ``H_kj = sum_b Re tr(F_k Z F_j S^-1)`` is the sum of
+    the blocks' :meth:`_Block.schur`: gathered from elementary coefficients
+    (:class:`_ElementaryBlock`: symmetric to rounding, symmetrized), or
+    formed as ``Re(U^H U)`` with ``U_k = Lz^H F_k Ls^-H`` (Cholesky factors
+    of Z and S: positive semidefinite by construction).  An infeasible
     primal start is allowed (the residual ``S_b(x) - S_b`` is driven to zero).
 
     Returns
@@ -235,14 +250,22 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
                "Z": Z}
 
 
-def ipm_blocks(basis: LMIBasis, C, A, floor: float):
+def ipm_blocks(basis: LMIBasis, C, A, floor: float, N=None):
     """The blocks of the D-G SDP: ``-L(x) >= 0``, and ``D_i >= floor I`` of all
     uncertainty blocks as one block-diagonal matrix (fewer, larger matrix
     operations: the interior point method's time is mostly Python overhead).
     The second block's matrices are elementary (the entries of the D
-    blocks): its Schur complement is gathered (:class:`_ElementaryBlock`).
+    blocks), the first's congruences of elementary ones by ``[N; I]`` where
+    ``N`` (the matrix of ``C, A = basis.matrices(N)``) is given: the Schur
+    complements are then gathered (:class:`_ElementaryBlock`), else the
+    first's is formed densely (:meth:`_Block.schur`).
     """
-    blocks = [_Block(np.arange(basis.n), -C, -A)]
+    if N is None:
+        blocks = [_Block(np.arange(basis.n), -C, -A)]
+    else:  # -A_k = Phi^H (-E_k) Phi
+        a, b, B = basis.lifted()
+        Phi = np.vstack([np.asarray(N, complex), np.eye(basis.nw)])
+        blocks = [_ElementaryBlock(np.arange(basis.n), -C, -A, (a, b, -B), Phi)]
     sizes = [r for _, r in basis.blocks]
     nd, k1 = sum(sizes), basis.blocks[-1][0].stop
     F = np.zeros((k1, nd, nd), complex)

@@ -14,11 +14,17 @@ holds, per structure, dense basis tensors of ``Dz``, ``Dw`` and ``Gh`` (one
 slice per real coordinate), so that the ``A_k`` at a new frequency are three
 batched products.  The solvers of :mod:`vvbench.mu.ipm` and
 :mod:`vvbench.mu.clarabel_sdp` work on it.
+
+Each ``A_k`` is also a congruence ``Phi^H E_k Phi`` with ``Phi = [N; I]`` of a
+matrix ``E_k`` with a few nonzero entries, the same at every frequency
+(:meth:`LMIBasis.lifted`): the interior point method gathers its Schur
+complement from it.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 
 from ._core import block_slices
 
@@ -107,8 +113,30 @@ class LMIBasis:
         self._Dw = np.array(Dw)
         self._G = np.array(G) if G else np.zeros((0, nw, nz), complex)
         self._Cz = Cz
+        self._lifted = None  # (a, b, B) of lifted(), on first use
 
     # ------------------------------------------------------------ the LMI --
+    def lifted(self):
+        """The coefficients as congruences of elementary matrices: ``(a, b, B)``.
+
+        With ``Phi = [N; I_nw]``, ``A_k = Phi^H E_k Phi`` for the
+        ``(nz + nw)``-square matrices ``E_k = blkdiag(Dz_k, -Dw_k)`` of a D
+        coordinate and ``E_k = [[0, -j Gh_k^H], [j Gh_k, 0]]`` of a G
+        coordinate, whatever ``N``.  ``a, b`` are the index pairs where some
+        ``E_k`` is nonzero (a few per coordinate), ``B`` the sparse
+        ``(n, pairs)`` matrix of their entries: ``E_k = sum_p B[k, p]
+        e_{a_p} e_{b_p}^T``.  Computed once per structure.
+        """
+        if self._lifted is None:
+            nz, L = self.nz, self.nz + self.nw
+            E = np.zeros((self.n, L, L), complex)
+            E[:self.nx, :nz, :nz] = self._Dz
+            E[:self.nx, nz:, nz:] = -self._Dw
+            E[self.nx:, :nz, nz:] = -1j * self._G.conj().transpose(0, 2, 1)
+            E[self.nx:, nz:, :nz] = 1j * self._G
+            self._lifted = elementary_pairs(E)
+        return self._lifted
+
     def matrices(self, N):
         """``(C, A)``: ``L(x) = C + sum_k x_k A[k]`` (complex Hermitian)."""
         NH = N.conj().T
@@ -172,6 +200,14 @@ class LMIBasis:
         if self.t is not None and t is not None:
             x[self.t] = t
         return x
+
+
+def elementary_pairs(E):
+    """``(a, b, B)`` of the matrices ``E[k]``: the index pairs ``(a_p, b_p)`` where any of them is
+    nonzero and the sparse ``(k, pairs)`` matrix of their entries (``E[k] = sum_p B[k, p]
+    e_{a_p} e_{b_p}^T``)."""
+    a, b = np.nonzero(np.any(E != 0, axis=0))
+    return a, b, sp.csr_matrix(E[:, a, b])
 
 
 def _coords(B, X):

@@ -156,7 +156,7 @@ class DGProblem:
             d2 = np.asarray(d[:-1]) ** 2
             c = c + B.trace_weights(self.solver_opts.get("d_weight", 1e-6) * d2
                                     / max(1.0, d2.max()))
-        blocks = ipm_blocks(B, C, A, self._floor * floor_scale)
+        blocks = ipm_blocks(B, C, A, self._floor * floor_scale, N)
         D0 = [np.eye(b.rows if b.is_scalar else 1) for b in self.structure]
         x0 = B.coordinates(D0, [None] * len(self.structure), t=1 + np.linalg.norm(N, 2) ** 2)
         S0 = [b.value(x0) for b in blocks]
