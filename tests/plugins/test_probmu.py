@@ -19,7 +19,7 @@ from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGain
 # Runs are bounded by evaluations (sampled points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
 GUARD_S = 3600.0
-#: The loop-2 run: 12 000 evaluations (sampled points and D-G solves), about 25 s on one core alone.
+#: The loop-2 run: 12 000 evaluations (sampled points and D-G solves), about 18 s on one core alone.
 LOOP2_EVALUATIONS = 12_000
 
 
