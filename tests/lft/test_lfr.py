@@ -214,3 +214,43 @@ def test_a_tan2_angle_maps_and_restricts_exactly():
     assert sub.denormalize(-1.0) == pytest.approx(0.2) and sub.denormalize(1.0) == pytest.approx(1.0)
     with pytest.raises(ValueError, match="'tan2' angle must lie inside \\(-pi, pi\\)"):
         Parameter("phi", 0.0, -math.pi, 1.0, "rad", "tan2")
+
+
+@pytest.mark.parametrize("pid", ["req2", "req3", "req2:loop2:band=11-12@initial"])
+def test_frequency_response_through_M_is_the_state_space_response(pid):
+    """``LFR.frequency_response`` (``F_u(M(jw), Delta)``, the states closed once per frequency)
+    equals the state-space route (the parameters closed at each point, then the states) at
+    random points of the benchmark's closed loops, 0 to 12 rad/s: both are backward-stable
+    solves of 30 to 40 unknowns, so they agree to rounding (measured 1.5e-14 of the largest
+    response; 1e-12 asserted)."""
+    import vvbench
+    from vvbench.numerics import freqresp_batch
+
+    lfr = vvbench.problem(pid).lft
+    D = np.random.default_rng(7).uniform(-1, 1, (40, len(lfr.parameter_blocks)))
+    w = np.array([0.0, 1e-3, 0.5, 5.7546, 11.5, 12.0])
+    got = lfr.frequency_response(D, w)
+    want = freqresp_batch(*lfr.statespace_batch(D), w)
+    assert got.shape == want.shape == (40, len(w)) + lfr.shape
+    assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+
+
+def test_frequency_response_where_M_has_a_pole_on_the_axis():
+    """``1 / (s + a)`` with ``a`` in ``[-1, 1]``, nominal 0: ``M(jw)`` (the parameter channel
+    open: an integrator) has a pole at ``w = 0``, the response at ``a != 0`` has not, and there it
+    is ``1 / (jw + a)`` (taken the state-space way); at the other frequencies through ``M``."""
+    a = Parameter("a", 0.0, -1.0, 1.0)
+    integ = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+    H = integ.feedback(LFR.parameter(a))
+    av = np.array([0.5, -0.25, 1.0])
+    w = np.array([0.0, 2.0])
+    with pytest.raises(np.linalg.LinAlgError):  # M(j0) does not exist
+        H.frequency_lft([0.0])
+    got = H.frequency_response(av[:, None], w)[:, :, 0, 0]
+    np.testing.assert_allclose(got, 1.0 / (1j * w[None, :] + av[:, None]), rtol=1e-13)
+
+
+def test_frequency_response_rejects_points_of_the_wrong_shape():
+    lfr = LFR.parameter(Parameter("a", 0.0, -1.0, 1.0))
+    with pytest.raises(ValueError, match=r"deltas must have shape \(N, 1\)"):
+        lfr.frequency_response(np.zeros((3, 2)), [1.0])

@@ -560,17 +560,11 @@ class LFR:
         (N, n + p, n + m) array
             ``[[A, B], [C, D]]`` at each point (``n`` states).
         """
-        deltas = np.asarray(deltas, dtype=float)
-        pb = self.parameter_blocks
-        if deltas.ndim != 2 or deltas.shape[1] != len(pb):
-            raise ValueError(
-                f"deltas must have shape (N, {len(pb)}) for blocks {[n for n, _ in pb]}, got {deltas.shape}"
-            )
+        deltas = self._check_deltas(deltas)
         n = self.nstates
         M = self._M
         R = self._R
-        reps = np.array([r for _, r in pb], dtype=int)
-        dfull = np.repeat(deltas, reps, axis=1)  # (N, Rp)
+        dfull = self._repeated(deltas)  # (N, Rp)
         ci = np.arange(n, R)
         kj_r = np.concatenate([np.arange(n), np.arange(R, M.shape[0])])
         kj_c = np.concatenate([np.arange(n), np.arange(R, M.shape[1])])
@@ -580,6 +574,70 @@ class LFR:
         X = np.eye(len(ci))[None] - Mcc[None] * dfull[:, None, :]
         Z = np.linalg.solve(X, np.broadcast_to(M[np.ix_(ci, kj_c)], (len(deltas), len(ci), len(kj_c))))
         return M[np.ix_(kj_r, kj_c)][None] + (M[np.ix_(kj_r, ci)][None] * dfull[:, None, :]) @ Z
+
+    def _check_deltas(self, deltas) -> np.ndarray:
+        deltas = np.asarray(deltas, dtype=float)
+        pb = self.parameter_blocks
+        if deltas.ndim != 2 or deltas.shape[1] != len(pb):
+            raise ValueError(
+                f"deltas must have shape (N, {len(pb)}) for blocks {[n for n, _ in pb]}, got {deltas.shape}"
+            )
+        return deltas
+
+    def _repeated(self, deltas) -> np.ndarray:
+        """``(N, Rp)``: each block's value repeated over its channels (the diagonal of Delta)."""
+        return np.repeat(deltas, np.array([r for _, r in self.parameter_blocks], dtype=int), axis=1)
+
+    def frequency_response(self, deltas, w) -> np.ndarray:
+        """Frequency responses at a batch of normalized parameter points, through ``M(jw)``.
+
+        ``F_u(M(jw), Delta) = M22 + M21 Delta (I - M11 Delta)^-1 M12`` with
+        ``M(jw)`` of :meth:`frequency_lft` (the states closed once per
+        frequency) and ``Delta`` the points' repeated scalars (Zhou, Doyle &
+        Glover, *Robust and Optimal Control*, 1996, sec. 10.1): one solve of
+        the parameter channels' size per point and frequency, instead of
+        closing the parameters at each point and solving with the states
+        (:meth:`statespace_batch` and :func:`vvbench.numerics.freqresp_batch`,
+        which give the same responses to rounding).  Where ``M(jw)`` is not
+        finite (the interconnection with its parameter channels open has a
+        pole at ``jw``), that frequency goes the state-space way.
+
+        Parameters
+        ----------
+        deltas : (N, k) array
+            Normalized values of the parameter blocks, as for :meth:`close_parameters`.
+        w : array_like
+            Frequencies in rad/s.
+
+        Returns
+        -------
+        (N, len(w), p, m) complex array
+        """
+        from ..numerics import freqresp_batch
+
+        deltas = self._check_deltas(deltas)
+        w = _check_freqs(w)
+        try:
+            Mw = self.frequency_lft(w)[1]
+        except np.linalg.LinAlgError:  # jw I - A singular at one of them: NaN there, the state-space way
+            Mw = np.stack([self._frequency_lft_or_nan(wk) for wk in w])
+        R = self.structure.cols
+        d = self._repeated(deltas)[:, None, None, :]  # scales the columns of M11 and M21
+        X = np.eye(R) - Mw[None, :, :R, :R] * d
+        Z = np.linalg.solve(X, np.broadcast_to(Mw[None, :, :R, R:], (len(deltas),) + Mw[:, :R, R:].shape))
+        H = Mw[None, :, R:, R:] + (Mw[None, :, R:, :R] * d) @ Z
+        bad = ~np.all(np.isfinite(Mw), axis=(1, 2))
+        if np.any(bad):
+            H[:, bad] = freqresp_batch(*self.statespace_batch(deltas), w[bad])
+        return H
+
+    def _frequency_lft_or_nan(self, w: float) -> np.ndarray:
+        """``M(jw)`` at one frequency, NaN where ``jw`` is a pole of it (a singular solve)."""
+        try:
+            return self.frequency_lft([w])[1][0]
+        except np.linalg.LinAlgError:
+            st = self.structure
+            return np.full((st.cols + self.shape[0], st.rows + self.shape[1]), np.nan, complex)
 
     def statespace_batch(self, deltas) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(A, B, C, D)`` stacks at normalized points ``(N, k)`` (:meth:`close_parameters`, split)."""
