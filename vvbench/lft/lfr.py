@@ -622,11 +622,14 @@ class LFR:
         except np.linalg.LinAlgError:  # jw I - A singular at one of them: NaN there, the state-space way
             Mw = np.stack([self._frequency_lft_or_nan(wk) for wk in w])
         R = self.structure.cols
-        d = self._repeated(deltas)[:, None, None, :]  # scales the columns of M11 and M21
-        X = np.eye(R) - Mw[None, :, :R, :R] * d
-        Z = np.linalg.solve(X, np.broadcast_to(Mw[None, :, :R, R:], (len(deltas),) + Mw[:, :R, R:].shape))
-        H = Mw[None, :, R:, R:] + (Mw[None, :, R:, :R] * d) @ Z
+        d = self._repeated(deltas)[:, None, :]  # scales the columns of M11 and M21
+        H = np.empty((len(deltas), len(w)) + self.shape, complex)
         bad = ~np.all(np.isfinite(Mw), axis=(1, 2))
+        for k in np.flatnonzero(~bad):  # one frequency at a time: memory of N solves, not N x len(w)
+            M = Mw[k]
+            rhs = np.broadcast_to(M[:R, R:], (len(deltas),) + M[:R, R:].shape)
+            Z = np.linalg.solve(np.eye(R) - M[None, :R, :R] * d, rhs)
+            H[:, k] = M[R:, R:] + (M[None, R:, :R] * d) @ Z
         if np.any(bad):
             H[:, bad] = freqresp_batch(*self.statespace_batch(deltas), w[bad])
         return H

@@ -202,8 +202,8 @@ class Prover:
         """``sigma_min(F(jw))`` at the physical points ``X`` (rows), exactly: shape ``(len(ws), len(X))``.
 
         Through ``M(jw)`` (:meth:`vvbench.lft.LFR.frequency_response`): on Req2 loop 2, 256 vertices
-        at 8 frequencies are solves with the 26 parameter channels instead of the 39 states, in
-        0.57 of the time (16.5 against 29.0 ms)."""
+        at 8 frequencies are solves with the 26 parameter channels instead of the 39 states: 11.7 ms
+        against 29 to 34 ms."""
         F = self.lfr.frequency_response(self.normalize(X), ws)
         return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
 
