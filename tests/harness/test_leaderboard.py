@@ -250,6 +250,22 @@ def test_the_summary_puts_each_problem_s_best_bounds_beside_the_paper(tmp_path, 
     assert '<table class="summary">' in paths["html"].read_text()
 
 
+def test_a_label_with_settings_may_break_at_its_commas_in_the_page(tmp_path, problems, registry):
+    """An analyzer's label with settings has no space; in the HTML it gets a break opportunity after
+    each comma and ``[`` inside it (else it sets its column's width and squeezes the sentences beside
+    it into rows a word wide), and the Markdown and the sentences' own commas stay as they are."""
+    from vvbench.harness.leaderboard import _breakable
+
+    assert _breakable("h2-bound[max_boxes=256,route=dissipation] (2380 s)") == \
+        "h2-bound[<wbr>max_boxes=256,<wbr>route=dissipation] (2380 s)"
+    assert _breakable("wcgain: in 302 s, lower bound 1.5003") == "wcgain: in 302 s, lower bound 1.5003"
+    df = run(problems[:1], ["test-sampler:points=20", "test-sampler:points=30"], registry=registry, jobs=1)
+    paths = write_leaderboard(df, tmp_path)
+    assert "test-sampler[<wbr>points=20]" in paths["html"].read_text()
+    assert "test-sampler[points=20]" in paths["markdown"].read_text()
+    assert "<wbr>" not in paths["markdown"].read_text()
+
+
 def test_the_published_rows_read_as_sentences():
     from vvbench.harness.baselines import load_paper
     from vvbench.harness.leaderboard import _paper_sentence

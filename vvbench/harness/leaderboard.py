@@ -11,6 +11,7 @@ import base64
 import html
 import json
 import math
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -403,8 +404,8 @@ def to_html(blocks) -> str:
         elif kind == "table":
             cols = list(content.columns)
             head = "".join(f"<th>{html.escape(str(c))}</th>" for c in cols)
-            rows = "".join("<tr>" + "".join(f"<td>{html.escape(_cell(r[c]))}</td>" for c in cols) + "</tr>"
-                           for _, r in content.iterrows())
+            rows = "".join("<tr>" + "".join(f"<td>{_breakable(html.escape(_cell(r[c])))}</td>" for c in cols)
+                           + "</tr>" for _, r in content.iterrows())
             # the summaries' cells are sentences and intervals: read left to right
             cls = ' class="summary"' if cols[:1] == ["problem"] and "paper" in cols else ""
             body.append(f"<table{cls}><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
@@ -425,6 +426,15 @@ def to_html(blocks) -> str:
              ".length+'/'+im.length);});</script>")
     return (f"<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>vvbench leaderboard</title>"
             f"<style>{style}</style></head><body>\n" + "\n".join(body) + f"\n{check}\n</body></html>\n")
+
+
+def _breakable(text: str) -> str:
+    """``text`` (escaped HTML) with a line-break opportunity after each comma or ``[`` inside a word.
+
+    An analyzer's label with its settings (``h2-bound[max_boxes=256,route=dissipation,...]``) has
+    no space: unbroken, it sets its column's least width, and the browser squeezes the sentences
+    beside it into columns a word wide (rows a screen tall)."""
+    return re.sub(r"([,\[])(?=\S)", r"\1<wbr>", text)
 
 
 def write_leaderboard(df: pd.DataFrame, out_dir="results", baselines=None, benchmark_json=None, *,
