@@ -568,12 +568,8 @@ class LFR:
         ci = np.arange(n, R)
         kj_r = np.concatenate([np.arange(n), np.arange(R, M.shape[0])])
         kj_c = np.concatenate([np.arange(n), np.arange(R, M.shape[1])])
-        if len(ci) == 0:
-            return np.broadcast_to(M[np.ix_(kj_r, kj_c)], (deltas.shape[0],) + (len(kj_r), len(kj_c))).copy()
-        Mcc = M[np.ix_(ci, ci)]
-        X = np.eye(len(ci))[None] - Mcc[None] * dfull[:, None, :]
-        Z = np.linalg.solve(X, np.broadcast_to(M[np.ix_(ci, kj_c)], (len(deltas), len(ci), len(kj_c))))
-        return M[np.ix_(kj_r, kj_c)][None] + (M[np.ix_(kj_r, ci)][None] * dfull[:, None, :]) @ Z
+        return _close_diagonal(M[np.ix_(ci, ci)], M[np.ix_(ci, kj_c)], M[np.ix_(kj_r, ci)],
+                               M[np.ix_(kj_r, kj_c)], dfull)
 
     def _check_deltas(self, deltas) -> np.ndarray:
         deltas = np.asarray(deltas, dtype=float)
@@ -622,14 +618,12 @@ class LFR:
         except np.linalg.LinAlgError:  # jw I - A singular at one of them: NaN there, the state-space way
             Mw = np.stack([self._frequency_lft_or_nan(wk) for wk in w])
         R = self.structure.cols
-        d = self._repeated(deltas)[:, None, :]  # scales the columns of M11 and M21
+        d = self._repeated(deltas)
         H = np.empty((len(deltas), len(w)) + self.shape, complex)
         bad = ~np.all(np.isfinite(Mw), axis=(1, 2))
         for k in np.flatnonzero(~bad):  # one frequency at a time: memory of N solves, not N x len(w)
             M = Mw[k]
-            rhs = np.broadcast_to(M[:R, R:], (len(deltas),) + M[:R, R:].shape)
-            Z = np.linalg.solve(np.eye(R) - M[None, :R, :R] * d, rhs)
-            H[:, k] = M[R:, R:] + (M[None, R:, :R] * d) @ Z
+            H[:, k] = _close_diagonal(M[:R, :R], M[:R, R:], M[R:, :R], M[R:, R:], d)
         if np.any(bad):
             H[:, bad] = freqresp_batch(*self.statespace_batch(deltas), w[bad])
         return H
@@ -736,6 +730,16 @@ class LFR:
 
 
 # ------------------------------------------------------------------ helpers
+def _close_diagonal(M11, M12, M21, M22, d) -> np.ndarray:
+    """``M22 + M21 D (I - M11 D)^-1 M12`` with ``D = diag(d[i])`` for each row ``d[i]``: the upper
+    LFT closed by a diagonal uncertainty, for a batch ``d`` of shape ``(N, r)``."""
+    if len(M11) == 0:
+        return np.broadcast_to(M22, (len(d),) + M22.shape).copy()
+    X = np.eye(len(M11))[None] - M11[None] * d[:, None, :]  # D scales the columns of M11 and M21
+    Z = np.linalg.solve(X, np.broadcast_to(M12, (len(d),) + M12.shape))
+    return M22[None] + (M21[None] * d[:, None, :]) @ Z
+
+
 def _check_freqs(w) -> np.ndarray:
     w = np.atleast_1d(np.asarray(w, dtype=float))
     if w.ndim != 1 or not np.all(np.isfinite(w)):
