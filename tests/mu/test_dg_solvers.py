@@ -116,12 +116,11 @@ def test_warm_start_from_previous_frequency():
     assert cheap.value <= again.value * 1.01
 
 
-@pytest.mark.parametrize("gathered", [True, False])
 @pytest.mark.parametrize("n_out, n_in", [(0, 0), (1, 1)])
-def test_schur_complements_are_the_trace_formula(n_out, n_in, gathered):
+def test_schur_complements_are_the_trace_formula(n_out, n_in):
     """Both Schur complements of the interior point method (the LMI's, gathered from its
-    coefficients as congruences of elementary matrices or formed from one real rank-k update;
-    the D >= floor block's, gathered from its elementary matrices) equal the definition
+    coefficients as congruences of elementary matrices; the D >= floor block's, gathered from
+    its elementary matrices) equal the definition
     ``H_kj = Re tr(F_k Z F_j S^-1)`` on random positive definite Z and S, to rounding (1e-12
     relative; the entries are sums of ~10^3 products of O(1) numbers)."""
     from vvbench.mu.ipm import _ElementaryBlock, ipm_blocks
@@ -132,9 +131,8 @@ def test_schur_complements_are_the_trace_formula(n_out, n_in, gathered):
     rng = np.random.default_rng(3)
     B = LMIBasis(st, n_out, n_in)
     N = rng.standard_normal((B.nz, B.nw)) + 1j * rng.standard_normal((B.nz, B.nw))
-    sdp = ipm_blocks(B, *B.matrices(N), 1e-6, N if gathered else None)
-    assert isinstance(sdp[1], _ElementaryBlock)
-    assert isinstance(sdp[0], _ElementaryBlock) == gathered
+    sdp = ipm_blocks(B, *B.matrices(N), 1e-6, N)
+    assert all(isinstance(blk, _ElementaryBlock) for blk in sdp)
     for blk in sdp:
         m = len(blk.F0)
         Z, S = (X @ X.conj().T + np.eye(m) for X in

@@ -67,20 +67,6 @@ class _Block:
         np.add.at(out, self.idx, np.real(self.Ff @ Y.T.ravel()))
         return out
 
-    def schur(self, Z, Sinv, Lz, Li):
-        """``H_kj = Re tr(F_k Z F_j S^-1)`` (HKM) as ``Re(U^H U)``, ``U_k = Lz^H F_k Li^H``.
-
-        Symmetric positive semidefinite by construction.  ``U`` comes from two
-        matrix products over all ``k`` at once, and ``Re(U^H U)`` from the real
-        view of ``U`` (``[Re U, Im U]``, a symmetric rank-k update): half the
-        flops of the complex product, whose imaginary part is not needed.
-        """
-        n, m = len(self.F), len(self.F0)
-        W = (Lz.conj().T @ self.F.transpose(1, 0, 2).reshape(m, n * m)).reshape(m, n, m)
-        U = np.ascontiguousarray(W.transpose(1, 0, 2).reshape(n * m, m) @ Li.conj().T).reshape(n, m * m)
-        Uv = U.view(np.float64)
-        return Uv @ Uv.T
-
 
 class _ElementaryBlock(_Block):
     """A block whose basis matrices are congruences of matrices with few nonzero entries.
@@ -96,9 +82,10 @@ class _ElementaryBlock(_Block):
     semidefinite programming problems derived from the KYP lemma", LNCIS
     312, 2005).  ``Phi`` is the identity for the ``D_i >= floor I`` block
     (``E_k = F_k``) and ``[N; I]`` for the D-G LMI
-    (:meth:`vvbench.mu.lmi_basis.LMIBasis.lifted`).  The same numbers as
-    :meth:`_Block.schur` (tested); on the 26-channel Req2 loop LMI (249
-    coordinates, 497 pairs) 0.37 of its time.
+    (:meth:`vvbench.mu.lmi_basis.LMIBasis.lifted`).  The trace formula's
+    numbers (tested); on the 26-channel Req2 loop LMI (249 coordinates, 497
+    pairs) in 0.37 of the time of forming ``Re(U^H U)``, ``U_k = Lz^H F_k
+    Ls^-H``, from dense products.
 
     Parameters
     ----------
@@ -172,11 +159,9 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
     """Primal-dual path following (HKM direction, Mehrotra predictor-corrector)
     for ``min c^T x  s.t.  S_b(x) >= 0`` over Hermitian blocks.
 
-    The Schur complement ``H_kj = sum_b Re tr(F_k Z F_j S^-1)`` is the sum of
-    the blocks' :meth:`_Block.schur`: gathered from elementary coefficients
-    (:class:`_ElementaryBlock`: symmetric to rounding, symmetrized), or
-    formed as ``Re(U^H U)`` with ``U_k = Lz^H F_k Ls^-H`` (Cholesky factors
-    of Z and S: positive semidefinite by construction).  An infeasible
+    The Schur complement ``H_kj = sum_b Re tr(F_k Z F_j S^-1)`` (HKM) is the
+    sum of the blocks' :meth:`_ElementaryBlock.schur`, gathered from their
+    elementary coefficients (symmetric to rounding, symmetrized).  An infeasible
     primal start is allowed (the residual ``S_b(x) - S_b`` is driven to zero).
 
     Returns
@@ -250,22 +235,18 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
                "Z": Z}
 
 
-def ipm_blocks(basis: LMIBasis, C, A, floor: float, N=None):
+def ipm_blocks(basis: LMIBasis, C, A, floor: float, N):
     """The blocks of the D-G SDP: ``-L(x) >= 0``, and ``D_i >= floor I`` of all
     uncertainty blocks as one block-diagonal matrix (fewer, larger matrix
     operations: the interior point method's time is mostly Python overhead).
     The second block's matrices are elementary (the entries of the D
-    blocks), the first's congruences of elementary ones by ``[N; I]`` where
-    ``N`` (the matrix of ``C, A = basis.matrices(N)``) is given: the Schur
-    complements are then gathered (:class:`_ElementaryBlock`), else the
-    first's is formed densely (:meth:`_Block.schur`).
+    blocks), the first's congruences of elementary ones by ``[N; I]``
+    (``N`` the matrix of ``C, A = basis.matrices(N)``): both Schur
+    complements are gathered (:class:`_ElementaryBlock`).
     """
-    if N is None:
-        blocks = [_Block(np.arange(basis.n), -C, -A)]
-    else:  # -A_k = Phi^H (-E_k) Phi
-        a, b, B = basis.lifted()
-        Phi = np.vstack([np.asarray(N, complex), np.eye(basis.nw)])
-        blocks = [_ElementaryBlock(np.arange(basis.n), -C, -A, (a, b, -B), Phi)]
+    a, b, B = basis.lifted()  # -A_k = Phi^H (-E_k) Phi
+    Phi = np.vstack([np.asarray(N, complex), np.eye(basis.nw)])
+    blocks = [_ElementaryBlock(np.arange(basis.n), -C, -A, (a, b, -B), Phi)]
     sizes = [r for _, r in basis.blocks]
     nd, k1 = sum(sizes), basis.blocks[-1][0].stop
     F = np.zeros((k1, nd, nd), complex)
