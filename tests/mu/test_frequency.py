@@ -71,8 +71,8 @@ def test_a_frequency_cover_of_a_moving_resonance_is_sound_tight_and_needs_fewer_
     assert point.complete and freq.complete, (point.message, freq.message)
     # sound: at least the closed-form worst case; and each interval below the target
     assert truth <= freq.value <= slack * truth
-    # measured: 6 solves for 16 (1.01), 2 for 17 (1.1); the bound 1.0010 and 1.0534 of the truth
-    assert freq.solves * 2 <= point.solves, (freq.solves, point.solves)
+    # measured: 4 solves for 13 (1.01), 2 for 17 (1.1); the bound 1.0010 and 1.0533 of the truth
+    assert freq.solves * 3 <= point.solves, (freq.solves, point.solves)
     reach = toy.band[0]
     for iv in freq.intervals:
         assert iv.lo <= reach

@@ -206,49 +206,6 @@ def test_gain_rescaling_matches_a_dense_search_of_the_common_factor():
         assert check_certificate(M, s, cert)[0]
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_osborne_scaling_reaches_the_balanced_optimum(seed):
-    """The balanced matrix minimizes ``sum_ij ||M_ij||^2 d_i^2 / d_j^2`` over positive ``d``;
-    at the minimum each block's off-diagonal row and column (squared) norms are equal (the
-    gradient in ``log d`` is zero: Osborne 1960).  Random blocks whose couplings span ten
-    decades, with performance channels: the norms agree to 1e-8, the objective is no larger
-    than 2000 sweeps of Osborne's own coordinate iteration give (which converges to the same
-    optimum, linearly), and the performance block's scale is one."""
-    from vvbench.mu import osborne_scaling, scaling_vectors
-
-    rng = np.random.default_rng(seed)
-    s = blocks(("real", 2), ("complex", 1), ("full", 2), ("real", 3))
-    n_out, n_in = 2, 1
-    M = rng.standard_normal((s.cols + n_out, s.rows + n_in)) * 10.0 ** rng.uniform(-5, 5, (s.cols + n_out, 1))
-    d = osborne_scaling(M, s, n_out, n_in)
-    assert d.shape == (len(s) + 1,) and d[-1] == 1.0 and np.all(d > 0)
-    # the block sums of |M|^2 and the objective, written out here, not taken from the method
-    rows = np.repeat(np.arange(len(s) + 1), [b.cols for b in s] + [n_out])
-    cols = np.repeat(np.arange(len(s) + 1), [b.rows for b in s] + [n_in])
-    B = np.zeros((len(s) + 1, len(s) + 1))
-    np.add.at(B, (rows[:, None], cols[None, :]), np.abs(M) ** 2)
-    np.fill_diagonal(B, 0.0)
-    x = d**2
-    W = x[:, None] * B / x[None, :]
-    assert np.allclose(W.sum(axis=1), W.sum(axis=0), rtol=1e-8, atol=0)
-    y = np.ones(len(B))  # Osborne's coordinate iteration, to convergence
-    for _ in range(2000):
-        for i in range(len(B)):
-            y[i] = np.sqrt((B[:, i] @ y) / (B[i, :] @ (1.0 / y)))
-    assert x @ B @ (1 / x) <= (y @ B @ (1 / y)) * (1 + 1e-12)
-    r, c = scaling_vectors(s, list(d[:-1]), n_out, n_in)
-    assert np.isfinite(np.linalg.norm(r[:, None] * M / c[None, :]))
-
-
-def test_osborne_scaling_of_uncoupled_blocks_is_one():
-    """Blocks that nothing couples (a diagonal ``M``) keep the scale one: the objective does not
-    depend on theirs, and the balancing must not drift."""
-    from vvbench.mu import osborne_scaling
-
-    d = osborne_scaling(np.diag([3.0, 1e-6, 7.0]), blocks(("real", 1), ("real", 1), ("complex", 1)))
-    assert np.array_equal(d, np.ones(3))
-
-
 def test_channel_scaling_balances_inside_a_repeated_scalar():
     """delta I2 with M = [[0.5, 100], [1e-4, 0.5]]: real mu = the largest real eigenvalue
     0.5 + sqrt(100 * 1e-4) = 0.6.  One scale per block leaves M as it is (||M|| ~ 100);

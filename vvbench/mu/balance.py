@@ -28,34 +28,15 @@ def _augmented(structure: BlockStructure, n_out: int, n_in: int) -> BlockStructu
     return structure
 
 
-def osborne_scaling(M, structure, n_out: int = 0, n_in: int = 0, max_iter: int = 50,
+def osborne_scaling(M, structure, n_out: int = 0, n_in: int = 0, sweeps: int = 100,
                     tol: float = 1e-8) -> np.ndarray:
     """Per-block Osborne balancing of ``M``: one positive scalar per block.
 
-    Minimizes ``f(x) = sum_ij ||M_ij||_F^2 x_i / x_j`` (the squared Frobenius
-    norm of ``S M S^-1`` with ``S = blkdiag(d_i I)``, ``x_i = d_i^2``) over
-    positive ``x``: Osborne's objective (Osborne 1960), which is convex in
-    ``u = log x`` (Kalantari, Khachiyan & Shokoufandeh, "On the complexity of
-    matrix balancing", SIAM J. Matrix Anal. Appl. 18(2), 1997), a sum of
-    exponentials of ``u_i - u_j``.  Newton's method with a backtracking line
-    search (Boyd & Vandenberghe, *Convex Optimization*, 2004, sec. 9.5)
-    solves it: the Hessian is the Laplacian of the blocks' coupling graph
-    with weights ``W_ij + W_ji``, ``W_ij = ||M_ij||^2 x_i / x_j``, and a
-    term ``floor (x_i + 1 / x_i)`` keeps blocks that nothing couples at
-    one.  Osborne's own coordinate iteration (one block row and column at
-    a time) converges linearly; from Python it cost eight times as much on
-    the channel-wise structures of Req2's loop LFR (26 to 27 blocks; 3.7 ms
-    against 0.45 ms a call, stopped at the same 1e-3 in log, where it was
-    still up to 0.14 % above the optimum that Newton reaches to rounding).  With performance
-    channels, the last scalar is the performance block's and the result is
-    normalized so that it equals one.
-
-    Parameters
-    ----------
-    max_iter : int
-        Newton steps at most (they converge quadratically: a few suffice).
-    tol : float
-        Stop when a step moves no ``log x_i`` by more than this.
+    Minimizes ``sum_ij ||M_ij||_F^2 d_i^2 / d_j^2`` (the Frobenius norm of
+    ``S M S^-1`` with ``S = blkdiag(d_i I)``) by Osborne's coordinate
+    iteration (Osborne 1960), one block row/column at a time.  With
+    performance channels, the last scalar is the performance block's and the
+    result is normalized so that it equals one.
 
     Returns
     -------
@@ -78,53 +59,20 @@ def osborne_scaling(M, structure, n_out: int = 0, n_in: int = 0, max_iter: int =
         Pw[i, wi] = 1.0
     B = Pz @ (np.abs(M) ** 2) @ Pw.T
     np.fill_diagonal(B, 0.0)
-    u = _newton_balance(B, 1e-300 + 1e-30 * B.max(), max_iter, tol)
-    x = np.exp(u - (u[-1] if (n_out or n_in) else u.max()))
+    floor = 1e-300 + 1e-30 * B.max()
+    x = np.ones(k)  # x_i = d_i^2
+    for _ in range(sweeps):
+        x_old = x.copy()
+        for i in range(k):
+            num = B[:, i] @ x + floor
+            den = B[i, :] @ (1.0 / x) + floor
+            x[i] = np.sqrt(num / den)
+        x /= x.max()
+        if np.max(np.abs(np.log(x / x_old))) < tol:
+            break
+    if n_out or n_in:
+        x = x / x[-1]
     return np.sqrt(x)
-
-
-def _newton_balance(B, floor: float, max_iter: int, tol: float) -> np.ndarray:
-    """``u = log x`` minimizing ``sum_ij B_ij e^(u_i - u_j) + floor sum_i (e^u_i + e^-u_i)``
-    (:func:`osborne_scaling`), by damped Newton steps from ``u = 0``."""
-    k = len(B)
-
-    def f(u):
-        e = np.exp(u)
-        return e @ B @ (1.0 / e) + floor * np.sum(e + 1.0 / e)
-
-    u = np.zeros(k)
-    fu = f(u)
-    diag = np.diag_indices(k)
-    with np.errstate(over="ignore", invalid="ignore"):
-        for _ in range(max_iter):
-            e = np.exp(u)
-            W = e[:, None] * B / e[None, :]
-            g = W.sum(axis=1) - W.sum(axis=0) + floor * (e - 1.0 / e)
-            S = W + W.T
-            H = -S
-            deg = S.sum(axis=1)
-            # the Laplacian is singular along u + c: a relative nudge fixes the level
-            H[diag] += deg + floor * (e + 1.0 / e) + 1e-12 * deg.max()
-            try:
-                step = np.linalg.solve(H, -g)
-            except np.linalg.LinAlgError:
-                break
-            if not np.all(np.isfinite(step)):
-                break
-            # Backtracking; near the optimum the decrease of f drops below its rounding (blocks
-            # coupled a million times more weakly than the rest), and the full step is taken.
-            a, slack = 1.0, 1e-13 * abs(fu)
-            while True:
-                fn = f(u + a * step)
-                if fn <= fu + slack or a < 1e-8:
-                    break
-                a *= 0.5
-            if not fn <= fu + slack:
-                break
-            u, fu = u + a * step, fn
-            if np.max(np.abs(a * step)) < tol:
-                break
-    return u
 
 
 def channel_scaling(M, structure, n_out: int = 0, n_in: int = 0, **kwargs) -> list[np.ndarray]:
@@ -154,7 +102,7 @@ def channel_scaling(M, structure, n_out: int = 0, n_in: int = 0, **kwargs) -> li
         else:
             parts.append(b)
     # Any positive scales give an exact similarity: balance matters for conditioning
-    # only, and 0.1 % in log is plenty.
+    # only, and 0.1 % in log is plenty (Gauss-Seidel needs ~50 sweeps for it here).
     kwargs.setdefault("tol", 1e-3)
     d = osborne_scaling(M, BlockStructure(parts), n_out, n_in, **kwargs)
     out, k = [], 0
