@@ -140,8 +140,7 @@ def test_schur_complements_are_the_trace_formula(n_out, n_in):
         V = np.linalg.inv(S)
         k = rng.choice(len(blk.F), size=min(40, len(blk.F)), replace=False)
         want = np.real(np.einsum("kab,bc,jcd,da->kj", blk.F[k], Z, blk.F[k], V))
-        Lz, Ls = np.linalg.cholesky(Z), np.linalg.cholesky(S)
-        got = blk.schur(Z, V, Lz, np.linalg.inv(Ls))[np.ix_(k, k)]
+        got = blk.schur(Z, V)[np.ix_(k, k)]
         assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
 
 

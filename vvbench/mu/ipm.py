@@ -108,7 +108,8 @@ class _ElementaryBlock(_Block):
         self.flat = (b[:, None] * size + a[None, :]).ravel()  # Zh[b_p, a_q] at [p, q]
         self.shape = (len(a), len(a))
 
-    def schur(self, Z, Sinv, Lz, Li):
+    def schur(self, Z, Sinv):
+        """``H_kj = Re tr(F_k Z F_j S^-1)`` for the block's coordinates, from ``Z`` and ``S^-1``."""
         if self.Phi is not None:
             PhiH = self.Phi.conj().T
             Z, Sinv = self.Phi @ Z @ PhiH, self.Phi @ Sinv @ PhiH
@@ -139,14 +140,14 @@ def _residuals(blocks, c, x, S, Z, nu):
     return Rp, mu, gap, rp, np.linalg.norm(rd) / (1 + np.linalg.norm(c))
 
 
-def _newton_system(blocks, Ls, Lz, Z, n):
+def _newton_system(blocks, Ls, Z, n):
     """``S_b^-1`` per block and the Cholesky factor of the Schur complement (None if it
-    is not numerically positive definite), from the Cholesky factors of ``S`` and ``Z``."""
+    is not numerically positive definite), from the Cholesky factors of ``S`` and from ``Z``."""
     Sinv, H = [], np.zeros((n, n))
-    for b, ls, lz, z in zip(blocks, Ls, Lz, Z):
+    for b, ls, z in zip(blocks, Ls, Z):
         Li = np.linalg.inv(ls)
         Sinv.append(Li.conj().T @ Li)
-        H[np.ix_(b.idx, b.idx)] += b.schur(z, Sinv[-1], lz, Li)
+        H[np.ix_(b.idx, b.idx)] += b.schur(z, Sinv[-1])
     H = (H + H.T) / 2
     H[np.diag_indices(n)] += 1e-14 * np.max(np.abs(np.diag(H)))
     try:
@@ -190,7 +191,7 @@ def sdp_ipm(blocks, c, x0, S0=None, Z0=None, tol=1e-8, max_iter=60, step=0.98):
         if gap < tol and rp < tol and rd < tol:
             status = "solved"
             break
-        Sinv, cf = _newton_system(blocks, Ls, Lz, Z, n)
+        Sinv, cf = _newton_system(blocks, Ls, Z, n)
         if cf is None:
             status = "numerical"
             break
