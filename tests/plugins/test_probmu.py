@@ -12,7 +12,6 @@ from vvbench.analysis import Clock
 from vvbench.mu import Sweeper, cover_band
 from vvbench_plugins.montecarlo import MonteCarlo
 from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, vvbench_plot_result
-from vvbench_plugins.probmu.proofs import maxmin_directions
 from vvbench_plugins.probmu.splitting import bad_split
 
 from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGainToy
@@ -288,45 +287,6 @@ def test_bad_split_follows_the_axis_that_moves_the_frequency():
     G = np.array([[2, 1, 2, 2, 2], [2, 2, 2, 1, 2]], float)
     assert bad_split(box, X, G) == 1
     assert bad_split(box, X, G[:, [0, 2, 1, 3, 4]]) == 0  # the roles of the axes swapped
-
-
-def test_directions_are_chosen_for_the_smallest_gain_of_the_points():
-    """``F_n = R(t_n) diag(2, 1)`` at ``t = 0`` and ``60`` deg (the output direction turns): from the
-    first matrix's singular vectors ``(e1, e1)`` the smaller modulus is ``2 cos 60 = 1``; the output
-    direction halfway, ``u = (cos 30, sin 30)`` with ``v = e1``, gives ``2 cos 30 = sqrt(3)`` at both,
-    the best a real pair can do (two unit vectors 60 deg apart, each of length at most 2); the
-    search must reach it, never fall below its start, and a matrix that is not finite must leave
-    the start as it is."""
-    def rot(t):
-        return np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
-
-    F = np.array([rot(t) @ np.diag([2.0, 1.0]) for t in (0.0, np.pi / 3)], complex)[None]  # (1, 2, 2, 2)
-    e1 = np.array([[1.0, 0.0]], complex)
-    u, v, low = maxmin_directions(F, e1, e1)
-    g = np.abs(np.einsum("kp,knpm,km->kn", u.conj(), F, v))
-    assert low[0] == pytest.approx(g.min(), rel=1e-12)
-    assert np.sqrt(3.0) - 1e-6 <= low[0] <= 2.0 + 1e-12
-    assert np.linalg.norm(u) == pytest.approx(1.0) and np.linalg.norm(v) == pytest.approx(1.0)
-    F[0, 1, 0, 0] = np.nan
-    u, v, low = maxmin_directions(F, e1, e1)
-    assert np.array_equal(u, e1) and np.array_equal(v, e1)
-
-
-def test_a_pair_is_searched_only_where_every_sigma_max_clears_the_bound():
-    """At the first frequency the matrices of the test above (``sigma_max = 2`` at both), at the
-    second the same halved (``sigma_max = 1``): with the bound 1.5 no pair can pass at the second,
-    whose pair is kept and minimum set to 0; the first reaches ``sqrt(3)``."""
-    from vvbench_plugins.probmu.proofs import Prover
-
-    def rot(t):
-        return np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
-
-    F1 = np.array([rot(t) @ np.diag([2.0, 1.0]) for t in (0.0, np.pi / 3)], complex)
-    F = np.stack([F1, F1 / 2])
-    e1 = np.array([[1.0, 0.0], [1.0, 0.0]], complex)
-    us, vs, low = Prover.searched_pairs(F, e1, e1, 1.5)
-    assert low[0] >= np.sqrt(3.0) - 1e-6 and low[1] == 0.0
-    assert np.array_equal(us[1], e1[1]) and np.array_equal(vs[1], e1[1])
 
 
 @pytest.mark.slow

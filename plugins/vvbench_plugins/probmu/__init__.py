@@ -77,10 +77,7 @@ Bad proof (sufficient)
     D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).  For a MIMO
     requirement, whose violation ``sigma_max > bound`` the inverse cannot
     show, the same at one frequency for the inverse of the scalar ``u^H
-    F(jw0) v`` (``u, v`` the top singular vectors at the box's centre, or,
-    where the top direction turns across the box and they fail at one of its
-    points or vertices, a pair chosen for the smallest modulus over them:
-    :meth:`.proofs.Prover.searched_pairs`).
+    F(jw0) v`` (``u, v`` the top singular vectors at the box's centre).
 
 Bad cover (several frequencies)
     A box violates where each of its points violates at *some* frequency of

@@ -48,56 +48,6 @@ MAX_CORNERS = 256
 BAD_HINTS, BAD_HINTS_TRIED = 32, 4
 #: Candidate frequencies of a bad cover's pieces (:meth:`Prover.bad_cover`).
 COVER_FREQUENCIES = 12
-#: Alternations of :func:`maxmin_directions` (each two 3 x 3 eigenproblems per frequency on Req2).
-DIRECTION_ITERATIONS = 10
-
-
-def moduli(F, us, vs) -> np.ndarray:
-    """``|u_k^H F[k, n] v_k|``: shape ``(K, N)`` for ``F`` ``(K, N, p, m)``, ``us`` ``(K, p)``, ``vs`` ``(K, m)``."""
-    return np.abs((us.conj()[:, None, None, :] @ F @ vs[:, None, :, None])[..., 0, 0])
-
-
-def maxmin_directions(F, u, v, iterations: int = DIRECTION_ITERATIONS, rate: float = 1.0):
-    """Unit vectors making ``min_n |u_k^H F[k, n] v_k|`` large, for each ``k``: ``(u, v, minima)``.
-
-    ``F`` is ``(K, N, p, m)`` (``N`` matrices at each of ``K`` frequencies), ``u`` ``(K, p)`` and
-    ``v`` ``(K, m)`` the starting pairs.  Alternating maximization of a weighted sum
-    ``sum_n c_n |u^H F_n v|^2``: for fixed ``v`` its maximizer over unit ``u`` is the top
-    eigenvector of ``sum_n c_n (F_n v)(F_n v)^H``, and for fixed ``u`` that of ``v`` the top
-    eigenvector of ``sum_n c_n (F_n^H u)(F_n^H u)^H`` (the power method's two half-steps for a
-    top singular pair, Golub & Van Loan, *Matrix Computations*, 4th ed., 2013, sec. 8.6), the
-    weights starting equal and multiplied after each half-step by ``(min_l g_l / g_n)^rate``
-    (``g`` the moduli then): multiplicative weights that gather on the smallest terms, as the
-    weights of a max-min's dual do, where weights recomputed afresh from ``g`` would swing the
-    pair from one small term to the next.  A heuristic: the best pair met is returned, never
-    worse than the start; where a matrix is not finite the start is returned unchanged.
-    """
-    def moduli_(u, v):
-        return moduli(F, u, v)
-
-    def reweighted(c, g):
-        c = c * (g.min(axis=1, keepdims=True) / np.maximum(g, 1e-300)) ** rate
-        return c / c.sum(axis=1, keepdims=True)
-
-    g = moduli_(u, v)
-    best = g.min(axis=1)
-    if not np.all(np.isfinite(F)):
-        return u, v, best
-    bu, bv = u.copy(), v.copy()
-    c = np.full(g.shape, 1.0 / g.shape[1])
-    for _ in range(iterations):
-        Y = (F @ v[:, None, :, None])[..., 0]  # F_n v, (K, N, p)
-        u = np.linalg.eigh(np.swapaxes(Y * c[..., None], 1, 2) @ Y.conj())[1][..., -1]
-        g = moduli_(u, v)
-        c = reweighted(c, g)
-        Z = (u.conj()[:, None, None, :] @ F)[..., 0, :]  # u^H F_n, (K, N, m)
-        v = np.linalg.eigh(np.swapaxes(Z.conj() * c[..., None], 1, 2) @ Z)[1][..., -1]
-        g = moduli_(u, v)
-        c = reweighted(c, g)
-        low = g.min(axis=1)
-        better = low > best
-        bu[better], bv[better], best[better] = u[better], v[better], low[better]
-    return bu, bv, best
 
 
 class Prover:
@@ -128,7 +78,7 @@ class Prover:
                        "failed band bounds": 0, "failed stability": 0, "failed bad": 0,
                        "bad proofs by reused scalings": 0, "bad proofs by direction": 0,
                        "direction failed at points": 0, "direction failed at vertices": 0,
-                       "direction failed in its solve": 0, "directions searched": 0, "bad covers": 0, "bad pieces": 0,
+                       "direction failed in its solve": 0, "bad covers": 0, "bad pieces": 0,
                        "bad pieces failed at their vertices": 0, "bad pieces failed in their solve": 0}
         self.last_stability: list = []  # the certificates of the last stability cover that succeeded
         self.bad_hints: list = []  # (normalized centre, certificate) of the last bad proofs
@@ -313,8 +263,8 @@ class Prover:
             tried += 1
             X = np.concatenate([piece.X, piece.vertices(MAX_CORNERS, self.rng)])
             if mimo:
-                us, vs = self.top_pairs(piece.centre, cands)
-                G = moduli(self.responses(X, cands), us, vs)
+                us, vs, gains = self.directions(piece.centre, cands)
+                G = gains(X)
             else:
                 G = self.smallest_gains(X, cands)
             k = int(np.argmax(G.min(axis=1)))
@@ -447,8 +397,9 @@ class Prover:
         """``|u^H F(jw0) v| > bound`` over the box for fixed unit vectors ``u, v``: a MIMO violation.
 
         ``sigma_min > bound`` (:meth:`bad_by_inverse`) is far stronger than
-        the violation ``sigma_max > bound`` of a MIMO gain.  For any unit
-        ``u, v``, ``sigma_max(F) >= |u^H F v|`` at every point, and ``u^H F(jw0) v``
+        the violation ``sigma_max > bound`` of a MIMO gain.  With ``u, v``
+        the top singular vectors of ``F(jw0)`` at the box's centre,
+        ``sigma_max(F) >= |u^H F v|`` at every point, and ``u^H F(jw0) v``
         is a scalar LFR of the uncertainty at the fixed frequency: with
         ``M = [[M11, M12], [M21, M22]]`` its constant matrix, the scalar's is
         ``[[M11, M12 v], [u^H M21, u^H M22 v]]``, whose inverse (Zhou, Doyle
@@ -459,79 +410,47 @@ class Prover:
         is not, ``F`` has a pole at ``jw0``: unstable, a violation too).
         ``w0`` among :meth:`bad_frequencies`, where ``min_k |u^H F_k v|`` over
         the box's points is largest, ``u, v`` the top singular vectors of
-        ``F(jw0)`` at the box's centre, or, where they fail at one of the
-        box's points, a pair chosen for the smallest modulus over them
-        (:meth:`searched_pairs`); the vertices are checked before the
-        solve, and where one of them falls below the bound the pair is
-        chosen again for the points and the vertices together.
+        ``F(jw0)`` at the box's centre; the vertices are checked before the
+        solve.  (Measured on ``req2:band=11-12@initial``, 300 s: 13 and 19
+        direction proofs this way; choosing the best of five directions per
+        frequency and splitting a box that fails at its vertices along
+        :func:`.splitting.bad_split` gave 4: more boxes pass the pre-check
+        and then fail their solve, about a second each.)
         """
         cands = self.bad_frequencies(box)
         bound = self.problem.bound
         if not cands.size:
             return False
-        FX = self.responses(box.X, cands)
-        us, vs = self.top_pairs(box.centre, cands)
-        G = moduli(FX, us, vs)
+        us, vs, gains = self.directions(box.centre, cands)
+        G = gains(box.X)
         k = int(np.argmax(G.min(axis=1)))
         box.gains = G[k]
-        FC, searched = None, False
         if not G[k].min() > bound:
-            # the centre's pair fails at a point: one chosen for the points, from it and from the
-            # pair of the point whose sigma_max is smallest
-            us, vs, low = self.searched_pairs(FX, us, vs, bound)
-            k, searched = int(np.argmax(low)), True
-            if not low[k] > bound:
-                self.counts["direction failed at points"] += 1
-                return False
-        FC = self.responses(box.vertices(MAX_CORNERS, self.rng), cands)
-        if not moduli(FC, us, vs)[k].min() > bound:
-            # chosen again for the points and the vertices together
-            us, vs, low = self.searched_pairs(np.concatenate([FX, FC], axis=1), us, vs, bound)
-            k, searched = int(np.argmax(low)), True
-            if not low[k] > bound:
-                self.counts["direction failed at vertices"] += 1
-                return False
-        self.counts["directions searched"] += searched
+            self.counts["direction failed at points"] += 1
+            return False
+        corners = box.vertices(MAX_CORNERS, self.rng)
+        if not gains(corners)[k].min() > bound:
+            self.counts["direction failed at vertices"] += 1
+            return False
         proof, _ = self._certify_direction(box, sub, float(cands[k]), us[k][:, None], vs[k][:, None])
         if proof is None:
             return False
         box.bad_proof = proof
         return True
 
-    def responses(self, X, cands) -> np.ndarray:
-        """``F(jw_k)`` at the physical points ``X`` (rows): shape ``(frequencies, points, p, m)``."""
-        return self.lfr.frequency_response(self.normalize(X), cands).transpose(1, 0, 2, 3)
+    def directions(self, centre, cands):
+        """``(us, vs, gains)``: the top singular vectors ``u_k, v_k`` of ``F(jw_k)`` at the physical
+        point ``centre``, for each candidate frequency ``w_k`` (rows), and the function giving
+        ``|u_k^H F(jw_k) v_k|`` at physical points ``X`` (rows), shape ``(frequencies, points)``."""
+        Fc = self.lfr.frequency_response(self.normalize(centre[None, :]), cands)[0]
+        U, _, Vh = np.linalg.svd(Fc)
+        us, vs = U[:, :, 0], Vh[:, 0, :].conj()  # (frequencies, p), (frequencies, m)
 
-    def top_pairs(self, point, cands):
-        """``(us, vs)``: the top singular vectors of ``F(jw_k)`` at the physical ``point``, one row per
-        candidate frequency."""
-        U, _, Vh = np.linalg.svd(self.responses(point[None, :], cands)[:, 0])
-        return U[:, :, 0], Vh[:, 0, :].conj()
+        def gains(X):
+            F = self.lfr.frequency_response(self.normalize(X), cands)
+            return np.abs(np.einsum("kp,nkpm,km->kn", us.conj(), F, vs))
 
-    @staticmethod
-    def searched_pairs(F, us, vs, bound):
-        """``(us, vs, minima)``: per frequency, a pair chosen for the smallest modulus over the
-        matrices ``F`` (``(frequencies, points, p, m)``) by :func:`maxmin_directions`, started
-        from ``us, vs`` and from the top singular vectors of the matrix whose ``sigma_max`` is
-        smallest, whichever ends higher.  Only at the frequencies where every ``sigma_max``
-        exceeds ``bound`` (no pair can pass elsewhere: ``|u^H F v| <= sigma_max(F)``; on Req2
-        the others are most); elsewhere, or where a matrix is not finite, the pair is kept and
-        its minimum set to 0.  Any pair gives a valid direction proof: the choice only decides
-        how often one succeeds."""
-        us, vs, low = us.copy(), vs.copy(), np.zeros(F.shape[0])
-        if not np.all(np.isfinite(F)):  # a pole at a candidate frequency: no pair is searched
-            return us, vs, low
-        U, S, Vh = np.linalg.svd(F)
-        at = np.flatnonzero(S[:, :, 0].min(axis=1) > bound)
-        if not at.size:
-            return us, vs, low
-        worst = np.argmin(S[at, :, 0], axis=1)
-        a, b = (maxmin_directions(F[at], u, v) for u, v in
-                ((us[at], vs[at]), (U[at, worst, :, 0], Vh[at, worst, 0, :].conj())))
-        pick = a[2] >= b[2]
-        us[at], vs[at] = np.where(pick[:, None], a[0], b[0]), np.where(pick[:, None], a[1], b[1])
-        low[at] = np.where(pick, a[2], b[2])
-        return us, vs, low
+        return us, vs, gains
 
     def _certify_direction(self, box, sub, w0, u, v) -> tuple[int | None, float]:
         """A direction proof of ``box`` at ``w0`` with the unit columns ``u, v`` (:meth:`bad_by_direction`):
