@@ -16,8 +16,9 @@ one session than in another).  The ``prob-boxes`` certificate keeps the
 interval's history (``[seconds, lower, upper, boxes]`` rows, the workers'
 decided probabilities summed at each event), so this prints, per prob-mu
 row, the width at given times and its time-weighted geometric mean over a
-window: runs of two versions made the same day, alone, compare by that
-mean, and their end widths only as a check.
+window.  Two versions run one after the other still compare the machine's
+hours as much as the codes (its speed moved by 40 % within an hour):
+``benchmarks/probmu_ab.py`` runs both at once.
 """
 
 from __future__ import annotations

@@ -1,0 +1,137 @@
+"""Two versions of prob-mu run at the same time, one core each: how to compare a change fairly.
+
+Run::
+
+    python benchmarks/probmu_ab.py 51a7e94 HEAD                       # two git revisions
+    python benchmarks/probmu_ab.py /path/to/tree_a /path/to/tree_b \\
+        --problem req2:band=11-12@initial --seconds 300 --seeds 1 7 --settings bad_cover=4
+
+The interval prob-mu reaches in a given time depends on the machine's speed,
+and on this project's machine that speed moved by 40 % within an hour (the
+same code did 436 925 points in one 300 s run on the MIMO problem and
+262 925 in another half an hour later), more than the changes being
+compared.  Runs one after the other, even alone, then compare the hours
+rather than the codes.  This runs both versions *at once*, one process and
+one BLAS thread each (``Budget(workers=1)``), so that both see the same
+machine, once per seed, and prints per seed the interval, its width, the
+points and the D-G solves of each as a Markdown table.  A version is a
+directory holding the ``vvbench`` and ``plugins`` trees or a git revision of
+this repository, checked out into a temporary worktree (removed after).
+``--settings`` are prob-mu settings, ``key=value`` with JSON values, given to
+both.  Two runs at once still differ a little: the same code as both versions
+(seed 1, loop 2, 20 s) reached the same interval with 6 475 and 7 025 points.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: What each process runs: prob-mu on the problem, one worker, the result as one JSON line.
+RUNNER = r"""
+import json, re, sys
+import vvbench
+from vvbench import Budget
+from vvbench_plugins.probmu import ProbMu
+problem, seconds, seed, settings = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), json.loads(sys.argv[4])
+r = ProbMu(**settings).run(vvbench.problem(problem), Budget(time_limit_s=seconds, seed=seed, workers=1))
+counts = " ".join(r.messages)
+found = {k: re.search(rf"(\d+) {k}", counts) for k in ("modal points", "D-G solves")}
+print(json.dumps({"lower": r.probability.lower, "upper": r.probability.upper,
+                  **{k: int(m.group(1)) if m else None for k, m in found.items()}}))
+"""
+
+
+def _tree(version: str, scratch: Path) -> Path:
+    """The directory holding ``vvbench`` and ``plugins`` of ``version`` (a directory or a git revision)."""
+    path = Path(version)
+    if path.is_dir():
+        if not (path / "vvbench").is_dir() or not (path / "plugins").is_dir():
+            raise SystemExit(f"probmu_ab: {version!r} holds no vvbench and plugins directories")
+        return path.resolve()
+    rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "--quiet", f"{version}^{{commit}}"],
+                         capture_output=True, text=True)
+    if rev.returncode:
+        raise SystemExit(f"probmu_ab: {version!r} is neither a directory nor a git revision of {ROOT}")
+    dest = scratch / rev.stdout.strip()[:12]
+    if not dest.exists():
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet", str(dest),
+                        rev.stdout.strip()], check=True)
+    return dest
+
+
+def _settings(pairs) -> dict:
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"probmu_ab: a setting is key=value, got {pair!r}")
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key] = value
+    return out
+
+
+def run_pair(trees, problem: str, seconds: float, seed: int, settings: dict, labels=None) -> list[dict]:
+    """Both versions at once on ``problem`` for ``seconds``, seed ``seed``: their results, in order
+    (``labels`` name the versions in an error)."""
+    labels = labels or [str(t) for t in trees]
+    procs = []
+    for tree in trees:
+        env = dict(os.environ, PYTHONPATH=f"{tree}{os.pathsep}{tree / 'plugins'}",
+                   OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+        procs.append(subprocess.Popen([sys.executable, "-c", RUNNER, problem, str(seconds), str(seed),
+                                       json.dumps(settings)], env=env, stdout=subprocess.PIPE,
+                                      stderr=subprocess.PIPE, text=True))
+    out = []
+    for label, p in zip(labels, procs):
+        stdout, stderr = p.communicate()
+        if p.returncode:
+            last = (stderr.strip().splitlines() or ["no message"])[-1]
+            raise SystemExit(f"probmu_ab: the run of {label} failed: {last}")
+        out.append(json.loads(stdout.strip().splitlines()[-1]))
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("a", help="the first version: a directory or a git revision")
+    ap.add_argument("b", help="the second version")
+    ap.add_argument("--problem", default="req2:loop2:band=11-12@initial")
+    ap.add_argument("--seconds", type=float, default=300.0)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 7])
+    ap.add_argument("--settings", nargs="*", default=[], help="prob-mu settings for both, key=value")
+    args = ap.parse_args(argv)
+    if not args.seconds > 0:
+        raise SystemExit(f"probmu_ab: --seconds must be positive, got {args.seconds!r}")
+    settings = _settings(args.settings)
+    scratch = Path(tempfile.mkdtemp(prefix="probmu_ab_"))
+    try:
+        trees = [_tree(v, scratch) for v in (args.a, args.b)]
+        print(f"{args.problem}, {args.seconds:g} s, one worker each, both at once"
+              + (f", settings {settings}" if settings else ""))
+        print(f"\n| seed | {args.a} | {args.b} |\n|---|---|---|")
+        for seed in args.seeds:
+            cells = [f"[{r['lower']:.3%}, {r['upper']:.3%}]: {100 * (r['upper'] - r['lower']):.3f} points "
+                     f"({r['modal points']} points, {r['D-G solves']} solves)"
+                     for r in run_pair(trees, args.problem, args.seconds, seed, settings, [args.a, args.b])]
+            print(f"| {seed} | {cells[0]} | {cells[1]} |", flush=True)
+    finally:
+        for tree in scratch.iterdir():
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)],
+                           capture_output=True)
+        shutil.rmtree(scratch, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
