@@ -114,6 +114,14 @@ def main(argv=None) -> int:
     if not args.seconds > 0:
         raise SystemExit(f"probmu_ab: --seconds must be positive, got {args.seconds!r}")
     settings = _settings(args.settings)
+    try:  # bad input is told here, in one line, before any run starts
+        import vvbench
+        from vvbench_plugins.probmu import ProbMu
+
+        vvbench.problem(args.problem)
+        ProbMu(**settings)
+    except (ValueError, TypeError) as exc:
+        raise SystemExit(f"probmu_ab: {exc}") from None
     scratch = Path(tempfile.mkdtemp(prefix="probmu_ab_"))
     try:
         trees = [_tree(v, scratch) for v in (args.a, args.b)]
