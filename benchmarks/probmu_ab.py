@@ -17,8 +17,8 @@ machine, once per seed, and prints per seed the interval, its width, the
 points and the D-G solves of each as a Markdown table.  A version is a
 directory holding the ``vvbench`` and ``plugins`` trees or a git revision of
 this repository, checked out into a temporary worktree (removed after).
-``--settings`` are prob-mu settings, ``key=value`` with JSON values, given to
-both.  Two runs at once still differ a little: the same code as both versions
+``--settings`` are prob-mu settings, ``key=value`` as after ``-a prob-mu:``, given
+to both.  Two runs at once still differ a little: the same code as both versions
 (seed 1, loop 2, 20 s) reached the same interval with 6 475 and 7 025 points.
 """
 
@@ -69,16 +69,20 @@ def _tree(version: str, scratch: Path) -> Path:
 
 
 def _settings(pairs) -> dict:
-    out = {}
+    """``key=value`` arguments as prob-mu settings, converted as ``-a prob-mu:key=value`` would be
+    (:meth:`vvbench.Analyzer.convert_settings`: each to the type of its default)."""
+    from vvbench_plugins.probmu import ProbMu
+
+    raw = {}
     for pair in pairs:
         key, sep, value = pair.partition("=")
         if not sep or not key:
             raise SystemExit(f"probmu_ab: a setting is key=value, got {pair!r}")
-        try:
-            out[key] = json.loads(value)
-        except json.JSONDecodeError:
-            out[key] = value
-    return out
+        raw[key] = value
+    try:
+        return ProbMu.convert_settings(raw)
+    except ValueError as exc:
+        raise SystemExit(f"probmu_ab: {exc}") from None
 
 
 def run_pair(trees, problem: str, seconds: float, seed: int, settings: dict, labels=None) -> list[dict]:
