@@ -103,11 +103,9 @@ def channel_scaling(M, structure, n_out: int = 0, n_in: int = 0, **kwargs) -> li
             parts.append(b)
     # Any positive scales give an exact similarity: balance matters for conditioning
     # only, and 0.1 % in log is plenty (Gauss-Seidel needs ~50 sweeps for it here).
-    # Stopped there, the scales of weakly coupled channels stay near their start, one.
-    # Balanced exactly instead (Newton's method on log d, eight times cheaper), prob-mu's
-    # loop-2 runs at 300 s on the campaign's seed were a quarter wider all along (0.87
-    # against 0.66 points at the end, two runs each), though at 300 000 evaluations on
-    # another seed the two were within 2 %: a change here needs measuring on several seeds.
+    # Balancing to the optimum does not narrow prob-mu's intervals: Newton's method on
+    # log d, run at the same time as these sweeps on two seeds, gave the same widths
+    # (README, the prob-mu changes not kept).
     kwargs.setdefault("tol", 1e-3)
     d = osborne_scaling(M, BlockStructure(parts), n_out, n_in, **kwargs)
     out, k = [], 0
