@@ -254,3 +254,33 @@ def test_frequency_response_rejects_points_of_the_wrong_shape():
     lfr = LFR.parameter(Parameter("a", 0.0, -1.0, 1.0))
     with pytest.raises(ValueError, match=r"deltas must have shape \(N, 1\)"):
         lfr.frequency_response(np.zeros((3, 2)), [1.0])
+
+
+@pytest.mark.parametrize("pid", ["req2", "req2:band=11-12@initial"])
+def test_frequency_response_pairs_are_the_responses_at_each_points_own_frequency(pid):
+    """``LFR.frequency_response_pairs`` (point ``i`` at ``w[i]``) equals ``frequency_response`` of
+    that point at that frequency: the same two solves, stacked over pairs (1e-12 of the largest
+    response: both backward stable, as above)."""
+    import vvbench
+
+    lfr = vvbench.problem(pid).lft
+    rng = np.random.default_rng(11)
+    D = rng.uniform(-1, 1, (12, len(lfr.parameter_blocks)))
+    w = rng.uniform(0.0, 12.0, 12)
+    got = lfr.frequency_response_pairs(D, w)
+    want = np.stack([lfr.frequency_response(D[i:i + 1], [w[i]])[0, 0] for i in range(len(w))])
+    assert got.shape == (12,) + lfr.shape
+    assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+    with pytest.raises(ValueError, match="expected one frequency per point \\(12\\), got 3"):
+        lfr.frequency_response_pairs(D, w[:3])
+
+
+def test_frequency_response_pairs_where_M_has_a_pole_on_the_axis():
+    """The integrator toy of the test above: ``M(j0)`` does not exist, so the pairs go the
+    state-space way, ``1 / (jw + a)``."""
+    a = Parameter("a", 0.0, -1.0, 1.0)
+    integ = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+    H = integ.feedback(LFR.parameter(a))
+    av, w = np.array([0.5, -0.25, 1.0]), np.array([0.0, 2.0, 0.0])
+    got = H.frequency_response_pairs(av[:, None], w)[:, 0, 0]
+    np.testing.assert_allclose(got, 1.0 / (1j * w + av), rtol=1e-13)

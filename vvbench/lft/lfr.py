@@ -628,6 +628,49 @@ class LFR:
             H[:, bad] = freqresp_batch(*self.statespace_batch(deltas), w[bad])
         return H
 
+    def frequency_response_pairs(self, deltas, w) -> np.ndarray:
+        """The response of each point at a frequency of its own: ``F_u(M(j w_i), Delta_i)``.
+
+        As :meth:`frequency_response`, for pairs (point ``i``, frequency
+        ``w[i]``) instead of every point at every frequency: ``M(j w_i)`` is
+        one solve with the states per pair (all of them in one stacked
+        LAPACK call), then one with the parameter channels.  Where some
+        ``M(j w_i)`` is not finite (the interconnection with its parameter
+        channels open has a pole there), the pairs go the state-space way.
+
+        Parameters
+        ----------
+        deltas : (N, k) array
+            Normalized values of the parameter blocks.
+        w : (N,) array_like
+            One frequency per point, in rad/s.
+
+        Returns
+        -------
+        (N, p, m) complex array
+        """
+        from ..numerics.frequency_response import eval_pairs
+
+        deltas = self._check_deltas(deltas)
+        w = _check_freqs(w)
+        if w.shape != (len(deltas),):
+            raise ValueError(f"expected one frequency per point ({len(deltas)}), got {w.shape[0]}")
+        R, idx = self.structure.cols, np.arange(len(deltas))
+        A, B, C, D = (x[None] for x in self.interconnection())
+        try:
+            with np.errstate(all="ignore"):
+                Mw = eval_pairs(A, B, C, D, np.zeros(len(w), np.intp), w)
+        except np.linalg.LinAlgError:
+            Mw = None
+        if Mw is None or not np.all(np.isfinite(Mw)):
+            return eval_pairs(*self.statespace_batch(deltas), idx, w)
+        d = self._repeated(deltas)
+        if R == 0:
+            return Mw.copy()
+        X = np.eye(R)[None] - Mw[:, :R, :R] * d[:, None, :]
+        Z = np.linalg.solve(X, Mw[:, :R, R:])
+        return Mw[:, R:, R:] + (Mw[:, R:, :R] * d[:, None, :]) @ Z
+
     def _frequency_lft_or_nan(self, w: float) -> np.ndarray:
         """``M(jw)`` at one frequency, NaN where ``jw`` is a pole of it (a singular solve)."""
         try:
