@@ -122,3 +122,30 @@ def test_hinf_batch_benchmark_loops(benchmark, loop2_batch, method):
     exact, _ = hinf_norm_batch(*sys, band=band)
     benchmark.extra_info["max_rel_gap"] = float(np.max(np.abs(peaks - exact) / exact))
     benchmark.extra_info["systems_per_s"] = N_BATCH / benchmark.stats.stats.mean
+
+
+@pytest.fixture(scope="module", params=["req2:loop2:band=11-12@initial", "req2:band=11-12@initial"])
+def box_points(request):
+    """40 boxes of prob-mu's size at the frontier (half-width 0.03 of the normalized range) of 25
+    points each, on the folded problem prob-mu runs on."""
+    import vvbench
+
+    p = vvbench.problem(request.param).folded
+    rng = np.random.default_rng(4)
+    centres = rng.uniform(-1, 1, (40, len(p.parameters)))
+    return p, [np.clip(c + 0.03 * rng.uniform(-1, 1, (25, len(c))), -1, 1) for c in centres]
+
+
+@pytest.mark.parametrize("sweep", ["modal", "response"])
+def test_evaluator_sweeps_on_box_points(benchmark, box_points, sweep):
+    """What a box's points cost prob-mu, by the modal sweep or the response sweep
+    (``max_rel_gap``: how far the response values fall below the modal ones)."""
+    from vvbench.analysis import Evaluator
+
+    p, boxes = box_points
+    ev = Evaluator(p, certified=False, sweep=sweep)
+    out = benchmark.pedantic(lambda: [ev(X)[0] for X in boxes], rounds=3, iterations=1)
+    modal = Evaluator(p, certified=False)
+    ref = np.concatenate([modal(X)[0] for X in boxes])
+    benchmark.extra_info["max_rel_gap"] = float(np.max((ref - np.concatenate(out)) / ref))
+    benchmark.extra_info["ms_per_box"] = 1e3 * benchmark.stats.stats.mean / len(boxes)

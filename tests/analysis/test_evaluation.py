@@ -164,3 +164,66 @@ def test_family_result_takes_the_best_member():
 def test_clock_keeps_15_percent_but_at_most_30_s(limit, work):
     c = Clock(Budget(time_limit_s=limit))
     assert c.deadline - c.t0 == pytest.approx(work)
+
+
+# ------------------------------------------------------------------ the response sweep ----
+
+def _resonant_points(n=30, seed=5):
+    """Normalized points of ``ResonantToy`` and their closed-form peaks and peak frequencies."""
+    from ..toys import ResonantToy
+
+    toy = ResonantToy()
+    d = np.random.default_rng(seed).uniform(-1, 1, (n, 2))
+    k, z = (np.array([q[n] for q in toy.denormalize(d)]) for n in ("k", "zeta"))
+    peak = k / (4.0 * 2 * z * np.sqrt(1 - z ** 2))  # Ogata, 5th ed., sec. 8-2, wn = 2
+    return toy, d, peak, 2.0 * np.sqrt(1 - 2 * z ** 2)
+
+
+def test_response_peaks_are_gains_at_their_frequencies_below_the_closed_form_and_converge():
+    """Each value is the gain at its returned frequency (evaluated there), so at most the
+    resonant peak; with the peak frequency among the samples it is the peak to rounding; and
+    successive parabolic interpolation closes the gap from the coarse grid (0.8 rad/s apart about
+    peaks 0.2 to 0.8 rad/s wide) step after step, to rounding."""
+    from vvbench.analysis import response_peaks
+
+    toy, d, peak, wr = _resonant_points()
+    gaps = []
+    for steps in (0, 2, 6, 12):
+        vals, freqs = response_peaks(toy.lft, d, toy.band, steps=steps)
+        direct = np.abs(toy.lft.frequency_response_pairs(d, freqs)[:, 0, 0])
+        np.testing.assert_allclose(vals, direct, rtol=1e-12)
+        assert np.all(vals <= peak * (1 + 1e-12))
+        gaps.append(np.max(1 - vals / peak))
+    assert gaps[0] > 1e-3 and all(b <= a for a, b in zip(gaps, gaps[1:])) and gaps[-1] < 1e-12
+    vals, _ = response_peaks(toy.lft, d, toy.band, frequencies=wr, steps=0)  # the peaks sampled
+    np.testing.assert_allclose(vals, peak, rtol=1e-12)
+
+
+def test_the_evaluators_response_sweep_finds_a_lightly_damped_peak_given_its_frequency():
+    """The damped-mode toy's peak (``zeta = 0.005``: 0.02 rad/s wide) falls between the grid's
+    frequencies (0.8 rad/s apart), so the grid and its parabolas alone may fall far short (below
+    half the peak at most of these points); given a nearby point's peak frequency (here the modal
+    sweep's of the same point), the response sweep finds the modal value."""
+    from ..toys import DampedModeToy
+
+    toy = DampedModeToy()
+    d = np.linspace(-1, 1, 9)[:, None]
+    modal, wm = Evaluator(toy, certified=False)(d)
+    ev = Evaluator(toy, certified=False, sweep="response")
+    alone, _ = ev(d)
+    assert np.all(alone <= modal * (1 + 1e-12)) and np.mean(alone < 0.5 * modal) > 0.5
+    given, _ = ev(d, frequencies=wm)
+    np.testing.assert_allclose(given, modal, rtol=1e-9)
+    assert ev.evaluations == 2 * len(d)
+
+
+def test_the_response_sweep_is_refused_where_it_cannot_serve():
+    p = vvbench.problem("req2:loop2:band=11-12@initial")
+    with pytest.raises(ValueError, match="sweep must be one of .*got 'grid'"):
+        Evaluator(p, certified=False, sweep="grid")
+    with pytest.raises(ValueError, match="the 'response' sweep is not certified: it needs certified=False"):
+        Evaluator(p, sweep="response")
+    toy = Toy()
+    toy.band = (0.0, math.inf)
+    with pytest.raises(ValueError, match=r"the response sweep needs a finite band, got \[0.0, inf\]"):
+        Evaluator(toy, certified=False, sweep="response")

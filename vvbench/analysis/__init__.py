@@ -38,14 +38,15 @@ a third-party analyzer can use them the same way::
     The first task here, the others in forked workers (``budget.workers``).
 """
 
-from .evaluation import Best, Clock, Evaluator, family_result, folded_result, on_one_period
+from .evaluation import SWEEPS, Best, Clock, Evaluator, family_result, folded_result, on_one_period, response_peaks
 from .grids import angle_values, vertex_points
 from .search import worst_case_search
 from .bands import DEFAULT_TOL, certify, local_witness, search_first, solves_left
 from .workers import Outcome, run_in_workers
 
 __all__ = [
-    "DEFAULT_TOL", "Best", "Clock", "Evaluator", "Outcome", "angle_values", "certify", "family_result",
-    "folded_result", "local_witness", "on_one_period", "run_in_workers", "search_first", "solves_left",
+    "DEFAULT_TOL", "SWEEPS", "Best", "Clock", "Evaluator", "Outcome", "angle_values", "certify", "family_result",
+    "folded_result", "local_witness", "on_one_period", "response_peaks", "run_in_workers", "search_first",
+    "solves_left",
     "vertex_points", "worst_case_search",
 ]

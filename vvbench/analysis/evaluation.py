@@ -11,7 +11,9 @@ value an analyzer finds with them is a lower bound of the worst case that the
 harness can re-evaluate at its witness.  An evaluator that is not
 ``certified`` gives, for H-infinity, the gain at the modal sweep's best
 frequency: still a lower bound of the worst case at its witness, but not
-certified as the point's band norm.
+certified as the point's band norm; with ``sweep="response"``, the largest
+gain found by :func:`response_peaks`, cheaper still and with no stability
+test.
 """
 
 from __future__ import annotations
@@ -23,6 +25,128 @@ import numpy as np
 
 from ..harness.result import Result
 from ..numerics import h2_norm, hinf_norm_batch
+
+#: How an uncertified H-infinity value is found (:class:`Evaluator`).
+SWEEPS = ("modal", "response")
+#: Uniform frequencies of the response sweep over the band, its edges included.
+RESPONSE_GRID = 16
+#: Successive parabolic steps of the response sweep about each sampled maximum it refines.
+RESPONSE_STEPS = 2
+#: The response sweep refines the sampled local maxima within this factor of the point's best.
+RESPONSE_REFINE_WITHIN = 0.99
+
+
+def _sigma_max(F) -> np.ndarray:
+    """Largest singular value of each matrix of a stack ``(..., p, m)`` (a vector's Euclidean norm)."""
+    if min(F.shape[-2:]) == 1:
+        return np.sqrt(np.sum(np.abs(F) ** 2, axis=(-2, -1)))
+    return np.linalg.svd(F, compute_uv=False)[..., 0]
+
+
+def _parabola_vertex(x, f) -> np.ndarray:
+    """Abscissa of the maximum of the parabola through three points per row (``x``, ``f``: ``(P, 3)``),
+    ``nan`` where the parabola has no maximum (convex or degenerate)."""
+    a, b, c = x.T
+    fa, fb, fc = f.T
+    with np.errstate(all="ignore"):
+        curvature = ((fc - fb) / (c - b) - (fb - fa) / (b - a)) / (c - a)
+        v = b - 0.5 * ((b - a) ** 2 * (fb - fc) - (b - c) ** 2 * (fb - fa)) / ((b - a) * (fb - fc) - (b - c) * (fb - fa))
+    return np.where(curvature < 0, v, np.nan)
+
+
+def response_peaks(lfr, deltas, band, frequencies=(), grid: int = RESPONSE_GRID, steps: int = RESPONSE_STEPS):
+    """The largest gain ``sigma_max(F(jw))`` found on a band at each point, from the frequency response.
+
+    The responses of all the points on a uniform grid of ``grid`` frequencies
+    over the band (its edges included) and at ``frequencies`` (e.g. the peak
+    frequencies of nearby points, which the grid may fall between) come from
+    ``M(jw)`` (:meth:`vvbench.lft.LFR.frequency_response`: the states closed
+    once per frequency, one solve of the parameter channels per point).  Every
+    sampled local maximum within :data:`RESPONSE_REFINE_WITHIN` of a point's
+    best is then refined by ``steps`` steps of successive parabolic
+    interpolation (Brent, *Algorithms for Minimization without Derivatives*,
+    1973, ch. 5) inside its bracket of samples, each step one response per
+    point at its own frequency (:meth:`vvbench.lft.LFR.frequency_response_pairs`).
+
+    A value is the gain at its returned frequency, evaluated there: at a
+    stable point a lower bound of the band norm (equal to it where the peak
+    was found), at an unstable one below its requirement's value (infinite).
+    No stability test is made.
+
+    Parameters
+    ----------
+    lfr : vvbench.LFR
+    deltas : (N, k) array
+        Normalized points.
+    band : (wmin, wmax)
+        Finite: ``0 <= wmin < wmax < inf``.
+    frequencies : array_like
+        More frequencies to sample (those outside the band are ignored).
+    grid, steps : int
+
+    Returns
+    -------
+    values, freqs : (N,) arrays
+        The largest gain found and its frequency; ``inf`` where ``M(jw)``
+        has a pole at a sampled frequency at that point.
+    """
+    lo, hi = float(band[0]), float(band[1])
+    if not (0 <= lo < hi < math.inf):  # NaN fails too
+        raise ValueError(f"the response sweep needs a finite band 0 <= wmin < wmax, got [{band[0]!r}, {band[1]!r}]")
+    d = np.atleast_2d(np.asarray(deltas, dtype=float))
+    extra = np.asarray(frequencies, dtype=float).ravel()
+    ws = np.unique(np.concatenate([np.linspace(lo, hi, grid), extra[np.isfinite(extra) & (extra >= lo) & (extra <= hi)]]))
+    N, K = len(d), len(ws)
+    with np.errstate(all="ignore"):
+        g = _sigma_max(lfr.frequency_response(d, ws))
+    g = np.where(np.isnan(g), -np.inf, g)
+    k = np.argmax(g, axis=1)
+    best, wbest = g[np.arange(N), k], ws[k]
+    if K < 3 or steps < 1:
+        return best, wbest
+    pad = np.full((N, 1), -np.inf)
+    peak = (g >= np.hstack([pad, g[:, :-1]])) & (g >= np.hstack([g[:, 1:], pad])) & np.isfinite(g)
+    pt, i = np.nonzero(peak & (g >= RESPONSE_REFINE_WITHIN * best[:, None]))
+    # the parabola through the sampled maximum and its neighbours (at an edge, the three nearest
+    # samples), its vertex kept inside the maximum's bracket of samples
+    j = np.clip(i, 1, K - 2)
+    X = np.stack([ws[j - 1], ws[j], ws[j + 1]], axis=1)
+    F = np.stack([g[pt, j - 1], g[pt, j], g[pt, j + 1]], axis=1)
+    left, right = ws[np.maximum(i - 1, 0)], ws[np.minimum(i + 1, K - 1)]
+    tiny = 1e-12 * (hi - lo)
+    rows = np.arange(len(pt))
+    for _ in range(steps):
+        x = _parabola_vertex(X, F)
+        # where the parabola has no maximum inside the bracket (a sampled maximum at the band's
+        # edge, or the wrong curvature) or only at a sample already taken (where parabolic steps
+        # stall), halve the interval between the best sample and its better neighbour instead,
+        # as Brent's method falls back on a section step
+        b = np.argmax(F, axis=1)
+        lower, upper = F[rows, np.maximum(b - 1, 0)], F[rows, np.minimum(b + 1, 2)]
+        nb = np.where((b == 2) | ((b > 0) & (lower >= upper)), b - 1, b + 1)
+        mid = 0.5 * (X[rows, b] + X[rows, nb])
+        fresh = np.all(np.abs(x[:, None] - X) > tiny, axis=1)
+        x = np.where(np.isfinite(x) & (x > left) & (x < right) & fresh, x, mid)
+        ok = (x > left) & (x < right) & np.all(np.abs(x[:, None] - X) > tiny, axis=1)
+        if not ok.any():
+            break
+        rows = rows[:ok.sum()]
+        X, F, x, pt, left, right = X[ok], F[ok], x[ok], pt[ok], left[ok], right[ok]
+        with np.errstate(all="ignore"):
+            fx = _sigma_max(lfr.frequency_response_pairs(d[pt], x))
+        fx = np.where(np.isnan(fx), -np.inf, fx)
+        top = best.copy()
+        np.maximum.at(top, pt, fx)
+        hit = (fx == top[pt]) & (fx > best[pt])
+        wbest[pt[hit]] = x[hit]
+        best = top
+        # the next parabola: the best of the four samples and its neighbours, in order of frequency
+        X4, F4 = np.hstack([X, x[:, None]]), np.hstack([F, fx[:, None]])
+        o = np.argsort(X4, axis=1)
+        X4, F4 = np.take_along_axis(X4, o, axis=1), np.take_along_axis(F4, o, axis=1)
+        s = np.clip(np.argmax(F4, axis=1) - 1, 0, 1)[:, None] + np.arange(3)
+        X, F = np.take_along_axis(X4, s, axis=1), np.take_along_axis(F4, s, axis=1)
+    return best, wbest
 
 
 class Evaluator:
@@ -36,12 +160,32 @@ class Evaluator:
         any object with these.
     certified : bool
         ``True`` (default): the band norm certified to ``[peak, (1 + 2 tol)
-        peak]`` (the Hamiltonian iteration).  ``False``: the modal sweep's
-        value alone (:func:`vvbench.numerics.hinf_norm_batch` with
-        ``method="modal"``), the gain at a frequency of the band, so a lower
+        peak]`` (the Hamiltonian iteration).  ``False``: the value of the
+        ``sweep`` alone, the gain at a frequency of the band, so a lower
         bound of the band norm, exact where it was evaluated but not
-        certified as the peak, at about a third of the cost: for a search
-        whose sampled values only guide it.  H2 values are exact either way.
+        certified as the peak: for a search whose sampled values only guide
+        it.  H2 values are exact either way.
+    sweep : {"modal", "response"}
+        How an uncertified H-infinity value is found.  ``"modal"`` (the
+        default, and the start of the certified iteration): the modal sweep
+        of :func:`vvbench.numerics.hinf_norm_batch` with ``method="modal"``
+        (an eigendecomposition per point, which also tests its stability;
+        unstable points get ``inf``), about a third of the certified cost.
+        ``"response"`` (``certified=False`` only, a finite band):
+        :func:`response_peaks`, the frequency response sampled through
+        ``M(jw)`` and refined about its maxima, with *no* stability test:
+        an unstable point gets the gain it has on the band (below its true
+        value, ``inf``).  On Req2 with the band ``[11, 12]`` rad/s (the
+        folded loop 2 and 3x3 input sensitivity, 25 points in each of 40
+        boxes of half-width 0.03, one BLAS thread: ``benchmarks/bench_norms.py
+        -k evaluator_sweeps``) it costs 8.1 against 14.1 ms a box (loop 2)
+        and 9.9 against 21.8 ms (3x3), and falls short of the modal values
+        by 1.6e-5 relative at worst; on boxes of half-widths 0.3 to 0.01,
+        by 1e-7 at 90 % of the points and 7e-6 at 99 % (each refining step
+        costs about 1.5 ms and gains an order of magnitude).  More
+        ``frequencies`` (the peaks of nearby points) help where the band
+        holds lightly damped modes, whose peaks a grid of
+        :data:`RESPONSE_GRID` may miss.
 
     Attributes
     ----------
@@ -57,12 +201,19 @@ class Evaluator:
     True
     """
 
-    def __init__(self, problem, certified: bool = True):
+    def __init__(self, problem, certified: bool = True, sweep: str = "modal"):
         if problem.norm not in ("hinf", "h2"):
             raise ValueError(f"an Evaluator needs an 'hinf' or 'h2' requirement, got norm {problem.norm!r}")
         if not isinstance(certified, bool):
             raise ValueError(f"certified must be true or false, got {certified!r}")
+        if sweep not in SWEEPS:
+            raise ValueError(f"sweep must be one of {SWEEPS}, got {sweep!r}")
+        if certified and sweep != "modal":
+            raise ValueError(f"the {sweep!r} sweep is not certified: it needs certified=False")
+        if sweep == "response" and problem.norm == "hinf" and not (0 <= problem.band[0] < problem.band[1] < math.inf):
+            raise ValueError(f"the response sweep needs a finite band, got {list(problem.band)}")
         self.method = "hamiltonian" if certified else "modal"
+        self.sweep = sweep
         # A normalized point's columns are the LFR's parameters in its order; a method that maps
         # physical values through ``problem.parameters`` relies on the same order.
         names = [p.name for p in getattr(problem, "parameters", None) or ()]
@@ -73,16 +224,28 @@ class Evaluator:
         self.lft = problem.lft
         self.evaluations = 0
 
-    def __call__(self, deltas):
+    def __call__(self, deltas, frequencies=()):
         """Values at the rows of ``deltas`` (N, k) in [-1, 1].
+
+        Parameters
+        ----------
+        deltas : (N, k) array
+        frequencies : array_like
+            More frequencies for the response sweep to sample
+            (:func:`response_peaks`); the other methods find their own.
 
         Returns
         -------
         values, frequencies : (N,) arrays
             The band norm and its frequency (H-infinity) or the H2 norm and
-            ``nan``; ``(inf, nan)`` where the closed loop is unstable.
+            ``nan``; ``(inf, nan)`` where the closed loop is unstable (the
+            response sweep tests no stability: its values are the gains found).
         """
         d = np.atleast_2d(np.asarray(deltas, dtype=float))
+        if self.sweep == "response" and self.problem.norm == "hinf":
+            self.lft._check_deltas(d)
+            self.evaluations += len(d)
+            return response_peaks(self.lft, d, self.problem.band, frequencies)
         A, B, C, D = self.lft.statespace_batch(d)
         self.evaluations += len(d)
         if self.problem.norm == "hinf":
