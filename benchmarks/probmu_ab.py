@@ -44,7 +44,8 @@ from vvbench_plugins.probmu import ProbMu
 problem, seconds, seed, settings = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), json.loads(sys.argv[4])
 r = ProbMu(**settings).run(vvbench.problem(problem), Budget(time_limit_s=seconds, seed=seed, workers=1))
 counts = " ".join(r.messages)
-found = {k: re.search(rf"(\d+) {k}", counts) for k in ("modal points", "D-G solves")}
+# "N points" after how they were evaluated (certified, modal, response), in any version's words
+found = {"points": re.search(r"(\d+) (?:\w+ )?points, ", counts), "D-G solves": re.search(r"(\d+) D-G solves", counts)}
 print(json.dumps({"lower": r.probability.lower, "upper": r.probability.upper,
                   **{k: int(m.group(1)) if m else None for k, m in found.items()}}))
 """
@@ -134,7 +135,7 @@ def main(argv=None) -> int:
         print(f"\n| seed | {args.a} | {args.b} |\n|---|---|---|")
         for seed in args.seeds:
             cells = [f"[{r['lower']:.3%}, {r['upper']:.3%}]: {100 * (r['upper'] - r['lower']):.3f} points "
-                     f"({r['modal points']} points, {r['D-G solves']} solves)"
+                     f"({r['points']} points, {r['D-G solves']} solves)"
                      for r in run_pair(trees, args.problem, args.seconds, seed, settings, [args.a, args.b])]
             print(f"| {seed} | {cells[0]} | {cells[1]} |", flush=True)
     finally:

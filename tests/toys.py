@@ -94,6 +94,32 @@ class FeedbackToy:
         return (self.param.high - t) / (self.param.high - self.param.low)
 
 
+class UnstableLowGainToy:
+    """``1 / (s + c)``, ``c`` uniform in ``[-2, 2]``, on the band ``[1, 12]`` rad/s, bound 1.5.
+
+    A stable point (``c > 0``) peaks at the band's lower end with ``1 / sqrt(1 + c^2) < 1``,
+    within the bound; an unstable one (``c < 0``) violates the requirement, though its frequency
+    response on the band is just as small: ``P(violation) = P(c < 0) = 1/2``.  Points whose
+    values test no stability look satisfying there, and only a stability proof that tests a
+    point of its box tells them apart.
+    """
+
+    norm, band, fixed, is_family, members, id, bound = "hinf", (1.0, 12.0), {}, False, (), "unstable-low-gain-toy", 1.5
+
+    def __init__(self):
+        self.param = Parameter("c", 0.0, -2.0, 2.0)
+        integ = LFR.from_statespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.lft = integ.feedback(LFR.parameter(self.param))
+        self.parameters = (self.param,)
+        self.parameter_names = ("c",)
+
+    def denormalize(self, d):
+        return [{"c": float(self.param.denormalize(x[0]))} for x in np.atleast_2d(d)]
+
+    def truth(self):
+        return 0.5
+
+
 class ResonantToy:
     """``k / (s^2 + 2 zeta wn s + wn^2)`` with ``k`` in [1, 2], ``zeta`` in [0.05, 0.2], ``wn = 2``.
 

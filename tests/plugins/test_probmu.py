@@ -14,7 +14,7 @@ from vvbench_plugins.montecarlo import MonteCarlo
 from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, vvbench_plot_result
 from vvbench_plugins.probmu.splitting import bad_split
 
-from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGainToy
+from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGainToy, UnstableLowGainToy
 
 # Runs are bounded by evaluations (sampled points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
@@ -137,16 +137,21 @@ def test_bad_cover_setting_is_checked(value):
         ProbMu(bad_cover=value)
 
 
-def test_certified_points_setting_is_checked_and_gives_the_same_run_on_a_toy():
+def test_the_point_settings_are_checked_and_give_the_same_run_on_a_toy():
     """The points' values only guide the search: on the toy, whose peak the modal sweep finds
-    exactly, certified and modal points make the same boxes (bit for bit the same values)."""
+    exactly and the response sweep to rounding, certified, modal and response points make the
+    same boxes."""
     with pytest.raises(ValueError, match="certified_points must be true or false, got 1"):
         ProbMu(certified_points=1)
+    with pytest.raises(ValueError, match="point_sweep must be one of .*got 'grid'"):
+        ProbMu(point_sweep="grid")
     toy = BiproperToy(2.0)
-    runs = [ProbMu(target_width=1e-4, certified_points=c).run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=200,
-                                                                         seed=1)) for c in (True, False)]
-    assert runs[0].certificate["boxes"] == runs[1].certificate["boxes"]
-    assert "certified points" in runs[0].messages[2] and "modal points" in runs[1].messages[2]
+    kinds = {"certified": {"certified_points": True}, "modal": {}, "response": {"point_sweep": "response"}}
+    runs = {k: ProbMu(target_width=1e-4, **kw).run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=200, seed=1))
+            for k, kw in kinds.items()}
+    for k, r in runs.items():
+        assert r.certificate["boxes"] == runs["certified"].certificate["boxes"]
+        assert f"{k} points" in r.messages[2]
 
 
 @pytest.mark.parametrize("high, stable", [(0.8, True), (1.2, False)])
@@ -183,6 +188,31 @@ def test_unstable_points_count_as_violations_and_stable_boxes_are_proved_good():
     # not biproper: no bad proofs, but the good side reaches k = 0.5 (stability covers included)
     assert pr.lower == 0.0 and pr.upper < toy.truth() + 0.01  # 0.5039 measured: boxes halve towards 0.5
     assert any("stability proofs" in m for m in r.messages)
+
+
+@pytest.mark.parametrize("sweep", ["modal", "response"])
+def test_a_box_whose_points_look_satisfying_is_not_proved_stable_unless_its_centre_is(sweep):
+    """The low-gain toy on ``c`` in ``[-2, -1]``: every point unstable, yet with the response sweep
+    its points' band gains (at most ``1 / sqrt(2)``) look satisfying, and no pole crosses the axis
+    inside the box, so a stability cover of it succeeds; the stability proof's own test of its
+    centre refuses it.  On ``[1, 2]`` (stable) the same proof succeeds.  On the whole range the run's
+    interval holds the closed form 1/2."""
+    from vvbench_plugins.probcheck import check
+
+    toy = UnstableLowGainToy()
+    run = BranchAndBound(ProbMu(point_sweep=sweep), toy, Clock(Budget(time_limit_s=GUARD_S)),
+                         np.random.default_rng(0), None)
+    for lo, hi, stable in ((-2.0, -1.0, False), (1.0, 2.0, True)):
+        box = ProbBox(("c",), np.array([lo]), np.array([hi]))
+        run.sample(box)
+        assert bool(np.all(np.isfinite(box.vals))) == (sweep == "response" or stable)
+        assert bool(np.all(box.vals < toy.bound)) == (sweep == "response" or stable)
+        assert run.prover.robustly_stable(box, box.restrict(toy.lft)) is stable
+    r = ProbMu(target_width=1e-4, point_sweep=sweep).run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=400,
+                                                                       seed=1))
+    assert r.probability.lower <= toy.truth() <= r.probability.upper < toy.truth() + 0.05
+    verdict, why = check(toy, r)
+    assert verdict is True, why
 
 
 def test_supports():

@@ -14,10 +14,11 @@ With the exact box probabilities of :class:`vvbench.lft.Distribution`,
 ``P(bad boxes) <= P(violation) <= 1 - P(good boxes)``: guaranteed bounds
 (``ProbabilityBounds(confidence=None)``).
 
-Each box is first evaluated exactly at its centre and a few random points
-(:class:`vvbench.analysis.Evaluator`): a violating point rules out
-"good", a satisfying one rules out "bad", and the impossible proof is
-skipped.
+Each box is first evaluated at its centre and a few random points
+(:class:`vvbench.analysis.Evaluator`; by default the centre by the modal
+sweep and the others by the frequency response, :attr:`ProbMu.point_sweep`):
+a violating point rules out "good", a satisfying one rules out "bad", and
+the impossible proof is skipped.
 
 Folding
     A parameter that declares a period (``Parameter.period``: Req2's theta,
@@ -140,12 +141,12 @@ import time
 import numpy as np
 
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
-from vvbench.analysis import Best, Clock, folded_result, run_in_workers
+from vvbench.analysis import SWEEPS, Best, Clock, folded_result, run_in_workers
 from vvbench.certificates import ProbBoxes
 from vvbench.lft import Distribution
 
 from .boxes import BAD, GOOD, UNDECIDED, ProbBox
-from .search import BranchAndBound
+from .search import BranchAndBound, point_sweep
 from .splitting import RULES
 
 __all__ = ["BAD", "GOOD", "UNDECIDED", "BranchAndBound", "ProbBox", "ProbMu", "vvbench_plot_result"]
@@ -198,6 +199,25 @@ class ProbMu(Analyzer):
         low costs at most a failed proof.  On Req2 loop 2's band ``[11,
         12]`` rad/s the two agree to the last bit, and a point costs 0.27 of
         the certified one.
+    point_sweep : {"modal", "response"}
+        How the uncertified points are evaluated (``certified_points``
+        false).  ``"modal"`` (default): by the modal sweep, which finds the
+        peaks of lightly damped modes from the poles.  ``"response"``: by
+        the frequency response through ``M(jw)`` refined about its peaks
+        (``Evaluator(sweep="response")``,
+        :func:`vvbench.analysis.response_peaks`), sampled also at the peak
+        frequency of the worst point the box inherited; for a band without
+        such a mode inside, whose peaks a grid of 16 may miss (Req2's
+        ``[11, 12]`` rad/s, not ``req2@optimal``'s ``[0, 12]``).  Those
+        points test no stability: a stability proof tests the centre of its
+        box itself.  A band that reaches infinity always takes the modal
+        sweep.  Run at the same time as the modal sweep, one worker each,
+        300 s (``benchmarks/probmu_ab.py``, seeds 1 and 7), it narrowed
+        ``req2:loop2:band=11-12@initial`` from 0.788 to 0.744 and from 0.769
+        to 0.753 points, and the MIMO ``req2:band=11-12@initial`` from 7.199
+        to 6.647 and from 5.222 to 4.924 (4 to 24 % more points in the same
+        time).  Not the default: on a band that crosses lightly damped
+        modes the grid cannot be trusted to find the points' peaks.
     angle_boxes : int
         Equal pieces each angle parameter is cut into before the branch and
         bound (as mu-lmi: the restricted LFRs of a whole circle give no
@@ -250,7 +270,7 @@ class ProbMu(Analyzer):
     def __init__(self, target_width: float = 0.005, fold: bool = True, marginals: dict | None = None,
                  points_per_box: int | None = None, angle_boxes: int = 8, band_solves: int = 32,
                  stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False,
-                 bad_cover: int = 0, certified_points: bool = False):
+                 bad_cover: int = 0, certified_points: bool = False, point_sweep: str = "modal"):
         self.target_width = target_width
         self.fold = fold
         self.marginals = {} if marginals is None else marginals
@@ -262,6 +282,7 @@ class ProbMu(Analyzer):
         self.band_frequency = band_frequency
         self.bad_cover = bad_cover
         self.certified_points = certified_points
+        self.point_sweep = point_sweep
         self._validate()
 
     def supports(self, problem) -> bool:
@@ -273,6 +294,8 @@ class ProbMu(Analyzer):
         for key in ("band_frequency", "certified_points"):
             if not isinstance(getattr(self, key), bool):
                 raise ValueError(f"prob-mu: {key} must be true or false, got {getattr(self, key)!r}")
+        if self.point_sweep not in SWEEPS:
+            raise ValueError(f"prob-mu: point_sweep must be one of {SWEEPS}, got {self.point_sweep!r}")
         if not 0 < self.stability_level < 1:
             raise ValueError(f"prob-mu: stability_level must be in (0, 1), got {self.stability_level!r}")
         if self.points_per_box is not None and not (isinstance(self.points_per_box, int)
@@ -397,7 +420,7 @@ def _result(cfg, problem, clock, parts, msgs) -> Result:
             f"{sum(b[2] == BAD for b in boxes)} bad, {sum(b[2] == UNDECIDED for b in boxes)} undecided",
             f"P(violation) in [{lower:.4%}, {upper:.4%}] (guaranteed); probability left undecided "
             f"{upper - lower:.4%}",
-            f"{points} {'certified' if cfg.certified_points else 'modal'} points, {solves} D-G solves; "
+            f"{points} {point_sweep(cfg, problem)} points, {solves} D-G solves; "
             + ", ".join(f"{k} {v}" for k, v in counts.items()),
             clock.rate(points, "points")] + msgs
     cert = ProbBoxes.from_rows(problem.parameters, boxes, _history(parts, clock.t0), proofs, problem.bound,

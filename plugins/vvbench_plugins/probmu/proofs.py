@@ -176,12 +176,15 @@ class Prover:
     def robustly_stable(self, box, sub) -> bool:
         """``mu(M11(jw)) < 1`` over the box for every ``w`` in ``[0, inf]`` (a stability cover).
 
-        With one stable point of the box (a finite value among its points)
-        and no pole crossing the imaginary axis, every point of the
-        (connected) box is stable.  Sets ``box.stable``; a box without
-        scalings of its own starts from those of the last piece proved.
+        With one stable point of the box (its centre, whose closed-loop
+        eigenvalues are computed here: the points' values need not test
+        stability, :attr:`ProbMu.point_sweep`) and no pole crossing the
+        imaginary axis, every point of the (connected) box is stable.  Sets
+        ``box.stable``; a box without scalings of its own starts from those
+        of the last piece proved.
         """
-        if not np.any(np.isfinite(box.vals)):
+        A = self.lfr.statespace_batch(self.normalize(box.centre[None, :]))[0][0]
+        if not np.linalg.eigvals(A).real.max(initial=-np.inf) < 0:
             return False
         sweeper = Sweeper(sub, self.dg(sub.structure, 0, 0), stability=True)
         t0 = time.monotonic()

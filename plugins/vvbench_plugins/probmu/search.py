@@ -17,6 +17,16 @@ from .proofs import Prover
 from .splitting import split_axis
 
 
+def point_sweep(cfg, problem) -> str:
+    """How a run evaluates its points: ``"certified"`` (:attr:`ProbMu.certified_points`), else
+    :attr:`ProbMu.point_sweep`, the response sweep only on a finite band (``"modal"`` otherwise)."""
+    if cfg.certified_points:
+        return "certified"
+    if cfg.point_sweep == "response" and not math.isfinite(problem.band[1]):
+        return "modal"
+    return cfg.point_sweep
+
+
 class BranchAndBound:
     """One branch and bound over pieces of the box (a worker runs one on its share of the pieces).
 
@@ -38,7 +48,9 @@ class BranchAndBound:
         self.params = tuple(problem.parameters)
         self.names = tuple(p.name for p in self.params)
         self.dist = Distribution(self.params, dict(cfg.marginals))
-        self.evaluate = Evaluator(problem, certified=cfg.certified_points)
+        self.sweep = point_sweep(cfg, problem)
+        self.evaluate = Evaluator(problem, certified=self.sweep == "certified",
+                                  sweep="response" if self.sweep == "response" else "modal")
         self.best = Best()
         self.good = self.bad = 0.0
         self.leaves: list[ProbBox] = []
@@ -63,13 +75,16 @@ class BranchAndBound:
             if self.params else np.zeros((len(X), 0))
 
     def sample(self, box: ProbBox):
-        """Values at the centre and random points of ``box`` (:attr:`ProbMu.certified_points`), added to
-        those it inherited."""
+        """Values at the centre and random points of ``box`` (:attr:`ProbMu.certified_points`,
+        :attr:`ProbMu.point_sweep`), added to those it inherited."""
         c = box.centre
         X = np.array([c] + [box.lo + self.rng.random(len(c)) * (box.hi - box.lo)
                             for _ in range(self.points)], float).reshape(-1, len(c))
         d = self.normalized(X)
-        vals, freqs = self.evaluate(d)
+        known = ()  # the worst inherited point's peak, for the response sweep to sample too
+        if box.vals is not None and np.any(np.isfinite(box.vals)):
+            known = box.freqs[[np.argmax(np.where(np.isfinite(box.vals), box.vals, -np.inf))]]
+        vals, freqs = self.evaluate(d, known)
         # the worst point, ties at rounding level broken by order (Req1's value at w = 0 is the same
         # at every point: its last bits must not pick the witness)
         q = np.where(np.isfinite(vals), np.round(vals, 10), -np.inf)
