@@ -243,9 +243,9 @@ class Evaluator:
         """
         d = np.atleast_2d(np.asarray(deltas, dtype=float))
         if self.sweep == "response" and self.problem.norm == "hinf":
-            self.lft._check_deltas(d)
+            values = response_peaks(self.lft, d, self.problem.band, frequencies)  # checks the points' shape
             self.evaluations += len(d)
-            return response_peaks(self.lft, d, self.problem.band, frequencies)
+            return values
         A, B, C, D = self.lft.statespace_batch(d)
         self.evaluations += len(d)
         if self.problem.norm == "hinf":

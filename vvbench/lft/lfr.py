@@ -664,12 +664,7 @@ class LFR:
             Mw = None
         if Mw is None or not np.all(np.isfinite(Mw)):
             return eval_pairs(*self.statespace_batch(deltas), idx, w)
-        d = self._repeated(deltas)
-        if R == 0:
-            return Mw.copy()
-        X = np.eye(R)[None] - Mw[:, :R, :R] * d[:, None, :]
-        Z = np.linalg.solve(X, Mw[:, :R, R:])
-        return Mw[:, R:, R:] + (Mw[:, R:, :R] * d[:, None, :]) @ Z
+        return _close_diagonal(Mw[:, :R, :R], Mw[:, :R, R:], Mw[:, R:, :R], Mw[:, R:, R:], self._repeated(deltas))
 
     def _frequency_lft_or_nan(self, w: float) -> np.ndarray:
         """``M(jw)`` at one frequency, NaN where ``jw`` is a pole of it (a singular solve)."""
@@ -775,12 +770,14 @@ class LFR:
 # ------------------------------------------------------------------ helpers
 def _close_diagonal(M11, M12, M21, M22, d) -> np.ndarray:
     """``M22 + M21 D (I - M11 D)^-1 M12`` with ``D = diag(d[i])`` for each row ``d[i]``: the upper
-    LFT closed by a diagonal uncertainty, for a batch ``d`` of shape ``(N, r)``."""
-    if len(M11) == 0:
-        return np.broadcast_to(M22, (len(d),) + M22.shape).copy()
-    X = np.eye(len(M11))[None] - M11[None] * d[:, None, :]  # D scales the columns of M11 and M21
-    Z = np.linalg.solve(X, np.broadcast_to(M12, (len(d),) + M12.shape))
-    return M22[None] + (M21[None] * d[:, None, :]) @ Z
+    LFT closed by a diagonal uncertainty, for a batch ``d`` of shape ``(N, r)``; the blocks are one
+    matrix each, or a stack of ``N`` (one per row of ``d``)."""
+    n, r = len(d), M11.shape[-1]
+    if r == 0:
+        return np.broadcast_to(M22, (n,) + M22.shape[-2:]).copy()
+    X = np.eye(r) - M11 * d[:, None, :]  # D scales the columns of M11 and M21
+    Z = np.linalg.solve(X, np.broadcast_to(M12, (n,) + M12.shape[-2:]))
+    return M22 + (M21 * d[:, None, :]) @ Z
 
 
 def _check_freqs(w) -> np.ndarray:

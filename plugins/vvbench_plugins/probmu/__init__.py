@@ -15,10 +15,10 @@ With the exact box probabilities of :class:`vvbench.lft.Distribution`,
 (``ProbabilityBounds(confidence=None)``).
 
 Each box is first evaluated at its centre and a few random points
-(:class:`vvbench.analysis.Evaluator`; by default the centre by the modal
-sweep and the others by the frequency response, :attr:`ProbMu.point_sweep`):
-a violating point rules out "good", a satisfying one rules out "bad", and
-the impossible proof is skipped.
+(:class:`vvbench.analysis.Evaluator`: by default the modal sweep, or the
+frequency response, :attr:`ProbMu.point_sweep`): a violating point rules out
+"good", a satisfying one rules out "bad", and the impossible proof is
+skipped.
 
 Folding
     A parameter that declares a period (``Parameter.period``: Req2's theta,

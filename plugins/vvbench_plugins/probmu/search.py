@@ -48,9 +48,9 @@ class BranchAndBound:
         self.params = tuple(problem.parameters)
         self.names = tuple(p.name for p in self.params)
         self.dist = Distribution(self.params, dict(cfg.marginals))
-        self.sweep = point_sweep(cfg, problem)
-        self.evaluate = Evaluator(problem, certified=self.sweep == "certified",
-                                  sweep="response" if self.sweep == "response" else "modal")
+        sweep = point_sweep(cfg, problem)
+        self.evaluate = Evaluator(problem, certified=sweep == "certified",
+                                  sweep="response" if sweep == "response" else "modal")
         self.best = Best()
         self.good = self.bad = 0.0
         self.leaves: list[ProbBox] = []
@@ -82,7 +82,7 @@ class BranchAndBound:
                             for _ in range(self.points)], float).reshape(-1, len(c))
         d = self.normalized(X)
         known = ()  # the worst inherited point's peak, for the response sweep to sample too
-        if box.vals is not None and np.any(np.isfinite(box.vals)):
+        if self.evaluate.sweep == "response" and box.vals is not None and np.any(np.isfinite(box.vals)):
             known = box.freqs[[np.argmax(np.where(np.isfinite(box.vals), box.vals, -np.inf))]]
         vals, freqs = self.evaluate(d, known)
         # the worst point, ties at rounding level broken by order (Req1's value at w = 0 is the same
