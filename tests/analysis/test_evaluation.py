@@ -217,6 +217,22 @@ def test_the_evaluators_response_sweep_finds_a_lightly_damped_peak_given_its_fre
     assert ev.evaluations == 2 * len(d)
 
 
+def test_a_pole_at_a_sampled_frequency_gives_an_infinite_response_value():
+    """The feedback toy ``k / (s + 1 - k)`` at ``k = 1`` has its pole at ``s = 0``, the band's first
+    sample: its closure is singular there, and its value is infinite (not an error, nor the gain of
+    another frequency); the other points of the batch keep their DC gains ``k / (1 - k)``."""
+    from vvbench.analysis import response_peaks
+
+    from ..toys import FeedbackToy
+
+    toy = FeedbackToy(2.0)
+    k = np.array([1.0, 0.5, 0.9])
+    d = toy.param.normalize(k)[:, None]
+    vals, freqs = response_peaks(toy.lft, d, toy.band)
+    assert vals[0] == math.inf and freqs[0] == 0.0
+    np.testing.assert_allclose(vals[1:], k[1:] / (1 - k[1:]), rtol=1e-12)
+
+
 def test_the_response_sweep_is_refused_where_it_cannot_serve():
     p = vvbench.problem("req2:loop2:band=11-12@initial")
     with pytest.raises(ValueError, match="sweep must be one of .*got 'grid'"):

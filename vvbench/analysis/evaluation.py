@@ -43,6 +43,33 @@ def _sigma_max(F) -> np.ndarray:
     return np.linalg.svd(F, compute_uv=False)[..., 0]
 
 
+def _gains_or_inf(response, d, w, pairs: bool = False) -> np.ndarray:
+    """``sigma_max`` of ``response(d, w)``, ``(N, len(w))`` (``(N,)`` for ``pairs``: point ``i`` at
+    ``w[i]``), ``inf`` where a point's closure ``I - M11 Delta`` is singular at a frequency (its
+    closed loop has a pole there: the solve fails), NaN left as it comes.  The batch first; where
+    it fails, point by point, then frequency by frequency for the point that fails."""
+    def one(di, wi):
+        try:
+            return np.ravel(_sigma_max(response(di, wi)))
+        except np.linalg.LinAlgError:
+            return None
+
+    with np.errstate(all="ignore"):
+        try:
+            return _sigma_max(response(d, w))
+        except np.linalg.LinAlgError:
+            pass
+        out = []
+        for i in range(len(d)):
+            wi = w[i:i + 1] if pairs else w
+            g = one(d[i:i + 1], wi)
+            if g is None:
+                g = np.array([math.inf if (gk := one(d[i:i + 1], wi[k:k + 1])) is None else gk[0]
+                              for k in range(len(wi))])
+            out.append(g[0] if pairs else g)
+        return np.array(out)
+
+
 def _parabola_vertex(x, f) -> np.ndarray:
     """Abscissa of the maximum of the parabola through three points per row (``x``, ``f``: ``(P, 3)``),
     ``nan`` where the parabola has no maximum (convex or degenerate)."""
@@ -97,8 +124,7 @@ def response_peaks(lfr, deltas, band, frequencies=(), grid: int = RESPONSE_GRID,
     extra = np.asarray(frequencies, dtype=float).ravel()
     ws = np.unique(np.concatenate([np.linspace(lo, hi, grid), extra[np.isfinite(extra) & (extra >= lo) & (extra <= hi)]]))
     N, K = len(d), len(ws)
-    with np.errstate(all="ignore"):
-        g = _sigma_max(lfr.frequency_response(d, ws))
+    g = _gains_or_inf(lfr.frequency_response, d, ws)
     g = np.where(np.isnan(g), -np.inf, g)
     k = np.argmax(g, axis=1)
     best, wbest = g[np.arange(N), k], ws[k]
@@ -132,8 +158,7 @@ def response_peaks(lfr, deltas, band, frequencies=(), grid: int = RESPONSE_GRID,
             break
         rows = rows[:ok.sum()]
         X, F, x, pt, left, right = X[ok], F[ok], x[ok], pt[ok], left[ok], right[ok]
-        with np.errstate(all="ignore"):
-            fx = _sigma_max(lfr.frequency_response_pairs(d[pt], x))
+        fx = _gains_or_inf(lfr.frequency_response_pairs, d[pt], x, pairs=True)
         fx = np.where(np.isnan(fx), -np.inf, fx)
         top = best.copy()
         np.maximum.at(top, pt, fx)
