@@ -12,9 +12,10 @@ from vvbench.analysis import Clock
 from vvbench.mu import Sweeper, cover_band
 from vvbench_plugins.montecarlo import MonteCarlo
 from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, vvbench_plot_result
+from vvbench_plugins.probmu.search import point_sweep
 from vvbench_plugins.probmu.splitting import bad_split
 
-from ..toys import BiproperToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGainToy, UnstableLowGainToy
+from ..toys import BiproperToy, DampedModeToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGainToy, UnstableLowGainToy
 
 # Runs are bounded by evaluations (sampled points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
@@ -146,12 +147,32 @@ def test_the_point_settings_are_checked_and_give_the_same_run_on_a_toy():
     with pytest.raises(ValueError, match="point_sweep must be one of .*got 'grid'"):
         ProbMu(point_sweep="grid")
     toy = BiproperToy(2.0)
-    kinds = {"certified": {"certified_points": True}, "modal": {}, "response": {"point_sweep": "response"}}
+    kinds = {"certified": {"certified_points": True}, "modal": {"point_sweep": "modal"},
+             "response": {"point_sweep": "response"}}
     runs = {k: ProbMu(target_width=1e-4, **kw).run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=200, seed=1))
             for k, kw in kinds.items()}
     for k, r in runs.items():
         assert r.certificate["boxes"] == runs["certified"].certificate["boxes"]
         assert f"{k} points" in r.messages[2]
+
+
+def test_the_automatic_sweep_takes_the_modal_one_where_a_lightly_damped_mode_is_in_the_band():
+    """The damped-mode toy (``zeta = 0.005``, ``wn`` in [1.8, 2.2]) on its band [0, 12] holds the
+    mode: modal; on [5, 8] (the mode outside, beyond the grid spacing's margin) and the biproper
+    toy (a real pole at 1): response; a band up to infinity: modal; and Req2's bands as the
+    docstring says (its loop on [11, 12] rad/s, its whole band [0, 12] with the arrays' modes)."""
+    auto = ProbMu()
+    assert auto.point_sweep == "auto"
+    toy = DampedModeToy()
+    assert point_sweep(auto, toy) == "modal"
+    toy.band = (5.0, 8.0)
+    assert point_sweep(auto, toy) == "response"
+    toy.band = (5.0, np.inf)
+    assert point_sweep(auto, toy) == "modal"
+    assert point_sweep(auto, BiproperToy(2.0)) == "response"
+    assert point_sweep(ProbMu(point_sweep="modal"), BiproperToy(2.0)) == "modal"
+    assert point_sweep(auto, vvbench.problem(LOOP2).folded) == "response"
+    assert point_sweep(auto, vvbench.problem("req2@optimal").folded) == "modal"
 
 
 @pytest.mark.parametrize("high, stable", [(0.8, True), (1.2, False)])
@@ -269,8 +290,9 @@ def test_req2_loop2_interval_meets_monte_carlo_and_no_good_box_holds_a_violation
 def test_req2_loop2_inside_the_paper_interval(loop2_run):
     """docs/benchmark.md, section 8 (STOWAT): loop 2 of the initial gains on [11, 12] rad/s in [0.5 %, 3.7 %].
 
-    Measured at 12 000 evaluations (one process, on the folded realization, 24 modal points a box):
-    [0.977 %, 3.125 %] (11 825 points, 182 D-G solves); with 12 certified points a box
+    Measured at 12 000 evaluations (one process, on the folded realization, 24 points a box by the
+    response sweep, the default here): [1.038 %, 3.137 %] (11 825 points, 184 D-G solves); by the
+    modal sweep [0.977 %, 3.125 %] (182 solves); with 12 certified points a box
     [0.751 %, 3.021 %] (11 778 points, 234 D-G solves; [0.751 %, 3.015 %] with 252 solves when a band cover
     went on past a frequency above the bound, within 8 solves); on the whole circle folded inside the run, as before,
     [0.916 %, 3.088 %] (11 726 points, 283 solves), and at 6 000 [0.525 %, 3.223 %].  At equal

@@ -15,8 +15,8 @@ With the exact box probabilities of :class:`vvbench.lft.Distribution`,
 (``ProbabilityBounds(confidence=None)``).
 
 Each box is first evaluated at its centre and a few random points
-(:class:`vvbench.analysis.Evaluator`: by default the modal sweep, or the
-frequency response, :attr:`ProbMu.point_sweep`): a violating point rules out
+(:class:`vvbench.analysis.Evaluator`: the frequency response, or the modal
+sweep where a lightly damped mode lies in the band, :attr:`ProbMu.point_sweep`): a violating point rules out
 "good", a satisfying one rules out "bad", and the impossible proof is
 skipped.
 
@@ -199,25 +199,31 @@ class ProbMu(Analyzer):
         low costs at most a failed proof.  On Req2 loop 2's band ``[11,
         12]`` rad/s the two agree to the last bit, and a point costs 0.27 of
         the certified one.
-    point_sweep : {"modal", "response"}
+    point_sweep : {"auto", "modal", "response"}
         How the uncertified points are evaluated (``certified_points``
-        false).  ``"modal"`` (default): by the modal sweep, which finds the
-        peaks of lightly damped modes from the poles.  ``"response"``: by
-        the frequency response through ``M(jw)`` refined about its peaks
+        false).  ``"modal"``: by the modal sweep, which finds the peaks of
+        lightly damped modes from the poles.  ``"response"``: by the
+        frequency response through ``M(jw)`` refined about its peaks
         (``Evaluator(sweep="response")``,
         :func:`vvbench.analysis.response_peaks`), sampled also at the peak
-        frequency of the worst point the box inherited; for a band without
-        such a mode inside, whose peaks a grid of 16 may miss (Req2's
-        ``[11, 12]`` rad/s, not ``req2@optimal``'s ``[0, 12]``).  Those
-        points test no stability: a stability proof tests the centre of its
-        box itself.  A band that reaches infinity always takes the modal
-        sweep.  Run at the same time as the modal sweep, one worker each,
-        300 s (``benchmarks/probmu_ab.py``, seeds 1 and 7), it narrowed
-        ``req2:loop2:band=11-12@initial`` from 0.788 to 0.744 and from 0.769
-        to 0.753 points, and the MIMO ``req2:band=11-12@initial`` from 7.199
-        to 6.647 and from 5.222 to 4.924 (4 to 24 % more points in the same
-        time).  Not the default: on a band that crosses lightly damped
-        modes the grid cannot be trusted to find the points' peaks.
+        frequency of the worst point the box inherited: cheaper, but a grid
+        of 16 may miss the narrow peak of a lightly damped mode inside the
+        band.  Those points test no stability: a stability proof tests the
+        centre of its box itself.  ``"auto"`` (default): the response sweep
+        unless a pole of damping ratio below 0.05 has its frequency in the
+        band at the box's centre or one of 16 seeded points
+        (:func:`.search.damped_poles_in_band`): Req2's ``[11, 12]`` rad/s
+        and Req1's ``[0, 2]`` take the response sweep, ``req2@optimal``'s
+        ``[0, 12]`` (the arrays' first mode near 5.7 rad/s) the modal one.
+        A band that reaches infinity always takes the modal sweep.  Run at
+        the same time as the modal sweep, one worker each, 300 s
+        (``benchmarks/probmu_ab.py``, seeds 1 and 7), the response sweep
+        narrowed ``req2:loop2:band=11-12@initial`` from 0.788 to 0.744 and
+        from 0.769 to 0.753 points, and the MIMO ``req2:band=11-12@initial``
+        from 7.199 to 6.647 and from 5.222 to 4.924 (4 to 24 % more points
+        in the same time); on ``req2@optimal`` a form of it that also ran
+        the modal sweep at each box's centre gave ``[0 %, 11.04 %]`` against
+        ``[0 %, 7.81 %]``.
     angle_boxes : int
         Equal pieces each angle parameter is cut into before the branch and
         bound (as mu-lmi: the restricted LFRs of a whole circle give no
@@ -270,7 +276,7 @@ class ProbMu(Analyzer):
     def __init__(self, target_width: float = 0.005, fold: bool = True, marginals: dict | None = None,
                  points_per_box: int | None = None, angle_boxes: int = 8, band_solves: int = 32,
                  stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False,
-                 bad_cover: int = 0, certified_points: bool = False, point_sweep: str = "modal"):
+                 bad_cover: int = 0, certified_points: bool = False, point_sweep: str = "auto"):
         self.target_width = target_width
         self.fold = fold
         self.marginals = {} if marginals is None else marginals
@@ -294,8 +300,8 @@ class ProbMu(Analyzer):
         for key in ("band_frequency", "certified_points"):
             if not isinstance(getattr(self, key), bool):
                 raise ValueError(f"prob-mu: {key} must be true or false, got {getattr(self, key)!r}")
-        if self.point_sweep not in SWEEPS:
-            raise ValueError(f"prob-mu: point_sweep must be one of {SWEEPS}, got {self.point_sweep!r}")
+        if self.point_sweep not in SWEEPS + ("auto",):
+            raise ValueError(f"prob-mu: point_sweep must be one of {SWEEPS + ('auto',)}, got {self.point_sweep!r}")
         if not 0 < self.stability_level < 1:
             raise ValueError(f"prob-mu: stability_level must be in (0, 1), got {self.stability_level!r}")
         if self.points_per_box is not None and not (isinstance(self.points_per_box, int)

@@ -17,14 +17,42 @@ from .proofs import Prover
 from .splitting import split_axis
 
 
+#: ``point_sweep="auto"``: a pole is lightly damped below this damping ratio, and the box is
+#: sampled at its centre and this many seeded points for such poles.
+AUTO_DAMPING, AUTO_POINTS = 0.05, 16
+
+
 def point_sweep(cfg, problem) -> str:
     """How a run evaluates its points: ``"certified"`` (:attr:`ProbMu.certified_points`), else
-    :attr:`ProbMu.point_sweep`, the response sweep only on a finite band (``"modal"`` otherwise)."""
+    :attr:`ProbMu.point_sweep`, the response sweep only on a finite band (``"modal"`` otherwise);
+    ``"auto"`` is the response sweep where :func:`damped_poles_in_band` finds none."""
     if cfg.certified_points:
         return "certified"
-    if cfg.point_sweep == "response" and not math.isfinite(problem.band[1]):
+    if cfg.point_sweep != "modal" and not math.isfinite(problem.band[1]):
         return "modal"
+    if cfg.point_sweep == "auto":
+        return "modal" if damped_poles_in_band(problem) else "response"
     return cfg.point_sweep
+
+
+def damped_poles_in_band(problem, damping: float = AUTO_DAMPING, points: int = AUTO_POINTS) -> bool:
+    """Whether a closed-loop pole of damping ratio below ``damping`` has its natural frequency in
+    the band (widened by a fifteenth of it each side: the response sweep's grid spacing) at the
+    box's centre or at one of ``points`` seeded uniform points of the normalized box.
+
+    Such a mode's peak is ``2 damping`` of its frequency wide or less, narrower than the response
+    sweep's grid can be trusted to find; the modal sweep finds it from the pole.  A search
+    heuristic, not a proof: the points only guide prob-mu (every decided box has its own proof).
+    """
+    lo, hi = problem.band
+    pad = (hi - lo) / 15.0
+    n = len(problem.parameters)
+    deltas = np.vstack([np.zeros((1, n)), np.random.default_rng(0).uniform(-1.0, 1.0, (points, n))])
+    A = problem.lft.statespace_batch(deltas)[0]
+    lam = np.linalg.eigvals(A).ravel()
+    wn = np.abs(lam)
+    light = (lam.imag > 0) & (-lam.real < damping * wn)
+    return bool(np.any(light & (wn >= lo - pad) & (wn <= hi + pad)))
 
 
 class BranchAndBound:
