@@ -146,7 +146,7 @@ from vvbench.certificates import ProbBoxes
 from vvbench.lft import Distribution
 
 from .boxes import BAD, GOOD, UNDECIDED, ProbBox
-from .search import BranchAndBound, point_sweep
+from .search import BranchAndBound
 from .splitting import RULES
 
 __all__ = ["BAD", "GOOD", "UNDECIDED", "BranchAndBound", "ProbBox", "ProbMu", "vvbench_plot_result"]
@@ -332,7 +332,7 @@ class ProbMu(Analyzer):
 
         def work(i, chunk):  # this process runs the first chunk on the run already built
             seed = budget.seed + 7919 * i
-            bnb = run if i == 0 else BranchAndBound(self, problem, clock, np.random.default_rng(seed), cap)
+            bnb = run if i == 0 else BranchAndBound(self, problem, clock, np.random.default_rng(seed), cap, run.sweep)
             bnb.go(chunk)
             return bnb.state()
 
@@ -346,7 +346,8 @@ class ProbMu(Analyzer):
             else:  # its pieces stay undecided: the interval stays guaranteed, only wider
                 msgs.append(f"worker {i}: {outcome.kind} {outcome.message[:300]}")
                 parts.append(run.undecided_state(chunks[i], clock))
-        return _result(self, problem, clock, parts, msgs + run.fold_messages + ([f"{k} workers"] if k > 1 else []))
+        return _result(self, problem, clock, parts, msgs + run.fold_messages + ([f"{k} workers"] if k > 1 else []),
+                       run.sweep)
 
 
     def _folded(self, problem):
@@ -409,8 +410,8 @@ def _merged(parts):
     return boxes, proofs
 
 
-def _result(cfg, problem, clock, parts, msgs) -> Result:
-    """The run's :class:`Result` from the states of its workers."""
+def _result(cfg, problem, clock, parts, msgs, sweep) -> Result:
+    """The run's :class:`Result` from the states of its workers (their points evaluated by ``sweep``)."""
     boxes, proofs = _merged(parts)
     good = math.fsum(b[3] for b in boxes if b[2] == GOOD)
     bad = math.fsum(b[3] for b in boxes if b[2] == BAD)
@@ -426,7 +427,7 @@ def _result(cfg, problem, clock, parts, msgs) -> Result:
             f"{sum(b[2] == BAD for b in boxes)} bad, {sum(b[2] == UNDECIDED for b in boxes)} undecided",
             f"P(violation) in [{lower:.4%}, {upper:.4%}] (guaranteed); probability left undecided "
             f"{upper - lower:.4%}",
-            f"{points} {point_sweep(cfg, problem)} points, {solves} D-G solves; "
+            f"{points} {sweep} points, {solves} D-G solves; "
             + ", ".join(f"{k} {v}" for k, v in counts.items()),
             clock.rate(points, "points")] + msgs
     cert = ProbBoxes.from_rows(problem.parameters, boxes, _history(parts, clock.t0), proofs, problem.bound,

@@ -67,18 +67,22 @@ class BranchAndBound:
     rng : numpy.random.Generator
     max_evaluations : int or None
         Exact points plus D-G solves this run may spend.
+    sweep : str or None
+        How the points are evaluated (:func:`point_sweep`), when the run already chose it (its
+        other workers); ``None``: chosen here.
     """
 
-    def __init__(self, cfg, problem, clock, rng, max_evaluations):
+    def __init__(self, cfg, problem, clock, rng, max_evaluations, sweep: str | None = None):
         self.cfg, self.problem, self.clock, self.rng = cfg, problem, clock, rng
         self.max_evaluations = max_evaluations
         self.lfr = problem.lft
         self.params = tuple(problem.parameters)
         self.names = tuple(p.name for p in self.params)
         self.dist = Distribution(self.params, dict(cfg.marginals))
-        sweep = point_sweep(cfg, problem)
-        self.evaluate = Evaluator(problem, certified=sweep == "certified",
-                                  sweep="response" if sweep == "response" else "modal")
+        #: how the points are evaluated: "certified", "modal" or "response" (:func:`point_sweep`)
+        self.sweep = point_sweep(cfg, problem) if sweep is None else sweep
+        self.evaluate = Evaluator(problem, certified=self.sweep == "certified",
+                                  sweep="response" if self.sweep == "response" else "modal")
         self.best = Best()
         self.good = self.bad = 0.0
         self.leaves: list[ProbBox] = []
