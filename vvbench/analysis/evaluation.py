@@ -47,27 +47,20 @@ def _gains_or_inf(response, d, w, pairs: bool = False) -> np.ndarray:
     """``sigma_max`` of ``response(d, w)``, ``(N, len(w))`` (``(N,)`` for ``pairs``: point ``i`` at
     ``w[i]``), ``inf`` where a point's closure ``I - M11 Delta`` is singular at a frequency (its
     closed loop has a pole there: the solve fails), NaN left as it comes.  The batch first; where
-    it fails, point by point, then frequency by frequency for the point that fails."""
-    def one(di, wi):
+    it fails (rarely: a point exactly at a pole), each point at each frequency alone."""
+    def one(i, wk):
         try:
-            return np.ravel(_sigma_max(response(di, wi)))
+            return float(np.ravel(_sigma_max(response(d[i:i + 1], np.array([wk]))))[0])
         except np.linalg.LinAlgError:
-            return None
+            return math.inf
 
     with np.errstate(all="ignore"):
         try:
             return _sigma_max(response(d, w))
         except np.linalg.LinAlgError:
-            pass
-        out = []
-        for i in range(len(d)):
-            wi = w[i:i + 1] if pairs else w
-            g = one(d[i:i + 1], wi)
-            if g is None:
-                g = np.array([math.inf if (gk := one(d[i:i + 1], wi[k:k + 1])) is None else gk[0]
-                              for k in range(len(wi))])
-            out.append(g[0] if pairs else g)
-        return np.array(out)
+            if pairs:
+                return np.array([one(i, w[i]) for i in range(len(d))])
+            return np.array([[one(i, wk) for wk in w] for i in range(len(d))])
 
 
 def _parabola_vertex(x, f) -> np.ndarray:
