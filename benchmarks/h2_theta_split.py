@@ -14,7 +14,8 @@ median of ``||G(theta) - G(theta0)||_2 / ||G(theta0)||_2`` over ``N``
 seeded points (the physical parameters uniform on their ranges, theta
 uniform on the slab, the same physical values at both angles): the exact
 values, which any certified bound of the difference can only exceed.  The
-H2 norms are those of the parallel realization, by the Gramian
+difference is the LFRs' (``LFR.fix`` at both angles, subtracted: the two
+realizations in parallel), its H2 norm by the Gramian
 (:func:`vvbench.numerics.h2_norm`).
 """
 
@@ -28,14 +29,6 @@ import vvbench
 from vvbench.numerics import h2_norm
 
 
-def _difference(a, b):
-    """``(A, B, C, D)`` of ``G_a - G_b`` (both realizations side by side)."""
-    (A1, B1, C1, D1), (A2, B2, C2, D2) = a, b
-    n1, n2 = len(A1), len(A2)
-    A = np.block([[A1, np.zeros((n1, n2))], [np.zeros((n2, n1)), A2]])
-    return A, np.vstack([B1, B2]), np.hstack([C1, -C2]), D1 - D2
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("problem", nargs="?", default="req3@optimal")
@@ -46,10 +39,7 @@ def main(argv=None):
     if "theta" not in [p.name for p in problem.parameters]:
         raise SystemExit(f"h2_theta_split: {args.problem!r} has no parameter theta")
     rng = np.random.default_rng(args.seed)
-
-    def ss(values):
-        s = problem.lft.statespace(values)
-        return (s.A, s.B, s.C, s.D) if hasattr(s, "A") else s
+    lfr = problem.lft
 
     print(f"{args.problem}: ||G(theta) - G(theta0)||_2 / ||G(theta0)||_2, {args.points} points a setting\n")
     print("| theta0 | slab | largest | median |\n|---|---|---|---|")
@@ -59,9 +49,9 @@ def main(argv=None):
             for _ in range(args.points):
                 v = {p.name: float(p.low + rng.random() * (p.high - p.low)) for p in problem.parameters
                      if p.name != "theta"}
-                g0 = ss({**v, "theta": np.radians(theta0)})
-                g = ss({**v, "theta": np.radians(theta0 + half * (2.0 * rng.random() - 1.0))})
-                ratios.append(h2_norm(*_difference(g, g0)) / h2_norm(*g0))
+                g0 = lfr.fix(**v, theta=np.radians(theta0))
+                g = lfr.fix(**v, theta=np.radians(theta0 + half * (2.0 * rng.random() - 1.0)))
+                ratios.append(h2_norm((g - g0).statespace()) / h2_norm(g0.statespace()))
             print(f"| {theta0:.0f} deg | +-{half} deg | {max(ratios):.4f} | {np.median(ratios):.4f} |")
 
 
