@@ -28,6 +28,35 @@ class BiproperToy:
         return (self.param.high - self.bound) / (self.param.high - self.param.low)
 
 
+class HighPassToy:
+    """``(k s + 1) / (s + 1)``, ``k`` in [0.5, 3]: biproper, its gain rising with frequency for ``k > 1``.
+
+    ``|G(jw)|^2 = (k^2 w^2 + 1) / (w^2 + 1)`` is monotone in ``w``, so the band
+    norm on [0, 12] is its value at ``w = 12``, and for a bound ``b > 1`` the
+    requirement fails iff ``k > k* = sqrt((145 b^2 - 1) / 144)``:
+    ``P(violation) = (3 - k*) / 2.5`` (uniform).  A band cover of a box near
+    ``k*`` passes the low frequencies and meets the bound at the band's top.
+    """
+
+    norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "high-pass-toy"
+
+    def __init__(self, bound):
+        self.bound = bound
+        plant = LFR.from_statespace(A=[[-1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+        self.param = Parameter("k", 1.0, 0.5, 3.0)
+        k = LFR.parameter(self.param)
+        self.lft = k + (LFR.constant([[1.0]]) - k) @ plant
+        self.parameters = (self.param,)
+        self.parameter_names = ("k",)
+
+    def denormalize(self, d):
+        return [{"k": float(self.param.denormalize(x[0]))} for x in np.atleast_2d(d)]
+
+    def truth(self):
+        k = np.sqrt((145 * self.bound**2 - 1) / 144)
+        return (self.param.high - k) / (self.param.high - self.param.low)
+
+
 class MimoToy:
     """``R diag((s + k1) / (s + 1), (s + k2) / (s + 1)) R^T``, ``R`` a 30-degree rotation, ``k1, k2``
     uniform in [0.5, 3]: 2x2 and biproper.

@@ -6,7 +6,7 @@ guaranteed interval of probabilistic mu-analysis (Thai, Roos & Biannic, ACC
 2019) is ``[P(bad boxes), 1 - P(good boxes)]``.  From the problem alone,
 knowing nothing of the analyzer that wrote it, this checker verifies:
 
-1. its parameters and ranges are the problem's (and, version 2, its bound
+1. its parameters and ranges are the problem's (and, from version 2, its bound
    and band);
 2. the boxes tile the box exactly: after merging coordinates that differ by
    rounding only (:data:`SNAP_RTOL` of the range, so that an image of a
@@ -18,18 +18,20 @@ knowing nothing of the analyzer that wrote it, this checker verifies:
    is left out;
 3. the probabilities of the good and bad boxes, recomputed with
    :class:`vvbench.lft.Distribution` from the distribution the certificate
-   states (version 2; the row's stated distribution must be the same), give
+   states (from version 2; the row's stated distribution must be the same), give
    exactly the claimed ``ProbabilityBounds`` (to :data:`PROB_ATOL`);
-4. (version 2) every decided box lies in the box of each proof it names,
+4. (from version 2) every decided box lies in the box of each proof it names,
    or in that box shifted by whole periods of a parameter whose period the
    problem declares (:attr:`vvbench.Parameter.period`), and the proofs are
    re-verified on the LFR restricted to their box
    (:meth:`vvbench.LFR.restrict`), their D-G records re-tested by
    :func:`vvbench.mu.check_band_cover`:
 
-   - a *band* proof covers the requirement's band at values at most the
-     bound: ``||F(jw)|| <= bound`` at every point of the box and frequency
-     of the band;
+   - a *band* proof covers its band (the requirement's, or a part of it)
+     at values at most the bound: ``||F(jw)|| <= bound`` at every point of
+     the box and frequency of that band; a good box's band proofs (one, or,
+     version 3, several, each on a box that contains it) must together
+     cover the requirement's band;
    - a *stability* proof covers ``[0, inf]`` with mu records of the
      uncertainty loop ``M11`` below 1, and the centre of its box is stable
      (computed here): every point of the box is stable (zero exclusion;
@@ -254,7 +256,11 @@ def verify_proof(problem, proof, what="proof") -> None:
     cert, bound = proof.certificate, problem.bound
     if proof.kind == "band":
         _same_channels(cert, sub.structure, sub.shape, what)
-        value = check_band_cover(sub.interconnection(), sub.structure, sub.shape, cert.intervals, problem.band, what)
+        (lo, hi), (a, b) = problem.band, cert.band
+        if not lo <= a < b <= hi:
+            raise Rejected(f"{what}: its band [{a:.9g}, {b:.9g}] rad/s is not a part of the requirement's "
+                           f"[{lo:.9g}, {hi:.9g}]")
+        value = check_band_cover(sub.interconnection(), sub.structure, sub.shape, cert.intervals, cert.band, what)
         if not value <= bound:
             raise Rejected(f"{what}: the band cover certifies {value:.12g}, above the bound {bound:.12g}")
     elif proof.kind == "stability":
@@ -308,6 +314,19 @@ def _direction(sub, proof, bound, w0, what):
                        f"bound {bound:.12g}")
 
 
+def _covers(bands, band, what) -> None:
+    """The bands ``[a, b]`` of a box's band proofs cover ``band`` without a gap (each proof checks
+    that its own records cover its band)."""
+    reach = band[0]
+    for a, b in sorted(bands):
+        if a > reach:
+            break
+        reach = max(reach, b)
+    if reach < band[1]:
+        raise Rejected(f"{what}: its band proofs cover the band [{band[0]:.9g}, {band[1]:.9g}] rad/s only "
+                       f"up to {reach:.9g}")
+
+
 def _proofs(cert: ProbBoxes, problem, full: bool, seed: int) -> tuple[str, bool]:
     """Item 4 of the module docstring: ``(message, every proof re-verified)``."""
     from vvbench.certificates import PROOFS_OF
@@ -321,12 +340,15 @@ def _proofs(cert: ProbBoxes, problem, full: bool, seed: int) -> tuple[str, bool]
     used = {}  # proof index -> the statuses of the boxes that name it
     for k, b in enumerate(cert.boxes):
         for kind in PROOFS_OF[b.status]:
-            i = b.proofs.get(kind)
-            if i is None:
+            idx = b.indices(kind)
+            if not idx:
                 raise Rejected(f"{b.status} box {k} names no {kind} proof")
-            if not _inside(cert.proofs[i], b, periods):
-                raise Rejected(f"{b.status} box {k} is not inside the box of its {kind} proof {i}")
-            used.setdefault(i, b.status)
+            for i in idx:
+                if not _inside(cert.proofs[i], b, periods):
+                    raise Rejected(f"{b.status} box {k} is not inside the box of its {kind} proof {i}")
+                used.setdefault(i, b.status)
+            if kind == "band":
+                _covers([cert.proofs[i].certificate.band for i in idx], problem.band, f"{b.status} box {k}")
     bad = sorted(i for i, s in used.items() if s == "bad")
     good = sorted(i for i, s in used.items() if s == "good")
     sampled = not full and len(good) > GOOD_PROOFS_CHECKED

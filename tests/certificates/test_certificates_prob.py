@@ -15,7 +15,7 @@ from vvbench.harness.registry import load_registry
 from vvbench_plugins.probcheck import check
 from vvbench_plugins.probmu import ProbMu
 
-from ..toys import BiproperToy
+from ..toys import BiproperToy, HighPassToy
 from .validation import assert_refused
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
@@ -60,7 +60,7 @@ def test_round_trip_and_check_of_a_stored_certificate():
     row = df[(df["analyzer"] == "prob-mu") & (df["problem"] == "req2:loop2:band=11-12@initial")].iloc[0]
     c = json.loads(row["certificate"])
     cert = load_certificate(c)
-    assert isinstance(cert, ProbBoxes) and cert.to_json() == c and cert.version == 2
+    assert isinstance(cert, ProbBoxes) and cert.to_json() == c and cert.source_version == 2
     claimed = ProbabilityBounds(float(row["probability_lower"]), float(row["probability_upper"]), None)
     verdict, why = check(vvbench.problem(row["problem"]), Result(certificate=c, probability=claimed), max_points=8)
     assert verdict is True, why
@@ -103,7 +103,7 @@ def test_checker_certifies_the_toy_and_the_boxes_give_the_claim(toy_run):
     (lambda c: c["boxes"][0].__setitem__(1, [float("inf")]), "boxes[0][1]: expected a finite number"),
     (lambda c: c["boxes"][0].__setitem__(0, []), "boxes[0][0]: expected 1 entries"),
     (lambda c: c["history"][0].__setitem__(1, 2.0), "history[0]: expected 0 <= lower <= upper <= 1"),
-    (lambda c: c.update(version=3), "version: expected one of (1, 2)"),
+    (lambda c: c.update(version=4), "version: expected one of (1, 2, 3)"),
     (lambda c: c.pop("bound"), "bound: missing"),
     (lambda c: c.update(distribution=["normal"]), "distribution: expected {parameter: marginal}"),
     (lambda c: c.update(distribution={"q": "uniform"}), "distribution: expected {parameter: marginal}"),
@@ -252,6 +252,54 @@ def test_a_decided_box_without_its_proof_is_rejected(toy_run):
 
     verdict, why = check(toy, tampered(r, edit), max_points=0)
     assert verdict is False and "names no bad proof" in why, why
+
+
+@pytest.fixture(scope="module")
+def chained_run():
+    """The high-pass toy with covers of one solve: good boxes that name two band proofs, the start of
+    the band (a parent's cover stopped part-way) and the rest (their own)."""
+    toy = HighPassToy(2.0)
+    r = ProbMu(target_width=1e-4, band_solves=1).run(toy, Budget(time_limit_s=3600, max_evaluations=300, seed=1))
+    k = next(i for i, b in enumerate(r.certificate["boxes"]) if b[2] == "good" and isinstance(b[3]["band"], list))
+    return toy, r, k
+
+
+def test_a_band_chain_round_trips_and_a_list_is_refused_before_version_3(chained_run):
+    _, r, k = chained_run
+    assert r.certificate["version"] == 3
+    assert ProbBoxes.from_json(r.certificate).to_json() == r.certificate
+    old = copy.deepcopy(r.certificate)
+    old["version"] = 2
+    with pytest.raises(vvbench.certificates.CertificateError, match=rf"boxes\[{k}\]\[3\]\['band'\]: expected"):
+        ProbBoxes.from_json(old)
+    assert_refused(ProbBoxes, r.certificate, lambda c: c["boxes"][k][3].update(band=[]), f"boxes[{k}][3]['band']")
+
+
+def test_a_band_chain_with_a_part_missing_or_stretched_is_rejected(chained_run):
+    """A good box naming only the second of its band proofs leaves the band's start uncovered; the
+    first proof's band stretched beyond what its intervals cover fails its own check; a band proof
+    whose band leaves the requirement's is refused."""
+    toy, r, k = chained_run
+
+    def drop_first(c):
+        c["boxes"][k][3]["band"] = c["boxes"][k][3]["band"][1:]
+
+    verdict, why = check(toy, tampered(r, drop_first), max_points=0)
+    assert verdict is False and f"good box {k}: its band proofs cover the band" in why and "only up to 0" in why, why
+
+    def stretch_first(c):
+        first = c["proofs"][c["boxes"][k][3]["band"][0]]["certificate"]
+        first["band"][1] = 11.0
+
+    verdict, why = check(toy, tampered(r, stretch_first), max_points=0)
+    assert verdict is False and "covered only up to" in why, why
+
+    def beyond(c):
+        last = c["proofs"][c["boxes"][k][3]["band"][-1]]["certificate"]
+        last["band"][1] = 13.0
+
+    verdict, why = check(toy, tampered(r, beyond), max_points=0)
+    assert verdict is False and "is not a part of the requirement's" in why, why
 
 
 def test_the_good_proofs_are_sampled_beyond_a_count_and_all_checked_with_full(toy_run, monkeypatch):

@@ -15,7 +15,7 @@ from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, vvbench_plot
 from vvbench_plugins.probmu.search import point_sweep
 from vvbench_plugins.probmu.splitting import bad_split
 
-from ..toys import BiproperToy, DampedModeToy, FeedbackToy, MimoToy, MovingPeakToy, RotatedGainToy, UnstableLowGainToy
+from ..toys import BiproperToy, DampedModeToy, FeedbackToy, HighPassToy, MimoToy, MovingPeakToy, RotatedGainToy, UnstableLowGainToy
 
 # Runs are bounded by evaluations (sampled points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
@@ -328,6 +328,34 @@ def test_a_cover_stops_at_its_solve_budget():
     cover = cover_band(Sweeper(lfr, stability=True), (0.0, np.inf), 0.999, max_solves=3)
     assert not cover.complete and cover.solves == 3 and cover.value == np.inf
     assert "gave up after 3 D-G solves" in cover.message
+
+
+def test_a_cover_stopped_part_way_leaves_its_start_to_the_parts():
+    """The high-pass toy with covers of one solve (``band_solves=1``): a box's first cover stops
+    after its first interval, and its parts cover only the rest of the band; a part proved good
+    names both band proofs, whose bands join at the frequency the first reached, each about a box
+    that contains it.  The interval contains the closed form and probcheck re-verifies every
+    proof.  Without the kept start (covers from the band's lower end, as a run with the default
+    budget of solves does on this toy) no box names two band proofs."""
+    from vvbench_plugins.probcheck import check
+
+    toy = HighPassToy(2.0)
+    r = ProbMu(target_width=1e-4, band_solves=1).run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=300,
+                                                                 seed=1))
+    assert r.probability.lower <= toy.truth() <= r.probability.upper
+    c = r.certificate
+    chains = [b for b in c["boxes"] if b[2] == "good" and isinstance(b[3]["band"], list)]
+    assert chains
+    for lo, hi, _, refs in chains:
+        bands = [c["proofs"][i]["certificate"]["band"] for i in refs["band"]]
+        assert bands[0][0] == toy.band[0] and bands[-1][1] == toy.band[1]
+        assert all(a[1] == b[0] for a, b in zip(bands, bands[1:]))
+        for i in refs["band"]:
+            assert c["proofs"][i]["lo"][0] <= lo[0] and hi[0] <= c["proofs"][i]["hi"][0]
+    verdict, why = check(toy, r)
+    assert verdict is True, why
+    default = ProbMu(target_width=1e-4).run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=300, seed=1))
+    assert not any(isinstance(b[3].get("band"), list) for b in default.certificate["boxes"] if len(b) > 3)
 
 
 def test_bad_split_follows_the_axis_that_moves_the_frequency():

@@ -76,23 +76,26 @@ dispatches on ``obj["kind"]``.  Each format names its version:
     undecided, as in probabilistic mu-analysis (Thai, Roos & Biannic, ACC
     2019), with the history of the probability interval::
 
-        {"kind": "prob-boxes", "version": 1, "parameters": [names],
+        {"kind": "prob-boxes", "version": 3, "parameters": [names],
          "ranges": [[low, high] per parameter],
          "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided",
-                    {"band": i, "stability": j} | {"bad": k} | {}], ...],
+                    {"band": i | [i, ...], "stability": j} | {"bad": k} | {}], ...],
          "history": [[seconds, lower, upper, boxes], ...],
          "bound": .., "band": [wmin, wmax], "distribution": {name: marginal, ...},
          "proofs": [{"kind": "band" | "stability" | "bad" | "direction", "lo": [..], "hi": [..],
                      "certificate": dg-intervals[, "u": column, "v": column]}, ...]}
 
-    Version 2 (above): every decided box names its proofs (:class:`BoxProof`),
+    From version 2: every decided box names its proofs (:class:`BoxProof`),
     each a ``"dg-intervals"`` certificate about every point of its box (which
     contains the decided box, or contains it shifted by whole periods): a good
     box has a band cover at the bound and a robust stability cover of
     ``[0, inf]``; a bad box a bound of the inverse at one frequency below
     ``1 / bound``, of the whole system (``"bad"``) or of ``u^H F v`` for fixed
     directions ``u, v`` (``"direction"``: a MIMO gain above the bound).
-    Version 1 has the boxes and the history only.
+    Version 3 (above) lets a good box name a list of band proofs, each
+    covering a part of the band (its certificate's ``band``) on a box that
+    contains the good box, together the whole band.  Version 2 names one
+    proof per key; version 1 has the boxes and the history only.
 
 ``"folded"`` (:class:`Folded`)
     A certificate of another kind about the problem on one period of a

@@ -4,7 +4,10 @@ Version 2 carries the proof of every decided box (:class:`BoxProof`), the
 requirement's bound and band, and the distribution of the parameters (in the
 JSON of :meth:`vvbench.lft.Distribution.to_json`), so that a checker can
 re-prove each status and recompute the probabilities from the problem
-alone.  Version 1 (boxes and statuses only) is still read.
+alone.  Version 3 lets a good box name several band proofs, each covering a
+part of the band on a box that contains it (:data:`CHAINED`): a box's cover
+that stopped part-way still bounds its parts below the frequency it reached.
+Versions 1 (boxes and statuses only) and 2 are still read.
 """
 
 from __future__ import annotations
@@ -22,6 +25,9 @@ PROOF_KINDS = ("band", "stability", "bad", "direction")
 PROOFS_OF = {"good": ("band", "stability"), "bad": ("bad",), "undecided": ()}
 #: The kinds of proof each key of a row may name.
 KINDS_OF = {"band": ("band",), "stability": ("stability",), "bad": ("bad", "direction")}
+#: The keys of a row that may name a list of proofs (version 3): band proofs whose bands together
+#: cover the requirement's band.
+CHAINED = ("band",)
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,9 +37,10 @@ class BoxProof:
     Attributes
     ----------
     kind : {"band", "stability", "bad"}
-        ``"band"``: ``certificate`` covers the requirement's band for the LFR
-        restricted to the box, every interval's value at most the bound
-        (``||F(jw)|| <= bound`` at every point and frequency of the band).
+        ``"band"``: ``certificate`` covers its band (``certificate.band``:
+        the requirement's band, or a part of it) for the LFR restricted to
+        the box, every interval's value at most the bound (``||F(jw)|| <=
+        bound`` at every point of the box and frequency of that band).
         ``"stability"``: it covers ``[0, inf]`` with mu records (no
         performance channels) of the uncertainty loop below 1 (no pole crosses
         the imaginary axis over the box; with one stable point, every point
@@ -86,6 +93,15 @@ class BoxProof:
         return cls(kind, lo, hi, cert, u, v)
 
 
+def _refs(x, where, chained: bool):
+    """A row's proof index, or (``chained``) a non-empty list of them, as a tuple."""
+    if not chained or not isinstance(x, (list, tuple)):
+        return _count(x, where)
+    if not x:
+        raise CertificateError(f"{where}: expected a proof index or a non-empty list of them, got []")
+    return tuple(_count(i, f"{where}[{j}]") for j, i in enumerate(x))
+
+
 def _vector(x, where):
     """A complex column ``{"re": [[..], ..], "im": [[..], ..]}`` of any length."""
     rows = len(_list(_field(x, "re", where), _join(where, "re")))
@@ -102,12 +118,19 @@ class ProbBox:
     lo: tuple
     hi: tuple
     status: str
-    #: ``{proof kind: index in ProbBoxes.proofs}`` (version 2): the proofs of its status.
+    #: ``{proof kind: index in ProbBoxes.proofs}`` (version 2): the proofs of its status; from
+    #: version 3 a list of indices for a key of :data:`CHAINED` (band proofs of parts of the band).
     proofs: Mapping = field(default_factory=dict)
+
+    def indices(self, kind: str) -> tuple:
+        """The indices of the proofs of ``kind`` this box names (``()``: none)."""
+        i = self.proofs.get(kind)
+        return () if i is None else tuple(i) if isinstance(i, (list, tuple)) else (i,)
 
     def to_json(self) -> list:
         row = [list(self.lo), list(self.hi), self.status]
-        return row + [dict(self.proofs)] if self.proofs else row
+        refs = {k: list(v) if isinstance(v, (list, tuple)) else v for k, v in self.proofs.items()}
+        return row + [refs] if refs else row
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,7 +143,8 @@ class ProbBoxes(CertificateRecord):
     ranges : tuple of (float, float)
         The box, per parameter.
     boxes : tuple of ProbBox
-        Each decided box names its proofs (version 2).
+        Each decided box names its proofs (version 2; version 3: a good box
+        may name several band proofs, whose bands together cover the band).
     history : tuple of (float, float, float, int)
         ``(seconds, lower, upper, boxes)``: the probability interval over the run.
     proofs : tuple of BoxProof
@@ -137,9 +161,9 @@ class ProbBoxes(CertificateRecord):
     """
 
     kind: ClassVar[str] = "prob-boxes"
-    version: ClassVar[int] = 2
-    #: The versions read: 1 carries no proofs, no bound and no distribution.
-    versions: ClassVar[tuple] = (1, 2)
+    version: ClassVar[int] = 3
+    #: The versions read: 1 carries no proofs, no bound and no distribution; 2 one proof per key.
+    versions: ClassVar[tuple] = (1, 2, 3)
 
     parameters: tuple
     ranges: tuple
@@ -149,7 +173,7 @@ class ProbBoxes(CertificateRecord):
     bound: float | None = None
     band: tuple | None = None
     distribution: dict | None = None
-    source_version: int = 2
+    source_version: int = 3
 
     def to_json(self) -> dict:
         out = {"kind": self.kind, "version": self.source_version, "parameters": list(self.parameters),
@@ -193,7 +217,8 @@ class ProbBoxes(CertificateRecord):
                 raise CertificateError(f"{where}: expected lo < hi along {names[j]}, got [{lo[j]!r}, {hi[j]!r}]")
             if status not in BOX_STATUSES:
                 raise CertificateError(f"{where}[2]: expected one of {BOX_STATUSES}, got {status!r}")
-            refs = {str(k): _count(v, f"{where}[3][{k!r}]") for k, v in refs.items()}
+            refs = {str(k): _refs(v, f"{where}[3][{k!r}]", version >= 3 and str(k) in CHAINED)
+                    for k, v in refs.items()}
             unknown = sorted(set(refs) - set(PROOFS_OF[status]))
             if unknown:
                 raise CertificateError(f"{where}[3]: a {status} box has no proofs of kind {unknown}")
@@ -221,11 +246,13 @@ class ProbBoxes(CertificateRecord):
         proofs = tuple(BoxProof.from_json(p, n, f"proofs[{k}]")
                        for k, p in enumerate(_list(_field(obj, "proofs", ""), "proofs")))
         for k, b in enumerate(boxes):
-            for kind, i in b.proofs.items():
-                if i >= len(proofs) or proofs[i].kind not in KINDS_OF[kind]:
-                    raise CertificateError(f"boxes[{k}][3]: proof {i} is not of a kind {KINDS_OF[kind]} "
-                                           f"(there are {len(proofs)} proofs)")
-        return cls(names, tuple(ranges), tuple(boxes), tuple(history), proofs, bound, band, dict(dist))
+            for kind in b.proofs:
+                for i in b.indices(kind):
+                    if i >= len(proofs) or proofs[i].kind not in KINDS_OF[kind]:
+                        raise CertificateError(f"boxes[{k}][3]: proof {i} is not of a kind {KINDS_OF[kind]} "
+                                               f"(there are {len(proofs)} proofs)")
+        return cls(names, tuple(ranges), tuple(boxes), tuple(history), proofs, bound, band, dict(dist),
+                   source_version=version)
 
     @classmethod
     def from_rows(cls, parameters: Sequence, rows, history=(), proofs=(), bound=None, band=None,

@@ -62,7 +62,11 @@ Good proof
     whose local D-G bound exceeds the bound (``stop_above`` of
     :func:`vvbench.mu.cover_band`); its parts then wait, as after a failed
     solve at the peak, until their points lie that far below the bound
-    (the excess shrunk with the box).
+    (the excess shrunk with the box).  What such a cover did certify is kept:
+    its intervals from the band's lower end up to the first gap or value
+    above the bound hold on every part of the box, so the parts cover only
+    the rest of the band, and a part proved good names those proofs and its
+    own (a ``prob-boxes`` certificate of version 3).
 
 Bad proof (sufficient)
     At a frequency ``w0`` in the band, a certified worst-case gain bound
@@ -109,18 +113,19 @@ Stops at the target width :attr:`ProbMu.target_width` or at the budget
 (85 % of the time limit).
 
 The leaf boxes, the proof of every decided box and the history of the
-interval travel in ``Result.certificate`` (a version-2 ``prob-boxes``
+interval travel in ``Result.certificate`` (a version-3 ``prob-boxes``
 certificate, :class:`vvbench.certificates.ProbBoxes`)::
 
-    {"kind": "prob-boxes", "version": 2, "parameters": [names],
+    {"kind": "prob-boxes", "version": 3, "parameters": [names],
      "ranges": [[low, high] per parameter], "bound": .., "band": [..], "distribution": {..},
      "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided",
-                {"band": i, "stability": j} | {"bad": k} | {}], ...],
+                {"band": i or [i, ...], "stability": j} | {"bad": k} | {}], ...],
      "proofs": [{"kind": .., "lo": [..], "hi": [..], "certificate": dg-intervals}, ...],
      "history": [[seconds, lower, upper, boxes], ...]}
 
 Each proof is recorded where it is made, on its own box: a band cover on
-the box (or the ancestor) whose cover succeeded, a stability cover on the
+the box (or the ancestor) whose cover succeeded, the start of the band on
+each ancestor whose cover stopped part-way, a stability cover on the
 angle piece (or the box), a bad proof's single-frequency scalings of the
 inverse on the box; the images of a folded box name the proofs of their
 box.  ``probcheck`` re-verifies them from the problem alone.
@@ -405,7 +410,8 @@ def _merged(parts):
     boxes, proofs = [], []
     for part in parts:
         base = len(proofs)
-        boxes += [r[:4] + [{k: base + i for k, i in r[4].items()}] for r in part["boxes"]]
+        boxes += [r[:4] + [{k: [base + j for j in i] if isinstance(i, list) else base + i
+                            for k, i in r[4].items()}] for r in part["boxes"]]
         proofs += part["proofs"]
     return boxes, proofs
 

@@ -32,10 +32,18 @@ class ProbBox(Box):
         was above its points' worst value (good) or the inverse's bound above its
         points' (bad), shrunk by each split since: a proof is attempted when
         the box's own points plus that excess would pass.
-    band_proof, stab_proof, bad_proof : int or None
+    band_proof, stab_proof, bad_proof : int, list of int, or None
         Indices of the proofs (:attr:`.proofs.Prover.proofs`) of the band
         bound, the robust stability and the violation: the first two are
-        inherited, made on this box or an ancestor.
+        inherited, made on this box or an ancestor.  The band bound is a
+        list when it is made of parts: the ancestors' covers of the band's
+        start (:attr:`band_parts`) and this box's of the rest.
+    band_from : float or None
+        Where the part of the band still to cover starts: the band's lower
+        end (``None``), or how far the covers of this box's ancestors got
+        (their certificates, :attr:`band_parts`, hold on every part of them).
+    band_parts : list of .proofs.BandPart
+        Those covers, in the band's order, shared with the ancestors' other parts.
     root : bool
         One of the pieces the branch and bound starts from.
     active : int
@@ -58,7 +66,9 @@ class ProbBox(Box):
         self.stab_hints: list = []
         self.excess_good = 0.0
         self.excess_bad = 0.0
-        self.band_proof: int | None = None
+        self.band_proof: int | list | None = None
+        self.band_from: float | None = None
+        self.band_parts: list = []
         self.stab_proof: int | None = None
         self.bad_proof: int | None = None
         self.root = False
@@ -75,6 +85,7 @@ class ProbBox(Box):
         c = ProbBox(self.names, lo, hi)
         c.perf, c.stable, c.active = self.perf, self.stable, self.active
         c.band_proof, c.stab_proof = self.band_proof, self.stab_proof
+        c.band_from, c.band_parts = self.band_from, list(self.band_parts)
         c.hints, c.stab_hints = list(self.hints), list(self.stab_hints)
         c.excess_good, c.excess_bad = self.shrunk(self.excess_good), self.shrunk(self.excess_bad)
         if self.X is not None:

@@ -50,6 +50,17 @@ BAD_HINTS, BAD_HINTS_TRIED = 32, 4
 COVER_FREQUENCIES = 12
 
 
+@dataclasses.dataclass(eq=False)
+class BandPart:
+    """The start of the band covered on ``box`` (``certificate.band``) by a cover that stopped
+    part-way: it holds on every part of the box, and its proof is recorded (``index``) once a
+    part is proved good with it."""
+
+    box: object
+    certificate: DGIntervals
+    index: int | None = None
+
+
 class Prover:
     """The D-G proofs of one branch and bound, with their budget and counters.
 
@@ -79,7 +90,8 @@ class Prover:
                        "bad proofs by reused scalings": 0, "bad proofs by direction": 0,
                        "direction failed at points": 0, "direction failed at vertices": 0,
                        "direction failed in its solve": 0, "bad covers": 0, "bad pieces": 0,
-                       "bad pieces failed at their vertices": 0, "bad pieces failed in their solve": 0}
+                       "bad pieces failed at their vertices": 0, "bad pieces failed in their solve": 0,
+                       "band starts kept": 0}
         self.last_stability: list = []  # the certificates of the last stability cover that succeeded
         self.bad_hints: list = []  # (normalized centre, certificate) of the last bad proofs
         #: every proof made, as ``prob-boxes`` proof records (JSON); boxes refer to them by index
@@ -141,13 +153,25 @@ class Prover:
         return box.perf and box.stable
 
     def band_bound(self, box, sub) -> bool:
-        """:func:`cover_band` of the band at the bound: ``||F||_band <= bound`` wherever the box is stable."""
+        """:func:`cover_band` of the band at the bound: ``||F||_band <= bound`` wherever the box is stable.
+
+        The band from :attr:`.boxes.ProbBox.band_from` on: below it the
+        covers of the box's ancestors hold (:attr:`.boxes.ProbBox.band_parts`),
+        and the box's proof is theirs and its own together.  A cover that
+        stops part-way (above the bound at some frequency, or out of solves)
+        leaves to the box's parts the start of the band it covered at values
+        within the bound (:meth:`_keep_start`): on ``req2@optimal``'s
+        ``[0, 12]`` rad/s the covers that fail stop near the worst case's
+        11.7 rad/s, after crossing the flexible modes, which the parts then
+        need not cross again.
+        """
         p = self.problem
+        start, end = (p.band[0] if box.band_from is None else box.band_from), p.band[1]
         k = int(np.argmax(box.vals))
         w0, top = float(box.freqs[k]), float(box.vals[k])
         t0 = time.monotonic()
         sweeper = Sweeper(sub, self.dg(sub.structure, *sub.shape, box))
-        if math.isfinite(w0):  # one solve at the worst point's peak first: a cover cannot beat it
+        if math.isfinite(w0) and w0 >= start:  # one solve at the worst point's peak first: a cover cannot beat it
             try:
                 pre = sweeper.solve(sweeper.matrix(w0), w0)
                 self._timed(t0, 1)
@@ -160,7 +184,7 @@ class Prover:
         t0 = time.monotonic()
         # stopped at the first frequency above the bound: the rest of the band cannot make it a proof
         # (on req2@optimal, 100 s, a quarter of the covers' solves came after it)
-        cover = cover_band(sweeper, p.band, p.bound, self.clock.deadline, hints=box.hints, max_failures=2,
+        cover = cover_band(sweeper, (start, end), p.bound, self.clock.deadline, hints=box.hints, max_failures=2,
                            max_solves=self.cfg.band_solves,
                            frequency="fallback" if self.cfg.band_frequency else False, stop_above=True)
         self._timed(t0, cover.solves)
@@ -168,10 +192,36 @@ class Prover:
         if math.isfinite(cover.above):  # as for the solve at the peak: the parts wait until they are nearer
             box.excess_good = max(box.excess_good, cover.above - top)
         if not (cover.complete and cover.value <= p.bound):
+            self._keep_start(box, sub, cover, start)
             return False
-        box.band_proof = self._proof("band", box, DGIntervals.from_intervals(p.band, cover.intervals,
-                                                                               sub.structure, *sub.shape))
+        own = self._proof("band", box, DGIntervals.from_intervals((start, end), cover.intervals,
+                                                                  sub.structure, *sub.shape))
+        box.band_proof = [self._recorded(part) for part in box.band_parts] + [own] if box.band_parts else own
         return True
+
+    def _keep_start(self, box, sub, cover, start):
+        """Keep the start ``[start, w]`` of the band that ``cover`` (incomplete) covered without a gap
+        at values within the bound as a :class:`BandPart` of ``box`` for its parts."""
+        bound, reach, kept = self.problem.bound, start, []
+        for iv in sorted(cover.intervals, key=lambda iv: iv.lo):
+            if iv.lo > reach:
+                break
+            if iv.value <= bound and iv.hi > reach:
+                kept.append(iv)
+                reach = iv.hi
+        reach = min(reach, self.problem.band[1])
+        if not kept or not reach > start or reach >= self.problem.band[1]:
+            return
+        box.band_parts = box.band_parts + [BandPart(box, DGIntervals.from_intervals((start, reach), kept,
+                                                                                    sub.structure, *sub.shape))]
+        box.band_from = reach
+        self.counts["band starts kept"] += 1
+
+    def _recorded(self, part) -> int:
+        """The index of the proof of a :class:`BandPart`, recorded the first time a good box needs it."""
+        if part.index is None:
+            part.index = self._proof("band", part.box, part.certificate)
+        return part.index
 
     def robustly_stable(self, box, sub) -> bool:
         """``mu(M11(jw)) < 1`` over the box for every ``w`` in ``[0, inf]`` (a stability cover).
