@@ -52,10 +52,11 @@ TIME_LIMITS: dict[str, float | Mapping[str, float]] = {
 #: ``vvbench run req2/grid1001 -a mu-grid -j 1 -t 720`` (README).
 LEFT_OUT: dict[str, tuple[str, ...]] = {
     "mu-grid": ("req2/grid1001@optimal",),
-    # The suite's one H2 problem is the full set, theta free: a member's cover (theta fixed) takes
-    # 30 to 45 s of two cores, but the full set's did not end in 15 minutes, and a loose one (rel = 0.2)
-    # found no D-G bound at 6.12 rad/s after 949 s, so within the suite h2-bound would only repeat
-    # wcsearch's lower bound (README: run a member alone).
+    # The suite's one H2 problem is the full set, theta free. Its first certified bound (the storage
+    # route on the folded box, theta cut into 32 slabs first) took 2380 s of two cores: each slab is an
+    # SDP of 60 to 100 s, and the folded box whole has none (its solve fails after 402 s); the cover
+    # route found no D-G bound at 6.12 rad/s after 949 s. Within the suite h2-bound would only repeat
+    # wcsearch's lower bound (README: the full-set command, or a member alone).
     "h2-bound": ("req3@optimal",),
 }
 
