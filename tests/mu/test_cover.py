@@ -71,3 +71,24 @@ def test_stop_above_ends_a_cover_at_the_first_frequency_above_the_target():
     assert stopped.solves < on.solves
     # every interval kept lies below the target, as a proof's must
     assert stopped.intervals and all(iv.value <= target for iv in stopped.intervals)
+
+
+def test_a_cover_started_at_the_box_itself_stops_above_in_one_solve():
+    """The ladder of inflations (1.1, 1.0125, then the box) tries the inflated boxes first; where the
+    box's own bound already exceeds the target at the first frequency, they are solves that fail
+    (their bounds are larger still): ``inflation=1`` tries the box alone.  The biproper toy on
+    ``k`` in [1.9, 2.1] peaks at ``w = 0`` with ``k``: above the target 2.05 at the first frequency."""
+    from ..toys import BiproperToy
+
+    lfr = BiproperToy(2.0).lft.restrict({"k": (1.9, 2.1)})
+    default = cover_band(Sweeper(lfr), (0.0, 12.0), 2.05, stop_above=True)
+    own = cover_band(Sweeper(lfr), (0.0, 12.0), 2.05, stop_above=True, inflation=1.0)
+    assert default.above > 2.05 and own.above > 2.05
+    assert (default.solves, own.solves) == (3, 1)
+    assert own.above == pytest.approx(default.above, rel=1e-6)  # the same local bound: the box's own
+
+
+@pytest.mark.parametrize("bad", [0.5, float("nan"), "1.1"])
+def test_an_inflation_below_one_is_a_one_line_error(bad):
+    with pytest.raises(ValueError, match=r"inflation must be a finite number >= 1 .*got"):
+        cover_band(Sweeper(ResonantToy().lft), (0.0, 12.0), 10.0, inflation=bad)

@@ -321,7 +321,7 @@ class Sweeper:
 def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf,
                hints=(), on_excess=None, max_failures: int | None = None,
                max_solves: int | None = None, frequency: bool | str = False,
-               stop_above: bool = False) -> Cover:
+               stop_above: bool = False, inflation: float | None = None) -> Cover:
     """Cover ``band`` with certified intervals of value ``max(target, local bound)``.
 
     Parameters
@@ -375,6 +375,13 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
         walk cannot help: no interval through that frequency certifies less
         than its D-G bound there.  Without it the walk goes on at the local
         bound (the cover's value then bounds the worst-case gain).
+    inflation : float, optional
+        The inflation of the box the first solve of a gain cover tries
+        (default :data:`INFLATION_START`; ``1``: the box itself).  The
+        inflated boxes' scalings hold on longer intervals, but where the
+        box's own bound is within their excess of the target each inflated
+        rung is a solve that fails: a box whose parent's cover failed just
+        above the target is better started at the box itself.
 
     Notes
     -----
@@ -390,7 +397,10 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
     hints = list(hints)
     # the scale of the steps; on [wmin, inf) (a stability cover) that of the frequencies near wmin
     width = max(wmax - wmin, 1e-12) if math.isfinite(wmax) else max(1.0, wmin)
-    start = STABILITY_INFLATIONS[0] if sweeper.kind == "mu" else INFLATION_START
+    if inflation is not None and not (isinstance(inflation, (int, float)) and math.isfinite(inflation) and inflation >= 1.0):
+        raise ValueError(f"inflation must be a finite number >= 1 (1: the box itself), got {inflation!r}")
+    start = (STABILITY_INFLATIONS[0] if sweeper.kind == "mu"
+             else INFLATION_START if inflation is None else float(inflation))
     state = {"target": target, "prev": None, "inflation": start, "failures": 0}
 
     def step(w):

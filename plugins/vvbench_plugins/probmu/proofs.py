@@ -184,9 +184,13 @@ class Prover:
         t0 = time.monotonic()
         # stopped at the first frequency above the bound: the rest of the band cannot make it a proof
         # (on req2@optimal, 100 s, a quarter of the covers' solves came after it)
+        # past a kept start (an ancestor's cover stopped there) the box's own bound is near the bound:
+        # an inflated box's solve would fail first (on req2@optimal, 146 covers of a 120 s run failed
+        # at 1.5001 after three solves each: 1.1, 1.0125, then the box itself)
         cover = cover_band(sweeper, (start, end), p.bound, self.clock.deadline, hints=box.hints, max_failures=2,
                            max_solves=self.cfg.band_solves,
-                           frequency="fallback" if self.cfg.band_frequency else False, stop_above=True)
+                           frequency="fallback" if self.cfg.band_frequency else False, stop_above=True,
+                           inflation=None if box.band_from is None else 1.0)
         self._timed(t0, cover.solves)
         box.hints = [iv.certificate for iv in cover.intervals][-8:]
         if math.isfinite(cover.above):  # as for the solve at the peak: the parts wait until they are nearer
