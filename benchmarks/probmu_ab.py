@@ -18,7 +18,10 @@ points and the D-G solves of each as a Markdown table.  A version is a
 directory holding the ``vvbench`` and ``plugins`` trees or a git revision of
 this repository, checked out into a temporary worktree (removed after).
 ``--settings`` are prob-mu settings, ``key=value`` as after ``-a prob-mu:``, given
-to both.  Two runs at once still differ a little: the same code as both versions
+to both.  ``--workers 2`` gives each run two workers (what a harness run on two
+cores gets), four processes on two cores at once: each version still sees the
+same machine, and a version whose workers stand idle leaves its share to the
+other.  Two runs at once still differ a little: the same code as both versions
 (seed 1, loop 2, 20 s) reached the same interval with 6 475 and 7 025 points.
 """
 
@@ -42,7 +45,8 @@ import vvbench
 from vvbench import Budget
 from vvbench_plugins.probmu import ProbMu
 problem, seconds, seed, settings = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), json.loads(sys.argv[4])
-r = ProbMu(**settings).run(vvbench.problem(problem), Budget(time_limit_s=seconds, seed=seed, workers=1))
+workers = int(sys.argv[5])
+r = ProbMu(**settings).run(vvbench.problem(problem), Budget(time_limit_s=seconds, seed=seed, workers=workers))
 counts = " ".join(r.messages)
 # "N points" after how they were evaluated (certified, modal, response), in any version's words
 found = {"points": re.search(r"(\d+) (?:\w+ )?points, ", counts), "D-G solves": re.search(r"(\d+) D-G solves", counts)}
@@ -86,16 +90,17 @@ def _settings(pairs) -> dict:
         raise SystemExit(f"probmu_ab: {exc}") from None
 
 
-def run_pair(trees, problem: str, seconds: float, seed: int, settings: dict, labels=None) -> list[dict]:
-    """Both versions at once on ``problem`` for ``seconds``, seed ``seed``: their results, in order
-    (``labels`` name the versions in an error)."""
+def run_pair(trees, problem: str, seconds: float, seed: int, settings: dict, labels=None,
+             workers: int = 1) -> list[dict]:
+    """Both versions at once on ``problem`` for ``seconds``, seed ``seed``, ``workers`` each: their
+    results, in order (``labels`` name the versions in an error)."""
     labels = labels or [str(t) for t in trees]
     procs = []
     for tree in trees:
         env = dict(os.environ, PYTHONPATH=f"{tree}{os.pathsep}{tree / 'plugins'}",
                    OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
         procs.append(subprocess.Popen([sys.executable, "-c", RUNNER, problem, str(seconds), str(seed),
-                                       json.dumps(settings)], env=env, stdout=subprocess.PIPE,
+                                       json.dumps(settings), str(workers)], env=env, stdout=subprocess.PIPE,
                                       stderr=subprocess.PIPE, text=True))
     out = []
     for label, p in zip(labels, procs):
@@ -115,9 +120,13 @@ def main(argv=None) -> int:
     ap.add_argument("--seconds", type=float, default=300.0)
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 7])
     ap.add_argument("--settings", nargs="*", default=[], help="prob-mu settings for both, key=value")
+    ap.add_argument("--workers", type=int, default=1,
+                    help="workers of each run (Budget.workers; default 1: one core each)")
     args = ap.parse_args(argv)
     if not args.seconds > 0:
         raise SystemExit(f"probmu_ab: --seconds must be positive, got {args.seconds!r}")
+    if not args.workers >= 1:
+        raise SystemExit(f"probmu_ab: --workers must be at least 1, got {args.workers!r}")
     settings = _settings(args.settings)
     try:  # bad input is told here, in one line, before any run starts
         import vvbench
@@ -130,13 +139,15 @@ def main(argv=None) -> int:
     scratch = Path(tempfile.mkdtemp(prefix="probmu_ab_"))
     try:
         trees = [_tree(v, scratch) for v in (args.a, args.b)]
-        print(f"{args.problem}, {args.seconds:g} s, one worker each, both at once"
+        each = "one worker" if args.workers == 1 else f"{args.workers} workers"
+        print(f"{args.problem}, {args.seconds:g} s, {each} each, both at once"
               + (f", settings {settings}" if settings else ""))
         print(f"\n| seed | {args.a} | {args.b} |\n|---|---|---|")
         for seed in args.seeds:
             cells = [f"[{r['lower']:.3%}, {r['upper']:.3%}]: {100 * (r['upper'] - r['lower']):.3f} points "
                      f"({r['points']} points, {r['D-G solves']} solves)"
-                     for r in run_pair(trees, args.problem, args.seconds, seed, settings, [args.a, args.b])]
+                     for r in run_pair(trees, args.problem, args.seconds, seed, settings, [args.a, args.b],
+                                       args.workers)]
             print(f"| {seed} | {cells[0]} | {cells[1]} |", flush=True)
     finally:
         for tree in scratch.iterdir():

@@ -81,6 +81,77 @@ def test_mimo_toy_interval_contains_the_exact_probability_and_shrinks():
         assert violates.all() if status == "bad" else not violates.any()
 
 
+def test_two_workers_share_the_dealt_queue_and_the_proofs_made_before_it():
+    """With two workers and ``deal_after=8`` one run goes first until its queue holds 8 boxes per
+    worker, then deals them; each worker sends back only the proofs it made, its boxes naming the
+    dealing run's by their index in the first part.  On the 2x2 toy (closed form 0.64, one piece:
+    without ``deal_after`` one worker alone) the interval contains the probability, probcheck
+    re-verifies every proof, and no proof is sent twice."""
+    from vvbench_plugins.probcheck import check
+    from vvbench_plugins.probmu import _merged
+
+    toy = MimoToy(2.0)
+    r = ProbMu(target_width=1e-4, deal_after=8).run(
+        toy, Budget(time_limit_s=GUARD_S, max_evaluations=3000, seed=1, workers=2))
+    assert "2 workers" in r.messages
+    assert r.probability.lower <= toy.truth() <= r.probability.upper
+    assert r.probability.upper - r.probability.lower < 1e-3
+    proofs = [json.dumps(p, sort_keys=True) for p in r.certificate["proofs"]]
+    assert len(set(proofs)) == len(proofs)
+    verdict, why = check(toy, r, full=True)
+    assert verdict is True, why
+    # the indices: the second part's first two proofs are the first part's (shared), its own follow
+    first = {"boxes": [[[0], [1], "good", 1.0, {"band": 1, "stability": 0}]], "proofs": ["a", "b", "c"]}
+    second = {"boxes": [[[1], [2], "good", 1.0, {"band": [1, 2], "stability": 0}]], "proofs": ["d"],
+              "shared_proofs": 2}
+    boxes, merged = _merged([first, second])
+    assert merged == ["a", "b", "c", "d"]
+    assert boxes[1][4] == {"band": [1, 3], "stability": 0}
+
+
+def test_dealt_regions_are_a_partition_of_neighbours_with_balanced_probability():
+    """Recursive coordinate bisection of a 4 x 4 grid of unit boxes with random probabilities: the
+    groups partition the boxes; two groups are split along one axis (no centre of one lies beyond
+    the other's along it: they share at most one slab, cut along the next axis); the cut is the cumulative probability nearest the half, so the
+    two groups' probabilities differ by at most the largest box's.  With 4 and with 16 workers
+    every worker gets a box; with more workers than boxes the extra groups are empty."""
+    from vvbench_plugins.probmu.boxes import ProbBox
+    from vvbench_plugins.probmu.search import bisect_regions
+
+    rng = np.random.default_rng(3)
+    grid = [ProbBox("ab", [i, j], [i + 1, j + 1], rng.random()) for i in range(4) for j in range(4)]
+    for k in (1, 2, 3, 4, 16):
+        groups = bisect_regions(grid, k)
+        assert len(groups) == k and all(groups)
+        assert sorted(id(b) for g in groups for b in g) == sorted(id(b) for b in grid)
+    a, b = bisect_regions(grid, 2)
+    separated = [max(x.centre[ax] for x in a) <= min(x.centre[ax] for x in b)
+                 or max(x.centre[ax] for x in b) <= min(x.centre[ax] for x in a) for ax in (0, 1)]
+    assert any(separated)
+    assert abs(sum(x.prob for x in a) - sum(x.prob for x in b)) <= max(x.prob for x in grid)
+    assert [len(g) for g in bisect_regions(grid[:2], 3)].count(0) == 1
+
+
+def test_the_queue_is_dealt_in_whole_pieces_where_they_balance_else_in_regions():
+    """Four pieces along a, each cut into four boxes.  Pieces of probability 4, 3, 2 and 1: the
+    longest-processing-time rule gives pieces 0 and 3 to one worker, 1 and 2 to the other (5
+    each; regions would be contiguous along a).  All the probability in one piece, as where
+    the others are proved: an even split of that piece in two regions instead, each worker's
+    probability half of it (the boxes are equal, so the cut is exact)."""
+    from vvbench_plugins.probmu.boxes import ProbBox
+    from vvbench_plugins.probmu.search import deal_boxes
+
+    pieces = [ProbBox("ab", [i, 0], [i + 1, 1]) for i in range(4)]
+    boxes = [ProbBox("ab", [i + q / 4, 0], [i + (q + 1) / 4, 1], 1 - i / 4) for i in range(4) for q in range(4)]
+    dealt = deal_boxes(boxes, pieces, 2)
+    assert [{int(b.lo[0]) for b in g} for g in dealt] == [{0, 3}, {1, 2}]
+    assert [sum(b.prob for b in g) for g in dealt] == [5.0, 5.0]
+    for b in boxes:
+        b.prob = 1.0 if b.lo[0] < 1 else 0.0
+    dealt = deal_boxes([b for b in boxes if b.prob], pieces, 2)
+    assert [sum(b.prob for b in g) for g in dealt] == [2.0, 2.0]
+
+
 def test_a_tampered_direction_proof_is_rejected():
     """The vectors of a direction proof replaced by ``e1`` (not the rotated direction): the bound of
     the inverse of ``e1^H F v`` does not hold with the recorded scalings."""
@@ -136,6 +207,12 @@ def test_a_bad_cover_proves_a_violation_that_no_single_frequency_shows():
 def test_bad_cover_setting_is_checked(value):
     with pytest.raises(ValueError, match=f"bad_cover must be an integer >= 0 .*got {value!r}"):
         ProbMu(bad_cover=value)
+
+
+@pytest.mark.parametrize("value", [-1, 1.5, True])
+def test_deal_after_setting_is_checked(value):
+    with pytest.raises(ValueError, match=f"deal_after must be an integer >= 0 .*got {value!r}"):
+        ProbMu(deal_after=value)
 
 
 def test_the_point_settings_are_checked_and_give_the_same_run_on_a_toy():

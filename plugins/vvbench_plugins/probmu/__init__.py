@@ -34,9 +34,12 @@ Start
     Each angle parameter (theta) is cut into :attr:`ProbMu.angle_boxes`
     equal pieces over its range, the share of them in its first period when
     folded (the restricted LFRs of the whole circle give no usable D-G bound
-    at low frequency, as in ``mu-lmi``); with ``budget.workers >
-    1`` the pieces are dealt round-robin to forked workers, each running its
-    own branch and bound, and the decided probabilities are summed.
+    at low frequency, as in ``mu-lmi``).  With ``budget.workers = k > 1``
+    the pieces are dealt to ``k`` forked workers (this process one of
+    them), each running its own branch and bound on its share, and the
+    decided probabilities are summed; with :attr:`ProbMu.deal_after` one
+    branch and bound runs first, and its queue is dealt instead
+    (:func:`.search.deal_boxes`).
 
 Robust stability (once per piece, inherited by every part of it)
     :func:`vvbench.mu.cover_band` of a *stability* sweeper
@@ -271,6 +274,25 @@ class ProbMu(Analyzer):
         vertex pre-check).  Where the peak moves across boxes that the
         branch and bound would otherwise split many times (the moving-peak
         toy of the tests), it proves far more at the same evaluations.
+    deal_after : int
+        With ``budget.workers = k > 1``, the boxes per worker one branch and
+        bound makes before its queue is dealt to the workers: in whole
+        pieces where those balance its probability (no worker above 1.5
+        times an equal share), else in regions of about equal probability
+        (:func:`.search.deal_boxes`).  0 (default): the pieces themselves,
+        dealt at once.  Where the undecided probability ends in one piece,
+        the others proved whole (``req2@optimal``: about its worst case,
+        theta near -15 deg), dealing the pieces leaves one worker with all
+        the work; 8 splits that piece between them.  Run at the same time as
+        the default (2 workers each, 300 s, ``benchmarks/probmu_ab.py
+        --workers 2``), 8 narrowed ``req2@optimal`` from 5.35 to 4.77 points
+        (seed 1) but widened the MIMO ``req2:band=11-12@initial`` from 6.19
+        to 7.05 (seed 7), and dealing the queue after each piece's first
+        split widened it to 8.36: there, where every piece keeps undecided
+        probability, the workers lose by starting from one run's queue,
+        for reasons not found (each worker still reuses its own pieces'
+        proofs; dealing the pieces through the same mechanism at once gave
+        6.24).
     """
 
     name = "prob-mu"
@@ -281,7 +303,8 @@ class ProbMu(Analyzer):
     def __init__(self, target_width: float = 0.005, fold: bool = True, marginals: dict | None = None,
                  points_per_box: int | None = None, angle_boxes: int = 8, band_solves: int = 32,
                  stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False,
-                 bad_cover: int = 0, certified_points: bool = False, point_sweep: str = "auto"):
+                 bad_cover: int = 0, certified_points: bool = False, point_sweep: str = "auto",
+                 deal_after: int = 0):
         self.target_width = target_width
         self.fold = fold
         self.marginals = {} if marginals is None else marginals
@@ -294,6 +317,7 @@ class ProbMu(Analyzer):
         self.bad_cover = bad_cover
         self.certified_points = certified_points
         self.point_sweep = point_sweep
+        self.deal_after = deal_after
         self._validate()
 
     def supports(self, problem) -> bool:
@@ -320,6 +344,9 @@ class ProbMu(Analyzer):
                 raise ValueError(f"prob-mu: {key} must be an integer >= 1, got {v!r}")
         if not (isinstance(self.bad_cover, int) and not isinstance(self.bad_cover, bool) and self.bad_cover >= 0):
             raise ValueError(f"prob-mu: bad_cover must be an integer >= 0 (0: no bad covers), got {self.bad_cover!r}")
+        if not (isinstance(self.deal_after, int) and not isinstance(self.deal_after, bool) and self.deal_after >= 0):
+            raise ValueError(f"prob-mu: deal_after must be an integer >= 0 (0: the pieces dealt at once), "
+                             f"got {self.deal_after!r}")
 
     def run(self, problem, budget) -> Result:
         folded = self._folded(problem)
@@ -330,16 +357,20 @@ class ProbMu(Analyzer):
         cap = None if budget.max_evaluations is None else max(1, budget.max_evaluations // k)
         run = BranchAndBound(self, problem, clock, np.random.default_rng(budget.seed), cap)
         roots = run.roots()
-        k = min(k, len(roots))
-        # Round-robin: each worker gets pieces from all around the circle (a similar mix of easy
-        # and hard ones); the workers fork with the problem built and run on their own seeds.
-        chunks = [roots[i::k] for i in range(k)]
+        if k > 1:  # the pieces dealt at once, or a run's queue (deal_after)
+            run.go(roots, deal_to=k)
+            chunks = [c for c in run.deal(k) if c] or [[]]
+        else:
+            chunks = [roots]
+        k = len(chunks)
 
         def work(i, chunk):  # this process runs the first chunk on the run already built
-            seed = budget.seed + 7919 * i
-            bnb = run if i == 0 else BranchAndBound(self, problem, clock, np.random.default_rng(seed), cap, run.sweep)
-            bnb.go(chunk)
-            return bnb.state()
+            if i == 0:
+                run.go(chunk, pieces=k == 1)
+                return run.state()
+            run.part(budget.seed + 7919 * i)  # in the forked worker: its copy of the dealing run
+            run.go(chunk, pieces=False)
+            return run.state()
 
         # A worker stops at the deadline by itself; the slack covers its last solve and the parent's
         # (a worker whose answer outgrows the pipe waits for the parent to read it).
@@ -406,11 +437,19 @@ def _history(parts, t0) -> list:
 
 
 def _merged(parts):
-    """The leaf rows and the proofs of all the workers, each row's proof indices into the merged list."""
+    """The leaf rows and the proofs of all the workers, each row's proof indices into the merged list.
+
+    A worker's first ``shared_proofs`` proofs are those of the run that dealt its boxes, the first
+    part's (whose list starts with them), and are not sent again: an index below that count refers
+    to the first part's list."""
     boxes, proofs = [], []
     for part in parts:
-        base = len(proofs)
-        boxes += [r[:4] + [{k: [base + j for j in i] if isinstance(i, list) else base + i
+        base, shared = len(proofs), part.get("shared_proofs", 0)
+
+        def index(j):
+            return j if j < shared else base + j - shared
+
+        boxes += [r[:4] + [{k: [index(j) for j in i] if isinstance(i, list) else index(i)
                             for k, i in r[4].items()}] for r in part["boxes"]]
         proofs += part["proofs"]
     return boxes, proofs

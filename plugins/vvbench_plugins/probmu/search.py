@@ -21,6 +21,10 @@ from .splitting import split_axis
 #: sampled at its centre and this many seeded points for such poles.
 AUTO_DAMPING, AUTO_POINTS = 0.05, 16
 
+#: :func:`deal_in_pieces` deals whole pieces where no worker then holds more than this many
+#: times an equal share of the queue's probability.
+PIECE_BALANCE = 1.5
+
 
 def point_sweep(cfg, problem) -> str:
     """How a run evaluates its points: ``"certified"`` (:attr:`ProbMu.certified_points`), else
@@ -95,6 +99,10 @@ class BranchAndBound:
         self.folding = Folding(problem, self.dist, cfg.fold, self.normalized)
         self.prover = Prover(cfg, problem, clock, rng, self.normalized, lambda: self.evaluate.evaluations,
                              max_evaluations)
+        #: the first proofs, which another run made and sends back (:meth:`part`)
+        self.shared_proofs = 0
+        #: the pieces it started from (:meth:`roots`), which :meth:`deal` keeps whole where it can
+        self.pieces: list[ProbBox] = []
 
     @property
     def fold_messages(self) -> list[str]:
@@ -170,22 +178,32 @@ class BranchAndBound:
         spent = self.evaluate.evaluations + self.prover.solves
         return self.max_evaluations is not None and spent >= self.max_evaluations
 
-    def go(self, roots):
-        """Branch and bound on ``roots`` (pieces of the box) until decided, the target width or the budget.
+    def go(self, roots, deal_to: int | None = None, pieces: bool = True):
+        """Branch and bound on ``roots`` until decided, the target width or the budget.
 
-        Each root is first proved robustly stable, whatever its points
-        (violating the requirement is not instability): its parts inherit
-        the proof, so a good proof below it is a band cover alone.
+        With ``pieces`` (the box's pieces, :meth:`roots`) each root is first
+        proved robustly stable, whatever its points (violating the
+        requirement is not instability): its parts inherit the proof, so a
+        good proof below it is a band cover alone; without, ``roots`` are
+        boxes dealt from another run's queue (:meth:`deal`), which inherit
+        what their ancestors proved.  ``deal_to``: stop, the boxes left
+        queued, once they can be dealt to that many workers
+        (:meth:`_ready_to_deal`).
         """
+        if pieces:
+            self.pieces = list(roots)
         for root in roots:
-            root.root = True
+            root.root = root.root or pieces
             self._push(root)
-        share = sum(b.prob for b in roots)  # the probability of this run's pieces
+        # the probability this run answers for: its boxes and what it decided before
+        share = sum(b.prob for b in roots) + self.good + self.bad
         self._record()
         bound, prover, counts = self.problem.bound, self.prover, self.prover.counts
         while self.queue and not self._out_of_budget():
             if share - self.good - self.bad <= self.cfg.target_width * share:
                 break
+            if deal_to and self._ready_to_deal(deal_to):
+                return
             _, _, box = heapq.heappop(self.queue)
             self.sample(box)
             sub = box.restrict(self.lfr) if self.params else self.lfr
@@ -219,6 +237,28 @@ class BranchAndBound:
         self.leaves.extend(b for _, _, b in self.queue)
         self.queue = []
 
+    def _ready_to_deal(self, k: int) -> bool:
+        """Whether the queue holds :attr:`ProbMu.deal_after` boxes per worker (``k`` of them)."""
+        return len(self.queue) >= self.cfg.deal_after * k
+
+    def deal(self, k: int) -> list[list[ProbBox]]:
+        """The queued boxes dealt to ``k`` workers (:func:`deal_boxes`); the queue is emptied."""
+        boxes = [b for _, _, b in sorted(self.queue, key=lambda t: t[:2])]
+        self.queue = []
+        return deal_boxes(boxes, self.pieces, k)
+
+    def part(self, seed: int):
+        """Make this run (in a forked worker, a copy of the run that dealt the boxes) a worker's own:
+        its own random streams, nothing decided, counted or recorded yet.  The proofs made so far
+        stay, since its boxes name some of them, and :meth:`state` does not send them back (the
+        dealing run does): ``shared_proofs`` says how many."""
+        self.rng = self.prover.rng = np.random.default_rng(seed)
+        self.good = self.bad = 0.0
+        self.leaves, self.history = [], []
+        self.evaluate.evaluations = self.prover.solves = 0
+        self.prover.counts = dict.fromkeys(self.prover.counts, 0)
+        self.shared_proofs = len(self.prover.proofs)
+
     def _decided(self, box: ProbBox):
         """A good or bad box (its probability known): a leaf, its probability decided."""
         self.prover.counts["good proofs" if box.status == GOOD else "bad proofs"] += 1
@@ -244,7 +284,7 @@ class BranchAndBound:
             best = [self.best.value, self.best.delta.tolist(), self.best.frequency]
         return {"boxes": self.leaf_rows(self.leaves), "history": self.history, "counts": self.prover.counts,
                 "points": self.evaluate.evaluations, "solves": self.prover.solves, "best": best,
-                "proofs": self.prover.proofs}
+                "proofs": self.prover.proofs[self.shared_proofs:], "shared_proofs": self.shared_proofs}
 
     def leaf_rows(self, boxes, status=None) -> list:
         """``[lo, hi, status, probability, {proof kind: index}]`` of the boxes and of their images
@@ -257,3 +297,70 @@ class BranchAndBound:
         return {"boxes": self.leaf_rows(roots, UNDECIDED),
                 "history": [[clock.t0, 0.0, 0.0, len(roots)]], "counts": {}, "points": 0, "solves": 0,
                 "best": None, "proofs": []}
+
+
+def deal_boxes(boxes: list[ProbBox], pieces: list[ProbBox], k: int) -> list[list[ProbBox]]:
+    """``boxes`` (the most probable first), each in one of ``pieces``, dealt to ``k`` workers: in
+    whole pieces where they balance (:func:`deal_in_pieces`), else in regions of about equal
+    probability (:func:`bisect_regions`), which split the piece that holds the undecided
+    probability when one does."""
+    return deal_in_pieces(boxes, pieces, k) or bisect_regions(boxes, k)
+
+
+def deal_in_pieces(boxes: list[ProbBox], pieces: list[ProbBox], k: int) -> list[list[ProbBox]] | None:
+    """``boxes`` dealt to ``k`` workers in whole pieces, or None where those do not balance.
+
+    The boxes of each piece are grouped, the most probable piece to the
+    least loaded worker (Graham's longest-processing-time rule, "Bounds on
+    multiprocessing timing anomalies", SIAM J. Appl. Math. 17(2), 1969);
+    None where a worker would hold no piece or more than
+    :data:`PIECE_BALANCE` times an equal share of the boxes' probability.
+    A worker that holds its pieces whole reuses the scalings of its own
+    proofs there.
+    """
+    groups: dict[int, list[ProbBox]] = {}
+    for b in boxes:
+        piece = next((i for i, r in enumerate(pieces) if r.contains(b.centre)[0]), -1)
+        groups.setdefault(piece, []).append(b)
+    loads, dealt = [0.0] * k, [[] for _ in range(k)]
+    for group in sorted(groups.values(), key=lambda g: -sum(b.prob for b in g)):
+        w = int(np.argmin(loads))
+        loads[w] += sum(b.prob for b in group)
+        dealt[w] += group
+    if len(groups) >= k and max(loads) <= PIECE_BALANCE * sum(loads) / k:
+        return dealt
+    return None
+
+
+def bisect_regions(boxes: list[ProbBox], k: int) -> list[list[ProbBox]]:
+    """``boxes`` in ``k`` groups, each a region of the box, of about equal probability.
+
+    Recursive coordinate bisection (M. J. Berger and S. H. Bokhari, "A
+    partitioning strategy for nonuniform problems on multiprocessors", IEEE
+    Trans. Computers C-36(5), 1987): the boxes are sorted by their centres
+    along the axis where those centres spread most (relative to the boxes'
+    hull; ties along the next) and cut where the cumulative probability reaches the share of the
+    first ``ceil(k / 2)`` groups, each side then cut again.  A worker's boxes
+    are then neighbours, whose proofs' scalings it can reuse (dealt
+    round-robin, each worker would have every other box).  Each group holds
+    at least one box while there are boxes to give; groups beyond the boxes
+    are empty.
+    """
+    if k <= 1 or len(boxes) <= 1:
+        return [list(boxes)] + [[] for _ in range(k - 1)]
+    lo = np.min([b.lo for b in boxes], axis=0)
+    span = np.max([b.hi for b in boxes], axis=0) - lo
+    centres = np.array([(b.lo + b.hi) / 2 for b in boxes])
+    spread = np.ptp(centres, axis=0) / np.where(span > 0, span, 1.0)
+    # ties (boxes of one slab) in the order of the next axes of most spread: a staircase cut
+    order = np.lexsort(centres[:, np.argsort(spread, kind="stable")].T)
+    first, n = (k + 1) // 2, len(boxes)
+    probs = np.array([boxes[i].prob for i in order])
+    target = probs.sum() * first / k
+    cum = np.concatenate([[0.0], np.cumsum(probs)])
+    cut = int(np.argmin(np.abs(cum - target))) if target > 0 else n * first // k
+    # each side at least one box per worker where there are enough boxes, else one box
+    cut = min(max(cut, first if n >= k else 1), n - (k - first) if n >= k else n - 1)
+    left, right = [boxes[i] for i in order[:cut]], [boxes[i] for i in order[cut:]]
+    return bisect_regions(left, first) + bisect_regions(right, k - first)
+
