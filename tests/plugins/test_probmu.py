@@ -152,6 +152,46 @@ def test_the_queue_is_dealt_in_whole_pieces_where_they_balance_else_in_regions()
     assert [sum(b.prob for b in g) for g in dealt] == [2.0, 2.0]
 
 
+def test_kept_band_starts_made_before_the_deal_are_recorded_once():
+    """On the high-pass toy with one solve per cover, covers stop part-way and keep the band's
+    start before the queue is dealt (``deal_after=2``, 2 workers): the deal records each kept
+    start the queued boxes name as a proof, so that every worker finds its index among the
+    proofs it shares instead of recording it once per worker.  The whole run then sends no proof
+    twice, and probcheck re-verifies every proof."""
+    from vvbench_plugins.probcheck import check
+
+    toy = HighPassToy(2.0)
+    cfg = ProbMu(target_width=1e-4, band_solves=1, deal_after=2)
+    budget = Budget(time_limit_s=GUARD_S, max_evaluations=600, seed=1, workers=2)
+    run = BranchAndBound(cfg, toy, Clock(budget), np.random.default_rng(1), 300)
+    run.go(run.roots(), deal_to=2)
+    kept = [part for _, _, b in run.queue for part in b.band_parts]
+    assert kept and all(part.index is None for part in kept)
+    before = len(run.prover.proofs)
+    dealt = run.deal(2)
+    assert all(dealt) and all(part.index is not None for part in kept)
+    assert len(run.prover.proofs) == before + len({id(p) for p in kept})
+
+    r = cfg.run(toy, budget)
+    assert "2 workers" in r.messages
+    assert r.probability.lower <= toy.truth() <= r.probability.upper
+    proofs = [json.dumps(p, sort_keys=True) for p in r.certificate["proofs"]]
+    assert len(set(proofs)) == len(proofs)
+    verdict, why = check(toy, r, full=True)
+    assert verdict is True, why
+
+
+def test_the_queue_is_dealt_once_a_tenth_of_the_budget_is_spent():
+    """``deal_after`` far beyond what the queue reaches: the dealing run still deals its queue once
+    it has spent a tenth of its evaluations (here 150 of the 1500 per worker), and the two workers
+    share the rest; the interval still contains the closed form of the 2x2 toy."""
+    toy = MimoToy(2.0)
+    r = ProbMu(target_width=1e-4, deal_after=10**6).run(
+        toy, Budget(time_limit_s=GUARD_S, max_evaluations=3000, seed=1, workers=2))
+    assert "2 workers" in r.messages
+    assert r.probability.lower <= toy.truth() <= r.probability.upper
+
+
 def test_a_tampered_direction_proof_is_rejected():
     """The vectors of a direction proof replaced by ``e1`` (not the rotated direction): the bound of
     the inverse of ``e1^H F v`` does not hold with the recorded scalings."""

@@ -66,8 +66,9 @@ Good proof
     :func:`vvbench.mu.cover_band`); its parts then wait, as after a failed
     solve at the peak, until their points lie that far below the bound
     (the excess shrunk with the box).  What such a cover did certify is kept:
-    its intervals from the band's lower end up to the first gap or value
-    above the bound hold on every part of the box, so the parts cover only
+    its intervals within the bound that reach without a gap from where the
+    cover started (the band's lower end, or where an ancestor's kept part
+    ends) hold on every part of the box, so the parts cover only
     the rest of the band, and a part proved good names those proofs and its
     own (a ``prob-boxes`` certificate of version 3).
 
@@ -275,12 +276,13 @@ class ProbMu(Analyzer):
         branch and bound would otherwise split many times (the moving-peak
         toy of the tests), it proves far more at the same evaluations.
     deal_after : int
-        With ``budget.workers = k > 1``, the boxes per worker one branch and
-        bound makes before its queue is dealt to the workers: in whole
-        pieces where those balance its probability (no worker above 1.5
-        times an equal share), else in regions of about equal probability
-        (:func:`.search.deal_boxes`).  0 (default): the pieces themselves,
-        dealt at once.  Where the undecided probability ends in one piece,
+        With ``budget.workers = k > 1``, the boxes per worker that one
+        branch and bound's queue holds before it is dealt to the workers (or
+        once that run has spent a tenth of its time or of its evaluations):
+        in whole pieces where those balance its probability (no worker
+        above 1.5 times an equal share), else in regions of about equal
+        probability (:func:`.search.deal_boxes`).  0 (default): the pieces
+        themselves, dealt round-robin at once.  Where the undecided probability ends in one piece,
         the others proved whole (``req2@optimal``: about its worst case,
         theta near -15 deg), dealing the pieces leaves one worker with all
         the work; 8 splits that piece between them.  Run at the same time as
@@ -357,19 +359,18 @@ class ProbMu(Analyzer):
         cap = None if budget.max_evaluations is None else max(1, budget.max_evaluations // k)
         run = BranchAndBound(self, problem, clock, np.random.default_rng(budget.seed), cap)
         roots = run.roots()
-        if k > 1:  # the pieces dealt at once, or a run's queue (deal_after)
+        dealt = k > 1 and self.deal_after > 0
+        if dealt:  # one run first, then its queue dealt (the pieces flagged as such in that run)
             run.go(roots, deal_to=k)
             chunks = [c for c in run.deal(k) if c] or [[]]
-        else:
-            chunks = [roots]
+        else:  # round-robin: each worker gets pieces from all around the circle
+            chunks = [roots[i::k] for i in range(min(k, len(roots)))] or [[]]
         k = len(chunks)
 
         def work(i, chunk):  # this process runs the first chunk on the run already built
-            if i == 0:
-                run.go(chunk, pieces=k == 1)
-                return run.state()
-            run.part(budget.seed + 7919 * i)  # in the forked worker: its copy of the dealing run
-            run.go(chunk, pieces=False)
+            if i > 0:  # a forked worker: its copy of the run made its own (its seed, nothing decided)
+                run.part(budget.seed + 7919 * i)
+            run.go(chunk, pieces=not dealt)
             return run.state()
 
         # A worker stops at the deadline by itself; the slack covers its last solve and the parent's

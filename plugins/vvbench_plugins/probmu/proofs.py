@@ -52,9 +52,9 @@ COVER_FREQUENCIES = 12
 
 @dataclasses.dataclass(eq=False)
 class BandPart:
-    """The start of the band covered on ``box`` (``certificate.band``) by a cover that stopped
-    part-way: it holds on every part of the box, and its proof is recorded (``index``) once a
-    part is proved good with it."""
+    """The part of the band (``certificate.band``: from the band's start, or from where an
+    ancestor's part ends) covered on ``box`` by a cover that stopped part-way: it holds on every
+    part of the box, and its proof is recorded (``index``) once it is needed."""
 
     box: object
     certificate: DGIntervals
@@ -200,7 +200,7 @@ class Prover:
             return False
         own = self._proof("band", box, DGIntervals.from_intervals((start, end), cover.intervals,
                                                                   sub.structure, *sub.shape))
-        box.band_proof = [self._recorded(part) for part in box.band_parts] + [own] if box.band_parts else own
+        box.band_proof = [self.record_part(part) for part in box.band_parts] + [own] if box.band_parts else own
         return True
 
     def _keep_start(self, box, sub, cover, start):
@@ -221,8 +221,8 @@ class Prover:
         box.band_from = reach
         self.counts["band starts kept"] += 1
 
-    def _recorded(self, part) -> int:
-        """The index of the proof of a :class:`BandPart`, recorded the first time a good box needs it."""
+    def record_part(self, part) -> int:
+        """The index of the proof of a :class:`BandPart`, recorded the first time it is needed."""
         if part.index is None:
             part.index = self._proof("band", part.box, part.certificate)
         return part.index

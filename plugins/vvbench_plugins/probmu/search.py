@@ -21,6 +21,10 @@ from .splitting import split_axis
 #: sampled at its centre and this many seeded points for such poles.
 AUTO_DAMPING, AUTO_POINTS = 0.05, 16
 
+#: :meth:`BranchAndBound.deal` happens at the latest once the dealing run has spent this share of
+#: its time or of its evaluations.
+DEAL_BY = 0.1
+
 #: :func:`deal_in_pieces` deals whole pieces where no worker then holds more than this many
 #: times an equal share of the queue's probability.
 PIECE_BALANCE = 1.5
@@ -238,13 +242,29 @@ class BranchAndBound:
         self.queue = []
 
     def _ready_to_deal(self, k: int) -> bool:
-        """Whether the queue holds :attr:`ProbMu.deal_after` boxes per worker (``k`` of them)."""
-        return len(self.queue) >= self.cfg.deal_after * k
+        """Whether the queue holds :attr:`ProbMu.deal_after` boxes per worker (``k`` of them), or
+        this run has spent :data:`DEAL_BY` of its time or of its evaluations (where decisions keep
+        pace with the splits, the queue may never grow that long)."""
+        if len(self.queue) >= self.cfg.deal_after * k:
+            return True
+        t0, deadline = self.clock.t0, self.clock.deadline
+        if time.monotonic() >= t0 + DEAL_BY * (deadline - t0):
+            return True
+        spent = self.evaluate.evaluations + self.prover.solves
+        return self.max_evaluations is not None and spent >= DEAL_BY * self.max_evaluations
 
     def deal(self, k: int) -> list[list[ProbBox]]:
-        """The queued boxes dealt to ``k`` workers (:func:`deal_boxes`); the queue is emptied."""
+        """The queued boxes dealt to ``k`` workers (:func:`deal_boxes`); the queue is emptied.
+
+        The kept band starts the boxes name are recorded as proofs first: a
+        worker that needs one then finds its index among the proofs it shares,
+        instead of recording it again in each worker.
+        """
         boxes = [b for _, _, b in sorted(self.queue, key=lambda t: t[:2])]
         self.queue = []
+        for b in boxes:
+            for kept in b.band_parts:
+                self.prover.record_part(kept)
         return deal_boxes(boxes, self.pieces, k)
 
     def part(self, seed: int):
@@ -313,7 +333,7 @@ def deal_in_pieces(boxes: list[ProbBox], pieces: list[ProbBox], k: int) -> list[
     The boxes of each piece are grouped, the most probable piece to the
     least loaded worker (Graham's longest-processing-time rule, "Bounds on
     multiprocessing timing anomalies", SIAM J. Appl. Math. 17(2), 1969);
-    None where a worker would hold no piece or more than
+    None where a worker would hold no piece, no probability or more than
     :data:`PIECE_BALANCE` times an equal share of the boxes' probability.
     A worker that holds its pieces whole reuses the scalings of its own
     proofs there.
@@ -327,7 +347,7 @@ def deal_in_pieces(boxes: list[ProbBox], pieces: list[ProbBox], k: int) -> list[
         w = int(np.argmin(loads))
         loads[w] += sum(b.prob for b in group)
         dealt[w] += group
-    if len(groups) >= k and max(loads) <= PIECE_BALANCE * sum(loads) / k:
+    if all(dealt) and min(loads) > 0 and max(loads) <= PIECE_BALANCE * sum(loads) / k:
         return dealt
     return None
 
