@@ -31,6 +31,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -103,13 +104,22 @@ def run_pair(trees, problem: str, seconds: float, seed: int, settings: dict, lab
                                        json.dumps(settings), str(workers)], env=env, stdout=subprocess.PIPE,
                                       stderr=subprocess.PIPE, text=True))
     out = []
-    for label, p in zip(labels, procs):
-        stdout, stderr = p.communicate()
+    try:
+        outputs = [p.communicate() for p in procs]
+    except BaseException:  # interrupted or terminated: the runs must not outlive the comparison
+        for p in procs:
+            p.kill()
+        raise
+    for label, p, (stdout, stderr) in zip(labels, procs, outputs):
         if p.returncode:
             last = (stderr.strip().splitlines() or ["no message"])[-1]
             raise SystemExit(f"probmu_ab: the run of {label} failed: {last}")
         out.append(json.loads(stdout.strip().splitlines()[-1]))
     return out
+
+
+def _terminated(signum, frame):
+    raise SystemExit(f"probmu_ab: terminated (signal {signum})")
 
 
 def main(argv=None) -> int:
@@ -136,6 +146,8 @@ def main(argv=None) -> int:
         ProbMu(**settings)
     except (ValueError, TypeError) as exc:
         raise SystemExit(f"probmu_ab: {exc}") from None
+    # a terminated comparison still removes its worktrees (the finally below; SIGTERM skips it)
+    signal.signal(signal.SIGTERM, _terminated)
     scratch = Path(tempfile.mkdtemp(prefix="probmu_ab_"))
     try:
         trees = [_tree(v, scratch) for v in (args.a, args.b)]
