@@ -282,10 +282,11 @@ class ProbMu(Analyzer):
         in whole pieces where those balance its probability (no worker
         above 1.5 times an equal share), else in regions of about equal
         probability (:func:`.search.deal_boxes`).  0 (default): the pieces
-        themselves, dealt round-robin at once.  Where the undecided probability ends in one piece,
-        the others proved whole (``req2@optimal``: about its worst case,
-        theta near -15 deg), dealing the pieces leaves one worker with all
-        the work; 8 splits that piece between them.  Run at the same time as
+        themselves, dealt round-robin at once.  Where the undecided
+        probability ends in one piece, the others proved whole
+        (``req2@optimal``: about its worst case, theta near -15 deg),
+        dealing the pieces leaves one worker with all the work; 8 splits
+        that piece between them.  Run at the same time as
         the default (2 workers each, 300 s, ``benchmarks/probmu_ab.py
         --workers 2``), 8 narrowed ``req2@optimal`` from 5.35 to 4.77 points
         (seed 1) but widened the MIMO ``req2:band=11-12@initial`` from 6.19

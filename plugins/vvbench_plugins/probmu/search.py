@@ -176,11 +176,14 @@ class BranchAndBound:
         # absolute times: the histories of the workers are merged on one clock (fork keeps it)
         self.history.append([time.monotonic(), self.bad, self.good, len(self.leaves) + len(self.queue)])
 
+    def _spent(self) -> int:
+        """Evaluations spent: sampled points and D-G solves (what ``max_evaluations`` counts)."""
+        return self.evaluate.evaluations + self.prover.solves
+
     def _out_of_budget(self) -> bool:
         if time.monotonic() > self.clock.deadline:
             return True
-        spent = self.evaluate.evaluations + self.prover.solves
-        return self.max_evaluations is not None and spent >= self.max_evaluations
+        return self.max_evaluations is not None and self._spent() >= self.max_evaluations
 
     def go(self, roots, deal_to: int | None = None, pieces: bool = True):
         """Branch and bound on ``roots`` until decided, the target width or the budget.
@@ -250,8 +253,7 @@ class BranchAndBound:
         t0, deadline = self.clock.t0, self.clock.deadline
         if time.monotonic() >= t0 + DEAL_BY * (deadline - t0):
             return True
-        spent = self.evaluate.evaluations + self.prover.solves
-        return self.max_evaluations is not None and spent >= DEAL_BY * self.max_evaluations
+        return self.max_evaluations is not None and self._spent() >= DEAL_BY * self.max_evaluations
 
     def deal(self, k: int) -> list[list[ProbBox]]:
         """The queued boxes dealt to ``k`` workers (:func:`deal_boxes`); the queue is emptied.
@@ -359,8 +361,9 @@ def bisect_regions(boxes: list[ProbBox], k: int) -> list[list[ProbBox]]:
     partitioning strategy for nonuniform problems on multiprocessors", IEEE
     Trans. Computers C-36(5), 1987): the boxes are sorted by their centres
     along the axis where those centres spread most (relative to the boxes'
-    hull; ties along the next) and cut where the cumulative probability reaches the share of the
-    first ``ceil(k / 2)`` groups, each side then cut again.  A worker's boxes
+    hull; ties along the next) and cut where the cumulative probability
+    reaches the share of the first ``ceil(k / 2)`` groups, each side then
+    cut again.  A worker's boxes
     are then neighbours, whose proofs' scalings it can reuse (dealt
     round-robin, each worker would have every other box).  Each group holds
     at least one box while there are boxes to give; groups beyond the boxes
@@ -370,7 +373,7 @@ def bisect_regions(boxes: list[ProbBox], k: int) -> list[list[ProbBox]]:
         return [list(boxes)] + [[] for _ in range(k - 1)]
     lo = np.min([b.lo for b in boxes], axis=0)
     span = np.max([b.hi for b in boxes], axis=0) - lo
-    centres = np.array([(b.lo + b.hi) / 2 for b in boxes])
+    centres = np.array([b.centre for b in boxes])
     spread = np.ptp(centres, axis=0) / np.where(span > 0, span, 1.0)
     # ties (boxes of one slab) in the order of the next axes of most spread: a staircase cut
     order = np.lexsort(centres[:, np.argsort(spread, kind="stable")].T)
