@@ -519,6 +519,28 @@ def test_bad_proof_reuses_a_neighbours_scalings_and_only_where_they_hold():
         assert not prover.reused_bad(inv, M, centre)
 
 
+def test_a_direction_proof_is_solved_only_where_every_vertex_clears_the_bound():
+    """The 2x2 toy: a box whose points all violate (``k1 > 2`` at each) but whose lower vertices
+    have ``k1 = 1.999``, below the bound, fails its direction proof's pre-check without a solve;
+    the same box with ``k1 >= 2.001`` is proved bad by one solve."""
+    toy = MimoToy(2.0)
+    run = BranchAndBound(ProbMu(), toy, Clock(Budget(time_limit_s=GUARD_S)), np.random.default_rng(0), None)
+    prover = run.prover
+
+    def box(k1):
+        b = ProbBox(run.names, np.array([k1, 0.5]), np.array([3.0, 1.0]))
+        run.sample(b)
+        return b, b.restrict(toy.lft)
+
+    b, sub = box(1.999)
+    assert np.all(b.vals > toy.bound)  # its points violate: only a vertex shows the proof impossible
+    assert not prover.prove_bad(b, sub) and prover.solves == 0
+    assert prover.counts["direction failed at vertices"] == 1
+    b, sub = box(2.001)
+    assert prover.prove_bad(b, sub) and prover.solves == 1
+    assert prover.counts["bad proofs by direction"] == 1
+
+
 @pytest.mark.slow
 def test_a_declared_period_is_checked_before_the_range_is_folded():
     """The feedback toy is not periodic in k: a declared period (the range is two of them) is

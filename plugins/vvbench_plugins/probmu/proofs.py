@@ -48,6 +48,20 @@ MAX_CORNERS = 256
 BAD_HINTS, BAD_HINTS_TRIED = 32, 4
 #: Candidate frequencies of a bad cover's pieces (:meth:`Prover.bad_cover`).
 COVER_FREQUENCIES = 12
+#: Vertices evaluated at a time by a direction proof's pre-check, which stops at the first one at
+#: or below the bound (most failed attempts fail there).
+CORNER_CHUNK = 32
+
+
+def _smallest(F) -> np.ndarray:
+    """``sigma_min`` of responses ``F`` of shape ``(points, frequencies, p, m)``: ``(frequencies, points)``."""
+    return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
+
+
+def _along(us, vs, F) -> np.ndarray:
+    """``|u_k^H F_n(jw_k) v_k|`` for responses ``F`` of shape ``(points, frequencies, p, m)`` and
+    directions ``us, vs`` (a row per frequency): ``(frequencies, points)``."""
+    return np.abs(np.einsum("kp,nkpm,km->kn", us.conj(), F, vs))
 
 
 @dataclasses.dataclass(eq=False)
@@ -261,8 +275,12 @@ class Prover:
         Through ``M(jw)`` (:meth:`vvbench.lft.LFR.frequency_response`): on Req2 loop 2, 256 vertices
         at 8 frequencies are solves with the 26 parameter channels instead of the 39 states: 11.7 ms
         against 29 to 34 ms."""
-        F = self.lfr.frequency_response(self.normalize(X), ws)
-        return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
+        return _smallest(self.responses(X, ws))
+
+    def responses(self, X, ws) -> np.ndarray:
+        """``F(jw)`` at the physical points ``X`` (rows) and frequencies ``ws``: shape ``(len(X),
+        len(ws), p, m)``."""
+        return self.lfr.frequency_response(self.normalize(X), ws)
 
     def bad_frequencies(self, box, count: int = 8) -> np.ndarray:
         """Candidate frequencies of a single-frequency bad proof: the points' own peak frequencies
@@ -320,8 +338,8 @@ class Prover:
             tried += 1
             X = np.concatenate([piece.X, piece.vertices(MAX_CORNERS, self.rng)])
             if mimo:
-                us, vs, gains = self.directions(piece.centre, cands)
-                G = gains(X)
+                us, vs = self.directions(piece.centre, cands)
+                G = _along(us, vs, self.responses(X, cands))
             else:
                 G = self.smallest_gains(X, cands)
             k = int(np.argmax(G.min(axis=1)))
@@ -364,29 +382,32 @@ class Prover:
     def prove_bad(self, box, sub) -> bool:
         """The requirement violated at every point of the box: :meth:`bad_by_inverse`, then, for a
         MIMO requirement whose ``sigma_min`` stays below the bound, :meth:`bad_by_direction`."""
-        if self.bad_by_inverse(box, sub):
+        try:
+            inv = sub.inv()
+        except ValueError:  # not biproper: no inverse, no proof of this kind
+            inv = None
+        mimo = min(sub.shape) > 1
+        cands = self.bad_frequencies(box)
+        if not cands.size or (inv is None and not mimo):
+            return False
+        F = self.responses(box.X, cands)  # the points' responses, which both proofs test first
+        if inv is not None and self.bad_by_inverse(box, inv, cands, F):
             return True
-        return min(sub.shape) > 1 and self.bad_by_direction(box, sub)
+        return mimo and self.bad_by_direction(box, sub, cands, F)
 
-    def bad_by_inverse(self, box, sub) -> bool:
+    def bad_by_inverse(self, box, inv, cands, F) -> bool:
         """``sigma_min(F(jw0)) > bound`` over the box, by a D-G bound of the inverse at one frequency.
 
         ``w0`` among :meth:`bad_frequencies`; where one of the box's points, or
         then one of its vertices (where the inverse's worst case lies: on Req2
         loop 2 its D-G bound on a box equals the smallest vertex value to 1e-4),
         is not above the bound at ``w0`` the proof cannot succeed and no solve
-        is made.  The inverse ``sub.inv()`` exists for a biproper requirement;
-        unstable points violate the requirement too, so no stability proof is
-        needed.
+        is made.  The inverse ``inv`` of the restricted LFR exists for a
+        biproper requirement; unstable points violate the requirement too, so
+        no stability proof is needed.  ``cands`` are :meth:`bad_frequencies`,
+        ``F`` the responses of the box's points there (:meth:`responses`).
         """
-        try:
-            inv = sub.inv()
-        except ValueError:  # not biproper: no inverse, no proof of this kind
-            return False
-        cands = self.bad_frequencies(box)
-        if not cands.size:
-            return False
-        G = self.smallest_gains(box.X, cands)  # (frequencies, points)
+        G = _smallest(F)  # (frequencies, points)
         gains = G[int(np.argmax(G.min(axis=1)))]
         box.gains = gains
         bound = self.problem.bound
@@ -450,7 +471,7 @@ class Prover:
                           (DGInterval.from_interval(FrequencyInterval(w0, w0, cert.value, cert)),))
         return self._proof(kind, box, rec, u, v)
 
-    def bad_by_direction(self, box, sub) -> bool:
+    def bad_by_direction(self, box, sub, cands, F) -> bool:
         """``|u^H F(jw0) v| > bound`` over the box for fixed unit vectors ``u, v``: a MIMO violation.
 
         ``sigma_min > bound`` (:meth:`bad_by_inverse`) is far stronger than
@@ -472,23 +493,24 @@ class Prover:
         direction proofs this way; choosing the best of five directions per
         frequency and splitting a box that fails at its vertices along
         :func:`.splitting.bad_split` gave 4: more boxes pass the pre-check
-        and then fail their solve, about a second each.)
+        and then fail their solve, about a second each.)  ``cands`` are
+        :meth:`bad_frequencies`, ``F`` the responses of the box's points there
+        (:meth:`responses`); the vertices are evaluated at ``w0`` alone, a
+        few at a time, up to the first one at or below the bound.
         """
-        cands = self.bad_frequencies(box)
         bound = self.problem.bound
-        if not cands.size:
-            return False
-        us, vs, gains = self.directions(box.centre, cands)
-        G = gains(box.X)
+        us, vs = self.directions(box.centre, cands)
+        G = _along(us, vs, F)
         k = int(np.argmax(G.min(axis=1)))
         box.gains = G[k]
         if not G[k].min() > bound:
             self.counts["direction failed at points"] += 1
             return False
         corners = box.vertices(MAX_CORNERS, self.rng)
-        if not gains(corners)[k].min() > bound:
-            self.counts["direction failed at vertices"] += 1
-            return False
+        for chunk in np.array_split(corners, -(-len(corners) // CORNER_CHUNK)):
+            if not _along(us[[k]], vs[[k]], self.responses(chunk, cands[[k]])).min() > bound:
+                self.counts["direction failed at vertices"] += 1
+                return False
         proof, _ = self._certify_direction(box, sub, float(cands[k]), us[k][:, None], vs[k][:, None])
         if proof is None:
             return False
@@ -496,18 +518,11 @@ class Prover:
         return True
 
     def directions(self, centre, cands):
-        """``(us, vs, gains)``: the top singular vectors ``u_k, v_k`` of ``F(jw_k)`` at the physical
-        point ``centre``, for each candidate frequency ``w_k`` (rows), and the function giving
-        ``|u_k^H F(jw_k) v_k|`` at physical points ``X`` (rows), shape ``(frequencies, points)``."""
-        Fc = self.lfr.frequency_response(self.normalize(centre[None, :]), cands)[0]
-        U, _, Vh = np.linalg.svd(Fc)
-        us, vs = U[:, :, 0], Vh[:, 0, :].conj()  # (frequencies, p), (frequencies, m)
-
-        def gains(X):
-            F = self.lfr.frequency_response(self.normalize(X), cands)
-            return np.abs(np.einsum("kp,nkpm,km->kn", us.conj(), F, vs))
-
-        return us, vs, gains
+        """``(us, vs)``: the top singular vectors ``u_k, v_k`` of ``F(jw_k)`` at the physical point
+        ``centre``, for each candidate frequency ``w_k`` (rows): shapes ``(frequencies, p)`` and
+        ``(frequencies, m)``; :func:`_along` gives ``|u_k^H F(jw_k) v_k|`` at points."""
+        U, _, Vh = np.linalg.svd(self.responses(centre[None, :], cands)[0])
+        return U[:, :, 0], Vh[:, 0, :].conj()
 
     def _certify_direction(self, box, sub, w0, u, v) -> tuple[int | None, float]:
         """A direction proof of ``box`` at ``w0`` with the unit columns ``u, v`` (:meth:`bad_by_direction`):
