@@ -44,7 +44,12 @@ knowing nothing of the analyzer that wrote it, this checker verifies:
      and ``v``, the inverse of the scalar ``u^H F(jw0) v``, built here as a
      constant LFR from ``M(jw0)`` (Zhou, Doyle & Glover, 1996, sec. 10.2),
      by ``g`` with ``g |u| |v| bound < 1``: ``sigma_max(F(jw0)) >= |u^H F
-     v| / (|u| |v|) > bound`` at every point.
+     v| / (|u| |v|) > bound`` at every point;
+   - a *column* proof (a MIMO violation, in the certificates prob-mu makes
+     now) holds, with its vector ``v``, D-G multipliers whose S-procedure
+     matrix, rebuilt here from ``M(jw0)``, is positive definite beyond a
+     rounding allowance: ``sigma_max(F(jw0)) >= ||F v|| / |v| > bound`` at
+     every point (:func:`_column`).
 
    So a good box needs a band and a stability proof, a bad box a bad
    proof.  Every bad proof is re-verified; of the good boxes' proofs, all
@@ -274,6 +279,8 @@ def verify_proof(problem, proof, what="proof") -> None:
             raise Rejected(f"{what}: the centre of its box is not stable")
     elif proof.kind == "direction":
         _direction(sub, proof, bound, _single_frequency(cert, problem.band, what), what)
+    elif proof.kind == "column":
+        _column(sub, proof, bound, _single_frequency(cert, problem.band, what), what)
     else:  # bad
         try:
             inv = sub.inv()
@@ -312,6 +319,64 @@ def _direction(sub, proof, bound, w0, what):
     if not g * bound < 1.0:
         raise Rejected(f"{what}: |u^H F v| / (|u| |v|) is proved above {1.0 / g:.12g} only, not above the "
                        f"bound {bound:.12g}")
+
+
+def _column(sub, proof, bound, w0, what):
+    """A ``column`` proof at ``w0``: with ``M(jw0)`` of the restricted LFR built here, ``x = (p,
+    e)``, ``q = M11 p + M12 v e`` and ``y = M21 p + M22 v e``, the record's ``D_i`` are positive
+    definite and ``|y|^2 / (b |v|)^2 - |e|^2 - sum_i [q_i' D_i q_i - p_i' D_i p_i + j (p_i' G_i q_i -
+    q_i' G_i p_i)]`` is a positive definite form in ``x``: at every point of the box ``||F v|| >
+    b |v|`` (the bracket is ``(1 - delta_i^2) q_i' D_i q_i >= 0`` there), or ``F`` has a pole at
+    ``w0``.  Its smallest eigenvalue must exceed a bound on the rounding of the products (Higham,
+    *Accuracy and Stability of Numerical Algorithms*, 2002, sec. 3.5)."""
+    from vvbench.numerics import freqresp
+
+    cert = proof.certificate
+    v = np.asarray(proof.v, complex)
+    p, m = sub.shape
+    if v.shape != (m, 1) or not np.linalg.norm(v) > 0:
+        raise Rejected(f"{what}: a direction of size {v.shape[0]}, the system has {m} inputs")
+    _same_channels(cert, sub.structure, (0, 0), what)
+    iv = cert.intervals[0]
+    M = freqresp(*sub.interconnection(), [w0])[0]
+    if not np.all(np.isfinite(M)):
+        raise Rejected(f"{what}: M(jw) is not finite at {w0:.9g} rad/s")
+    c, r = sub.structure.cols, sub.structure.rows
+    n = r + 1
+    Q = np.hstack([M[:c, :r], M[:c, r:] @ v])
+    P = np.hstack([np.eye(r), np.zeros((r, 1))])
+    Y = np.hstack([M[c:, :r], M[c:, r:] @ v]) / (bound * np.linalg.norm(v))
+    Phi = Y.conj().T @ Y
+    Phi[-1, -1] -= 1.0
+    size = np.linalg.norm(Y, 2) ** 2 + 1.0
+    st = sub.structure
+    for k, (blk, rs, cs) in enumerate(zip(st, st.slices("rows"), st.slices("cols"))):
+        D = np.asarray(iv.D[k], complex)
+        q, pp = Q[cs], P[rs]
+        if blk.is_scalar:
+            if D.shape != (blk.rows, blk.rows) or not np.allclose(D, D.conj().T, rtol=0, atol=0):
+                raise Rejected(f"{what}: D of block {k} is not a Hermitian {blk.rows} x {blk.rows} matrix")
+            term = q.conj().T @ D @ q - pp.conj().T @ D @ pp
+        else:  # a full block: one scalar d on both sides
+            term = D.real.item() * (q.conj().T @ q - pp.conj().T @ pp)
+        if not np.linalg.eigvalsh(np.atleast_2d(D))[0] > 1e-12 * np.abs(D).max(initial=0.0):
+            raise Rejected(f"{what}: D of block {k} is not positive definite")
+        size += np.linalg.norm(D, 2) * (np.linalg.norm(q, 2) ** 2 + 1.0)
+        Gk = iv.G[k] if iv.G is not None and k < len(iv.G) else None
+        if Gk is not None:
+            Gk = np.asarray(Gk, complex)
+            if blk.kind != "real" or not np.allclose(Gk, Gk.conj().T, rtol=0, atol=0):
+                raise Rejected(f"{what}: G of block {k} is not a Hermitian matrix of a real block")
+            cross = 1j * (pp.conj().T @ Gk @ q)
+            term = term + cross + cross.conj().T
+            size += 2 * np.linalg.norm(Gk, 2) * np.linalg.norm(q, 2)
+        Phi = Phi - term
+    Phi = (Phi + Phi.conj().T) / 2
+    low = float(np.linalg.eigvalsh(Phi)[0])
+    slack = 100 * n * np.finfo(float).eps * size
+    if not low > slack:
+        raise Rejected(f"{what}: the S-procedure's matrix at {w0:.9g} rad/s has smallest eigenvalue "
+                       f"{low:.3g}, not above its rounding allowance {slack:.3g}")
 
 
 def _covers(bands, band, what) -> None:
@@ -356,8 +421,9 @@ def _proofs(cert: ProbBoxes, problem, full: bool, seed: int) -> tuple[str, bool]
         good = sorted(np.random.default_rng(seed).choice(good, GOOD_PROOFS_CHECKED, replace=False).tolist())
     for i in bad + good:
         verify_proof(problem, cert.proofs[i], f"proof {i} ({cert.proofs[i].kind})")
-    kinds = {k: sum(cert.proofs[i].kind == k for i in bad + good) for k in ("band", "stability", "bad", "direction")}
-    msg = (f"{len(bad) + len(good)} proofs re-verified ({kinds['bad']} bad, {kinds['direction']} bad by direction, "
+    kinds = {k: sum(cert.proofs[i].kind == k for i in bad + good)
+             for k in ("band", "stability", "bad", "direction", "column")}
+    msg = (f"{len(bad) + len(good)} proofs re-verified ({kinds['bad']} bad, {kinds['direction'] + kinds['column']} bad by direction, "
            f"{kinds['band']} band covers, {kinds['stability']} stability covers)")
     if sampled:
         total = sum(1 for s in used.values() if s == "good")

@@ -103,7 +103,7 @@ def test_checker_certifies_the_toy_and_the_boxes_give_the_claim(toy_run):
     (lambda c: c["boxes"][0].__setitem__(1, [float("inf")]), "boxes[0][1]: expected a finite number"),
     (lambda c: c["boxes"][0].__setitem__(0, []), "boxes[0][0]: expected 1 entries"),
     (lambda c: c["history"][0].__setitem__(1, 2.0), "history[0]: expected 0 <= lower <= upper <= 1"),
-    (lambda c: c.update(version=4), "version: expected one of (1, 2, 3)"),
+    (lambda c: c.update(version=5), "version: expected one of (1, 2, 3, 4)"),
     (lambda c: c.pop("bound"), "bound: missing"),
     (lambda c: c.update(distribution=["normal"]), "distribution: expected {parameter: marginal}"),
     (lambda c: c.update(distribution={"q": "uniform"}), "distribution: expected {parameter: marginal}"),
@@ -266,7 +266,7 @@ def chained_run():
 
 def test_a_band_chain_round_trips_and_a_list_is_refused_before_version_3(chained_run):
     _, r, k = chained_run
-    assert r.certificate["version"] == 3
+    assert r.certificate["version"] == 4
     assert ProbBoxes.from_json(r.certificate).to_json() == r.certificate
     old = copy.deepcopy(r.certificate)
     old["version"] = 2

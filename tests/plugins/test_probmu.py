@@ -192,6 +192,59 @@ def test_the_queue_is_dealt_once_a_tenth_of_the_budget_is_spent():
     assert r.probability.lower <= toy.truth() <= r.probability.upper
 
 
+def test_the_column_proof_narrows_the_mimo_toy_around_its_closed_form():
+    """``mimo_proof="column"`` on the 2x2 toy: the interval contains ``P = 0.64`` and narrows with
+    the evaluations, its violations proved by column proofs only, all re-verified by the checker.
+    Measured (seed 1): [43.75 %, 75 %] at 100 evaluations, [63.48 %, 64.45 %] at 400, [63.995 %,
+    64.005 %] at 1600, as the scalar proof (the toy's output direction does not turn)."""
+    from vvbench_plugins.probcheck import check
+
+    toy = MimoToy(2.0)
+    widths = []
+    for n in (100, 400, 1600):
+        r = ProbMu(target_width=1e-4, mimo_proof="column").run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=n, seed=1))
+        assert r.probability.lower <= toy.truth() <= r.probability.upper
+        widths.append(r.probability.upper - r.probability.lower)
+    assert widths[0] > widths[1] > widths[2] and widths[2] < 1e-3
+    kinds = {p["kind"] for p in r.certificate["proofs"]}
+    assert "column" in kinds and not {"bad", "direction"} & kinds
+    verdict, why = check(toy, r)
+    assert verdict is True, why
+    with pytest.raises(ValueError, match="mimo_proof must be one of"):
+        ProbMu(mimo_proof="row")
+
+
+def test_a_tampered_column_proof_is_rejected():
+    """A violation's column proof (``||F v|| > bound`` over its box) with its vector replaced by
+    ``e1`` (``||F e1||^2 = 0.75 k1^2 + 0.25 k2^2`` on the toy, below the bound on its boxes), and
+    one with a ``D`` made indefinite: the checker rejects both, naming the proof; a column proof
+    in a certificate that says version 3 is refused."""
+    import copy
+
+    from vvbench import Result
+    from vvbench_plugins.probcheck import check
+
+    toy = MimoToy(2.0)
+    r = ProbMu(target_width=1e-4, mimo_proof="column").run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=400, seed=1))
+    assert check(toy, r, max_points=0)[0] is True
+    k = next(i for i, p in enumerate(r.certificate["proofs"]) if p["kind"] == "column")
+    c = copy.deepcopy(r.certificate)
+    c["proofs"][k]["v"] = {"re": [[1.0], [0.0]], "im": [[0.0], [0.0]]}
+    verdict, why = check(toy, Result(certificate=c, probability=r.probability), max_points=0)
+    assert verdict is False and f"proof {k} (column)" in why, why
+    c = copy.deepcopy(r.certificate)
+    record = c["proofs"][k]["certificate"]["intervals"][0]
+    record["D"][0] = {"re": [[-1.0]], "im": [[0.0]]}
+    verdict, why = check(toy, Result(certificate=c, probability=r.probability), max_points=0)
+    assert verdict is False and f"proof {k} (column)" in why, why
+    from vvbench.certificates import CertificateError, ProbBoxes
+
+    c = copy.deepcopy(r.certificate)
+    c["version"] = 3  # column proofs came with version 4
+    with pytest.raises(CertificateError, match="column proof needs version 4"):
+        ProbBoxes.from_json(c)
+
+
 def test_a_tampered_direction_proof_is_rejected():
     """The vectors of a direction proof replaced by ``e1`` (not the rotated direction): the bound of
     the inverse of ``e1^H F v`` does not hold with the recorded scalings."""

@@ -76,7 +76,7 @@ dispatches on ``obj["kind"]``.  Each format names its version:
     undecided, as in probabilistic mu-analysis (Thai, Roos & Biannic, ACC
     2019), with the history of the probability interval::
 
-        {"kind": "prob-boxes", "version": 3, "parameters": [names],
+        {"kind": "prob-boxes", "version": 4, "parameters": [names],
          "ranges": [[low, high] per parameter],
          "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided",
                     {"band": i | [i, ...], "stability": j} | {"bad": k} | {}], ...],

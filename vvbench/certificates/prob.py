@@ -20,11 +20,11 @@ from .base import (BOX_STATUSES, CertificateError, CertificateRecord, _complex_j
 from .dg import DGIntervals
 
 #: What a proof proves of every point of its box (:class:`BoxProof`).
-PROOF_KINDS = ("band", "stability", "bad", "direction")
+PROOF_KINDS = ("band", "stability", "bad", "direction", "column")
 #: The proofs a box of each status refers to, by the key of its row.
 PROOFS_OF = {"good": ("band", "stability"), "bad": ("bad",), "undecided": ()}
 #: The kinds of proof each key of a row may name.
-KINDS_OF = {"band": ("band",), "stability": ("stability",), "bad": ("bad", "direction")}
+KINDS_OF = {"band": ("band",), "stability": ("stability",), "bad": ("bad", "direction", "column")}
 #: The keys of a row that may name a list of proofs (version 3): band proofs whose bands together
 #: cover the requirement's band.
 CHAINED = ("band",)
@@ -36,7 +36,7 @@ class BoxProof:
 
     Attributes
     ----------
-    kind : {"band", "stability", "bad"}
+    kind : {"band", "stability", "bad", "direction", "column"}
         ``"band"``: ``certificate`` covers its band (``certificate.band``:
         the requirement's band, or a part of it) for the LFR restricted to
         the box, every interval's value at most the bound (``||F(jw)|| <=
@@ -53,11 +53,14 @@ class BoxProof:
         uncertainty: no performance state) by ``g`` with ``g |u| |v| bound
         < 1``, so ``sigma_max(F(jw0)) >= |u^H F v| / (|u| |v|) > bound`` at
         every point (a violation of a MIMO gain that ``sigma_min`` cannot
-        show).
+        show).  ``"column"``: with the fixed vector ``v``, one record at
+        ``w0`` holds D-G scalings (no performance channels) of the S-procedure
+        of :mod:`vvbench.mu.column` whose matrix is positive definite, so
+        ``sigma_max(F(jw0)) >= ||F v|| / |v| > bound`` at every point.
     lo, hi : tuple of float
     certificate : DGIntervals
     u, v : ndarray or None
-        ``(p, 1)`` and ``(m, 1)`` complex, for ``"direction"`` only.
+        ``(p, 1)`` and ``(m, 1)`` complex, for ``"direction"``; ``v`` alone for ``"column"``.
     """
 
     kind: str
@@ -72,6 +75,8 @@ class BoxProof:
                "certificate": self.certificate.to_json()}
         if self.kind == "direction":
             out.update(u=_complex_json(self.u), v=_complex_json(self.v))
+        elif self.kind == "column":
+            out.update(v=_complex_json(self.v))
         return out
 
     @classmethod
@@ -90,6 +95,8 @@ class BoxProof:
         u = v = None
         if kind == "direction":
             u, v = (_vector(_field(obj, name, where), _join(where, name)) for name in ("u", "v"))
+        elif kind == "column":
+            v = _vector(_field(obj, "v", where), _join(where, "v"))
         return cls(kind, lo, hi, cert, u, v)
 
 
@@ -144,7 +151,8 @@ class ProbBoxes(CertificateRecord):
         The box, per parameter.
     boxes : tuple of ProbBox
         Each decided box names its proofs (version 2; version 3: a good box
-        may name several band proofs, whose bands together cover the band).
+        may name several band proofs, whose bands together cover the band; version 4: bad
+        boxes may name ``"column"`` proofs).
     history : tuple of (float, float, float, int)
         ``(seconds, lower, upper, boxes)``: the probability interval over the run.
     proofs : tuple of BoxProof
@@ -161,9 +169,10 @@ class ProbBoxes(CertificateRecord):
     """
 
     kind: ClassVar[str] = "prob-boxes"
-    version: ClassVar[int] = 3
-    #: The versions read: 1 carries no proofs, no bound and no distribution; 2 one proof per key.
-    versions: ClassVar[tuple] = (1, 2, 3)
+    version: ClassVar[int] = 4
+    #: The versions read: 1 carries no proofs, no bound and no distribution; 2 one proof per key;
+    #: 3 no ``"column"`` proofs.
+    versions: ClassVar[tuple] = (1, 2, 3, 4)
 
     parameters: tuple
     ranges: tuple
@@ -173,7 +182,7 @@ class ProbBoxes(CertificateRecord):
     bound: float | None = None
     band: tuple | None = None
     distribution: dict | None = None
-    source_version: int = 3
+    source_version: int = 4
 
     def to_json(self) -> dict:
         out = {"kind": self.kind, "version": self.source_version, "parameters": list(self.parameters),
@@ -245,6 +254,10 @@ class ProbBoxes(CertificateRecord):
                                    f"got {dist!r}")
         proofs = tuple(BoxProof.from_json(p, n, f"proofs[{k}]")
                        for k, p in enumerate(_list(_field(obj, "proofs", ""), "proofs")))
+        late = [k for k, p in enumerate(proofs) if p.kind == "column"]
+        if late and version < 4:
+            raise CertificateError(f"proofs[{late[0]}]: a column proof needs version 4, the certificate is "
+                                   f"version {version}")
         for k, b in enumerate(boxes):
             for kind in b.proofs:
                 for i in b.indices(kind):

@@ -19,7 +19,8 @@ an interval: one D-G bound for all of it); :mod:`~vvbench.mu.cover` (band
 covers); :mod:`~vvbench.mu.h2` (bounds of the worst-case H2 norm from
 covers of every input column on ``[0, inf]``); :mod:`~vvbench.mu.h2_lmi` (the
 same bound by one storage function with multipliers, one SDP per box);
-:mod:`~vvbench.mu.checking`
+:mod:`~vvbench.mu.column` (a certified lower bound of a column's norm over the
+box, by the S-procedure with D-G multipliers); :mod:`~vvbench.mu.checking`
 (the re-verification of interval records from a state space alone, for the
 checkers).
 """
@@ -36,6 +37,7 @@ from .upper import DGProblem, UpperBound, refine_certificate, upper_bound, worst
 from .cover import Cover, Sweeper, cover_band, cover_certificate  # noqa: E402
 from .h2 import ColumnCover, H2Result, Piece, h2_cover, strictly_proper_degree  # noqa: E402
 from .h2_lmi import DissipationResult, h2_dissipation  # noqa: E402
+from .column import column_lower_bound, column_matrix  # noqa: E402
 from .h2_lmi import applicable as dissipation_applicable  # noqa: E402
 from .checking import (CertificateRejected, answered, check_band_cover, check_interval,  # noqa: E402
                        check_record_at, sample_points, scaled_system)
@@ -49,7 +51,7 @@ __all__ = [
     "lmi_matrix", "make_certificate",
     "Cover", "Sweeper", "cover_band", "cover_certificate",
     "ColumnCover", "H2Result", "Piece", "h2_cover", "strictly_proper_degree",
-    "DissipationResult", "h2_dissipation", "dissipation_applicable",
+    "DissipationResult", "h2_dissipation", "dissipation_applicable", "column_lower_bound", "column_matrix",
     "CertificateRejected", "answered", "check_band_cover", "check_interval", "check_record_at", "sample_points",
     "scaled_system",
     "DGProblem", "UpperBound", "channel_scaling", "osborne_scaling", "refine_certificate", "scaling_vectors",

@@ -247,7 +247,12 @@ def ipm_blocks(basis: LMIBasis, C, A, floor: float, N):
     """
     a, b, B = basis.lifted()  # -A_k = Phi^H (-E_k) Phi
     Phi = np.vstack([np.asarray(N, complex), np.eye(basis.nw)])
-    blocks = [_ElementaryBlock(np.arange(basis.n), -C, -A, (a, b, -B), Phi)]
+    return [_ElementaryBlock(np.arange(basis.n), -C, -A, (a, b, -B), Phi), floor_block(basis, floor)]
+
+
+def floor_block(basis: LMIBasis, floor: float) -> _ElementaryBlock:
+    """The block ``D_i >= floor I`` of all the uncertainty blocks of ``basis``, as one
+    block-diagonal matrix of the D coordinates (elementary: the entries of the D blocks)."""
     sizes = [r for _, r in basis.blocks]
     nd, k1 = sum(sizes), basis.blocks[-1][0].stop
     F = np.zeros((k1, nd, nd), complex)
@@ -255,5 +260,4 @@ def ipm_blocks(basis: LMIBasis, C, A, floor: float, N):
     for Bk, (sl, r) in zip(basis.block_matrices(), basis.blocks):
         F[sl, o:o + r, o:o + r] = 1.0 if Bk is None else Bk
         o += r
-    blocks.append(_ElementaryBlock(np.arange(k1), -floor * np.eye(nd), F))
-    return blocks
+    return _ElementaryBlock(np.arange(k1), -floor * np.eye(nd), F)

@@ -70,7 +70,7 @@ Good proof
     cover started (the band's lower end, or where an ancestor's kept part
     ends) hold on every part of the box, so the parts cover only
     the rest of the band, and a part proved good names those proofs and its
-    own (a ``prob-boxes`` certificate of version 3).
+    own (a ``prob-boxes`` certificate of version 3 and later).
 
 Bad proof (sufficient)
     At a frequency ``w0`` in the band, a certified worst-case gain bound
@@ -86,7 +86,11 @@ Bad proof (sufficient)
     D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).  For a MIMO
     requirement, whose violation ``sigma_max > bound`` the inverse cannot
     show, the same at one frequency for the inverse of the scalar ``u^H
-    F(jw0) v`` (``u, v`` the top singular vectors at the box's centre).
+    F(jw0) v`` (``u, v`` the top singular vectors at the box's centre), or
+    with :attr:`ProbMu.mimo_proof` ``"column"``, ``||F(jw0) v|| > bound``
+    over the box (``sigma_max >= ||F v||``) by the S-procedure with D-G
+    multipliers of :func:`vvbench.mu.column_lower_bound`, which the output
+    direction may turn across.
 
 Bad cover (several frequencies)
     A box violates where each of its points violates at *some* frequency of
@@ -117,10 +121,10 @@ Stops at the target width :attr:`ProbMu.target_width` or at the budget
 (85 % of the time limit).
 
 The leaf boxes, the proof of every decided box and the history of the
-interval travel in ``Result.certificate`` (a version-3 ``prob-boxes``
+interval travel in ``Result.certificate`` (a version-4 ``prob-boxes``
 certificate, :class:`vvbench.certificates.ProbBoxes`)::
 
-    {"kind": "prob-boxes", "version": 3, "parameters": [names],
+    {"kind": "prob-boxes", "version": 4, "parameters": [names],
      "ranges": [[low, high] per parameter], "bound": .., "band": [..], "distribution": {..},
      "boxes": [[[lo per parameter], [hi per parameter], "good" | "bad" | "undecided",
                 {"band": i or [i, ...], "stability": j} | {"bad": k} | {}], ...],
@@ -155,6 +159,7 @@ from vvbench.certificates import ProbBoxes
 from vvbench.lft import Distribution
 
 from .boxes import BAD, GOOD, UNDECIDED, ProbBox
+from .proofs import MIMO_PROOFS
 from .search import BranchAndBound
 from .splitting import RULES
 
@@ -296,6 +301,15 @@ class ProbMu(Analyzer):
         for reasons not found (each worker still reuses its own pieces'
         proofs; dealing the pieces through the same mechanism at once gave
         6.24).
+    mimo_proof : {"scalar", "column"}
+        How a MIMO violation is proved at one frequency (:meth:`.proofs.Prover.bad_by_direction`):
+        ``"scalar"`` (default), ``|u^H F v| > bound`` for the centre's top singular vectors, by a
+        D-G bound of the scalar's inverse; ``"column"``, ``||F v|| > bound`` by the S-procedure of
+        :func:`vvbench.mu.column_lower_bound` (a ``"column"`` proof of a version-4 certificate),
+        which holds wherever the scalar's does and lets the output direction turn across the box.
+        Run at the same time (``req2:band=11-12@initial``, 300 s, one worker each), the column
+        proof narrowed seed 1 from 7.33 to 5.72 points and widened seed 7 from 5.35 to 6.62, with
+        16 % fewer points: not the default.
     """
 
     name = "prob-mu"
@@ -307,7 +321,7 @@ class ProbMu(Analyzer):
                  points_per_box: int | None = None, angle_boxes: int = 8, band_solves: int = 32,
                  stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False,
                  bad_cover: int = 0, certified_points: bool = False, point_sweep: str = "auto",
-                 deal_after: int = 0):
+                 deal_after: int = 0, mimo_proof: str = "scalar"):
         self.target_width = target_width
         self.fold = fold
         self.marginals = {} if marginals is None else marginals
@@ -321,6 +335,7 @@ class ProbMu(Analyzer):
         self.certified_points = certified_points
         self.point_sweep = point_sweep
         self.deal_after = deal_after
+        self.mimo_proof = mimo_proof
         self._validate()
 
     def supports(self, problem) -> bool:
@@ -347,6 +362,8 @@ class ProbMu(Analyzer):
                 raise ValueError(f"prob-mu: {key} must be an integer >= 1, got {v!r}")
         if not (isinstance(self.bad_cover, int) and not isinstance(self.bad_cover, bool) and self.bad_cover >= 0):
             raise ValueError(f"prob-mu: bad_cover must be an integer >= 0 (0: no bad covers), got {self.bad_cover!r}")
+        if self.mimo_proof not in MIMO_PROOFS:
+            raise ValueError(f"prob-mu: mimo_proof must be one of {MIMO_PROOFS}, got {self.mimo_proof!r}")
         if not (isinstance(self.deal_after, int) and not isinstance(self.deal_after, bool) and self.deal_after >= 0):
             raise ValueError(f"prob-mu: deal_after must be an integer >= 0 (0: the pieces dealt at once), "
                              f"got {self.deal_after!r}")

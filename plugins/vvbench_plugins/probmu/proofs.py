@@ -19,8 +19,9 @@ Bad proof (sufficient)
     input sensitivity, ``S(inf) = I``) with ``g < 1 / bound`` gives
     ``sigma_min(S(jw0)) > bound`` at every point of the box, so the
     requirement is violated everywhere (unstable points violate it too).
-    For a MIMO requirement, the same of the scalar ``u^H S(jw0) v``
-    (:meth:`Prover.bad_by_direction`).  Where no single frequency serves the
+    For a MIMO requirement, the same of the scalar ``u^H S(jw0) v``, or
+    ``||S(jw0) v|| > bound`` by the S-procedure of
+    :func:`vvbench.mu.column_lower_bound` (:meth:`Prover.bad_by_direction`).  Where no single frequency serves the
     whole box, :meth:`Prover.bad_cover` proves pieces of it at frequencies
     of their own.
 """
@@ -34,7 +35,7 @@ import time
 import numpy as np
 
 from vvbench.certificates import BoxProof, DGInterval, DGIntervals
-from vvbench.mu import DGProblem, FrequencyInterval, Sweeper, cover_band, make_certificate
+from vvbench.mu import DGProblem, FrequencyInterval, Sweeper, column_lower_bound, cover_band, make_certificate
 
 from .splitting import bad_split
 
@@ -58,9 +59,17 @@ def _smallest(F) -> np.ndarray:
     return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
 
 
-def _along(us, vs, F) -> np.ndarray:
-    """``|u_k^H F_n(jw_k) v_k|`` for responses ``F`` of shape ``(points, frequencies, p, m)`` and
-    directions ``us, vs`` (a row per frequency): ``(frequencies, points)``."""
+#: The MIMO violation proofs (:attr:`ProbMu.mimo_proof`): the scalar ``|u^H F v|`` through its
+#: inverse, or the column ``||F v||`` by the S-procedure.
+MIMO_PROOFS = ("scalar", "column")
+
+
+def _along(us, vs, F, column: bool) -> np.ndarray:
+    """``|u_k^H F_n(jw_k) v_k|``, or with ``column`` ``||F_n(jw_k) v_k||``, for responses ``F`` of
+    shape ``(points, frequencies, p, m)`` and directions ``us, vs`` (a row per frequency):
+    ``(frequencies, points)``."""
+    if column:
+        return np.linalg.norm(np.einsum("nkpm,km->knp", F, vs), axis=-1)
     return np.abs(np.einsum("kp,nkpm,km->kn", us.conj(), F, vs))
 
 
@@ -97,6 +106,8 @@ class Prover:
         self.cfg, self.problem, self.clock, self.rng = cfg, problem, clock, rng
         self.lfr = problem.lft
         self.normalize, self.spent, self.max_evaluations = normalize, spent, max_evaluations
+        #: a MIMO violation proved on the column ``||F v||`` rather than the scalar ``|u^H F v|``
+        self.column = cfg.mimo_proof == "column"
         self.solves = 0
         self.solve_times: list[float] = []  # seconds per D-G solve, as measured
         self.counts = {"good proofs": 0, "bad proofs": 0, "band bounds": 0, "stability proofs": 0,
@@ -339,7 +350,7 @@ class Prover:
             X = np.concatenate([piece.X, piece.vertices(MAX_CORNERS, self.rng)])
             if mimo:
                 us, vs = self.directions(piece.centre, cands)
-                G = _along(us, vs, self.responses(X, cands))
+                G = _along(us, vs, self.responses(X, cands), self.column)
             else:
                 G = self.smallest_gains(X, cands)
             k = int(np.argmax(G.min(axis=1)))
@@ -472,35 +483,40 @@ class Prover:
         return self._proof(kind, box, rec, u, v)
 
     def bad_by_direction(self, box, sub, cands, F) -> bool:
-        """``|u^H F(jw0) v| > bound`` over the box for fixed unit vectors ``u, v``: a MIMO violation.
+        """``|u^H F(jw0) v| > bound`` over the box for fixed unit vectors ``u, v``, or ``||F(jw0) v||
+        > bound`` for ``v`` alone (:attr:`ProbMu.mimo_proof` ``"column"``): a MIMO violation.
 
         ``sigma_min > bound`` (:meth:`bad_by_inverse`) is far stronger than
         the violation ``sigma_max > bound`` of a MIMO gain.  With ``u, v``
         the top singular vectors of ``F(jw0)`` at the box's centre,
-        ``sigma_max(F) >= |u^H F v|`` at every point, and ``u^H F(jw0) v``
-        is a scalar LFR of the uncertainty at the fixed frequency: with
-        ``M = [[M11, M12], [M21, M22]]`` its constant matrix, the scalar's is
-        ``[[M11, M12 v], [u^H M21, u^H M22 v]]``, whose inverse (Zhou, Doyle
-        & Glover, 1996, sec. 10.2, with ``d = u^H M22 v`` nonzero) is
-        ``[[M11 - M12 v u^H M21 / d, M12 v / d], [-u^H M21 / d, 1 / d]]``;
-        a D-G bound ``g`` of its gain with ``g * bound < 1`` proves
-        ``|u^H F v| >= 1 / g > bound`` wherever ``F`` is defined (where it
-        is not, ``F`` has a pole at ``jw0``: unstable, a violation too).
-        ``w0`` among :meth:`bad_frequencies`, where ``min_k |u^H F_k v|`` over
-        the box's points is largest, ``u, v`` the top singular vectors of
-        ``F(jw0)`` at the box's centre; the vertices are checked before the
-        solve.  (Measured on ``req2:band=11-12@initial``, 300 s: 13 and 19
-        direction proofs this way; choosing the best of five directions per
-        frequency and splitting a box that fails at its vertices along
-        :func:`.splitting.bad_split` gave 4: more boxes pass the pre-check
-        and then fail their solve, about a second each.)  ``cands`` are
-        :meth:`bad_frequencies`, ``F`` the responses of the box's points there
-        (:meth:`responses`); the vertices are evaluated at ``w0`` alone, a
-        few at a time, up to the first one at or below the bound.
+        ``sigma_max(F) >= ||F v|| >= |u^H F v|`` at every point.  The scalar
+        ``u^H F(jw0) v`` is an LFR of the uncertainty at the fixed frequency:
+        with ``M = [[M11, M12], [M21, M22]]`` its constant matrix, the
+        scalar's is ``[[M11, M12 v], [u^H M21, u^H M22 v]]``, whose inverse
+        (Zhou, Doyle & Glover, 1996, sec. 10.2, with ``d = u^H M22 v``
+        nonzero) is ``[[M11 - M12 v u^H M21 / d, M12 v / d], [-u^H M21 / d,
+        1 / d]]``; a D-G bound ``g`` of its gain with ``g * bound < 1``
+        proves ``|u^H F v| >= 1 / g > bound`` wherever ``F`` is defined
+        (where it is not, ``F`` has a pole at ``jw0``: unstable, a violation
+        too).  The column ``||F v|| > bound`` is proved instead by the
+        S-procedure of :func:`vvbench.mu.column_lower_bound` (D-G multipliers
+        on the parameter channels of ``M(jw0)``).  It holds wherever the
+        scalar's proof does, and the output direction may turn across the
+        box: on 120 undecided boxes
+        of a 300 s run of ``req2:band=11-12@initial`` whose points all
+        violate at a common frequency, ``||F v||`` stayed above the bound at
+        the points and 256 vertices of 47 against 36 for ``|u^H F v|``, and
+        the S-procedure proved 46 of those 47 where the scalar's proved 33.
+        ``w0`` among :meth:`bad_frequencies`, where the points' smallest
+        value of the test is largest; the vertices are checked before the
+        solve.  ``cands`` are :meth:`bad_frequencies`, ``F`` the responses of
+        the box's points there (:meth:`responses`); the vertices are
+        evaluated at ``w0`` alone, a few at a time, up to the first one at or
+        below the bound.
         """
         bound = self.problem.bound
         us, vs = self.directions(box.centre, cands)
-        G = _along(us, vs, F)
+        G = _along(us, vs, F, self.column)
         k = int(np.argmax(G.min(axis=1)))
         box.gains = G[k]
         if not G[k].min() > bound:
@@ -508,7 +524,7 @@ class Prover:
             return False
         corners = box.vertices(MAX_CORNERS, self.rng)
         for chunk in np.array_split(corners, -(-len(corners) // CORNER_CHUNK)):
-            if not _along(us[[k]], vs[[k]], self.responses(chunk, cands[[k]])).min() > bound:
+            if not _along(us[[k]], vs[[k]], self.responses(chunk, cands[[k]]), self.column).min() > bound:
                 self.counts["direction failed at vertices"] += 1
                 return False
         proof, _ = self._certify_direction(box, sub, float(cands[k]), us[k][:, None], vs[k][:, None])
@@ -520,18 +536,23 @@ class Prover:
     def directions(self, centre, cands):
         """``(us, vs)``: the top singular vectors ``u_k, v_k`` of ``F(jw_k)`` at the physical point
         ``centre``, for each candidate frequency ``w_k`` (rows): shapes ``(frequencies, p)`` and
-        ``(frequencies, m)``; :func:`_along` gives ``|u_k^H F(jw_k) v_k|`` at points."""
+        ``(frequencies, m)``; :func:`_along` gives ``|u_k^H F(jw_k) v_k|`` (or ``||F(jw_k) v_k||``)
+        at points."""
         U, _, Vh = np.linalg.svd(self.responses(centre[None, :], cands)[0])
         return U[:, :, 0], Vh[:, 0, :].conj()
 
     def _certify_direction(self, box, sub, w0, u, v) -> tuple[int | None, float]:
-        """A direction proof of ``box`` at ``w0`` with the unit columns ``u, v`` (:meth:`bad_by_direction`):
-        a D-G bound of the inverse of the scalar ``u^H F(jw0) v`` of the restricted LFR ``sub``:
-        ``(proof index or None, the bound's value)``, the value ``nan`` when no solve was made."""
+        """A direction proof of ``box`` at ``w0`` with the unit columns ``u, v`` (:meth:`bad_by_direction`),
+        from ``M(jw0)`` of the restricted LFR ``sub``: a D-G bound of the inverse of the scalar
+        ``u^H F(jw0) v``, or (:attr:`ProbMu.mimo_proof` ``"column"``) the S-procedure of
+        :func:`vvbench.mu.column_lower_bound` proving ``||F(jw0) v|| > bound``; ``(proof index or
+        None, the inverse's bound)``, the value ``nan`` when no solve was made or for a column."""
         if not self.affordable(1):
             return None, math.nan
         st, M = sub.frequency_lft([w0])
         M = M[0]
+        if self.column:
+            return self._certify_column(box, st, M, w0, v)
         c, r = st.cols, st.rows
         d = (u.conj().T @ M[c:, r:] @ v)[0, 0]
         if not (np.all(np.isfinite(M)) and abs(d) > 0):
@@ -549,6 +570,23 @@ class Prover:
             return None, ub.value
         self.counts["bad proofs by direction"] += 1
         return self._bad_proof(box, st, (1, 1), w0, ub.certificate, "direction", u, v), ub.value
+
+    def _certify_column(self, box, st, M, w0, v) -> tuple[int | None, float]:
+        """The column proof of :meth:`_certify_direction`: ``(proof index or None, nan)`` (it
+        bounds no gain whose excess a child could inherit)."""
+        if not np.all(np.isfinite(M)):
+            return None, math.nan
+        t0 = time.monotonic()
+        try:
+            cert = column_lower_bound(M, st, v[:, 0], self.problem.bound)
+        except (ValueError, np.linalg.LinAlgError):
+            return None, math.nan
+        self._timed(t0, 1)
+        if cert is None:
+            self.counts["direction failed in its solve"] += 1
+            return None, math.nan
+        self.counts["bad proofs by direction"] += 1
+        return self._bad_proof(box, st, (0, 0), w0, cert, "column", None, v), math.nan
 
     def reused_bad(self, inv, M, centre):
         """The certificate, if any, by which the scalings of one of the nearest earlier bad proofs
