@@ -48,26 +48,26 @@ SCALE_RANGE = 1e3
 ROUNDING = 1000.0
 
 
-def _parts(M, structure, v):
-    """``(Q, P, Y)``: ``q = Q x``, ``p = P x``, ``y = Y x`` on ``x = (p, e)``."""
+def _closed(M, structure, v) -> np.ndarray:
+    """``[M_:r, M_r: v]``: ``M`` with its inputs closed by the column ``v`` (one input ``e``)."""
     c, r = structure.cols, structure.rows
     M = np.asarray(M, complex)
     v = np.asarray(v, complex).reshape(-1, 1)
     if M.shape[0] <= c or M.shape[1] <= r or M.shape[1] - r != v.shape[0]:
         raise ValueError(f"column bound: M of shape {M.shape} does not fit the structure's {c} x {r} "
                          f"channels and a vector of length {v.shape[0]}")
-    Q = np.hstack([M[:c, :r], M[:c, r:] @ v])
-    P = np.hstack([np.eye(r), np.zeros((r, 1))])
-    Y = np.hstack([M[c:, :r], M[c:, r:] @ v])
-    return Q, P, Y
+    return np.hstack([M[:, :r], M[:, r:] @ v])
 
 
-def column_matrix(M, structure, v, bound: float, D, G) -> np.ndarray:
-    """``Phi(D, G)`` of the module (Hermitian, ``rows + 1`` square) for the constant matrix ``M``
-    of ``structure`` (its parameter channels first) and the column ``v``: positive definite
-    proves ``||F(Delta) v|| > bound`` over the unit box."""
-    Q, P, Y = _parts(M, structure, v)
-    n = Q.shape[1]
+def _parts(Mv, structure):
+    """``(Q, P, Y)`` of a closed matrix (:func:`_closed`): ``q = Q x``, ``p = P x``, ``y = Y x`` on
+    ``x = (p, e)``."""
+    c, r = structure.cols, structure.rows
+    return Mv[:c], np.hstack([np.eye(r), np.zeros((r, 1))]), Mv[c:]
+
+
+def _matrix(Q, P, Y, structure, bound, D, G) -> np.ndarray:
+    """:func:`column_matrix` from the parts of :func:`_parts`."""
     Phi = Y.conj().T @ Y / bound**2
     Phi[-1, -1] -= 1.0
     for (b, rs, cs), Di, Gi in zip(block_slices(structure), D, G):
@@ -81,8 +81,14 @@ def column_matrix(M, structure, v, bound: float, D, G) -> np.ndarray:
         if Gi is not None:
             cross = 1j * (p.conj().T @ np.asarray(Gi, complex) @ q)
             Phi -= cross + cross.conj().T
-    assert Phi.shape == (n, n)
     return (Phi + Phi.conj().T) / 2
+
+
+def column_matrix(M, structure, v, bound: float, D, G) -> np.ndarray:
+    """``Phi(D, G)`` of the module (Hermitian, ``rows + 1`` square) for the constant matrix ``M``
+    of ``structure`` (its parameter channels first) and the column ``v``: positive definite
+    proves ``||F(Delta) v|| > bound`` over the unit box."""
+    return _matrix(*_parts(_closed(M, structure, v), structure), structure, bound, D, G)
 
 
 _BASES: dict = {}
@@ -99,12 +105,11 @@ def _basis(structure) -> LMIBasis:
     return _BASES[key]
 
 
-def _size(M, structure, v, bound, D, G) -> float:
-    """A scale of the rounding in :func:`column_matrix`'s products: ``||Y||^2 + 1`` plus, per
-    block, ``||D_i|| (||q_i||^2 + 1) + 2 ||G_i|| ||q_i||`` (each term's products are accurate to
-    a few ``n eps`` of it: Higham, *Accuracy and Stability of Numerical Algorithms*, 2002,
-    sec. 3.5)."""
-    Q, P, Y = _parts(M, structure, v)
+def _size(Q, Y, structure, bound, D, G) -> float:
+    """A scale of the rounding in :func:`column_matrix`'s products, from the parts of
+    :func:`_parts`: ``||Y||^2 + 1`` plus, per block, ``||D_i|| (||q_i||^2 + 1) + 2 ||G_i|| ||q_i||``
+    (each term's products are accurate to a few ``n eps`` of it: Higham, *Accuracy and Stability
+    of Numerical Algorithms*, 2002, sec. 3.5)."""
     size = np.linalg.norm(Y / bound, 2) ** 2 + 1.0
     for (b, _, cs), Di, Gi in zip(block_slices(structure), D, G):
         nq = np.linalg.norm(Q[cs], 2)
@@ -145,16 +150,15 @@ def column_lower_bound(M, structure, v, bound: float) -> Certificate | None:
 
     if not bound > 0:
         raise ValueError(f"column bound: the bound must be positive, got {bound!r}")
-    _parts(M, structure, v)  # the shapes
     # the input closed by v, then the channel-wise Osborne balancing of the result, as for the D-G
     # upper bounds: a diagonal T per block commutes with Delta and maps the scalings by congruence
-    r, n_out = structure.rows, np.shape(M)[0] - structure.cols
-    Mv = np.hstack([np.asarray(M, complex)[:, :r], np.asarray(M, complex)[:, r:] @ np.asarray(v, complex).reshape(-1, 1)])
+    Mv = _closed(M, structure, v)
+    n_out = Mv.shape[0] - structure.cols
     # clipped: a channel that the column does not reach gets an unbounded scale, whose congruence
     # would then drown the matrix's smallest eigenvalue in rounding
     scaling = [np.clip(t, 1.0 / SCALE_RANGE, SCALE_RANGE) for t in channel_scaling(Mv, structure, n_out, 1)]
     sz, sw = scaling_vectors(structure, scaling, n_out, 1)
-    Q, P, Y = _parts(sz[:, None] * Mv / sw[None, :], structure, np.ones(1))
+    Q, P, Y = _parts(sz[:, None] * Mv / sw[None, :], structure)
     n = Q.shape[1]
     basis = _basis(structure)
     k = basis.n
@@ -173,7 +177,7 @@ def column_lower_bound(M, structure, v, bound: float) -> Certificate | None:
     c = np.zeros(k + 1)
     c[k] = -1.0
     with single_thread_blas():
-        z, info = sdp_ipm(blocks, c, np.zeros(k + 1), S0=[np.eye(len(blk.F0)) for blk in blocks])
+        z, _ = sdp_ipm(blocks, c, np.zeros(k + 1), S0=[np.eye(len(blk.F0)) for blk in blocks])
     if not (np.all(np.isfinite(z)) and z[k] > 0):
         return None
     D, G = basis.scalings(z[:k])
@@ -182,8 +186,9 @@ def column_lower_bound(M, structure, v, bound: float) -> Certificate | None:
     G = [None if Gi is None else Gi * tt for Gi, tt in zip(G, TT)]
     D = [(d + d.conj().T) / 2 for d in D]
     G = [None if g is None else (g + g.conj().T) / 2 for g in G]
-    margin = float(np.linalg.eigvalsh(column_matrix(M, structure, v, bound, D, G))[0])
-    if not margin > ROUNDING * _size(M, structure, v, bound, D, G):
+    Q, P, Y = _parts(Mv, structure)  # the unbalanced matrix, which a checker rebuilds
+    margin = float(np.linalg.eigvalsh(_matrix(Q, P, Y, structure, bound, D, G))[0])
+    if not margin > ROUNDING * _size(Q, Y, structure, bound, D, G):
         return None
     if any(not np.linalg.eigvalsh(d)[0] > 1e-10 * np.abs(d).max(initial=0.0) for d in D):
         return None

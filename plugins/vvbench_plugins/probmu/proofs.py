@@ -52,16 +52,14 @@ COVER_FREQUENCIES = 12
 #: Vertices evaluated at a time by a direction proof's pre-check, which stops at the first one at
 #: or below the bound (most failed attempts fail there).
 CORNER_CHUNK = 32
+#: The MIMO violation proofs (:attr:`ProbMu.mimo_proof`): the scalar ``|u^H F v|`` through its
+#: inverse, or the column ``||F v||`` by the S-procedure.
+MIMO_PROOFS = ("scalar", "column")
 
 
 def _smallest(F) -> np.ndarray:
     """``sigma_min`` of responses ``F`` of shape ``(points, frequencies, p, m)``: ``(frequencies, points)``."""
     return np.linalg.svd(F, compute_uv=False).min(axis=-1).T
-
-
-#: The MIMO violation proofs (:attr:`ProbMu.mimo_proof`): the scalar ``|u^H F v|`` through its
-#: inverse, or the column ``||F v||`` by the S-procedure.
-MIMO_PROOFS = ("scalar", "column")
 
 
 def _along(us, vs, F, column: bool) -> np.ndarray:
@@ -502,11 +500,11 @@ class Prover:
         S-procedure of :func:`vvbench.mu.column_lower_bound` (D-G multipliers
         on the parameter channels of ``M(jw0)``).  It holds wherever the
         scalar's proof does, and the output direction may turn across the
-        box: on 120 undecided boxes
-        of a 300 s run of ``req2:band=11-12@initial`` whose points all
-        violate at a common frequency, ``||F v||`` stayed above the bound at
-        the points and 256 vertices of 47 against 36 for ``|u^H F v|``, and
-        the S-procedure proved 46 of those 47 where the scalar's proved 33.
+        box: on 120 undecided boxes of a 300 s run of
+        ``req2:band=11-12@initial`` whose points all violate at a common
+        frequency, ``||F v||`` stayed above the bound at the points and 256
+        vertices of 47 against 36 for ``|u^H F v|``, and the S-procedure
+        proved 46 of those 47 where the scalar's proved 33.
         ``w0`` among :meth:`bad_frequencies`, where the points' smallest
         value of the test is largest; the vertices are checked before the
         solve.  ``cands`` are :meth:`bad_frequencies`, ``F`` the responses of
