@@ -50,9 +50,9 @@ def test_toy_interval_contains_the_exact_probability_and_shrinks():
 
 
 def test_mimo_toy_interval_contains_the_exact_probability_and_shrinks():
-    """The 2x2 toy (``P = 1 - ((b - 0.5) / 2.5)^2 = 0.64`` at ``b = 2``): its violations are proved
-    through a direction (its ``sigma_min`` never exceeds the bound where a ``k`` is below it), and
-    the independent checker re-verifies every proof.
+    """The 2x2 toy (``P = 1 - ((b - 0.5) / 2.5)^2 = 0.64`` at ``b = 2``) with
+    ``mimo_proof="scalar"``: its violations are proved through a direction (its ``sigma_min`` never
+    exceeds the bound where a ``k`` is below it), and the independent checker re-verifies every proof.
 
     Measured (seed 1, six points a box): [43.75 %, 75 %] at 100 evaluations, [63.48 %, 64.45 %]
     at 400, [64.00 %, 64.01 %] at 1600 (with twelve: [25 %, 75 %], [60.9 %, 65.6 %],
@@ -62,7 +62,7 @@ def test_mimo_toy_interval_contains_the_exact_probability_and_shrinks():
     toy = MimoToy(2.0)
     widths = []
     for n in (100, 400, 1600):
-        r = Fine().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=n, seed=1))
+        r = ProbMu(target_width=1e-4, mimo_proof="scalar").run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=n, seed=1))
         pr = r.probability
         assert pr.lower <= toy.truth() <= pr.upper
         widths.append(pr.upper - pr.lower)
@@ -193,16 +193,17 @@ def test_the_queue_is_dealt_once_a_tenth_of_the_budget_is_spent():
 
 
 def test_the_column_proof_narrows_the_mimo_toy_around_its_closed_form():
-    """``mimo_proof="column"`` on the 2x2 toy: the interval contains ``P = 0.64`` and narrows with
-    the evaluations, its violations proved by column proofs only, all re-verified by the checker.
-    Measured (seed 1): [43.75 %, 75 %] at 100 evaluations, [63.48 %, 64.45 %] at 400, [63.995 %,
-    64.005 %] at 1600, as the scalar proof (the toy's output direction does not turn)."""
+    """The column proof (the default ``mimo_proof``) on the 2x2 toy: the interval contains ``P =
+    0.64`` and narrows with the evaluations, its violations proved by column proofs only, all
+    re-verified by the checker.  Measured (seed 1): [43.75 %, 75 %] at 100 evaluations, [63.48 %,
+    64.45 %] at 400, [63.995 %, 64.005 %] at 1600, as the scalar proof (the toy's output direction
+    does not turn)."""
     from vvbench_plugins.probcheck import check
 
     toy = MimoToy(2.0)
     widths = []
     for n in (100, 400, 1600):
-        r = ProbMu(target_width=1e-4, mimo_proof="column").run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=n, seed=1))
+        r = Fine().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=n, seed=1))
         assert r.probability.lower <= toy.truth() <= r.probability.upper
         widths.append(r.probability.upper - r.probability.lower)
     assert widths[0] > widths[1] > widths[2] and widths[2] < 1e-3
@@ -225,7 +226,7 @@ def test_a_tampered_column_proof_is_rejected():
     from vvbench_plugins.probcheck import check
 
     toy = MimoToy(2.0)
-    r = ProbMu(target_width=1e-4, mimo_proof="column").run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=400, seed=1))
+    r = Fine().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=400, seed=1))
     assert check(toy, r, max_points=0)[0] is True
     k = next(i for i, p in enumerate(r.certificate["proofs"]) if p["kind"] == "column")
     c = copy.deepcopy(r.certificate)
@@ -254,7 +255,7 @@ def test_a_tampered_direction_proof_is_rejected():
     from vvbench_plugins.probcheck import check
 
     toy = MimoToy(2.0)
-    r = Fine().run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=400, seed=1))
+    r = ProbMu(target_width=1e-4, mimo_proof="scalar").run(toy, Budget(time_limit_s=GUARD_S, max_evaluations=400, seed=1))
     c = copy.deepcopy(r.certificate)
     k = next(i for i, p in enumerate(c["proofs"]) if p["kind"] == "direction")
     c["proofs"][k]["u"] = {"re": [[1.0], [0.0]], "im": [[0.0], [0.0]]}

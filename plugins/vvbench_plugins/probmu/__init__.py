@@ -85,12 +85,13 @@ Bad proof (sufficient)
     first (:data:`BAD_HINTS_TRIED`, a few ms each), then one single-frequency
     D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).  For a MIMO
     requirement, whose violation ``sigma_max > bound`` the inverse cannot
-    show, the same at one frequency for the inverse of the scalar ``u^H
-    F(jw0) v`` (``u, v`` the top singular vectors at the box's centre), or
-    with :attr:`ProbMu.mimo_proof` ``"column"``, ``||F(jw0) v|| > bound``
-    over the box (``sigma_max >= ||F v||``) by the S-procedure with D-G
-    multipliers of :func:`vvbench.mu.column_lower_bound`, which the output
-    direction may turn across.
+    show, ``||F(jw0) v|| > bound`` over the box (``sigma_max >= ||F v||``,
+    ``v`` the top right singular vector at the box's centre) by the
+    S-procedure with D-G multipliers of :func:`vvbench.mu.column_lower_bound`,
+    which the output direction may turn across, or with
+    :attr:`ProbMu.mimo_proof` ``"scalar"`` a D-G bound at one frequency of
+    the inverse of the scalar ``u^H F(jw0) v`` (``u`` the top left singular
+    vector there).
 
 Bad cover (several frequencies)
     A box violates where each of its points violates at *some* frequency of
@@ -301,15 +302,16 @@ class ProbMu(Analyzer):
         for reasons not found (each worker still reuses its own pieces'
         proofs; dealing the pieces through the same mechanism at once gave
         6.24).
-    mimo_proof : {"scalar", "column"}
+    mimo_proof : {"column", "scalar"}
         How a MIMO violation is proved at one frequency (:meth:`.proofs.Prover.bad_by_direction`):
-        ``"scalar"`` (default), ``|u^H F v| > bound`` for the centre's top singular vectors, by a
-        D-G bound of the scalar's inverse; ``"column"``, ``||F v|| > bound`` by the S-procedure of
+        ``"column"`` (default), ``||F v|| > bound`` by the S-procedure of
         :func:`vvbench.mu.column_lower_bound` (a ``"column"`` proof of a version-4 certificate),
-        which holds wherever the scalar's does and lets the output direction turn across the box.
-        Run at the same time (``req2:band=11-12@initial``, 300 s, one worker each), the column
-        proof narrowed seed 1 from 7.33 to 5.72 points and widened seed 7 from 5.35 to 6.62, with
-        16 % fewer points: not the default.
+        which holds wherever the scalar's does and lets the output direction turn across the box;
+        ``"scalar"``, ``|u^H F v| > bound`` for the centre's top singular vectors, by a D-G bound
+        of the scalar's inverse (a ``"direction"`` proof).  Either way the split axes are fitted
+        to the scalar's values.  Run at the same time (``req2:band=11-12@initial``, 300 s, one
+        worker each), the column proof took seeds 1, 3, 5, 7 from 7.06, 7.25, 5.69, 5.13 points
+        to 6.31, 6.10, 6.01, 5.04, with 10 to 16 % fewer points.
     """
 
     name = "prob-mu"
@@ -321,7 +323,7 @@ class ProbMu(Analyzer):
                  points_per_box: int | None = None, angle_boxes: int = 8, band_solves: int = 32,
                  stability_level: float = 0.999, split: str = "regression", band_frequency: bool = False,
                  bad_cover: int = 0, certified_points: bool = False, point_sweep: str = "auto",
-                 deal_after: int = 0, mimo_proof: str = "scalar"):
+                 deal_after: int = 0, mimo_proof: str = "column"):
         self.target_width = target_width
         self.fold = fold
         self.marginals = {} if marginals is None else marginals

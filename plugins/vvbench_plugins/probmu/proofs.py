@@ -19,10 +19,10 @@ Bad proof (sufficient)
     input sensitivity, ``S(inf) = I``) with ``g < 1 / bound`` gives
     ``sigma_min(S(jw0)) > bound`` at every point of the box, so the
     requirement is violated everywhere (unstable points violate it too).
-    For a MIMO requirement, the same of the scalar ``u^H S(jw0) v``, or
-    ``||S(jw0) v|| > bound`` by the S-procedure of
-    :func:`vvbench.mu.column_lower_bound` (:meth:`Prover.bad_by_direction`).  Where no single frequency serves the
-    whole box, :meth:`Prover.bad_cover` proves pieces of it at frequencies
+    For a MIMO requirement, ``||S(jw0) v|| > bound`` by the S-procedure of
+    :func:`vvbench.mu.column_lower_bound`, or the inverse's bound of the
+    scalar ``u^H S(jw0) v`` (:meth:`Prover.bad_by_direction`).  Where no
+    single frequency serves the whole box, :meth:`Prover.bad_cover` proves pieces of it at frequencies
     of their own.
 """
 
@@ -482,7 +482,8 @@ class Prover:
 
     def bad_by_direction(self, box, sub, cands, F) -> bool:
         """``|u^H F(jw0) v| > bound`` over the box for fixed unit vectors ``u, v``, or ``||F(jw0) v||
-        > bound`` for ``v`` alone (:attr:`ProbMu.mimo_proof` ``"column"``): a MIMO violation.
+        > bound`` for ``v`` alone (:attr:`ProbMu.mimo_proof` ``"column"``, the default): a MIMO
+        violation.
 
         ``sigma_min > bound`` (:meth:`bad_by_inverse`) is far stronger than
         the violation ``sigma_max > bound`` of a MIMO gain.  With ``u, v``
@@ -516,7 +517,10 @@ class Prover:
         us, vs = self.directions(box.centre, cands)
         G = _along(us, vs, F, self.column)
         k = int(np.argmax(G.min(axis=1)))
-        box.gains = G[k]
+        # the split axes are fitted to these values (splitting._regression_axis): the scalar's even
+        # for a column proof, since the column's norm varies less over a box and points the split
+        # less well at what keeps the box from a proof (measured: wider MIMO intervals)
+        box.gains = _along(us, vs, F, False)[k] if self.column else G[k]
         if not G[k].min() > bound:
             self.counts["direction failed at points"] += 1
             return False
