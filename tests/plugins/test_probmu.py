@@ -215,6 +215,39 @@ def test_the_column_proof_narrows_the_mimo_toy_around_its_closed_form():
         ProbMu(mimo_proof="row")
 
 
+def test_the_directions_are_the_best_pair_of_the_centre_and_the_points():
+    """``Prover.directions`` takes per frequency the pair (the top singular vectors of the centre's
+    response or of a point's) whose smallest value over the centre and the points is largest, for
+    both proofs: checked against a loop over the candidates, on random 2x2 responses at two
+    frequencies (the centre's from the 2x2 toy); the centre's pair is not the best on these."""
+    from vvbench_plugins.probmu.proofs import Prover
+
+    toy = MimoToy(2.0)
+    rng = np.random.default_rng(4)
+
+    def normalize(X):
+        return np.stack([p.normalize(X[:, j]) for j, p in enumerate(toy.parameters)], axis=1)
+
+    centre, cands = np.array([2.0, 1.5]), np.array([0.0, 1.0])
+    F = rng.normal(size=(7, 2, 2, 2)) + 1j * rng.normal(size=(7, 2, 2, 2))
+    for proof in ("column", "scalar"):
+        prover = Prover(ProbMu(mimo_proof=proof), toy, None, rng, normalize, lambda: 0, None)
+        us, vs = prover.directions(centre, cands, F)
+        every = np.concatenate([prover.responses(centre[None, :], cands), F])
+        for k in range(len(cands)):
+            def score(u, v):
+                return min(np.linalg.norm(R[k] @ v) if proof == "column" else abs(u.conj() @ R[k] @ v)
+                           for R in every)
+
+            scores = []
+            for R in every:
+                U, _, Vh = np.linalg.svd(R[k])
+                scores.append(score(U[:, 0], Vh[0].conj()))
+            assert score(us[k], vs[k]) == pytest.approx(max(scores), rel=1e-12)
+            assert max(scores) > scores[0]
+            assert np.linalg.norm(us[k]) == pytest.approx(1.0) and np.linalg.norm(vs[k]) == pytest.approx(1.0)
+
+
 def test_a_tampered_column_proof_is_rejected():
     """A violation's column proof (``||F v|| > bound`` over its box) with its vector replaced by
     ``e1`` (``||F e1||^2 = 0.75 k1^2 + 0.25 k2^2`` on the toy, below the bound on its boxes), and

@@ -22,8 +22,8 @@ Bad proof (sufficient)
     For a MIMO requirement, ``||S(jw0) v|| > bound`` by the S-procedure of
     :func:`vvbench.mu.column_lower_bound`, or the inverse's bound of the
     scalar ``u^H S(jw0) v`` (:meth:`Prover.bad_by_direction`).  Where no
-    single frequency serves the whole box, :meth:`Prover.bad_cover` proves pieces of it at frequencies
-    of their own.
+    single frequency serves the whole box, :meth:`Prover.bad_cover` proves
+    pieces of it at frequencies of their own.
 """
 
 from __future__ import annotations
@@ -347,8 +347,9 @@ class Prover:
             tried += 1
             X = np.concatenate([piece.X, piece.vertices(MAX_CORNERS, self.rng)])
             if mimo:
-                us, vs = self.directions(piece.centre, cands)
-                G = _along(us, vs, self.responses(X, cands), self.column)
+                F = self.responses(X, cands)
+                us, vs = self.directions(piece.centre, cands, F[:len(piece.X)])
+                G = _along(us, vs, F, self.column)
             else:
                 G = self.smallest_gains(X, cands)
             k = int(np.argmax(G.min(axis=1)))
@@ -514,7 +515,7 @@ class Prover:
         below the bound.
         """
         bound = self.problem.bound
-        us, vs = self.directions(box.centre, cands)
+        us, vs = self.directions(box.centre, cands, F)
         G = _along(us, vs, F, self.column)
         k = int(np.argmax(G.min(axis=1)))
         # the split axes are fitted to these values (splitting._regression_axis): the scalar's even
@@ -535,13 +536,30 @@ class Prover:
         box.bad_proof = proof
         return True
 
-    def directions(self, centre, cands):
-        """``(us, vs)``: the top singular vectors ``u_k, v_k`` of ``F(jw_k)`` at the physical point
-        ``centre``, for each candidate frequency ``w_k`` (rows): shapes ``(frequencies, p)`` and
-        ``(frequencies, m)``; :func:`_along` gives ``|u_k^H F(jw_k) v_k|`` (or ``||F(jw_k) v_k||``)
-        at points."""
-        U, _, Vh = np.linalg.svd(self.responses(centre[None, :], cands)[0])
-        return U[:, :, 0], Vh[:, 0, :].conj()
+    def directions(self, centre, cands, F):
+        """``(us, vs)``: unit vectors ``u_k, v_k`` for each candidate frequency ``w_k`` (rows, shapes
+        ``(frequencies, p)`` and ``(frequencies, m)``) with which :func:`_along` (``|u_k^H
+        F(jw_k) v_k|``, or ``||F(jw_k) v_k||``) is largest in its smallest value over the box's
+        points.
+
+        The candidates are the top singular vectors of ``F(jw_k)`` at the
+        physical point ``centre`` and at each of the points whose responses
+        are ``F`` (shape ``(points, frequencies, p, m)``), scored over the
+        centre and those points: where the directions turn across the box,
+        a point's pair may keep every point above the bound where the
+        centre's does not.  Against the centre's pair alone, both at once,
+        300 s, one worker each, on ``req2:band=11-12@initial``: seeds 1, 3, 5,
+        7 from 6.62, 6.24, 6.67, 5.35 points to 6.16, 5.60, 6.51, 5.36.
+        """
+        F = np.concatenate([self.responses(centre[None, :], cands), F])
+        U, _, Vh = np.linalg.svd(F)
+        Us, Vs = U[..., 0], Vh[..., 0, :].conj()  # (candidates, frequencies, p), (..., m)
+        if self.column:
+            G = np.linalg.norm(np.einsum("nkpm,ckm->kcnp", F, Vs), axis=-1)
+        else:
+            G = np.abs(np.einsum("ckp,nkpm,ckm->kcn", Us.conj(), F, Vs))
+        best, k = G.min(axis=2).argmax(axis=1), np.arange(len(cands))
+        return Us[best, k], Vs[best, k]
 
     def _certify_direction(self, box, sub, w0, u, v) -> tuple[int | None, float]:
         """A direction proof of ``box`` at ``w0`` with the unit columns ``u, v`` (:meth:`bad_by_direction`),
