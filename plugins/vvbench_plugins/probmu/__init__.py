@@ -86,7 +86,8 @@ Bad proof (sufficient)
     D-G solve (:meth:`vvbench.mu.DGProblem.upper_bound`).  For a MIMO
     requirement, whose violation ``sigma_max > bound`` the inverse cannot
     show, ``||F(jw0) v|| > bound`` over the box (``sigma_max >= ||F v||``,
-    ``v`` the top right singular vector at the box's centre) by the
+    ``v`` the top right singular vector at the box's centre or at one of
+    its points) by the
     S-procedure with D-G multipliers of :func:`vvbench.mu.column_lower_bound`,
     which the output direction may turn across, or with
     :attr:`ProbMu.mimo_proof` ``"scalar"`` a D-G bound at one frequency of
@@ -307,8 +308,8 @@ class ProbMu(Analyzer):
         ``"column"`` (default), ``||F v|| > bound`` by the S-procedure of
         :func:`vvbench.mu.column_lower_bound` (a ``"column"`` proof of a version-4 certificate),
         which holds wherever the scalar's does and lets the output direction turn across the box;
-        ``"scalar"``, ``|u^H F v| > bound`` for the centre's top singular vectors, by a D-G bound
-        of the scalar's inverse (a ``"direction"`` proof).  Either way the split axes are fitted
+        ``"scalar"``, ``|u^H F v| > bound`` for the top singular vectors at the centre or a point,
+        by a D-G bound of the scalar's inverse (a ``"direction"`` proof).  Either way the split axes are fitted
         to the scalar's values.  Run at the same time (``req2:band=11-12@initial``, 300 s, one
         worker each), the column proof took seeds 1, 3, 5, 7 from 7.06, 7.25, 5.69, 5.13 points
         to 6.31, 6.10, 6.01, 5.04, with 10 to 16 % fewer points.

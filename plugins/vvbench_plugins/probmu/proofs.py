@@ -488,7 +488,8 @@ class Prover:
 
         ``sigma_min > bound`` (:meth:`bad_by_inverse`) is far stronger than
         the violation ``sigma_max > bound`` of a MIMO gain.  With ``u, v``
-        the top singular vectors of ``F(jw0)`` at the box's centre,
+        the top singular vectors of ``F(jw0)`` at the box's centre or at one
+        of its points (:meth:`directions`),
         ``sigma_max(F) >= ||F v|| >= |u^H F v|`` at every point.  The scalar
         ``u^H F(jw0) v`` is an LFR of the uncertainty at the fixed frequency:
         with ``M = [[M11, M12], [M21, M22]]`` its constant matrix, the
@@ -554,11 +555,8 @@ class Prover:
         F = np.concatenate([self.responses(centre[None, :], cands), F])
         U, _, Vh = np.linalg.svd(F)
         Us, Vs = U[..., 0], Vh[..., 0, :].conj()  # (candidates, frequencies, p), (..., m)
-        if self.column:
-            G = np.linalg.norm(np.einsum("nkpm,ckm->kcnp", F, Vs), axis=-1)
-        else:
-            G = np.abs(np.einsum("ckp,nkpm,ckm->kcn", Us.conj(), F, Vs))
-        best, k = G.min(axis=2).argmax(axis=1), np.arange(len(cands))
+        low = np.array([_along(u, v, F, self.column).min(axis=1) for u, v in zip(Us, Vs)])
+        best, k = low.argmax(axis=0), np.arange(len(cands))
         return Us[best, k], Vs[best, k]
 
     def _certify_direction(self, box, sub, w0, u, v) -> tuple[int | None, float]:
