@@ -238,6 +238,28 @@ class MovingPeakToy:
         return (0.5 - self.bound * self.zeta) / 0.4
 
 
+class MimoPeakToy:
+    """``diag(g, 0.5)``, ``g`` the moving-peak gain of :class:`MovingPeakToy` (``wn`` in [1.8, 2.2],
+    ``b`` in [0.1, 0.5]): 2x2, biproper, ``sigma_max = |g|`` wherever ``|g| > 0.5``, the peak
+    moving with ``wn``, and ``sigma_min <= 0.5``, so a violation needs a direction's proof.
+    """
+
+    norm, band, fixed, is_family, members, id = "hinf", (0.0, 12.0), {}, False, (), "mimo-peak-toy"
+
+    def __init__(self, bound):
+        self.bound = bound
+        siso = MovingPeakToy(bound)
+        e1, e2 = np.array([[1.0], [0.0]]), np.array([[0.0], [1.0]])
+        self.lft = LFR.constant(e1) @ siso.lft @ LFR.constant(e1.T) + LFR.constant(0.5 * e2 @ e2.T)
+        self.parameters, self.parameter_names = siso.parameters, siso.parameter_names
+
+    @staticmethod
+    def gain(wn, b, w):
+        """``|g(jw)|`` in closed form (:class:`MovingPeakToy`)."""
+        x, y = (wn**2 - w**2) ** 2, 4.0 * wn**2 * w**2
+        return np.sqrt((x + b**2 * y) / (x + MovingPeakToy.zeta**2 * y))
+
+
 class _H2Evaluations:
     """What an H2 analysis reads of a toy problem besides its LFR: physical points and exact values."""
 

@@ -15,7 +15,8 @@ from vvbench_plugins.probmu import BranchAndBound, ProbBox, ProbMu, vvbench_plot
 from vvbench_plugins.probmu.search import point_sweep
 from vvbench_plugins.probmu.splitting import bad_split
 
-from ..toys import BiproperToy, DampedModeToy, FeedbackToy, HighPassToy, MimoToy, MovingPeakToy, RotatedGainToy, UnstableLowGainToy
+from ..toys import (BiproperToy, DampedModeToy, FeedbackToy, HighPassToy, MimoPeakToy, MimoToy, MovingPeakToy,
+                   RotatedGainToy, UnstableLowGainToy)
 
 # Runs are bounded by evaluations (sampled points and D-G solves): what they reach does not depend on
 # the machine's load; the time limit only guards against a hang.
@@ -246,6 +247,40 @@ def test_the_directions_are_the_best_pair_of_the_centre_and_the_points():
             assert score(us[k], vs[k]) == pytest.approx(max(scores), rel=1e-12)
             assert max(scores) > scores[0]
             assert np.linalg.norm(us[k]) == pytest.approx(1.0) and np.linalg.norm(vs[k]) == pytest.approx(1.0)
+
+
+def test_a_direction_proof_tries_its_vertices_at_the_next_frequency():
+    """The 2x2 moving-peak toy at the bound 5 on the box ``wn`` in [2.0, 2.1], ``b`` in [0.3, 0.35],
+    its points at ``(wn, b) = (2.1, 0.3)`` and ``(2.055, 0.35)`` (their peaks the candidates):
+    their smallest gain is 6 at 2.1 rad/s, where the vertex ``(2.0, 0.3)`` has 4.35 (closed
+    form), and 5.52 at 2.055 rad/s, where every vertex is above 5.29.  The pre-check passes at the
+    second frequency, the column proof is made there, and the closed-form gain at 2.055 rad/s is
+    above the bound at 400 random points of the box."""
+    from vvbench.analysis import Clock
+    from vvbench_plugins.probmu.proofs import Prover
+
+    toy = MimoPeakToy(5.0)
+    names = [p.name for p in toy.parameters]
+    at = {"wn": (2.0, 2.1), "b": (0.3, 0.35)}
+    box = ProbBox(names, [at[n][0] for n in names], [at[n][1] for n in names], prob=0.1)
+    points = ({"wn": 2.1, "b": 0.3}, {"wn": 2.055, "b": 0.35})
+    box.X = np.array([[x[n] for n in names] for x in points])
+    box.freqs, box.vals = np.array([x["wn"] for x in points]), np.zeros(len(points))
+
+    def normalize(X):
+        return np.stack([p.normalize(X[:, j]) for j, p in enumerate(toy.parameters)], axis=1)
+
+    prover = Prover(ProbMu(), toy, Clock(Budget(time_limit_s=GUARD_S)), np.random.default_rng(1),
+                    normalize, lambda: 0, None)
+    cands = prover.bad_frequencies(box)
+    np.testing.assert_allclose(cands, [2.055, 2.1])
+    assert prover.bad_by_direction(box, box.restrict(toy.lft), cands, prover.responses(box.X, cands))
+    assert prover.counts["direction passed its vertices at a later frequency"] == 1
+    proof = prover.proofs[box.bad_proof]
+    assert proof["kind"] == "column"
+    assert proof["certificate"]["band"] == [2.055, 2.055]
+    X = np.random.default_rng(2).uniform(box.lo, box.hi, (400, 2))
+    assert MimoPeakToy.gain(X[:, names.index("wn")], X[:, names.index("b")], 2.055).min() > 5.0
 
 
 def test_a_tampered_column_proof_is_rejected():

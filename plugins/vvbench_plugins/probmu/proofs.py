@@ -52,6 +52,9 @@ COVER_FREQUENCIES = 12
 #: Vertices evaluated at a time by a direction proof's pre-check, which stops at the first one at
 #: or below the bound (most failed attempts fail there).
 CORNER_CHUNK = 32
+#: Candidate frequencies a direction proof's pre-check tries its vertices at, the points' best
+#: first: where a vertex fails at one the next may hold them all (the peak moves across the box).
+VERTEX_TRIES = 3
 #: The MIMO violation proofs (:attr:`ProbMu.mimo_proof`): the scalar ``|u^H F v|`` through its
 #: inverse, or the column ``||F v||`` by the S-procedure.
 MIMO_PROOFS = ("scalar", "column")
@@ -114,7 +117,7 @@ class Prover:
                        "direction failed at points": 0, "direction failed at vertices": 0,
                        "direction failed in its solve": 0, "bad covers": 0, "bad pieces": 0,
                        "bad pieces failed at their vertices": 0, "bad pieces failed in their solve": 0,
-                       "band starts kept": 0}
+                       "band starts kept": 0, "direction passed its vertices at a later frequency": 0}
         self.last_stability: list = []  # the certificates of the last stability cover that succeeded
         self.bad_hints: list = []  # (normalized centre, certificate) of the last bad proofs
         #: every proof made, as ``prob-boxes`` proof records (JSON); boxes refer to them by index
@@ -508,12 +511,15 @@ class Prover:
         frequency, ``||F v||`` stayed above the bound at the points and 256
         vertices of 47 against 36 for ``|u^H F v|``, and the S-procedure
         proved 46 of those 47 where the scalar's proved 33.
-        ``w0`` among :meth:`bad_frequencies`, where the points' smallest
-        value of the test is largest; the vertices are checked before the
-        solve.  ``cands`` are :meth:`bad_frequencies`, ``F`` the responses of
-        the box's points there (:meth:`responses`); the vertices are
-        evaluated at ``w0`` alone, a few at a time, up to the first one at or
-        below the bound.
+        ``w0`` is among :meth:`bad_frequencies` (``cands``; ``F`` the
+        responses of the box's points there, :meth:`responses`): the first, in
+        decreasing order of the points' smallest value of the test and among
+        the first :data:`VERTEX_TRIES` of that order above the bound, at which
+        the box's vertices are all above the bound too (the solve cannot
+        succeed otherwise).  The vertices are evaluated at one frequency at a
+        time, :data:`CORNER_CHUNK` of them at a time, up to the first one at
+        or below the bound: where a vertex fails at the points' best
+        frequency, the next may hold them all (the peak moves across the box).
         """
         bound = self.problem.bound
         us, vs = self.directions(box.centre, cands, F)
@@ -527,15 +533,27 @@ class Prover:
             self.counts["direction failed at points"] += 1
             return False
         corners = box.vertices(MAX_CORNERS, self.rng)
-        for chunk in np.array_split(corners, -(-len(corners) // CORNER_CHUNK)):
-            if not _along(us[[k]], vs[[k]], self.responses(chunk, cands[[k]]), self.column).min() > bound:
-                self.counts["direction failed at vertices"] += 1
-                return False
+        low = G.min(axis=1)
+        tried = [j for j in np.argsort(-low, kind="stable")[:VERTEX_TRIES] if low[j] > bound]
+        k = next((j for j in tried if self._vertices_above(us[[j]], vs[[j]], corners, cands[[j]])), None)
+        if k is None:
+            self.counts["direction failed at vertices"] += 1
+            return False
+        if k != tried[0]:
+            self.counts["direction passed its vertices at a later frequency"] += 1
         proof, _ = self._certify_direction(box, sub, float(cands[k]), us[k][:, None], vs[k][:, None])
         if proof is None:
             return False
         box.bad_proof = proof
         return True
+
+    def _vertices_above(self, u, v, corners, w) -> bool:
+        """:func:`_along` with the one pair ``u, v`` above the bound at every vertex in ``corners`` at
+        the one frequency ``w``, evaluated :data:`CORNER_CHUNK` vertices at a time up to the first
+        at or below it."""
+        bound = self.problem.bound
+        return all(_along(u, v, self.responses(chunk, w), self.column).min() > bound
+                   for chunk in np.array_split(corners, -(-len(corners) // CORNER_CHUNK)))
 
     def directions(self, centre, cands, F):
         """``(us, vs)``: unit vectors ``u_k, v_k`` for each candidate frequency ``w_k`` (rows, shapes
