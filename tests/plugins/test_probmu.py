@@ -216,23 +216,22 @@ def test_the_column_proof_narrows_the_mimo_toy_around_its_closed_form():
         ProbMu(mimo_proof="row")
 
 
+def _prover(cfg, toy):
+    """The D-G prover of a branch and bound of ``toy`` with the settings ``cfg`` (nothing run)."""
+    return BranchAndBound(cfg, toy, Clock(Budget(time_limit_s=GUARD_S)), np.random.default_rng(1), None).prover
+
+
 def test_the_directions_are_the_best_pair_of_the_centre_and_the_points():
     """``Prover.directions`` takes per frequency the pair (the top singular vectors of the centre's
     response or of a point's) whose smallest value over the centre and the points is largest, for
     both proofs: checked against a loop over the candidates, on random 2x2 responses at two
     frequencies (the centre's from the 2x2 toy); the centre's pair is not the best on these."""
-    from vvbench_plugins.probmu.proofs import Prover
-
     toy = MimoToy(2.0)
     rng = np.random.default_rng(4)
-
-    def normalize(X):
-        return np.stack([p.normalize(X[:, j]) for j, p in enumerate(toy.parameters)], axis=1)
-
     centre, cands = np.array([2.0, 1.5]), np.array([0.0, 1.0])
     F = rng.normal(size=(7, 2, 2, 2)) + 1j * rng.normal(size=(7, 2, 2, 2))
     for proof in ("column", "scalar"):
-        prover = Prover(ProbMu(mimo_proof=proof), toy, None, rng, normalize, lambda: 0, None)
+        prover = _prover(ProbMu(mimo_proof=proof), toy)
         us, vs = prover.directions(centre, cands, F)
         every = np.concatenate([prover.responses(centre[None, :], cands), F])
         for k in range(len(cands)):
@@ -256,9 +255,6 @@ def test_a_direction_proof_tries_its_vertices_at_the_next_frequency():
     form), and 5.52 at 2.055 rad/s, where every vertex is above 5.29.  The pre-check passes at the
     second frequency, the column proof is made there, and the closed-form gain at 2.055 rad/s is
     above the bound at 400 random points of the box."""
-    from vvbench.analysis import Clock
-    from vvbench_plugins.probmu.proofs import Prover
-
     toy = MimoPeakToy(5.0)
     names = [p.name for p in toy.parameters]
     at = {"wn": (2.0, 2.1), "b": (0.3, 0.35)}
@@ -266,12 +262,7 @@ def test_a_direction_proof_tries_its_vertices_at_the_next_frequency():
     points = ({"wn": 2.1, "b": 0.3}, {"wn": 2.055, "b": 0.35})
     box.X = np.array([[x[n] for n in names] for x in points])
     box.freqs, box.vals = np.array([x["wn"] for x in points]), np.zeros(len(points))
-
-    def normalize(X):
-        return np.stack([p.normalize(X[:, j]) for j, p in enumerate(toy.parameters)], axis=1)
-
-    prover = Prover(ProbMu(), toy, Clock(Budget(time_limit_s=GUARD_S)), np.random.default_rng(1),
-                    normalize, lambda: 0, None)
+    prover = _prover(ProbMu(), toy)
     cands = prover.bad_frequencies(box)
     np.testing.assert_allclose(cands, [2.055, 2.1])
     assert prover.bad_by_direction(box, box.restrict(toy.lft), cands, prover.responses(box.X, cands))

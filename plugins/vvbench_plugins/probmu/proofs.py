@@ -524,16 +524,16 @@ class Prover:
         bound = self.problem.bound
         us, vs = self.directions(box.centre, cands, F)
         G = _along(us, vs, F, self.column)
-        k = int(np.argmax(G.min(axis=1)))
+        low = G.min(axis=1)
+        k = int(np.argmax(low))
         # the split axes are fitted to these values (splitting._regression_axis): the scalar's even
         # for a column proof, since the column's norm varies less over a box and points the split
         # less well at what keeps the box from a proof (measured: wider MIMO intervals)
         box.gains = _along(us, vs, F, False)[k] if self.column else G[k]
-        if not G[k].min() > bound:
+        if not low[k] > bound:
             self.counts["direction failed at points"] += 1
             return False
         corners = box.vertices(MAX_CORNERS, self.rng)
-        low = G.min(axis=1)
         tried = [j for j in np.argsort(-low, kind="stable")[:VERTEX_TRIES] if low[j] > bound]
         k = next((j for j in tried if self._vertices_above(us[[j]], vs[[j]], corners, cands[[j]])), None)
         if k is None:
