@@ -16,7 +16,10 @@ one BLAS thread each (``Budget(workers=1)``), so that both see the same
 machine, once per seed, and prints per seed the interval, its width, the
 points and the D-G solves of each as a Markdown table.  A version is a
 directory holding the ``vvbench`` and ``plugins`` trees or a git revision of
-this repository, checked out into a temporary worktree (removed after).
+this repository, checked out into a temporary worktree (removed after).  Each run starts in
+its version's directory and refuses a result whose ``vvbench`` or
+``vvbench_plugins`` was imported from elsewhere (started in this repository,
+``python -c`` would otherwise import the repository's ``vvbench`` for both).
 ``--settings`` are prob-mu settings, ``key=value`` as after ``-a prob-mu:``, given
 to both.  ``--workers 2`` gives each run two workers (what a harness run on two
 cores gets), four processes on two cores at once: each version still sees the
@@ -51,7 +54,9 @@ r = ProbMu(**settings).run(vvbench.problem(problem), Budget(time_limit_s=seconds
 counts = " ".join(r.messages)
 # "N points" after how they were evaluated (certified, modal, response), in any version's words
 found = {"points": re.search(r"(\d+) (?:\w+ )?points, ", counts), "D-G solves": re.search(r"(\d+) D-G solves", counts)}
+import vvbench_plugins
 print(json.dumps({"lower": r.probability.lower, "upper": r.probability.upper,
+                  "code": [vvbench.__file__, vvbench_plugins.__file__],
                   **{k: int(m.group(1)) if m else None for k, m in found.items()}}))
 """
 
@@ -100,8 +105,11 @@ def run_pair(trees, problem: str, seconds: float, seed: int, settings: dict, lab
     for tree in trees:
         env = dict(os.environ, PYTHONPATH=f"{tree}{os.pathsep}{tree / 'plugins'}",
                    OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+        # run from the tree: ``python -c`` puts its working directory first on the path, and run from
+        # this repository it would import this repository's vvbench instead of the tree's
         procs.append(subprocess.Popen([sys.executable, "-c", RUNNER, problem, str(seconds), str(seed),
-                                       json.dumps(settings), str(workers)], env=env, stdout=subprocess.PIPE,
+                                       json.dumps(settings), str(workers)], env=env, cwd=tree,
+                                      stdout=subprocess.PIPE,
                                       stderr=subprocess.PIPE, text=True))
     out = []
     try:
@@ -110,11 +118,15 @@ def run_pair(trees, problem: str, seconds: float, seed: int, settings: dict, lab
         for p in procs:
             p.kill()
         raise
-    for label, p, (stdout, stderr) in zip(labels, procs, outputs):
+    for tree, label, p, (stdout, stderr) in zip(trees, labels, procs, outputs):
         if p.returncode:
             last = (stderr.strip().splitlines() or ["no message"])[-1]
             raise SystemExit(f"probmu_ab: the run of {label} failed: {last}")
-        out.append(json.loads(stdout.strip().splitlines()[-1]))
+        row = json.loads(stdout.strip().splitlines()[-1])
+        foreign = [f for f in row.pop("code") if not Path(f).resolve().is_relative_to(Path(tree).resolve())]
+        if foreign:
+            raise SystemExit(f"probmu_ab: the run of {label} imported {foreign[0]}, not its own tree's code")
+        out.append(row)
     return out
 
 
