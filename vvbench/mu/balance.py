@@ -103,9 +103,10 @@ def channel_scaling(M, structure, n_out: int = 0, n_in: int = 0, **kwargs) -> li
             parts.append(b)
     # Any positive scales give an exact similarity: balance matters for conditioning
     # only, and 0.1 % in log is plenty (Gauss-Seidel needs ~50 sweeps for it here).
-    # Balancing to the optimum does not narrow prob-mu's intervals: Newton's method on
-    # log d, run at the same time as these sweeps on two seeds, gave the same widths
-    # (README, the prob-mu changes not kept).
+    # Balancing to the optimum does not narrow prob-mu's intervals although it is cheaper:
+    # Newton's method on log d, run at the same time as these sweeps (one worker each,
+    # 300 s, Req2 loop 2), left 1.117 against 0.989 points on one seed and 0.895 against
+    # 0.935 on another (README, the prob-mu changes not kept).
     kwargs.setdefault("tol", 1e-3)
     d = osborne_scaling(M, BlockStructure(parts), n_out, n_in, **kwargs)
     out, k = [], 0
