@@ -237,6 +237,12 @@ class MovingPeakToy:
     def truth(self):
         return (0.5 - self.bound * self.zeta) / 0.4
 
+    @classmethod
+    def gain(cls, wn, b, w):
+        """``|g(jw)|`` in closed form: ``sqrt((x + b^2 y) / (x + zeta^2 y))`` (the class docstring)."""
+        x, y = (wn**2 - w**2) ** 2, 4.0 * wn**2 * w**2
+        return np.sqrt((x + b**2 * y) / (x + cls.zeta**2 * y))
+
 
 class MimoPeakToy:
     """``diag(g, 0.5)``, ``g`` the moving-peak gain of :class:`MovingPeakToy` (``wn`` in [1.8, 2.2],
@@ -255,9 +261,8 @@ class MimoPeakToy:
 
     @staticmethod
     def gain(wn, b, w):
-        """``|g(jw)|`` in closed form (:class:`MovingPeakToy`)."""
-        x, y = (wn**2 - w**2) ** 2, 4.0 * wn**2 * w**2
-        return np.sqrt((x + b**2 * y) / (x + MovingPeakToy.zeta**2 * y))
+        """``|g(jw)|``, the top singular value where it exceeds 0.5: :meth:`MovingPeakToy.gain`."""
+        return MovingPeakToy.gain(wn, b, w)
 
 
 class _H2Evaluations:
