@@ -46,6 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RUNNER = r"""
 import json, re, sys
 import vvbench
+import vvbench_plugins
 from vvbench import Budget
 from vvbench_plugins.probmu import ProbMu
 problem, seconds, seed, settings = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), json.loads(sys.argv[4])
@@ -54,7 +55,6 @@ r = ProbMu(**settings).run(vvbench.problem(problem), Budget(time_limit_s=seconds
 counts = " ".join(r.messages)
 # "N points" after how they were evaluated (certified, modal, response), in any version's words
 found = {"points": re.search(r"(\d+) (?:\w+ )?points, ", counts), "D-G solves": re.search(r"(\d+) D-G solves", counts)}
-import vvbench_plugins
 print(json.dumps({"lower": r.probability.lower, "upper": r.probability.upper,
                   "code": [vvbench.__file__, vvbench_plugins.__file__],
                   **{k: int(m.group(1)) if m else None for k, m in found.items()}}))
