@@ -67,7 +67,8 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="analyzer to run, with settings after a colon (-a mu-lmi:tol=0.005,angle_boxes=4); "
                         "repeatable, also one analyzer with several settings (default: every installed "
                         "one that supports the problem, default settings)")
-    s.add_argument("-r", "--repetitions", type=_positive(int), default=1, metavar="N")
+    s.add_argument("-r", "--repetitions", type=_positive(int), default=None, metavar="N",
+                   help="runs per problem and analyzer (default 1; with --resume, the campaign's)")
     s.add_argument("-t", "--time-limit", type=_positive(float), default=None, metavar="SECONDS",
                    help="time limit of each run (default: the default suite's time per analyzer and "
                         "problem, see vvbench.harness.suite; 60 for the problems named)")
@@ -79,7 +80,8 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed cluster")
     s.add_argument("-o", "--out", type=Path, default=DEFAULT_RESULTS, metavar="DIR",
                    help=f"campaign directory (default {DEFAULT_RESULTS})")
-    s.add_argument("--resume", action="store_true", help="continue the campaign in --out")
+    s.add_argument("--resume", action="store_true",
+                   help="continue the campaign in --out (without problems and -a: as it was planned)")
     s.add_argument("--force", action="store_true", help="discard the rows in --out and start over")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.add_argument("--require-certificates", action="store_true",

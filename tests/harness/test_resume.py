@@ -1,5 +1,7 @@
 """An interrupted campaign keeps its finished rows; resuming redoes none of them."""
 
+import json
+
 import pytest
 
 from vvbench.harness import CampaignError, load_results, run
@@ -60,3 +62,49 @@ def test_same_seed_same_row(problems, registry):
     assert a.sort_values(cols[:2])[cols].reset_index(drop=True).equals(
         b.sort_values(cols[:2])[cols].reset_index(drop=True))
     assert a["seed"].nunique() == 4
+
+
+def test_resume_alone_goes_on_with_the_stored_plan(tmp_path, registry):
+    # Neither problems nor analyzers given: the campaign goes on as planned (problems, both settings,
+    # repetitions, time limit), not as the default suite.
+    out = tmp_path / "c"
+    plan = dict(problems=["req1"], analyzers=["test-sampler:points=5", "test-sampler:points=3"], repetitions=2,
+                time_limit_s=40.0, jobs=1, registry=registry, out=out)
+    seen = []
+
+    def interrupt(row):
+        seen.append(row)
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run(**plan, on_row=interrupt)
+    meta = json.loads((out / "campaign.json").read_text())
+    df = run(registry=registry, out=out, resume=True, jobs=1)
+    assert len(df) == 4 and set(df["status"]) == {"ok"} and set(df["problem"]) == {"req1@optimal"}
+    assert sorted(df["evaluations"]) == [3, 3, 5, 5]
+    assert sorted(df["repetition"]) == [0, 0, 1, 1]
+    first = df[(df["settings"] == seen[0]["settings"]) & (df["repetition"] == seen[0]["repetition"])]
+    assert list(first["finished_at"]) == [seen[0]["finished_at"]]  # not redone
+    assert json.loads((out / "campaign.json").read_text()) == meta
+    assert meta["time_limit_s"] == 40.0 and meta["default_suite"] is False
+
+
+def test_resume_of_a_directory_without_a_campaign_is_refused(tmp_path, registry):
+    with pytest.raises(CampaignError, match="holds no campaign to resume"):
+        run(registry=registry, out=tmp_path / "typo", resume=True)
+    assert not (tmp_path / "typo").exists()
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "campaign.json").write_text("[1, 2]")
+    with pytest.raises(CampaignError, match="not a campaign's plan"):
+        run(registry=registry, out=tmp_path / "bad", resume=True)
+
+
+def test_a_plan_stored_before_it_named_the_suite_is_the_suite_by_its_time_limits(tmp_path):
+    from vvbench.harness.campaign import _stored_plan
+
+    (tmp_path / "campaign.json").write_text(json.dumps({
+        "problems": ["req1"], "analyzers": ["vertex"], "settings": {"vertex": ["{}"]},
+        "repetitions": 1, "time_limit_s": "suite", "max_evaluations": None}))
+    stored = _stored_plan(tmp_path)
+    assert stored["problems"] is None and stored["time_limit_s"] is None
+    assert stored["analyzers"] == [("vertex", {})]

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import replace
+from pathlib import Path
 
 import pandas as pd
 
@@ -17,7 +19,7 @@ from vvbench.harness.scoring import flag_unsound
 from vvbench.harness.suite import DEFAULT_TIME_LIMIT_S, default_suite, in_suite, suite_time_limit, suite_workers
 
 
-def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: float | None = None,
+def run(problems=None, analyzers=None, *, repetitions: int | None = None, time_limit_s: float | None = None,
         max_evaluations: int | None = None, jobs: int | None = None, scheduler=None, out=None,
         resume: bool = False, force: bool = False, progress: bool = False, baselines=None,
         registry=None, on_row=None, log=None, require_certificates: bool = False,
@@ -27,15 +29,17 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     Parameters
     ----------
     problems : list of str or problem objects, optional
-        Default: the default suite, the paper's problems (``vvbench.PAPER_PROBLEMS``).
+        Default: the default suite, the paper's problems (``vvbench.PAPER_PROBLEMS``);
+        with ``resume`` and no ``analyzers`` either, the campaign stored in ``out``.
     analyzers : list, optional
         Names (with settings: ``"mu-lmi:tol=0.005"``), Analyzer classes or
         ``(name or class, settings)`` pairs, as :func:`~vvbench.harness.runner.plan`.
         Default: every installed analyzer with its default settings; each
         runs on the problems it supports.  Runs of one analyzer with
         different settings are different runs (rows, resume keys).
-    repetitions : int
-        Runs per problem x analyzer, with seeds derived from the names and the repetition.
+    repetitions : int, optional
+        Runs per problem x analyzer, with seeds derived from the names and the
+        repetition (default 1, or the stored campaign's when it is resumed).
     time_limit_s, max_evaluations : float, int or None
         The :class:`~vvbench.harness.analyzer.Budget` of each run.  Without
         ``time_limit_s``: the default suite's time of each analyzer on each
@@ -51,7 +55,12 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
         run finishes, and exported to parquet and CSV at the end.  ``None``
         keeps the rows in memory only.
     resume : bool
-        Continue the campaign in ``out``: finished runs are not redone.
+        Continue the campaign in ``out``: finished runs are not redone.  Given
+        neither ``problems`` nor ``analyzers``, the campaign goes on as it was
+        planned (its problems, analyzers with their settings, repetitions,
+        time limit and evaluations, from ``out/campaign.json``; each given
+        here replaces the stored one); an ``out`` without that plan is an
+        error.
     force : bool
         Start over, discarding the rows in ``out``.
     progress : bool
@@ -91,6 +100,13 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
     """
     log = log or (lambda msg: None)
     registry = registry or default_registry()
+    if resume and out is not None and problems is None and analyzers is None:
+        stored = _stored_plan(out)
+        problems, analyzers = stored["problems"], stored["analyzers"]
+        repetitions = stored["repetitions"] if repetitions is None else repetitions
+        time_limit_s = stored["time_limit_s"] if time_limit_s is None else time_limit_s
+        max_evaluations = stored["max_evaluations"] if max_evaluations is None else max_evaluations
+    repetitions = 1 if repetitions is None else repetitions
     suite_times = problems is None and time_limit_s is None
     whole_suite = problems is None
     if problems is None:
@@ -141,6 +157,7 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
             "analyzers": sorted({r.analyzer.name for r in runs} | {k[1] for k in done}),
             "settings": {name: sorted(texts) for name, texts in sorted(settings.items())},
             "repetitions": repetitions,
+            "default_suite": whole_suite,
             "time_limit_s": "suite" if suite_times else budget.time_limit_s,
             "max_evaluations": max_evaluations,
         })
@@ -175,6 +192,35 @@ def run(problems=None, analyzers=None, *, repetitions: int = 1, time_limit_s: fl
         if store is not None:
             store.export(df)
     return df
+
+
+def _stored_plan(out) -> dict:
+    """What :func:`run` needs to go on with the campaign planned in ``out`` (its ``campaign.json``).
+
+    The analyzers come back with the settings their runs were keyed by, so
+    that the finished runs are recognized even where an analyzer's defaults
+    have changed since.  A plan written before it said whether it was the
+    default suite is taken for the suite when its time limits were the suite's.
+    """
+    try:
+        meta = _store.RunStore(out).meta()
+    except ValueError as exc:
+        raise CampaignError(str(exc)) from None
+    if meta is None:
+        raise CampaignError(f"{out} holds no campaign to resume (no {_store.META}): "
+                            "name the problems to run, or leave out --resume")
+    try:
+        limit = meta.get("time_limit_s")
+        suite = bool(meta.get("default_suite", limit == "suite"))
+        settings = meta.get("settings") or {name: [_store.NO_SETTINGS] for name in meta["analyzers"]}
+        analyzers = [(name, json.loads(text)) for name, texts in settings.items() for text in texts]
+        return {"problems": None if suite else list(meta["problems"]), "analyzers": analyzers,
+                "repetitions": int(meta.get("repetitions", 1)),
+                "time_limit_s": None if limit in (None, "suite") else float(limit),
+                "max_evaluations": meta.get("max_evaluations")}
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise CampaignError(f"{Path(out) / _store.META} is not a campaign's plan ({type(exc).__name__}: "
+                            f"{exc}): name the problems to run") from None
 
 
 def _require_certificate(row: dict) -> None:

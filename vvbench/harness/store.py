@@ -131,6 +131,19 @@ class RunStore:
         for name in (ROWS, PARQUET, CSV, META):
             (self.directory / name).unlink(missing_ok=True)
 
+    def meta(self) -> dict | None:
+        """The campaign's plan as :meth:`write_meta` stored it, or ``None`` where there is none."""
+        path = self.directory / META
+        if not path.is_file():
+            return None
+        try:
+            meta = json.loads(path.read_text())
+        except ValueError:
+            raise ValueError(f"{path} is not a campaign's plan (not JSON): remove it, or name the problems") from None
+        if not isinstance(meta, dict):
+            raise ValueError(f"{path} is not a campaign's plan (a JSON object was expected)")
+        return meta
+
     def write_meta(self, meta: dict):
         self.directory.mkdir(parents=True, exist_ok=True)
         _atomic_write(self.directory / META, lambda p: p.write_text(json.dumps(meta, indent=2)))
