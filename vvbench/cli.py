@@ -101,8 +101,9 @@ def _build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("recheck", help="re-check stored certificates with the checkers installed now")
     s.add_argument("results", nargs="?", type=Path, default=DEFAULT_RESULTS, metavar="DIR",
                    help=f"a campaign directory (default {DEFAULT_RESULTS})")
-    s.add_argument("--kill-after", type=float, default=1800.0, metavar="S",
-                   help="seconds after which a checker is stopped (default 1800)")
+    s.add_argument("--kill-after", type=_positive(float), default=1800.0, metavar="S",
+                   help="seconds after which a checker is stopped (default 1800); a stopped checker "
+                        "changes no verdict")
     s.add_argument("--full-check", action="store_true",
                    help="check every part of each certificate (a checker may otherwise sample a large one)")
     s.set_defaults(func=cmd_recheck)

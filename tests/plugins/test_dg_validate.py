@@ -213,6 +213,29 @@ def test_recheck_marks_a_stored_bound_the_checkers_no_longer_accept(member, tmp_
     assert {c["verdict"] for c in checks.values()} == {"rejected"}, checks
 
 
+def test_a_recheck_whose_checkers_are_stopped_changes_no_verdict(member, tmp_path):
+    """Checkers stopped before they answer have said nothing: the stored verdicts, even that of a
+    corrupted certificate, stay as the run's checks left them, and the rows on disk are untouched."""
+    from vvbench.harness.recheck import recheck
+    from vvbench.harness.store import RunStore
+
+    p, r = member
+    store = RunStore(tmp_path)
+    for rep, res in enumerate([r, _tampered(r, _lower_value)]):
+        store.append({"problem": p.id, "analyzer": "mu-grid", "settings": "{}", "repetition": rep, "seed": 1,
+                      "status": "ok", "message": "", "upper_bound": res.upper_bound, "evaluations": 0,
+                      "upper_bound_status": "certified", "certificate": json.dumps(res.certificate)})
+    before = store.rows_path.read_text()
+    hook = load_registry(extra=["vvbench_plugins.dgcheck", "vvbench_plugins.dgvalidate"], entry_points=False).hook
+    said = []
+    assert recheck(tmp_path, hook, 1e-3, log=said.append) == []
+    assert len(said) == 2 and all("kept certified: not re-checked" in line for line in said), said
+    assert store.rows_path.read_text() == before
+    for bad in (0.0, -5.0, float("nan")):
+        with pytest.raises(ValueError, match="kill_after_s must be a positive"):
+            recheck(tmp_path, hook, bad, log=said.append)
+
+
 @pytest.fixture(scope="module")
 def stored_boxes():
     """The dg-boxes certificate of mu-lmi on Req1, full set (folded or not), as the main job stored it."""

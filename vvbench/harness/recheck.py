@@ -29,10 +29,16 @@ def recheck(directory, hook, kill_after_s: float = 1800.0, log=print, full: bool
     CSV) only when some verdict changed; the row's message gains a line
     naming the re-check.
 
+    A row whose checkers were stopped at ``kill_after_s`` or failed (and none
+    rejected it) keeps its verdict, said in the log: only a check that ends
+    changes one.
+
     Returns
     -------
     list of (problem, analyzer, old status, new status)
     """
+    if not kill_after_s > 0:  # NaN too
+        raise ValueError(f"kill_after_s must be a positive number of seconds, got {kill_after_s!r}")
     import pandas as pd
     import pyarrow.parquet as pq
 
@@ -64,6 +70,12 @@ def recheck(directory, hook, kill_after_s: float = 1800.0, log=print, full: bool
         status, messages, checks, seconds = certificates.check_certificates(hook, problem, result, kill_after_s, full=full)
         old = row.get("upper_bound_status")
         said = ", ".join(f"{n} {c['verdict']} in {seconds.get(n, 0):.1f} s" for n, c in checks.items())
+        undecided = [n for n, c in checks.items() if c["verdict"] in ("timeout", "error")]
+        if undecided and status != certificates.REJECTED:
+            # a checker that was stopped or failed has said nothing about the certificate: the
+            # verdict of the check that did finish stands
+            log(f"{row['problem']} {row['analyzer']}: kept {old}: not re-checked ({said})")
+            continue
         log(f"{row['problem']} {row['analyzer']}: {old} -> {status} ({said})")
         if status != old or json.dumps(checks, sort_keys=True) != row.get("checks"):
             line = f"re-checked with vvbench {vvbench.__version__}: {old} -> {status}: " + "; ".join(messages)
