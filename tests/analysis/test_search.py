@@ -30,6 +30,19 @@ def test_bad_settings_are_one_line_errors(kw, match):
         worst_case_search(Toy(), Budget(time_limit_s=1), **kw)
 
 
+def test_a_screening_cut_short_still_gives_its_best_point_exactly():
+    """Out of time before the screening ends (a deadline already past: whatever the machine's load),
+    the search still evaluates its best screened point exactly and says that time ran out."""
+    toy = Toy()
+    r = worst_case_search(toy, Budget(time_limit_s=1e-6, seed=0))
+    assert r.lower_bound is not None and np.isfinite(r.lower_bound)
+    assert r.messages and r.messages[0].startswith("screened ") and r.messages[0].endswith("time ran out")
+    # the corners are screened first, and the worst one is the closed-form worst case
+    zeta = 0.05
+    assert r.lower_bound == pytest.approx(2.0 / (4.0 * 2 * zeta * np.sqrt(1 - zeta ** 2)), rel=1e-8)
+    assert r.witness["parameters"] == {"k": pytest.approx(2.0), "zeta": pytest.approx(0.05)}
+
+
 def test_the_wcsearch_analyzer_is_the_search():
     from vvbench_plugins.wcsearch import WorstCaseSearch
 

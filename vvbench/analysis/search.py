@@ -91,13 +91,14 @@ class _Objective:
     def screen(self, D, deadline: float = math.inf):
         """Approximate values at many points (coarse sweep / exact H2), for ranking only.
 
-        Points not reached before ``deadline`` keep ``-inf``.
+        Points not reached before ``deadline`` keep ``-inf``; the first chunk
+        is screened whatever the time, so that a search has a start.
         """
         out = np.full(len(D), -np.inf)
         lo, hi = self.p.band or (0.0, 0.0)
         w = np.linspace(lo, hi, self.screen_frequencies)
         for s in range(0, len(D), SCREEN_CHUNK):
-            if time.monotonic() > deadline:
+            if s and time.monotonic() > deadline:
                 break
             A, B, C, Dm = self.L.statespace_batch(D[s : s + SCREEN_CHUNK])
             self.evaluations += len(A)
@@ -298,13 +299,20 @@ def worst_case_search(problem, budget, *, angles: int = 36, random_points: int =
     for j, v in parts.items():
         vals[j::k] = v
     starts = _distinct_best(D, vals, cfg.local_starts)
+    msgs = []
+    if obj.evaluations < len(D):  # each screened point counts one evaluation
+        msgs.append(f"screened {obj.evaluations} of {len(D)} candidate points: time ran out")
+    if starts:
+        # the best screened point's exact value is a lower bound even if the screening took all the
+        # time (as on a family: each member's best candidate), and the searches start above it
+        obj.exact(starts[0])
     left = None if budget.max_evaluations is None else max(0, budget.max_evaluations - obj.evaluations) // k
     _in_workers(_search_members, [obj], [([obj], [0], {0: starts[j::k]}, deadline, left) for j in range(k)],
                 deadline)
     if obj.best[1] is None:
-        return Result(evaluations=obj.evaluations, messages=["no stable point found"])
+        return Result(evaluations=obj.evaluations, messages=msgs + ["no stable point found"])
     val, wit = _witness(problem, obj)
-    return Result(lower_bound=val, witness=wit, evaluations=obj.evaluations)
+    return Result(lower_bound=val, witness=wit, evaluations=obj.evaluations, messages=msgs)
 
 
 def _search_family(problem, budget, rng, deadline, cfg: _Settings) -> Result:
