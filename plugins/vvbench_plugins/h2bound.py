@@ -63,7 +63,8 @@ import time
 import numpy as np
 
 from vvbench import Analyzer, Budget, Result, hookimpl
-from vvbench.analysis import Clock, family_result, folded_result, run_in_workers, worst_case_search
+from vvbench.analysis import (Clock, check_choice, check_count, check_flag, check_number, family_result,
+                              folded_result, run_in_workers, worst_case_search)
 from vvbench.certificates import DGBoxes, H2Cover, piece_integral
 from vvbench.lft import Box
 from vvbench.mu import dissipation_applicable, h2_cover, h2_dissipation, strictly_proper_degree
@@ -124,21 +125,20 @@ class H2Bound(Analyzer):
     def __init__(self, rel=0.01, tol=0.02, max_boxes=16, inherit=True, route="cover", split_first="", fold=True):
         self.rel, self.tol, self.max_boxes, self.inherit = rel, tol, max_boxes, inherit
         self.route, self.split_first, self.fold = route, split_first, fold
+        check_number("rel", rel, low=0.0, high=1.0, low_open=True, high_open=True)
+        check_number("tol", tol, low=0.0, note=" (the branch and bound stops within 1 + tol of the lower bound)")
+        check_count("max_boxes", max_boxes, 1)
+        check_flag("inherit", inherit)
+        check_flag("fold", fold)
+        check_choice("route", route, ROUTES)
+        if not (isinstance(split_first, str) or (isinstance(split_first, (list, tuple))
+                                                  and all(isinstance(n, str) for n in split_first))):
+            raise ValueError(f"split_first must be parameter names (comma-separated, or a list), got {split_first!r}")
 
     def supports(self, problem) -> bool:
         return problem.norm == "h2"
 
     def run(self, problem, budget) -> Result:
-        if not (isinstance(self.max_boxes, int) and self.max_boxes >= 1):
-            raise ValueError(f"max_boxes must be a positive integer, got {self.max_boxes!r}")
-        if not (0 < self.rel < 1):
-            raise ValueError(f"rel must lie in (0, 1), got {self.rel!r}")
-        if not isinstance(self.inherit, bool):
-            raise ValueError(f"inherit must be true or false, got {self.inherit!r}")
-        if not isinstance(self.fold, bool):
-            raise ValueError(f"fold must be true or false, got {self.fold!r}")
-        if self.route not in ROUTES:
-            raise ValueError(f"route must be one of {', '.join(ROUTES)}, got {self.route!r}")
         first = _names(self.split_first)
         unknown = sorted(set(first) - {q.name for q in problem.parameters})
         if unknown:

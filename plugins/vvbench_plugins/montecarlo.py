@@ -51,8 +51,8 @@ from scipy import stats
 from scipy.stats import qmc
 
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
-from vvbench.analysis import Best, Clock, Evaluator, family_result
-from vvbench.lft import Distribution
+from vvbench.analysis import Best, Clock, Evaluator, check_choice, family_result
+from vvbench.lft import Distribution, check_marginals
 
 CONFIDENCE = 0.95
 CHUNK = 64  # samples per evaluation batch of a problem
@@ -198,12 +198,9 @@ class MonteCarlo(Analyzer):
                    "as lower bound, 95 % Clopper-Pearson interval of P(violation)")
 
     def __init__(self, distribution="uniform", design="random", marginals=None):
-        if distribution not in ("uniform", "normal"):
-            raise ValueError(f"distribution must be 'uniform' or 'normal', got {distribution!r}")
-        if design not in ("random", "lhs"):
-            raise ValueError(f"design must be 'random' or 'lhs', got {design!r}")
-        if marginals is not None and not isinstance(marginals, dict):
-            raise ValueError(f"marginals must be a mapping of parameter names to marginals, got {marginals!r}")
+        check_choice("distribution", distribution, ("uniform", "normal"))
+        check_choice("design", design, ("random", "lhs"))
+        check_marginals(marginals)
         if marginals and distribution != "uniform":
             raise ValueError(f"give either distribution={distribution!r} or marginals, not both")
         self.distribution = distribution

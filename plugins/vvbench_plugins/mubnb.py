@@ -28,7 +28,8 @@ import math
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import DEFAULT_TOL, certify, on_one_period, search_first, solves_left
+from vvbench.analysis import (DEFAULT_TOL, certify, check_count, check_flag, check_number, check_power_of_two,
+                              on_one_period, search_first, solves_left)
 from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
@@ -65,6 +66,10 @@ class MuBnB(Analyzer):
         self.angle_boxes = angle_boxes
         self.max_boxes = max_boxes
         self.fold = fold
+        check_number("tol", tol, low=0.0, note=" (the slack of the certified level over the lower bound)")
+        check_power_of_two("angle_boxes", angle_boxes)
+        check_count("max_boxes", max_boxes, 1, none="the budget decides")
+        check_flag("fold", fold)
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and not problem.is_family

@@ -26,7 +26,7 @@ from __future__ import annotations
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import DEFAULT_TOL, certify, run_in_workers, search_first, solves_left
+from vvbench.analysis import DEFAULT_TOL, certify, check_number, run_in_workers, search_first, solves_left
 from vvbench.mu import DGProblem
 
 #: Share of the time budget given to the worst-case search before the certificates.
@@ -49,6 +49,7 @@ class MuGrid(Analyzer):
 
     def __init__(self, tol=DEFAULT_TOL):
         self.tol = tol
+        check_number("tol", tol, low=0.0, note=" (the slack of the certified level over the lower bound)")
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and (problem.is_family or "theta" in problem.fixed)

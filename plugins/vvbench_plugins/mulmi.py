@@ -41,7 +41,8 @@ import multiprocessing
 import time
 
 from vvbench import Analyzer, Result, hookimpl
-from vvbench.analysis import certify, on_one_period, run_in_workers, search_first, solves_left
+from vvbench.analysis import (certify, check_flag, check_number, check_power_of_two, on_one_period, run_in_workers,
+                              search_first, solves_left)
 from vvbench.certificates import DGBoxes
 from vvbench.lft import Box
 from vvbench.mu import DGProblem
@@ -79,13 +80,14 @@ class MuLMI(Analyzer):
         self.tol = tol
         self.angle_boxes = angle_boxes
         self.fold = fold
+        check_number("tol", tol, low=0.0, note=" (the slack of the certified level over the lower bound)")
+        check_power_of_two("angle_boxes", angle_boxes)
+        check_flag("fold", fold)
 
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and not problem.is_family
 
     def run(self, problem, budget) -> Result:
-        if self.angle_boxes < 1 or self.angle_boxes & (self.angle_boxes - 1):
-            raise ValueError(f"angle_boxes must be a power of two >= 1, got {self.angle_boxes}")
         return on_one_period(problem, self.fold, lambda p: self._bound(p, budget))
 
     def _bound(self, problem, budget) -> Result:

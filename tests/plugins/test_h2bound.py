@@ -175,9 +175,9 @@ def test_a_system_that_is_not_strictly_proper_gets_a_clear_message():
 
 
 def test_bad_settings_are_named():
-    with pytest.raises(ValueError, match="max_boxes must be a positive integer, got 0"):
+    with pytest.raises(ValueError, match="max_boxes must be an integer >= 1, got 0"):
         H2Bound(max_boxes=0).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
-    with pytest.raises(ValueError, match=r"rel must lie in \(0, 1\), got 2"):
+    with pytest.raises(ValueError, match=r"rel must be a finite number in \(0, 1\), got 2"):
         H2Bound(rel=2).run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))
     with pytest.raises(ValueError, match="inherit must be true or false, got 'yes please'"):
         H2Bound(inherit="yes please").run(FirstOrderH2Toy(), vvbench.Budget(time_limit_s=10))

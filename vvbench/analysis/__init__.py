@@ -36,6 +36,8 @@ a third-party analyzer can use them the same way::
     :func:`vvbench.mu.cover_band` (the mu analyzers).
 :func:`run_in_workers`
     The first task here, the others in forked workers (``budget.workers``).
+:func:`check_count`, :func:`check_number`, :func:`check_flag`, :func:`check_choice`, :func:`check_power_of_two`
+    Checks of an analyzer's settings in its ``__init__``: a bad one refused in one line, at planning time.
 """
 
 from .evaluation import SWEEPS, Best, Clock, Evaluator, family_result, folded_result, on_one_period, response_peaks
@@ -43,9 +45,11 @@ from .grids import angle_values, vertex_points
 from .search import worst_case_search
 from .bands import DEFAULT_TOL, certify, local_witness, search_first, solves_left
 from .workers import Outcome, run_in_workers
+from .settings import check_choice, check_count, check_flag, check_number, check_power_of_two
 
 __all__ = [
-    "DEFAULT_TOL", "SWEEPS", "Best", "Clock", "Evaluator", "Outcome", "angle_values", "certify", "family_result",
+    "DEFAULT_TOL", "SWEEPS", "Best", "Clock", "Evaluator", "Outcome", "angle_values", "certify",
+    "check_choice", "check_count", "check_flag", "check_number", "check_power_of_two", "family_result",
     "folded_result", "local_witness", "on_one_period", "response_peaks", "run_in_workers", "search_first",
     "solves_left",
     "vertex_points", "worst_case_search",

@@ -21,6 +21,7 @@ from vvbench.harness.result import Result
 from vvbench.mu import Sweeper, cover_band, cover_certificate, worst_case_gain_lower_bound
 
 from .evaluation import Clock
+from .settings import check_number
 from .search import worst_case_search
 
 __all__ = ["DEFAULT_TOL", "certify", "local_witness", "search_first", "solves_left"]
@@ -85,9 +86,7 @@ def certify(problem, lower, deadline, tol=DEFAULT_TOL, dg=None, hints=(), lfr=No
         certificate.
     cover : vvbench.mu.Cover
     """
-    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol >= 0):
-        raise ValueError(f"tol must be a finite number >= 0 (the slack of the certified level over the "
-                         f"lower bound), got {tol!r}")
+    check_number("tol", tol, low=0.0, note=" (the slack of the certified level over the lower bound)")
     lfr = problem.lft if lfr is None else lfr
     best = {"value": lower.lower_bound if lower.lower_bound is not None else 0.0, "witness": lower.witness}
     if lower.lower_bound is None:  # at least the centre of the box, exactly

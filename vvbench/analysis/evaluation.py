@@ -25,6 +25,7 @@ import numpy as np
 
 from ..harness.result import Result
 from ..numerics import h2_norm, hinf_norm_batch
+from .settings import check_choice, check_flag
 
 #: How an uncertified H-infinity value is found (:class:`Evaluator`).
 SWEEPS = ("modal", "response")
@@ -222,10 +223,8 @@ class Evaluator:
     def __init__(self, problem, certified: bool = True, sweep: str = "modal"):
         if problem.norm not in ("hinf", "h2"):
             raise ValueError(f"an Evaluator needs an 'hinf' or 'h2' requirement, got norm {problem.norm!r}")
-        if not isinstance(certified, bool):
-            raise ValueError(f"certified must be true or false, got {certified!r}")
-        if sweep not in SWEEPS:
-            raise ValueError(f"sweep must be one of {SWEEPS}, got {sweep!r}")
+        check_flag("certified", certified)
+        check_choice("sweep", sweep, SWEEPS)
         if certified and sweep != "modal":
             raise ValueError(f"the {sweep!r} sweep is not certified: it needs certified=False")
         if sweep == "response" and problem.norm == "hinf" and not (0 <= problem.band[0] < problem.band[1] < math.inf):
@@ -445,8 +444,7 @@ def on_one_period(problem, fold, bound) -> Result:
     ValueError
         ``fold`` is not a boolean.
     """
-    if not isinstance(fold, bool):
-        raise ValueError(f"fold must be true or false, got {fold!r}")
+    check_flag("fold", fold)
     folded = getattr(problem, "folded", None) if fold else None
     return bound(problem) if folded is None else folded_result(problem, folded, bound(folded))
 

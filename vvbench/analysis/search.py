@@ -37,6 +37,7 @@ from ..lft import gain_gradient
 from ..numerics import freqresp_batch, h2_norm, is_stable
 from .evaluation import Evaluator
 from .grids import vertex_points
+from .settings import check_count
 from .workers import run_in_workers
 
 H2_STEP = 1e-6  # central-difference step of the H2 gradient, in normalized units
@@ -240,12 +241,6 @@ def _in_workers(fn, objs, tasks, deadline):
     return out
 
 
-def _check_count(name: str, value, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"worst_case_search: {name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
 def worst_case_search(problem, budget, *, angles: int = 36, random_points: int = 256,
                       local_starts: int = 8, screen_frequencies: int = 240,
                       family_screen_points: int = 15_000) -> Result:
@@ -280,10 +275,10 @@ def worst_case_search(problem, budget, *, angles: int = 36, random_points: int =
         per-member results in ``members`` and the best member's id in the
         witness.
     """
-    cfg = _Settings(_check_count("angles", angles, 1), _check_count("random_points", random_points, 0),
-                    _check_count("local_starts", local_starts, 1),
-                    _check_count("screen_frequencies", screen_frequencies, 2),
-                    _check_count("family_screen_points", family_screen_points, 1))
+    cfg = _Settings(check_count("angles", angles, 1), check_count("random_points", random_points, 0),
+                    check_count("local_starts", local_starts, 1),
+                    check_count("screen_frequencies", screen_frequencies, 2),
+                    check_count("family_screen_points", family_screen_points, 1))
     if problem.norm not in ("hinf", "h2"):
         raise ValueError(f"worst_case_search: needs an 'hinf' or 'h2' requirement, got norm {problem.norm!r}")
     deadline = time.monotonic() + 0.85 * budget.time_limit_s

@@ -10,7 +10,7 @@
 """
 
 from .boxes import Box
-from .distributions import Distribution, Marginal
+from .distributions import Distribution, Marginal, check_marginals
 from .lfr import INTEGRATOR, LFR, append, block_diag
 from .wiring import hstack, interconnect, vstack
 from .parameters import Parameter
@@ -29,6 +29,7 @@ __all__ = [
     "Parameter",
     "append",
     "block_diag",
+    "check_marginals",
     "gain_gradient",
     "hstack",
     "interconnect",

@@ -106,7 +106,7 @@ class Distribution:
     def __init__(self, parameters: Sequence[Parameter], marginals: Mapping[str, object] | None = None):
         self.parameters = tuple(parameters)
         names = [p.name for p in self.parameters]
-        marginals = dict(marginals or {})
+        marginals = check_marginals(marginals)
         unknown = [k for k in marginals if k not in names]
         if unknown:
             raise ValueError(f"marginals given for unknown parameters {unknown}; parameters are {names}")
@@ -143,6 +143,31 @@ class Distribution:
 
     def sample(self, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
         return {name: m.sample(n, rng) for name, m in self.marginals.items()}
+
+
+def check_marginals(marginals) -> dict:
+    """``marginals`` as a dict if it is ``None`` or a mapping of names to marginals of the forms
+    :class:`Distribution` takes, checked as far as they can be without the parameters (whose ranges
+    decide the rest: the mass on the range, the names).
+
+    An analyzer's ``marginals`` setting is checked so when the analyzer is built, so that a bad one is
+    refused before any run.
+
+    Raises
+    ------
+    ValueError
+        Not a mapping, a name that is not a string, or a marginal of no known form, named.
+    """
+    if marginals is None:
+        return {}
+    if not isinstance(marginals, Mapping):
+        raise ValueError(f"marginals must be a mapping of parameter names to marginals (e.g. "
+                         f"{{\"JBxx\": [\"normal\", 5.0]}}), got {marginals!r}")
+    for name, spec in marginals.items():
+        if not isinstance(name, str):
+            raise ValueError(f"marginals: a parameter name must be a string, got {name!r}")
+        _frozen(Parameter(name, 0.0, -1.0, 1.0), spec)  # the form alone: the range is a stand-in
+    return dict(marginals)
 
 
 def _number(p: Parameter, what: str, x) -> float:

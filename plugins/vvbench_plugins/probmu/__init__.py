@@ -156,9 +156,10 @@ import time
 import numpy as np
 
 from vvbench import Analyzer, ProbabilityBounds, Result, hookimpl
-from vvbench.analysis import SWEEPS, Best, Clock, folded_result, run_in_workers
+from vvbench.analysis import (SWEEPS, Best, Clock, check_choice, check_count, check_flag, check_number,
+                              folded_result, run_in_workers)
 from vvbench.certificates import ProbBoxes
-from vvbench.lft import Distribution
+from vvbench.lft import Distribution, check_marginals
 
 from .boxes import BAD, GOOD, UNDECIDED, ProbBox
 from .proofs import MIMO_PROOFS
@@ -345,31 +346,21 @@ class ProbMu(Analyzer):
         return problem.norm == "hinf" and problem.bound is not None and not problem.is_family
 
     def _validate(self):
-        if self.split not in RULES:
-            raise ValueError(f"prob-mu: split must be one of {RULES}, got {self.split!r}")
+        check_number("target_width", self.target_width, low=0.0, high=1.0,
+                     note=" (the width of the interval of P(violation) at which to stop)")
+        check_flag("fold", self.fold)
+        check_marginals(self.marginals)
+        check_choice("split", self.split, RULES)
         for key in ("band_frequency", "certified_points"):
-            if not isinstance(getattr(self, key), bool):
-                raise ValueError(f"prob-mu: {key} must be true or false, got {getattr(self, key)!r}")
-        if self.point_sweep not in SWEEPS + ("auto",):
-            raise ValueError(f"prob-mu: point_sweep must be one of {SWEEPS + ('auto',)}, got {self.point_sweep!r}")
-        if not 0 < self.stability_level < 1:
-            raise ValueError(f"prob-mu: stability_level must be in (0, 1), got {self.stability_level!r}")
-        if self.points_per_box is not None and not (isinstance(self.points_per_box, int)
-                                                    and not isinstance(self.points_per_box, bool)
-                                                    and self.points_per_box >= 1):
-            raise ValueError(f"prob-mu: points_per_box must be an integer >= 1 or null (three per parameter), "
-                             f"got {self.points_per_box!r}")
+            check_flag(key, getattr(self, key))
+        check_choice("point_sweep", self.point_sweep, SWEEPS + ("auto",))
+        check_number("stability_level", self.stability_level, low=0.0, high=1.0, low_open=True, high_open=True)
+        check_count("points_per_box", self.points_per_box, 1, none="three per parameter")
         for key in ("angle_boxes", "band_solves"):
-            v = getattr(self, key)
-            if not (isinstance(v, int) and v >= 1):
-                raise ValueError(f"prob-mu: {key} must be an integer >= 1, got {v!r}")
-        if not (isinstance(self.bad_cover, int) and not isinstance(self.bad_cover, bool) and self.bad_cover >= 0):
-            raise ValueError(f"prob-mu: bad_cover must be an integer >= 0 (0: no bad covers), got {self.bad_cover!r}")
-        if self.mimo_proof not in MIMO_PROOFS:
-            raise ValueError(f"prob-mu: mimo_proof must be one of {MIMO_PROOFS}, got {self.mimo_proof!r}")
-        if not (isinstance(self.deal_after, int) and not isinstance(self.deal_after, bool) and self.deal_after >= 0):
-            raise ValueError(f"prob-mu: deal_after must be an integer >= 0 (0: the pieces dealt at once), "
-                             f"got {self.deal_after!r}")
+            check_count(key, getattr(self, key), 1)
+        check_count("bad_cover", self.bad_cover, 0, note=" (0: no bad covers)")
+        check_choice("mimo_proof", self.mimo_proof, MIMO_PROOFS)
+        check_count("deal_after", self.deal_after, 0, note=" (0: the pieces dealt at once)")
 
     def run(self, problem, budget) -> Result:
         folded = self._folded(problem)
