@@ -38,8 +38,10 @@ def main(argv=None) -> int:
         return args.func(args) or 0
     except UsageError as exc:
         return _fail(exc)
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        # The harness's own errors of input (unknown problem, analyzer, file) are ValueErrors.
+    except (ValueError, OSError, KeyError) as exc:
+        # The harness's own errors of input (unknown problem, analyzer, file) are ValueErrors; a
+        # directory that cannot be written or a scheduler that cannot be reached, OSErrors.  Rows
+        # already finished are on disk by then (each is written as its run ends).
         return _fail(exc)
     except BrokenPipeError:  # `vvbench show | head`
         return 0
@@ -147,13 +149,29 @@ def _positive(kind):
     return parse
 
 
+def _writable_directory(path: Path, option: str) -> None:
+    """Refuse, before any work, an output directory that is a file or lies under one."""
+    for part in (path, *path.parents):
+        if part.exists():
+            if not part.is_dir():
+                where = "is" if part == path else f"lies under {part}, which is"
+                raise UsageError(f"{option} {path}: {where} a file, not a directory")
+            return
+
+
 def _registry(args):
     from vvbench.harness.registry import load_registry
 
     return load_registry(extra=args.plugin)
 
 
-def _warn_plugin_errors(registry):
+def _warn_plugin_errors(registry, named=()):
+    """Warn of plugins that failed to load; one named with ``-p`` is an error (it was asked for)."""
+    for plugin in registry.plugins:
+        if plugin.error and plugin.name in named:
+            hint = (": a module of the current directory needs PYTHONPATH=." if "ModuleNotFoundError" in plugin.error
+                    else "")
+            raise UsageError(f"-p {plugin.name}: {plugin.error}{hint}")
     for line in registry.errors:
         print(f"vvbench: warning: {line} (skipped)", file=sys.stderr)
 
@@ -211,8 +229,9 @@ def cmd_run(args):
 
     if args.resume and args.force:
         raise UsageError("--resume and --force contradict each other: choose one")
+    _writable_directory(args.out, "-o")
     registry = _registry(args)
-    _warn_plugin_errors(registry)
+    _warn_plugin_errors(registry, args.plugin)
     log = lambda msg: print(f"vvbench: {msg}", file=sys.stderr)  # noqa: E731
     _interruptible()
     try:
@@ -229,8 +248,10 @@ def cmd_run(args):
         print(f"vvbench: interrupted; {n} finished rows kept in {args.out}; "
               f"continue with the same command and --resume", file=sys.stderr)
         return EXIT_INTERRUPTED
+    if df.empty:  # the log said why (nothing supported); a campaign that ran nothing is no success
+        return EXIT_USAGE
     counts = ", ".join(f"{k} {v}" for k, v in df["status"].value_counts().sort_index().items())
-    print(f"{len(df)} runs ({counts or 'none'}) in {args.out}")
+    print(f"{len(df)} runs ({counts}) in {args.out}")
     return 0
 
 
@@ -240,12 +261,13 @@ def cmd_leaderboard(args):
     from vvbench.harness.leaderboard import write_leaderboard
     from vvbench.harness.store import load_results
 
+    _writable_directory(args.out, "-o")
     sources = args.results or [DEFAULT_RESULTS]
     df = pd.concat([load_results(s) for s in sources], ignore_index=True)
     if df.empty:
         raise UsageError(f"no result rows in {', '.join(map(str, sources))}")
     registry = _registry(args)  # plugins named with -p draw their analyzers' figures too
-    _warn_plugin_errors(registry)
+    _warn_plugin_errors(registry, args.plugin)
     paths = write_leaderboard(df, args.out, args.baselines, args.benchmark_json, registry=registry)
     print(f"wrote {paths['markdown']} and {paths['html']}")
 
@@ -256,7 +278,7 @@ def cmd_recheck(args):
     if not any((args.results / name).exists() for name in ("runs.jsonl", "results.parquet")):
         raise UsageError(f"{args.results} is not a campaign directory (no runs.jsonl nor results.parquet)")
     registry = _registry(args)
-    _warn_plugin_errors(registry)
+    _warn_plugin_errors(registry, args.plugin)
     changes = recheck(args.results, registry.hook, args.kill_after, full=args.full_check)
     print(f"{len(changes)} row(s) changed" + "".join(f"\n  {p} {a}: {o} -> {n}" for p, a, o, n in changes))
 
@@ -319,8 +341,10 @@ def cmd_baseline_update(args):
 
 
 def cmd_baseline_show(args):
-    from vvbench.harness.baselines import load_best_known
+    from vvbench.harness.baselines import BEST, baselines_dir, load_best_known
 
+    if not (baselines_dir(args.baselines) / BEST).is_file():
+        raise UsageError(f"no baselines at {baselines_dir(args.baselines)} (no {BEST} there)")
     for pid, entry in sorted(load_best_known(args.baselines).items()):
         w = entry["witness"]
         print(f"{pid:<28} {entry['value']:.9g}  at w={w.get('frequency')}  by {entry.get('analyzer')}")

@@ -28,12 +28,42 @@ def test_plugins(monkeypatch):
     (["show", "/no/such/results"], "no results at"),
     (["leaderboard", "/no/such/results"], "no results at"),
     (["check-plugin", "nobody"], "no analyzer or plugin named 'nobody'"),
+    (["run", "--resume", "-o", "/no/such/campaign"], "holds no campaign to resume"),
+    (["recheck", "--kill-after", "-5"], "must be > 0"),
+    (["-p", "no_such_plugin_module", "run", "req1", "-a", "test-sampler"],
+     "-p no_such_plugin_module: failed to load: ModuleNotFoundError"),
+    (["run", "req1", "-a", "mu-bnb:max_boxes=abc"], "max_boxes must be an integer >= 1 or null"),
+    (["run", "req1", "-a", "mu-lmi:angle_boxes=3"], "angle_boxes must be a power of two"),
+    (["run", "req2:loop2:band=11-12@initial", "-a", "prob-mu:marginals=notjson"],
+     "marginals must be a mapping of parameter names"),
+    (["run", "req2:loop2:band=11-12@initial", "-a", 'prob-mu:marginals={"mB": ["weird", 1]}'],
+     "marginal ['weird', 1] is not"),
+    (["run", "req3", "-a", "h2-bound:route=foo"], "route must be one of cover, dissipation, got 'foo'"),
+    (["baseline", "show", "--baselines", "/no/such/baselines"], "no baselines at /no/such/baselines"),
 ])
 def test_bad_input_gives_one_line(argv, says, capsys, test_plugins):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("vvbench: error: ") and says in err
     assert "Traceback" not in err
+
+
+def test_an_output_directory_that_is_a_file_is_refused_before_any_work(tmp_path, capsys, test_plugins):
+    afile = tmp_path / "afile"
+    afile.write_text("kept\n")
+    for argv, says in ((["run", "req1", "-a", "test-sampler", "-o", str(afile)], "is a file, not a directory"),
+                       (["run", "req1", "-a", "test-sampler", "-o", str(afile / "sub")], "lies under"),
+                       (["leaderboard", str(HERE / "no-rows"), "-o", str(afile)], "is a file, not a directory")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and says in err and "Traceback" not in err, err
+    assert afile.read_text() == "kept\n"
+
+
+def test_a_campaign_that_can_run_nothing_says_why_and_fails(tmp_path, capsys):
+    assert main(["run", "req3", "-a", "mu-grid", "-o", str(tmp_path / "c"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "skipped req3@optimal x mu-grid: not supported" in err and "nothing to run" in err, err
 
 
 def test_console_script_bad_input_no_traceback():
