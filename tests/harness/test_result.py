@@ -40,10 +40,19 @@ def test_to_dict_validates():
         Result(lower_bound=1.0).to_dict()
 
 
-@pytest.mark.parametrize("kwargs, msg", [({"time_limit_s": 0}, "time limit"), ({"max_evaluations": 0}, "evaluations"),
-                                         ({"workers": 0}, "workers"), ({"workers": 1.5}, "workers")])
+@pytest.mark.parametrize("kwargs, msg", [
+    ({"time_limit_s": 0}, "time_limit_s must be a finite number > 0 (seconds), got 0"),
+    ({"time_limit_s": "10"}, "time_limit_s must be a finite number > 0 (seconds), got '10'"),
+    ({"time_limit_s": float("nan")}, "time_limit_s must be a finite number > 0 (seconds), got nan"),
+    ({"max_evaluations": 0}, "max_evaluations must be an integer >= 1 or null (no limit), got 0"),
+    ({"max_evaluations": 2.5}, "max_evaluations must be an integer >= 1 or null (no limit), got 2.5"),
+    ({"seed": "x"}, "seed must be an integer >= 0, got 'x'"),
+    ({"workers": 0}, "workers must be an integer >= 1, got 0"), ({"workers": 1.5}, "workers must be an integer"),
+    ({"memory_limit_mb": -5}, "memory_limit_mb must be a finite number > 0 (MB), got -5"),
+])
 def test_bad_budgets_say_what_is_wrong(kwargs, msg):
     from vvbench import Budget
 
-    with pytest.raises(ValueError, match=msg):
+    with pytest.raises(ValueError) as e:
         Budget(**kwargs)
+    assert msg in str(e.value)

@@ -323,7 +323,9 @@ class Problem:
             return out
         if hasattr(values, "columns"):
             return self._strip_fixed({c: values[c].to_numpy() for c in values.columns})
-        return [self._strip_fixed(v) for v in values]
+        if isinstance(values, (list, tuple)) and all(v is None or isinstance(v, Mapping) for v in values):
+            return [self._strip_fixed(v) for v in values]
+        raise ValueError(f"parameter values must be a dict, a sequence of dicts or a DataFrame, got {values!r}")
 
     def freqresp(self, values=None, w=None, *, method: str = "solve", max_cond: float | None = None) -> np.ndarray:
         """Exact frequency response at physical parameter values.

@@ -55,14 +55,14 @@ class Budget:
     memory_limit_mb: float | None = None
 
     def __post_init__(self):
-        if not self.time_limit_s > 0:
-            raise ValueError(f"time limit must be > 0 s, got {self.time_limit_s}")
-        if self.max_evaluations is not None and self.max_evaluations < 1:
-            raise ValueError(f"max evaluations must be >= 1, got {self.max_evaluations}")
-        if not (isinstance(self.workers, int) and self.workers >= 1):
-            raise ValueError(f"workers must be an integer >= 1, got {self.workers!r}")
-        if self.memory_limit_mb is not None and not self.memory_limit_mb > 0:
-            raise ValueError(f"memory limit must be > 0 MB, got {self.memory_limit_mb}")
+        from vvbench.analysis.settings import check_count, check_number
+
+        check_number("time_limit_s", self.time_limit_s, low=0.0, low_open=True, note=" (seconds)")
+        check_count("max_evaluations", self.max_evaluations, 1, none="no limit")
+        check_count("seed", self.seed, 0)
+        check_count("workers", self.workers, 1)
+        if self.memory_limit_mb is not None:
+            check_number("memory_limit_mb", self.memory_limit_mb, low=0.0, low_open=True, note=" (MB)")
 
     @property
     def kill_after_s(self) -> float:

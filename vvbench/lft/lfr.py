@@ -782,8 +782,11 @@ def _close_diagonal(M11, M12, M21, M22, d) -> np.ndarray:
 
 def _check_freqs(w) -> np.ndarray:
     w = np.atleast_1d(np.asarray(w, dtype=float))
-    if w.ndim != 1 or not np.all(np.isfinite(w)):
+    if w.ndim != 1:
         raise ValueError(f"frequencies must be a 1-D array of finite rad/s values, got shape {w.shape}")
+    bad = w[~np.isfinite(w)]
+    if bad.size:
+        raise ValueError(f"frequencies must be finite rad/s values, got {float(bad[0])!r} ({bad.size} of {w.size})")
     return w
 
 

@@ -89,7 +89,12 @@ def normalized_points(parameters: Mapping[str, Parameter], names: Sequence[str],
             v = arrs.get(n, np.full(N, p.nominal))
             cols.append(np.atleast_1d(p.normalize(v)))
         return np.stack(cols, axis=1) if cols else np.zeros((N, 0))
-    if isinstance(values, Iterable):
+    if isinstance(values, Iterable) and not isinstance(values, (str, bytes)):
+        values = list(values)
+        odd = next((v for v in values if not (v is None or isinstance(v, Mapping))), None)
+        if odd is not None:
+            raise ValueError(f"parameter values must be a dict, a sequence of dicts or a DataFrame; the "
+                             f"sequence holds {odd!r} (a {type(odd).__name__}), not a dict of parameter values")
         rows = [normalized_points(parameters, names, v) for v in values]
         if not rows:
             raise ValueError("an empty sequence of parameter points")
