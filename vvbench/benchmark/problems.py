@@ -122,7 +122,15 @@ def problem_ids(*, members: bool = False) -> list[str]:
     """Canonical ids of the catalog: every requirement x variant x controller, and the
     paper's loop-at-a-time problems (:data:`PROBABILISTIC_PROBLEMS`).
 
-    With ``members=True`` the members of the grid families are listed too.
+    Parameters
+    ----------
+    members : bool
+        List the members of the grid families too (``req2/theta=-15deg@optimal``, ...).
+
+    Returns
+    -------
+    list of str
+        Ids that :func:`problem` accepts.
     """
     out = []
     for ctrl in CONTROLLERS:

@@ -72,7 +72,28 @@ def answered(check_fn):
 
 
 def scaled_system(ss, scaling, structure, shape):
-    """``T_l M(s) T_r^-1`` as a state space, ``T`` the per-block (or per-repetition) ``scaling``."""
+    """``T_l M(s) T_r^-1`` as a state space, ``T`` the per-block (or per-repetition) ``scaling``.
+
+    A constant diagonal similarity of the uncertainty channels leaves mu unchanged and conditions
+    the D-G problems (Osborne, "On pre-conditioning of matrices", J. ACM 7(4), 1960; the scaling of
+    :func:`vvbench.mu.channel_scaling`); only ``B``, ``C`` and ``D`` change.
+
+    Parameters
+    ----------
+    ss : tuple of arrays
+        ``(A, B, C, D)`` of ``M(s)``, its inputs ``[w_Delta; u]`` and outputs ``[z_Delta; y]``.
+    scaling : sequence
+        Per block of ``structure``: one positive number, or (a repeated scalar block) one per
+        repetition.
+    structure : BlockStructure
+    shape : (int, int)
+        ``(outputs, inputs)`` of the performance channels (``(0, 0)`` for mu); they get scale 1.
+
+    Returns
+    -------
+    tuple of arrays
+        ``(A, B T_r^-1, T_l C, T_l D T_r^-1)``.
+    """
     A, B, C, D = ss
     rows, cols = scaling_vectors(structure, scaling, *shape)
     return A, B / cols[None, :], rows[:, None] * C, rows[:, None] * D / cols[None, :]

@@ -324,6 +324,10 @@ def cover_band(sweeper: Sweeper, band, target: float, deadline: float = math.inf
                stop_above: bool = False, inflation: float | None = None) -> Cover:
     """Cover ``band`` with certified intervals of value ``max(target, local bound)``.
 
+    Each interval is a D-G certificate extended around its frequency by the
+    Hamiltonian-pencil test (Ferreres and Biannic, IJRNC 11, 2001; Roos and
+    Biannic, ACC 2010), the band walked from its lower end (module docstring).
+
     Parameters
     ----------
     sweeper : Sweeper
@@ -734,7 +738,27 @@ def _reuse(sweeper: Sweeper, M, w, prev, hints, target, width, band, d):
 
 def cover_certificate(cover: Cover, structure, n_out: int, n_in: int) -> dict:
     """The ``"dg-intervals"`` certificate (:class:`vvbench.certificates.DGIntervals`) of a complete
-    cover, as JSON, its intervals clipped to the band."""
+    cover, as JSON, its intervals clipped to the band.
+
+    Parameters
+    ----------
+    cover : Cover
+        A result of :func:`cover_band` whose intervals cover its band (``cover.complete``).
+    structure : BlockStructure
+        The uncertainty blocks the scalings are for.
+    n_out, n_in : int
+        Outputs and inputs of the performance channels (``0, 0`` for mu).
+
+    Returns
+    -------
+    dict
+        The certificate's JSON, which a checker re-verifies from the problem alone.
+
+    Raises
+    ------
+    ValueError
+        The cover is incomplete: it certifies nothing.
+    """
     if not cover.complete:
         raise ValueError(f"the cover of [{cover.band[0]:.6g}, {cover.band[1]:.6g}] rad/s is incomplete "
                          f"({cover.message or 'stopped'}): it certifies nothing")

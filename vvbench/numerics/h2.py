@@ -51,10 +51,24 @@ def h2_norm(A, B=None, C=None, D=None) -> float:
 
 
 def h2_norm_batch(A, B, C, D=None) -> np.ndarray:
-    """H2 norms of N stable strictly proper systems; ``A`` of shape (N, n, n) etc.
+    """H2 norms of N stable strictly proper systems (Zhou, Doyle and Glover, 1996, Lemma 4.6).
 
-    Returns an array of shape (N,).  SciPy has no stacked Lyapunov solver, so
-    this loops over the systems (about 1 ms each for n = 40).
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        Stacks of shapes (N, n, n), (N, n, m), (N, p, n), (N, p, m); ``D`` zero or ``None``.
+
+    Returns
+    -------
+    (N,) ndarray
+        ``sqrt(trace(C P C^T))`` of each system, ``P`` its controllability Gramian by
+        Bartels and Stewart (1972).  SciPy has no stacked Lyapunov solver, so this loops over
+        the systems (about 1 ms each for n = 40).
+
+    Raises
+    ------
+    ValueError
+        As :func:`h2_norm`, for the first system that is unstable or not strictly proper.
     """
     A, B, C, D = as_batch(A, B, C, D, batched=True)
     return _h2(A, B, C, D)
