@@ -190,12 +190,10 @@ def test_the_harness_asks_both_and_reports_a_disagreement(member):
     assert sorted(c["verdict"] for c in checks.values()) == ["accepted", "rejected", "rejected"], checks
 
 
-def test_recheck_marks_a_stored_bound_the_checkers_no_longer_accept(member, tmp_path):
-    """A campaign stored two rows as certified; one certificate was corrupted since: the re-check
-    with both checkers keeps the first certified and marks the second rejected, in the rows on disk."""
-    from vvbench.harness.recheck import recheck
+def _two_certified_rows(member, tmp_path):
+    """A campaign in ``tmp_path`` that stored the member's certificate and a corrupted copy, both as
+    certified; the store, and the hook of both checkers."""
     from vvbench.harness.store import RunStore
-    from vvbench import load_results
 
     p, r = member
     store = RunStore(tmp_path)
@@ -204,6 +202,16 @@ def test_recheck_marks_a_stored_bound_the_checkers_no_longer_accept(member, tmp_
                       "status": "ok", "message": "", "upper_bound": res.upper_bound, "evaluations": 0,
                       "upper_bound_status": "certified", "certificate": json.dumps(res.certificate)})
     hook = load_registry(extra=["vvbench_plugins.dgcheck", "vvbench_plugins.dgvalidate"], entry_points=False).hook
+    return store, hook
+
+
+def test_recheck_marks_a_stored_bound_the_checkers_no_longer_accept(member, tmp_path):
+    """A campaign stored two rows as certified; one certificate was corrupted since: the re-check
+    with both checkers keeps the first certified and marks the second rejected, in the rows on disk."""
+    from vvbench.harness.recheck import recheck
+    from vvbench import load_results
+
+    store, hook = _two_certified_rows(member, tmp_path)
     changes = recheck(tmp_path, hook, 600.0, log=lambda line: None)
     assert [(c[2], c[3]) for c in changes] == [("certified", "certified"), ("certified", "rejected")], changes
     df = load_results(tmp_path).sort_values("repetition")
@@ -217,16 +225,9 @@ def test_a_recheck_whose_checkers_are_stopped_changes_no_verdict(member, tmp_pat
     """Checkers stopped before they answer have said nothing: the stored verdicts, even that of a
     corrupted certificate, stay as the run's checks left them, and the rows on disk are untouched."""
     from vvbench.harness.recheck import recheck
-    from vvbench.harness.store import RunStore
 
-    p, r = member
-    store = RunStore(tmp_path)
-    for rep, res in enumerate([r, _tampered(r, _lower_value)]):
-        store.append({"problem": p.id, "analyzer": "mu-grid", "settings": "{}", "repetition": rep, "seed": 1,
-                      "status": "ok", "message": "", "upper_bound": res.upper_bound, "evaluations": 0,
-                      "upper_bound_status": "certified", "certificate": json.dumps(res.certificate)})
+    store, hook = _two_certified_rows(member, tmp_path)
     before = store.rows_path.read_text()
-    hook = load_registry(extra=["vvbench_plugins.dgcheck", "vvbench_plugins.dgvalidate"], entry_points=False).hook
     said = []
     assert recheck(tmp_path, hook, 1e-3, log=said.append) == []
     assert len(said) == 2 and all("kept certified: not re-checked" in line for line in said), said
