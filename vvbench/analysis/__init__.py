@@ -45,7 +45,7 @@ from .grids import angle_values, vertex_points
 from .search import worst_case_search
 from .bands import DEFAULT_TOL, certify, local_witness, search_first, solves_left
 from .workers import Outcome, run_in_workers
-from .settings import check_choice, check_count, check_flag, check_number, check_power_of_two
+from ..harness.checks import check_choice, check_count, check_flag, check_number, check_power_of_two
 
 __all__ = [
     "DEFAULT_TOL", "SWEEPS", "Best", "Clock", "Evaluator", "Outcome", "angle_values", "certify",

@@ -21,7 +21,7 @@ from vvbench.harness.result import Result
 from vvbench.mu import Sweeper, cover_band, cover_certificate, worst_case_gain_lower_bound
 
 from .evaluation import Clock
-from .settings import check_number
+from ..harness.checks import check_number
 from .search import worst_case_search
 
 __all__ = ["DEFAULT_TOL", "certify", "local_witness", "search_first", "solves_left"]

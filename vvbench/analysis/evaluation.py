@@ -25,7 +25,7 @@ import numpy as np
 
 from ..harness.result import Result
 from ..numerics import h2_norm, hinf_norm_batch
-from .settings import check_choice, check_flag
+from ..harness.checks import check_choice, check_flag
 
 #: How an uncertified H-infinity value is found (:class:`Evaluator`).
 SWEEPS = ("modal", "response")

@@ -37,7 +37,7 @@ from ..lft import gain_gradient
 from ..numerics import freqresp_batch, h2_norm, is_stable
 from .evaluation import Evaluator
 from .grids import vertex_points
-from .settings import check_count
+from ..harness.checks import check_count
 from .workers import run_in_workers
 
 H2_STEP = 1e-6  # central-difference step of the H2 gradient, in normalized units

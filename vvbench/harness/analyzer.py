@@ -14,6 +14,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import ClassVar
 
+from .checks import check_count, check_number
+
 
 @dataclass(frozen=True)
 class Budget:
@@ -55,8 +57,6 @@ class Budget:
     memory_limit_mb: float | None = None
 
     def __post_init__(self):
-        from vvbench.analysis.settings import check_count, check_number
-
         check_number("time_limit_s", self.time_limit_s, low=0.0, low_open=True, note=" (seconds)")
         check_count("max_evaluations", self.max_evaluations, 1, none="no limit")
         check_count("seed", self.seed, 0)

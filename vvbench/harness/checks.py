@@ -1,6 +1,7 @@
 """Checks of settings: a bad value is refused in one line that names it and says what was expected.
 
-An analyzer calls them in its ``__init__``: the harness builds every analyzer
+Public as :mod:`vvbench.analysis`'s ``check_*``; the harness checks a
+:class:`vvbench.Budget` with them too.  An analyzer calls them in its ``__init__``: the harness builds every analyzer
 of a campaign in its own process before any run
 (:meth:`vvbench.Analyzer.from_settings`), so a bad setting given on the
 command line stops the campaign there, in one line, instead of becoming an
