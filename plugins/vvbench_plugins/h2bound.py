@@ -138,7 +138,8 @@ class H2Bound(Analyzer):
     def supports(self, problem) -> bool:
         return problem.norm == "h2"
 
-    def run(self, problem, budget) -> Result:
+    def check(self, problem) -> None:
+        """``split_first`` names parameters of ``problem``, and only with ``route="dissipation"``."""
         first = _names(self.split_first)
         unknown = sorted(set(first) - {q.name for q in problem.parameters})
         if unknown:
@@ -146,6 +147,10 @@ class H2Bound(Analyzer):
                              f"({', '.join(q.name for q in problem.parameters)})")
         if first and self.route != "dissipation":
             raise ValueError("split_first is a setting of route=dissipation")
+
+    def run(self, problem, budget) -> Result:
+        self.check(problem)
+        first = _names(self.split_first)
         strictly_proper_degree(problem.lft)  # a clear message before any search
         if self.route == "dissipation":
             why = dissipation_applicable(problem.lft)

@@ -210,6 +210,12 @@ class MonteCarlo(Analyzer):
     def supports(self, problem) -> bool:
         return problem.norm in ("hinf", "h2")
 
+    def check(self, problem) -> None:
+        """The marginals name parameters of ``problem`` (of its members, on a family: they share their
+        free parameters) and put mass on their ranges."""
+        target = problem.members[0] if problem.is_family else problem
+        Distribution(tuple(target.parameters), dict(self.marginals))
+
     def run(self, problem, budget) -> Result:
         clock = Clock(budget)
         rng = np.random.default_rng(budget.seed)

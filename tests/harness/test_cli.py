@@ -40,6 +40,13 @@ def test_plugins(monkeypatch):
      "marginal ['weird', 1] is not"),
     (["run", "req3", "-a", "h2-bound:route=foo"], "route must be one of cover, dissipation, got 'foo'"),
     (["baseline", "show", "--baselines", "/no/such/baselines"], "no baselines at /no/such/baselines"),
+    # settings that fit no parameter of the problem: refused when the campaign is planned
+    (["run", "req2", "-a", 'montecarlo:marginals={"nosuch": "uniform"}'],
+     "on req2@optimal: marginals given for unknown parameters ['nosuch']"),
+    (["run", "req2:loop2:band=11-12@initial", "-a", 'prob-mu:marginals={"mB": ["normal", 1.0, 5000]}'],
+     "the distribution of 'mB' puts no mass on [800"),
+    (["run", "req3", "-a", "h2-bound:route=dissipation,split_first=nosuch"],
+     "split_first names ['nosuch'], not parameters of req3@optimal"),
 ])
 def test_bad_input_gives_one_line(argv, says, capsys, test_plugins):
     assert main(argv) == 2

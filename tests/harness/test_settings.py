@@ -254,3 +254,31 @@ def test_cli_runs_an_analyzer_with_settings(tmp_path, capsys, test_plugins):
                  "-o", str(out), "--no-progress"]) == 0
     df = load_results(out)
     assert sorted(zip(df["settings"], df["evaluations"])) == [('{"points": 3}', 3), ('{"points": 50}', 50)]
+
+
+class _NeedsAParameter(Analyzer):
+    """Refuses, in ``check``, a problem without the parameter its setting names."""
+
+    name = "test-needs"
+
+    def __init__(self, parameter="k"):
+        self.parameter = parameter
+
+    def check(self, problem):
+        if self.parameter not in {p.name for p in problem.parameters}:
+            raise ValueError(f"parameter {self.parameter!r} is not one of {problem.id}'s")
+
+    def run(self, problem, budget):
+        return Result(evaluations=0)
+
+
+def test_a_setting_that_does_not_fit_a_problem_stops_the_campaign_at_planning(tmp_path, problems, registry):
+    """Analyzer.check runs while the campaign is planned: one line naming the method and the problem,
+    no run started, nothing written."""
+    assert Analyzer().check(problems[0]) is None  # the default checks nothing
+    names = {p.name for p in problems[0].parameters}
+    fits = next(iter(names))
+    plan(problems[:1], [(_NeedsAParameter, {"parameter": fits})], registry=registry)
+    with pytest.raises(CampaignError, match=f"on {problems[0].id}: parameter 'nosuch' is not one of"):
+        run(problems[:1], [(_NeedsAParameter, {"parameter": "nosuch"})], registry=registry, out=tmp_path / "c")
+    assert not (tmp_path / "c").exists()

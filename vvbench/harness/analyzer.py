@@ -259,6 +259,15 @@ class Analyzer:
         """
         return True
 
+    def check(self, problem) -> None:
+        """Refuse settings that do not fit ``problem`` (a ``ValueError`` in one line naming them).
+
+        The harness calls it while it plans a campaign, in its own process, for
+        each problem the analyzer supports, so that, e.g., marginals of a
+        parameter the problem does not have stop the campaign before any run
+        instead of failing every run.  Must be cheap.  Default: nothing to check.
+        """
+
     def run(self, problem, budget: Budget):
         """Analyse ``problem`` within ``budget`` and return a :class:`vvbench.Result`."""
         raise NotImplementedError(f"{type(self).__name__}.run is not implemented")

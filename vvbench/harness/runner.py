@@ -178,6 +178,11 @@ def plan(problems, analyzers, repetitions: int = 1, budget: Budget = Budget(), r
             if not ok:
                 skipped.append(f"{problem.id} x {label}: {why}")
                 continue
+            if hasattr(analyzer, "check"):
+                try:
+                    analyzer.check(problem)
+                except ValueError as exc:
+                    raise CampaignError(f"{label} on {problem.id}: {' '.join(str(exc).split())}") from None
             for rep in range(repetitions):
                 seed = derive_seed(problem.id, info.name, rep)
                 runs.append(Run(problem.id, info, rep, replace(budget, seed=seed), problem,

@@ -345,6 +345,10 @@ class ProbMu(Analyzer):
     def supports(self, problem) -> bool:
         return problem.norm == "hinf" and problem.bound is not None and not problem.is_family
 
+    def check(self, problem) -> None:
+        """The marginals name parameters of ``problem`` and put mass on their ranges."""
+        Distribution(tuple(problem.parameters), dict(self.marginals))
+
     def _validate(self):
         check_number("target_width", self.target_width, low=0.0, high=1.0,
                      note=" (the width of the interval of P(violation) at which to stop)")
