@@ -166,6 +166,18 @@ def test_the_grid_figure_shows_the_swept_parameter_in_its_display_unit(problems,
     assert list(ax.get_lines()[-1].get_ydata()) == [1.5, 1.5]  # the requirement line
 
 
+def test_the_grid_caption_counts_each_method_s_members_out_of_the_family(problems, registry):
+    """A method with a result for 2 members of a family of 4 reads "2 of 4", not "2 of 2"."""
+    from vvbench.harness import plots
+
+    df = run(problems[1:], ["test-sampler"], registry=registry)
+    m = plots.member_bounds(df, problems)
+    some = m[m["member"].isin(sorted(set(m["member"]))[:2])]
+    text = plots.bounds_caption(some, "fake/grid4@optimal", ["test-sampler"], "theta", size=4)
+    assert "test-sampler (2 of 4 members finished)" in text and "not drawn" in text
+    assert "(4 of 4 members finished)" in plots.bounds_caption(m, "fake/grid4@optimal", ["test-sampler"], "theta")
+
+
 class _Swept:
     """A family swept along ``phi`` (rad, shown in mrad): no name the harness could know."""
 
@@ -235,6 +247,17 @@ def test_numbers_are_printed_with_the_digits_that_tell_them_apart():
     assert (_seconds(26.4619), _seconds(0.000194523), _seconds(2886.0)) == ("26.5", "0.000195", "2886")
     assert (_percent(3.19339e-06, 3), _percent(0.0), _percent(0.0195)) == ("0.000319 %", "0 %", "1.95 %")
     assert _sig(float("nan")) == _seconds(None) == _percent(float("nan")) == ""
+
+
+def test_the_summary_credits_the_fastest_of_the_methods_that_found_the_same_bound():
+    from vvbench.harness.leaderboard import _fastest_best
+
+    g = pd.DataFrame({"analyzer": ["mu-grid", "wcsearch", "vertex", "montecarlo"],
+                      "lower_bound": [1.50049, 1.50049, 1.50049 * (1 - 1e-15), 1.4],
+                      "upper_bound": [1.501991, None, None, None], "wall_s": [102.0, 22.1, 23.1, 4.0]})
+    assert _fastest_best(g, "lower_bound", largest=True)["analyzer"] == "wcsearch"
+    assert _fastest_best(g, "upper_bound", largest=False)["analyzer"] == "mu-grid"
+    assert _fastest_best(g.assign(upper_bound=None), "upper_bound", largest=False) is None
 
 
 def test_the_summary_puts_each_problem_s_best_bounds_beside_the_paper(tmp_path, problems, registry):

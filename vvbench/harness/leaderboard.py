@@ -119,7 +119,9 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
                                             ylabel=plots.quantity(problems.get(pid)))
             if fig is not None:
                 rest = order[plots.MAX_METHODS:]
-                blocks.append(("figure", (fig, plots.bounds_caption(members, pid, shown, swept[0], left_out=rest))))
+                family = getattr(problems.get(pid), "members", None)
+                blocks.append(("figure", (fig, plots.bounds_caption(members, pid, shown, swept[0], left_out=rest,
+                                                                    size=len(family) if family else None))))
                 small = plots.small_multiples(members, pid, rest, figures_dir / name.replace(".png", "_others.png"),
                                               bound)
                 if small is not None:
@@ -157,6 +159,17 @@ def report(df: pd.DataFrame, figures_dir: Path, baselines=None, benchmark_json=N
     if benchmark_json:
         blocks += [("h2", "Timing runs (pytest-benchmark)"), ("table", benchmark_table(benchmark_json))]
     return blocks
+
+
+def _fastest_best(g: pd.DataFrame, column: str, largest: bool):
+    """The row of ``g`` with the best ``column`` (largest or smallest), the fastest of those that tie
+    with it (the same value to 1e-12: methods that found the same worst case); ``None`` if none has one."""
+    values = g[column]
+    if not values.notna().any():
+        return None
+    best = values.max() if largest else values.min()
+    tied = g[(values - best).abs() <= 1e-12 * abs(best)]
+    return tied.loc[tied["wall_s"].fillna(math.inf).idxmin()]
 
 
 # ------------------------------------------------------------------ readable numbers ----
@@ -247,8 +260,7 @@ def summary_table(table: pd.DataFrame, paper: pd.DataFrame, members: pd.DataFram
     """
     lines = []
     for pid, g in table.groupby("problem", sort=True):
-        lb = g.loc[g["lower_bound"].idxmax()] if g["lower_bound"].notna().any() else None
-        ub = g.loc[g["upper_bound"].idxmin()] if g["upper_bound"].notna().any() else None
+        lb, ub = _fastest_best(g, "lower_bound", largest=True), _fastest_best(g, "upper_bound", largest=False)
         pub = paper[paper["problem"] == pid] if "problem" in paper else paper.iloc[:0]
         ub_cell = _method_cell(ub["upper_bound"], ub["analyzer"], ub["wall_s"]) if ub is not None else ""
         claimed = g[g["claimed_upper_bound"].notna()]

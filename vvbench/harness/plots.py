@@ -194,11 +194,14 @@ def bounds_figure(members: pd.DataFrame, problem: str, bound: float | None = Non
         g = _best_per_member(m, name)
         done = _finished(g)
         color = f"C{k}"
+        z = 2 + len(names) - k  # the best-ranked method on top where two draw the same values
         f = g[done]
         if f["lower"].notna().any():
-            ax.plot(f["shown"], f["lower"], "o-", ms=2.5, lw=1.2, color=color, label=f"{name}: verified lower")
+            ax.plot(f["shown"], f["lower"], "o-", ms=2.5, lw=1.2, color=color, zorder=z,
+                    label=f"{name}: verified lower")
         if f["upper"].notna().any():
-            ax.plot(f["shown"], f["upper"], "s--", ms=2.5, lw=1.0, color=color, label=f"{name}: certified upper")
+            ax.plot(f["shown"], f["upper"], "s--", ms=2.5, lw=1.0, color=color, zorder=z,
+                    label=f"{name}: certified upper")
             both = f[f["lower"].notna() & f["upper"].notna()]
             ax.fill_between(both["shown"], both["lower"], both["upper"], color=color, alpha=0.15, lw=0)
         u = g[~done & g["lower"].notna()]
@@ -267,16 +270,23 @@ def small_multiples(members: pd.DataFrame, problem: str, methods, path: Path, bo
     return path
 
 
-def bounds_caption(members: pd.DataFrame, problem: str, methods, parameter: str, left_out=()) -> str:
-    """What :func:`bounds_figure` compares, with how many members each method finished."""
+def bounds_caption(members: pd.DataFrame, problem: str, methods, parameter: str, left_out=(),
+                   size: int | None = None) -> str:
+    """What :func:`bounds_figure` compares, with how many members each method finished.
+
+    ``size``: the family's number of members (what a method's count is out of); without it, the
+    most members any method has a result for.
+    """
     m = members[members["problem"] == problem]
+    total = size if size is not None else int(m.groupby("analyzer")["member"].nunique().max() if len(m) else 0)
     parts = []
     for name in methods:
         g = _best_per_member(m, name)
-        parts.append(f"{name} ({int(_finished(g).sum())} of {len(g)} members finished)")
+        parts.append(f"{name} ({int(_finished(g).sum())} of {total} members finished)")
     text = (f"Bounds against {parameter} on {problem}: per member, the verified lower bound (solid) and the "
             f"certified upper bound (dashed, the band between shaded) of the best methods by the ranking: "
-            + ", ".join(parts) + ". Hollow markers: members a run did not finish (its budget ran out).")
+            + ", ".join(parts) + ". Hollow markers: members a run has a lower bound of but did not finish "
+            "(its budget ran out); members it has no result for are not drawn.")
     if len(left_out):
         text += " The other methods are in the small multiples below: " + ", ".join(left_out) + "."
     return text
