@@ -297,13 +297,14 @@ def worst_case_search(problem, budget, *, angles: int = 36, random_points: int =
     msgs = []
     if obj.evaluations < len(D):  # each screened point counts one evaluation
         msgs.append(f"screened {obj.evaluations} of {len(D)} candidate points: time ran out")
-    if starts:
-        # the best screened point's exact value is a lower bound even if the screening took all the
-        # time (as on a family: each member's best candidate), and the searches start above it
-        obj.exact(starts[0])
     left = None if budget.max_evaluations is None else max(0, budget.max_evaluations - obj.evaluations) // k
     _in_workers(_search_members, [obj], [([obj], [0], {0: starts[j::k]}, deadline, left) for j in range(k)],
                 deadline)
+    if obj.best[1] is None and starts:
+        # no search ran (the screening took all the time): the best screened point's exact value is
+        # still a lower bound (as on a family, each member's best candidate); a search that ran
+        # evaluated it first, as its start
+        obj.exact(starts[0])
     if obj.best[1] is None:
         return Result(evaluations=obj.evaluations, messages=msgs + ["no stable point found"])
     val, wit = _witness(problem, obj)
